@@ -1,0 +1,35 @@
+# Vantage: the two commands that do everything on a fresh Debian 12 machine.
+#   make demo   install what is missing, build, reconstruct the default object
+#   make test   install what is missing, build, run the whole test suite
+BUILD_DIR ?= build
+JOBS ?= 2
+GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
+
+.PHONY: all setup configure build demo test bench clean format
+
+all: build
+
+setup:
+	@bash scripts/setup.sh
+
+configure: setup
+	@test -f $(BUILD_DIR)/CMakeCache.txt || cmake -S . -B $(BUILD_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=Release
+
+build: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+demo: build
+	@bash scripts/demo.sh $(BUILD_DIR)
+
+test: build
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
+
+bench: build
+	@$(BUILD_DIR)/apps/vantage/vantage bench --out $(BUILD_DIR)/bench.json || true
+	@for b in $(BUILD_DIR)/bench/*/vantage_bench_*; do [ -x "$$b" ] && "$$b" --benchmark_min_time=0.2; done
+
+format:
+	@clang-format -i $$(git ls-files '*.h' '*.cpp')
+
+clean:
+	rm -rf $(BUILD_DIR)

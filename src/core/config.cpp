@@ -1,0 +1,333 @@
+#include "core/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <variant>
+
+#include "core/error.h"
+
+namespace vantage {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+using Ref = std::variant<double*, int*, bool*, std::string*, std::uint64_t*, Aabb*, std::vector<double>*>;
+
+/// One config key: where it lives, its allowed range, and what it means. The one table that
+/// reading, validation, writing and overrides share.
+struct Field {
+  const char* section;
+  const char* key;
+  Ref ref;
+  double lo = -kInf;
+  double hi = kInf;
+  bool lo_open = false;  ///< lo itself is not allowed
+  std::vector<std::string> choices = {};
+};
+
+std::vector<Field> fields(Config& c) {
+  return {
+      {"scene", "object", &c.scene.object},
+      {"scene", "object_height", &c.scene.object_height, 0.0, 10.0, true},
+      {"scene", "object_x", &c.scene.object_x, -100, 100},
+      {"scene", "object_y", &c.scene.object_y, -100, 100},
+      {"scene", "object_yaw", &c.scene.object_yaw, -7, 7},
+      {"scene", "table_size_x", &c.scene.table_size_x, 0.0, 100, true},
+      {"scene", "table_size_y", &c.scene.table_size_y, 0.0, 100, true},
+      {"scene", "table_height", &c.scene.table_height, 0.0, 100},
+      {"scene", "floor", &c.scene.floor},
+      {"sensor", "width", &c.sensor.width, 1, 4096},
+      {"sensor", "height", &c.sensor.height, 1, 4096},
+      {"sensor", "fov_h", &c.sensor.fov_h, 0.0, 3.0, true},
+      {"sensor", "fov_v", &c.sensor.fov_v, 0.0, 3.0, true},
+      {"sensor", "min_range", &c.sensor.min_range, 0.0, 1000},
+      {"sensor", "max_range", &c.sensor.max_range, 0.0, 1000, true},
+      {"sensor", "noise_sigma", &c.sensor.noise_sigma, 0.0, 1.0},
+      {"map", "resolution", &c.map.resolution, 0.001, 1.0},
+      {"map", "unknown_min", &c.map.unknown_min, 0.0, 1.0, true},
+      {"map", "unknown_max", &c.map.unknown_max, 0.0, 1.0, true},
+      {"map", "max_range", &c.map.max_range, 0.0, 1000, true},
+      {"map", "prob_hit", &c.map.prob_hit, 0.5, 1.0, true},
+      {"map", "prob_miss", &c.map.prob_miss, 0.0, 0.5, true},
+      {"map", "clamp_min", &c.map.clamp_min, 0.0, 0.5, true},
+      {"map", "clamp_max", &c.map.clamp_max, 0.5, 1.0, true},
+      {"map", "integrate_misses", &c.map.integrate_misses},
+      {"map", "workspace", &c.map.workspace},
+      {"map", "object_box", &c.map.object_box},
+      {"eval", "gt_density", &c.eval.gt_density, 0.0, 1e9, true},
+      {"eval", "coverage_threshold", &c.eval.coverage_threshold, 0.0, 1.0, true},
+      {"eval", "gt_seed", &c.eval.gt_seed},
+      {"robot", "urdf", &c.robot.urdf},
+      {"robot", "initial_state", &c.robot.initial_state},
+      {"robot", "collision_resolution", &c.robot.collision_resolution, 0.0, 1.0, true},
+      {"robot", "collision_margin", &c.robot.collision_margin, 0.0, 1.0},
+      {"robot", "translation_error", &c.robot.translation_error, 0.0, 1.0},
+      {"robot", "rotation_error", &c.robot.rotation_error, 0.0, 1.0},
+      {"planner", "planner", &c.planner.planner},
+      {"planner", "vertices", &c.planner.vertices, 1, 10000000},
+      {"planner", "step", &c.planner.step, 0.0, 100, true},
+      {"planner", "time_budget_s", &c.planner.time_budget_s, 0.0, 1e6},
+      {"planner", "max_failed_extensions", &c.planner.max_failed_extensions, 0, 1e9},
+      {"planner", "rs_connect_tries", &c.planner.rs_connect_tries, 1, 1e6},
+      {"planner", "rs_rrt_iterations", &c.planner.rs_rrt_iterations, 1, 1e8},
+      {"utility", "metric", &c.utility.metric},
+      {"utility", "min_overlap", &c.utility.min_overlap, 0.0, 1.0},
+      {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp"}},
+      {"utility", "distance_lambda", &c.utility.distance_lambda, 0.0, 1e6},
+      {"utility", "full_rays", &c.utility.full_rays},
+      {"registration", "enabled", &c.registration.enabled},
+      {"registration", "max_iterations", &c.registration.max_iterations, 1, 10000},
+      {"registration", "max_correspondence", &c.registration.max_correspondence, 0.0, 10, true},
+      {"registration", "convergence_translation", &c.registration.convergence_translation, 0.0, 1},
+      {"registration", "convergence_rotation", &c.registration.convergence_rotation, 0.0, 1},
+      {"registration", "min_fitness", &c.registration.min_fitness, 0.0, 1.0},
+      {"recon", "max_scans", &c.recon.max_scans, 1, 100000},
+      {"recon", "target_coverage", &c.recon.target_coverage, 0.0, 1.0},
+      {"recon", "seed", &c.recon.seed},
+      {"recon", "threads", &c.recon.threads, 0, 1024},
+  };
+}
+
+std::string where(const std::string& source, const Field& f) {
+  return source + ": key '" + f.section + "." + f.key + "'";
+}
+
+std::string formatNumber(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+std::string rangeText(const Field& f) {
+  std::string lo = f.lo == -kInf ? "-inf" : formatNumber(f.lo);
+  std::string hi = f.hi == kInf ? "inf" : formatNumber(f.hi);
+  return std::string(f.lo_open ? "(" : "[") + lo + ", " + hi + "]";
+}
+
+[[noreturn]] void badValue(const std::string& source, const Field& f, const std::string& seen, const std::string& expected) {
+  throw Error(where(source, f) + ": got '" + seen + "', expected " + expected);
+}
+
+std::string nodeText(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+double scalarAsDouble(const YAML::Node& n, const std::string& source, const Field& f) {
+  if (!n.IsScalar()) badValue(source, f, nodeText(n), "a number");
+  try {
+    std::size_t pos = 0;
+    const std::string& s = n.Scalar();
+    const double v = std::stod(s, &pos);
+    if (pos != s.size() || !std::isfinite(v)) badValue(source, f, s, "a number");
+    return v;
+  } catch (const std::logic_error&) {
+    badValue(source, f, n.Scalar(), "a number");
+  }
+}
+
+Vec3 readVec3(const YAML::Node& n, const std::string& source, const Field& f) {
+  if (!n.IsSequence() || n.size() != 3) badValue(source, f, nodeText(n), "a list of 3 numbers [x, y, z]");
+  return Vec3(scalarAsDouble(n[0], source, f), scalarAsDouble(n[1], source, f), scalarAsDouble(n[2], source, f));
+}
+
+void readField(const YAML::Node& n, const Field& f, const std::string& source) {
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, double>) {
+          *p = scalarAsDouble(n, source, f);
+        } else if constexpr (std::is_same_v<T, int>) {
+          const double v = scalarAsDouble(n, source, f);
+          if (v != std::floor(v) || std::abs(v) > 2e9) badValue(source, f, nodeText(n), "a whole number");
+          *p = static_cast<int>(v);
+        } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+          const double v = scalarAsDouble(n, source, f);
+          if (v < 0 || v != std::floor(v)) badValue(source, f, nodeText(n), "a whole number >= 0");
+          *p = std::stoull(n.Scalar());
+        } else if constexpr (std::is_same_v<T, bool>) {
+          const std::string s = n.IsScalar() ? n.Scalar() : nodeText(n);
+          if (s == "true" || s == "yes" || s == "on") *p = true;
+          else if (s == "false" || s == "no" || s == "off") *p = false;
+          else badValue(source, f, s, "true or false");
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          if (!n.IsScalar()) badValue(source, f, nodeText(n), "a string");
+          *p = n.Scalar();
+        } else if constexpr (std::is_same_v<T, Aabb>) {
+          if (!n.IsMap() || !n["min"] || !n["max"] || n.size() != 2)
+            badValue(source, f, nodeText(n), "a map {min: [x, y, z], max: [x, y, z]}");
+          p->min = readVec3(n["min"], source, f);
+          p->max = readVec3(n["max"], source, f);
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          if (!n.IsSequence()) badValue(source, f, nodeText(n), "a list of numbers");
+          p->clear();
+          for (const auto& item : n) p->push_back(scalarAsDouble(item, source, f));
+        }
+      },
+      f.ref);
+}
+
+void writeField(YAML::Emitter& e, const Field& f) {
+  e << YAML::Key << f.key << YAML::Value;
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, double>) {
+          e << formatNumber(*p);
+        } else if constexpr (std::is_same_v<T, Aabb>) {
+          e << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value << YAML::BeginSeq;
+          for (int i = 0; i < 3; ++i) e << formatNumber(p->min[i]);
+          e << YAML::EndSeq << YAML::Key << "max" << YAML::Value << YAML::BeginSeq;
+          for (int i = 0; i < 3; ++i) e << formatNumber(p->max[i]);
+          e << YAML::EndSeq << YAML::EndMap << YAML::Block;
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          e << YAML::Flow << YAML::BeginSeq;
+          for (double v : *p) e << formatNumber(v);
+          e << YAML::EndSeq << YAML::Block;
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          e << YAML::DoubleQuoted << *p;
+        } else {
+          e << *p;
+        }
+      },
+      f.ref);
+}
+
+std::string knownKeys(const std::vector<Field>& table, const std::string& section) {
+  std::string out;
+  for (const auto& f : table)
+    if (section == f.section) out += (out.empty() ? "" : ", ") + std::string(f.key);
+  return out;
+}
+
+std::string knownSections(const std::vector<Field>& table) {
+  std::string out;
+  std::set<std::string> seen;
+  for (const auto& f : table)
+    if (seen.insert(f.section).second) out += (out.empty() ? "" : ", ") + std::string(f.section);
+  return out;
+}
+
+}  // namespace
+
+Config parseConfig(const std::string& yaml_text, const std::string& source, Config base) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+  if (root.IsNull()) return base;
+  if (!root.IsMap()) throw Error(source + ": expected a map of sections at the top level");
+  auto table = fields(base);
+  for (const auto& section : root) {
+    const std::string name = section.first.as<std::string>();
+    bool known = false;
+    for (const auto& f : table) known = known || name == f.section;
+    if (!known) throw Error(source + ": unknown section '" + name + "' (sections: " + knownSections(table) + ")");
+    if (!section.second.IsMap()) throw Error(source + ": section '" + name + "' must be a map of keys");
+    for (const auto& item : section.second) {
+      const std::string key = item.first.as<std::string>();
+      const Field* field = nullptr;
+      for (const auto& f : table)
+        if (name == f.section && key == f.key) field = &f;
+      if (!field)
+        throw Error(source + ": unknown key '" + name + "." + key + "' (keys of '" + name + "': " + knownKeys(table, name) + ")");
+      readField(item.second, *field, source);
+    }
+  }
+  validateConfig(base, source);
+  return base;
+}
+
+Config loadConfig(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot open config file '" + path.string() + "': no such file or not readable");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseConfig(ss.str(), path.string());
+}
+
+void validateConfig(const Config& config, const std::string& source) {
+  Config c = config;
+  const auto table = fields(c);
+  for (const auto& f : table) {
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+            const double v = static_cast<double>(*p);
+            if (v < f.lo || v > f.hi || (f.lo_open && v == f.lo))
+              badValue(source, f, formatNumber(v), "a value in " + rangeText(f));
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            if (!f.choices.empty()) {
+              bool ok = false;
+              std::string list;
+              for (const auto& choice : f.choices) {
+                ok = ok || *p == choice;
+                list += (list.empty() ? "" : ", ") + choice;
+              }
+              if (!ok) badValue(source, f, *p, "one of: " + list);
+            } else if (p->empty()) {
+              badValue(source, f, "", "a non-empty string");
+            }
+          } else if constexpr (std::is_same_v<T, Aabb>) {
+            if (!p->valid()) badValue(source, f, "min " + formatNumber(p->min.x()) + "...", "min < max on every axis");
+          }
+        },
+        f.ref);
+  }
+  auto require = [&](bool ok, const std::string& message) {
+    if (!ok) throw Error(source + ": " + message);
+  };
+  require(c.map.unknown_min < c.map.unknown_max, "key 'map.unknown_min' must be below 'map.unknown_max'");
+  require(c.map.unknown_min <= 0.5 && c.map.unknown_max >= 0.5,
+          "the unknown interval [map.unknown_min, map.unknown_max] must contain 0.5 (never-observed voxels are unknown)");
+  require(c.map.clamp_min < c.map.unknown_min, "key 'map.clamp_min' must be below 'map.unknown_min' (else no voxel can become free)");
+  require(c.map.clamp_max > c.map.unknown_max, "key 'map.clamp_max' must be above 'map.unknown_max' (else no voxel can become occupied)");
+  require((c.map.object_box.min.array() >= c.map.workspace.min.array()).all() &&
+              (c.map.object_box.max.array() <= c.map.workspace.max.array()).all(),
+          "key 'map.object_box' must lie inside 'map.workspace'");
+  require(c.sensor.min_range < c.sensor.max_range, "key 'sensor.min_range' must be below 'sensor.max_range'");
+}
+
+std::string configToYaml(const Config& config) {
+  Config c = config;
+  const auto table = fields(c);
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  std::string current;
+  for (const auto& f : table) {
+    if (current != f.section) {
+      if (!current.empty()) e << YAML::EndMap;
+      current = f.section;
+      e << YAML::Key << current << YAML::Value << YAML::BeginMap;
+    }
+    writeField(e, f);
+  }
+  if (!current.empty()) e << YAML::EndMap;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+void applyOverride(Config& config, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  const auto dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    throw Error("--set '" + assignment + "': expected section.key=value, e.g. planner.vertices=5000");
+  const std::string section = assignment.substr(0, dot);
+  const std::string key = assignment.substr(dot + 1, eq - dot - 1);
+  const std::string value = assignment.substr(eq + 1);
+  config = parseConfig(section + ":\n  " + key + ": " + value + "\n", "--set '" + assignment + "'", config);
+}
+
+}  // namespace vantage

@@ -1,0 +1,142 @@
+#pragma once
+/// @file
+/// Configuration of a Vantage run: plain structs with a default on every member (the values of
+/// SPEC and the paper). YAML is read, validated and written in one place (config.cpp); every
+/// module takes its own section by const reference.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace vantage {
+
+/// The simulated scene: an object standing on a table (a box) on a floor at z = 0.
+struct SceneConfig {
+  /// "bunny", "sphere", "box", "torus", or the path of a mesh file (PLY, OBJ, STL, ... via assimp).
+  std::string object = "bunny";
+  double object_height = 0.30;  ///< the object is scaled to this height, metres
+  double object_x = 0.0;        ///< object centre on the table, metres
+  double object_y = 0.0;
+  double object_yaw = 0.0;      ///< rotation about world z, radians
+  double table_size_x = 0.6;    ///< table top extent, metres, centred at the origin
+  double table_size_y = 0.6;
+  double table_height = 0.43;   ///< table top, metres (the bottom of the object box)
+  bool floor = true;            ///< a floor plane at z = 0
+};
+
+/// Perspective range sensor: all rays share one origin; the sensor looks along its +x axis.
+struct SensorConfig {
+  int width = 176;            ///< rays per row (176 x 144: the MESA SwissRanger; the article's text says 176 x 174)
+  int height = 144;           ///< rows
+  double fov_h = 0.77;        ///< horizontal field of view, radians
+  double fov_v = 0.61;        ///< vertical field of view, radians
+  double min_range = 0.4;     ///< depth of view, metres
+  double max_range = 5.0;
+  double noise_sigma = 0.001; ///< Gaussian range noise, metres (0: exact ranges)
+};
+
+/// The partial model: a probabilistic occupancy octree.
+struct MapConfig {
+  double resolution = 0.02;    ///< voxel edge, metres
+  double unknown_min = 0.45;   ///< p in [unknown_min, unknown_max] is unknown
+  double unknown_max = 0.55;   ///< p < unknown_min is free, p > unknown_max occupied
+  double max_range = 1.8;      ///< scans are integrated up to this range, metres
+  double prob_hit = 0.7;       ///< sensor model
+  double prob_miss = 0.4;
+  double clamp_min = 0.12;
+  double clamp_max = 0.97;
+  bool integrate_misses = true;  ///< a ray with no return clears free space up to max_range
+  Aabb workspace{Vec3(-1.8, -1.8, 0.0), Vec3(1.8, 1.8, 2.0)};
+  Aabb object_box{Vec3(-0.4, -0.4, 0.43), Vec3(0.4, 0.4, 0.95)};  ///< W_box
+};
+
+/// Evaluation against the ground truth.
+struct EvalConfig {
+  double gt_density = 400000.0;      ///< ground-truth points per square metre of object surface
+  double coverage_threshold = 0.003; ///< metres
+  std::uint64_t gt_seed = 7;         ///< seed of the ground-truth sampling
+};
+
+/// The robot.
+struct RobotConfig {
+  /// "mobile_manipulator", "free_flyer", or the path of a URDF file.
+  std::string urdf = "mobile_manipulator";
+  /// Initial state; empty: the robot's default (for the mobile manipulator the paper's
+  /// (-1.7, 0, 0, 0, 1.57, -1.57, 0, 0)).
+  std::vector<double> initial_state;
+  double collision_resolution = 0.02;  ///< edges are checked at least every this many metres of link motion
+  double collision_margin = 0.0;       ///< extra clearance, metres
+  double translation_error = 0.0;      ///< positioning error of the simulated robot: sigma, metres
+  double rotation_error = 0.0;         ///< sigma, radians
+};
+
+/// The NBVS planner (ORT or RS).
+struct PlannerConfig {
+  std::string planner = "ort";     ///< "ort" or "rs"
+  int vertices = 10000;            ///< K: tree vertices (ORT) or samples (RS)
+  double step = 0.3;               ///< maximum step of one extension, in the weighted state distance
+  double time_budget_s = 0.0;      ///< 0: no time limit
+  int max_failed_extensions = 0;   ///< stop after this many failed extensions in a row; 0: 10 * K
+  int rs_connect_tries = 20;       ///< RS: best samples tried for connection
+  int rs_rrt_iterations = 5000;    ///< RS: iterations of each bidirectional RRT
+};
+
+/// The utility g(x) = p(x) r(x) d(x) I(x) (paper, equation 1).
+struct UtilityConfig {
+  std::string metric = "fig";      ///< information metric by name
+  double min_overlap = 0.5;        ///< registration factor: overlap = occ / (occ + vuv) must reach this
+  std::string distance = "none";   ///< "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L)
+  double distance_lambda = 1.0;
+  bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
+};
+
+/// Scan-to-model registration (point-to-plane ICP).
+struct RegistrationConfig {
+  bool enabled = true;
+  int max_iterations = 30;
+  double max_correspondence = 0.02;  ///< metres
+  double convergence_translation = 1e-5;  ///< metres per iteration
+  double convergence_rotation = 1e-5;     ///< radians per iteration
+  double min_fitness = 0.3;          ///< fraction of scan points with a correspondence to accept
+};
+
+/// The reconstruction loop (paper, Algorithm 1).
+struct ReconConfig {
+  int max_scans = 25;
+  double target_coverage = 0.0;  ///< stop once surface coverage reaches this fraction; 0: off
+  std::uint64_t seed = 1;
+  int threads = 0;               ///< 0: all cores
+};
+
+struct Config {
+  SceneConfig scene;
+  SensorConfig sensor;
+  MapConfig map;
+  EvalConfig eval;
+  RobotConfig robot;
+  PlannerConfig planner;
+  UtilityConfig utility;
+  RegistrationConfig registration;
+  ReconConfig recon;
+};
+
+/// Reads a YAML config over the defaults: every key is optional, unknown keys are errors.
+/// Throws vantage::Error naming the file, the key, the bad value and what is allowed.
+Config loadConfig(const std::filesystem::path& path);
+
+/// Parses YAML text (`source` names it in errors) over `base`.
+Config parseConfig(const std::string& yaml_text, const std::string& source, Config base = {});
+
+/// Checks ranges and cross-field rules; throws vantage::Error naming `source`, the key and the allowed range.
+void validateConfig(const Config& config, const std::string& source = "config");
+
+/// The full effective config as YAML (every key, so a run can be repeated from it).
+std::string configToYaml(const Config& config);
+
+/// Sets one value from a "section.key=value" override (as the CLI's --set); throws on unknown keys.
+void applyOverride(Config& config, const std::string& assignment);
+
+}  // namespace vantage

@@ -1,0 +1,72 @@
+#pragma once
+/// @file
+/// The abstract vocabulary between a robot and an NBVS planner (in the manner of OMPL's
+/// SpaceInformation): what a planner may ask of the robot, and how it asks for vertex scores.
+/// A state is a contiguous array of dimension() doubles. The robot module implements
+/// PlanningContext for URDF robots; the planning tests implement it for toy robots; the
+/// utility (recon) implements VertexEvaluator.
+
+#include <span>
+#include <vector>
+
+#include "core/rng.h"
+#include "core/types.h"
+
+namespace vantage {
+
+class PlanningContext {
+ public:
+  virtual ~PlanningContext() = default;
+
+  [[nodiscard]] virtual int dimension() const = 0;
+
+  /// A state drawn uniformly within the state bounds (not necessarily valid).
+  virtual void sampleUniform(Rng& rng, double* out) const = 0;
+
+  /// Weighted distance: sqrt(sum_i (w_i d_i)^2), d_i = b_i - a_i, wrapped to [-pi, pi) where
+  /// wrapsAround()[i]. Nearest-neighbour structures rely on exactly this form.
+  [[nodiscard]] virtual double distance(const double* a, const double* b) const = 0;
+  [[nodiscard]] virtual const std::vector<double>& distanceWeights() const = 0;
+  [[nodiscard]] virtual const std::vector<bool>& wrapsAround() const = 0;
+
+  /// NewState of the paper's Algorithm 3: from `from` toward `toward`, a step of at most
+  /// `max_step` (weighted distance) that the robot can actually make (a differential drive never
+  /// moves sideways). Writes the reached state to `out`; returns false when no motion is
+  /// possible. Does not check collisions.
+  virtual bool steer(const double* from, const double* toward, double max_step, double* out) const = 0;
+
+  /// The state at fraction t in [0, 1] of the edge from -> to produced by steer() (replays the
+  /// robot's motion, e.g. an arc of the differential drive).
+  virtual void interpolate(const double* from, const double* to, double t, double* out) const = 0;
+
+  /// Within limits and collision free.
+  [[nodiscard]] virtual bool isStateValid(const double* x) const = 0;
+  /// Every state along the edge from -> to (as interpolate() replays it) is valid, checked at
+  /// the robot's collision resolution; `from` is assumed valid.
+  [[nodiscard]] virtual bool isMotionValid(const double* from, const double* to) const = 0;
+
+  /// Pose of the sensor frame in the world (looks along its +x axis).
+  [[nodiscard]] virtual Pose sensorPose(const double* x) const = 0;
+
+  /// Seconds to move along the edge from -> to under the joint velocity limits.
+  [[nodiscard]] virtual double motionTime(const double* from, const double* to) const = 0;
+};
+
+/// One vertex to score: its state, the sensor pose there and the length of its tree path from
+/// the root (weighted distance, for the distance factor d(x)).
+struct VertexQuery {
+  const double* state = nullptr;
+  Pose sensor_pose = Pose::Identity();
+  double path_length = 0.0;
+};
+
+/// Scores vertices with the utility g(x) (paper, equation 1). Scores must not depend on the
+/// order or grouping of the queries, so planners may batch them and evaluate in parallel.
+class VertexEvaluator {
+ public:
+  virtual ~VertexEvaluator() = default;
+  /// Writes one score per query into `scores` (same size).
+  virtual void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const = 0;
+};
+
+}  // namespace vantage

@@ -1,0 +1,59 @@
+#pragma once
+/// @file
+/// A dense snapshot of the partial model over the object box W_box plus a one-voxel border, in
+/// flat arrays, rebuilt once per scan. Metrics trace rays through it and the collision checker
+/// reads its obstacles from it: a flat grid costs a few ns per voxel step where the octree costs
+/// tens. Cells coincide with the octree's voxels.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/types.h"
+
+namespace vantage::map {
+
+/// Class of a voxel by occupancy probability p (thresholds in MapConfig).
+enum class VoxelClass : std::uint8_t {
+  kFree = 0,      ///< p < unknown_min
+  kUnknown = 1,   ///< unknown_min <= p <= unknown_max, or never observed inside W_box
+  kOccupied = 2,  ///< p > unknown_max
+};
+
+/// Flags per cell (bit set).
+enum CellFlag : std::uint8_t {
+  kFlagVisibleUnknown = 1,  ///< unknown and 6-adjacent to a free cell
+  kFlagInBox = 2,           ///< inside W_box (not the border)
+};
+
+struct DenseGrid {
+  Vec3 origin = Vec3::Zero();  ///< world position of the min corner of cell (0, 0, 0), metres
+  double resolution = 0.02;    ///< cell edge, metres
+  int nx = 0, ny = 0, nz = 0;  ///< cells per axis (x varies fastest in the arrays)
+  std::vector<VoxelClass> cls;      ///< class per cell
+  std::vector<std::uint8_t> flags;  ///< CellFlag bits per cell
+  std::vector<float> probability;   ///< occupancy probability per cell
+  std::vector<float> entropy;       ///< H(p) = -p ln p - (1-p) ln(1-p) per cell, nats
+
+  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
+  [[nodiscard]] std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
+  }
+  [[nodiscard]] bool inside(int i, int j, int k) const {
+    return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz;
+  }
+  /// Cell holding world point p (may be outside the grid: check with inside()).
+  void cellOf(const Vec3& p, int& i, int& j, int& k) const {
+    const Vec3 c = (p - origin) / resolution;
+    i = static_cast<int>(std::floor(c.x()));
+    j = static_cast<int>(std::floor(c.y()));
+    k = static_cast<int>(std::floor(c.z()));
+  }
+  [[nodiscard]] Vec3 cellCenter(int i, int j, int k) const {
+    return origin + resolution * Vec3(i + 0.5, j + 0.5, k + 0.5);
+  }
+  [[nodiscard]] Aabb bounds() const {
+    return {origin, origin + resolution * Vec3(nx, ny, nz)};
+  }
+};
+
+}  // namespace vantage::map

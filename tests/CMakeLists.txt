@@ -1,0 +1,7 @@
+include(GoogleTest)
+# tests/ mirrors src/: one folder per module.
+foreach(module IN LISTS VANTAGE_MODULES ITEMS cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

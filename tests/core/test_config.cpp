@@ -1,0 +1,137 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/config.h"
+#include "core/error.h"
+
+using vantage::Config;
+using vantage::Error;
+using vantage::parseConfig;
+
+namespace {
+
+/// The message of the vantage::Error thrown by parsing `yaml`, or "" if none.
+std::string errorOf(const std::string& yaml) {
+  try {
+    parseConfig(yaml, "test.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, DefaultsAreTheSpecValues) {
+  const Config c;
+  EXPECT_EQ(c.sensor.width, 176);
+  EXPECT_EQ(c.sensor.height, 144);
+  EXPECT_DOUBLE_EQ(c.sensor.fov_h, 0.77);
+  EXPECT_DOUBLE_EQ(c.sensor.fov_v, 0.61);
+  EXPECT_DOUBLE_EQ(c.map.resolution, 0.02);
+  EXPECT_DOUBLE_EQ(c.map.unknown_min, 0.45);
+  EXPECT_DOUBLE_EQ(c.map.unknown_max, 0.55);
+  EXPECT_DOUBLE_EQ(c.map.max_range, 1.8);
+  EXPECT_DOUBLE_EQ(c.map.object_box.min.z(), 0.43);
+  EXPECT_DOUBLE_EQ(c.map.object_box.max.z(), 0.95);
+  EXPECT_EQ(c.planner.vertices, 10000);
+  EXPECT_EQ(c.recon.max_scans, 25);
+  EXPECT_EQ(c.utility.metric, "fig");
+  EXPECT_NO_THROW(vantage::validateConfig(c));
+}
+
+TEST(Config, ReadsKeysOverDefaults) {
+  const Config c = parseConfig("sensor:\n  height: 174\nplanner:\n  vertices: 2500\n  planner: rs\n", "t");
+  EXPECT_EQ(c.sensor.height, 174);
+  EXPECT_EQ(c.sensor.width, 176);
+  EXPECT_EQ(c.planner.vertices, 2500);
+  EXPECT_EQ(c.planner.planner, "rs");
+}
+
+TEST(Config, ReadsBoxesAndLists) {
+  const Config c = parseConfig(
+      "map:\n  object_box: {min: [-0.2, -0.2, 0.5], max: [0.2, 0.2, 0.9]}\n"
+      "robot:\n  initial_state: [1, 2, 3]\n",
+      "t");
+  EXPECT_DOUBLE_EQ(c.map.object_box.min.x(), -0.2);
+  EXPECT_DOUBLE_EQ(c.map.object_box.max.z(), 0.9);
+  ASSERT_EQ(c.robot.initial_state.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.robot.initial_state[2], 3.0);
+}
+
+TEST(Config, UnknownKeyNamesFileKeyAndKnownKeys) {
+  const std::string msg = errorOf("sensor:\n  widht: 100\n");
+  EXPECT_NE(msg.find("test.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sensor.widht"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("width"), std::string::npos) << msg;
+}
+
+TEST(Config, UnknownSectionIsAnError) {
+  const std::string msg = errorOf("sensr:\n  width: 100\n");
+  EXPECT_NE(msg.find("unknown section 'sensr'"), std::string::npos) << msg;
+}
+
+TEST(Config, OutOfRangeNamesKeyValueAndRange) {
+  const std::string msg = errorOf("map:\n  resolution: -0.5\n");
+  EXPECT_NE(msg.find("map.resolution"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("-0.5"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("[0.001, 1]"), std::string::npos) << msg;
+}
+
+TEST(Config, WrongTypeIsAnError) {
+  EXPECT_NE(errorOf("sensor:\n  width: wide\n").find("expected a number"), std::string::npos);
+  EXPECT_NE(errorOf("sensor:\n  width: 10.5\n").find("whole number"), std::string::npos);
+  EXPECT_NE(errorOf("map:\n  integrate_misses: maybe\n").find("true or false"), std::string::npos);
+  EXPECT_NE(errorOf("map:\n  object_box: [1, 2]\n").find("min: [x, y, z]"), std::string::npos);
+}
+
+TEST(Config, ChoicesAreListed) {
+  const std::string msg = errorOf("utility:\n  distance: far\n");
+  EXPECT_NE(msg.find("none, inverse, exp"), std::string::npos) << msg;
+}
+
+TEST(Config, CrossFieldRules) {
+  EXPECT_NE(errorOf("map:\n  unknown_min: 0.6\n  unknown_max: 0.7\n").find("contain 0.5"), std::string::npos);
+  EXPECT_NE(errorOf("map:\n  object_box: {min: [-3, 0, 0], max: [0, 1, 1]}\n").find("inside"), std::string::npos);
+  EXPECT_NE(errorOf("sensor:\n  min_range: 6\n").find("min_range"), std::string::npos);
+}
+
+TEST(Config, InvalidYamlGivesLine) {
+  const std::string msg = errorOf("sensor:\n  width: [1,\n");
+  EXPECT_NE(msg.find("not valid YAML"), std::string::npos) << msg;
+}
+
+TEST(Config, YamlRoundTripKeepsEveryValue) {
+  Config c;
+  c.sensor.height = 174;
+  c.map.object_box.max.z() = 1.0;
+  c.robot.initial_state = {0.1, -0.2};
+  c.utility.metric = "sig";
+  c.recon.seed = 12345678901234ULL;
+  const Config back = parseConfig(vantage::configToYaml(c), "roundtrip");
+  EXPECT_EQ(back.sensor.height, 174);
+  EXPECT_DOUBLE_EQ(back.map.object_box.max.z(), 1.0);
+  EXPECT_EQ(back.robot.initial_state, c.robot.initial_state);
+  EXPECT_EQ(back.utility.metric, "sig");
+  EXPECT_EQ(back.recon.seed, 12345678901234ULL);
+  EXPECT_EQ(vantage::configToYaml(back), vantage::configToYaml(c));
+}
+
+TEST(Config, Overrides) {
+  Config c;
+  vantage::applyOverride(c, "planner.vertices=5000");
+  EXPECT_EQ(c.planner.vertices, 5000);
+  EXPECT_THROW(vantage::applyOverride(c, "planner.verts=5"), Error);
+  EXPECT_THROW(vantage::applyOverride(c, "vertices"), Error);
+}
+
+TEST(Config, MissingFileIsAnError) {
+  try {
+    vantage::loadConfig("/nonexistent/file.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/file.yaml"), std::string::npos);
+  }
+}
