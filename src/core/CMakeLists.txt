@@ -1,4 +1,5 @@
 vantage_module(core
-  SOURCES atomic_file.cpp config.cpp ply.cpp
+  SOURCES atomic_file.cpp config.cpp paths.cpp ply.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)
+target_compile_definitions(vantage_core PRIVATE VANTAGE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
