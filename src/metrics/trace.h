@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// One ray-tracing pass per candidate view through the dense snapshot of the partial model,
+/// gathering everything every information metric and the registration factor need (paper,
+/// "View/state evaluation", equations 2-9). A metric is then a cheap function of ViewStats.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/types.h"
+#include "map/dense_grid.h"
+#include "metrics/view_rays.h"
+
+namespace vantage::metrics {
+
+/// What one view's rays touch. A ray r walks (Amanatides-Woo) from the sensor origin through the
+/// cells M_r it passes, clipped to the grid, and stops after the first occupied cell (which
+/// belongs to M_r), at max_range, or where it leaves the grid. f(x) is the union of the M_r
+/// (equation 4). "Unknown" means cls == kUnknown; H is the grid's per-cell entropy (equation 2).
+struct ViewStats {
+  /// FIG, equation 3: sum of H over the SET of unknown cells in f(x), each cell once. Nats.
+  double fig = 0.0;
+  /// SIG, equation 5: sum over rays of H over every cell of M_r, a cell touched by k rays
+  /// counted k times. As in the paper, all touched cells count (free and occupied cells carry
+  /// their own, smaller, entropy), not only unknown ones. Nats.
+  double sig = 0.0;
+  /// VUV, equations 6-7: unique cells of f(x) flagged kFlagVisibleUnknown (unknown and
+  /// 6-adjacent to a free cell).
+  std::int64_t vuv = 0;
+  /// RSV, equations 8-9 (rear side voxels, Isler et al. 2016): number of rays that stop at an
+  /// occupied cell whose next cell along the ray (the cell Amanatides-Woo would enter next)
+  /// lies inside the grid and is unknown. Counted per ray, so a rear cell behind several rays
+  /// counts several times, as in equation 8.
+  std::int64_t rsv = 0;
+  /// Occlusion aware (Isler et al. 2016): sum over rays of sum over unknown cells j of M_r of
+  /// P_v(j) H(j), with visibility P_v(j) = prod over the cells k before j on the ray of (1 - p_k).
+  /// Nats.
+  double occlusion_aware = 0.0;
+  /// Unobserved voxel (Isler et al. 2016): sum over rays of sum over unknown cells j of M_r of
+  /// P_v(j), the visibility-weighted count of unknown cells.
+  double unobserved_voxel = 0.0;
+  std::int64_t occupied = 0;  ///< unique occupied cells in f(x) (each ray hits at most one)
+  std::int64_t unknown = 0;   ///< unique unknown cells in f(x)
+  std::int64_t touched = 0;   ///< unique cells in f(x)
+  std::int64_t rays = 0;      ///< rays cast (including those that miss the grid)
+  std::int64_t rays_in_grid = 0;  ///< rays that touch at least one cell
+  std::int64_t steps = 0;     ///< cell visits over all rays (the sum of |M_r|)
+};
+
+/// Per-thread scratch reused across views: per-cell visit marks as a generation counter (a cell
+/// is touched in this view when its mark equals the current generation), so no set is built and
+/// nothing is cleared between views. One per thread; not shared.
+struct TraceScratch {
+  std::vector<std::uint32_t> marks;
+  std::uint32_t generation = 0;
+};
+
+/// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.
+/// `max_range` in metres (MapConfig::max_range, 1.8 by default). Throws vantage::Error when the
+/// grid's arrays do not match its dimensions or max_range is not positive.
+ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                TraceScratch& scratch);
+
+/// Which rays of a ViewRays to trace.
+enum class RayChoice : std::uint8_t {
+  kAdaptive,  ///< ViewRays::forView(): the sparsest subset with spacing <= max_spacing_voxels at the grid
+  kFull,      ///< every sensor ray
+};
+
+/// trace() with the ray set chosen from `rays` for this view.
+ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays, double max_range,
+                TraceScratch& scratch, RayChoice choice = RayChoice::kAdaptive);
+
+/// Registration overlap of SPEC section 6: occupied / (occupied + vuv) among the cells the view
+/// touches; 0 when both are 0. The registration factor r(x) is 1 when this reaches
+/// UtilityConfig::min_overlap.
+double overlap(const ViewStats& stats);
+
+}  // namespace vantage::metrics

@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "core/error.h"
+#include "metrics/metric.h"
+
+namespace vantage::metrics {
+namespace {
+
+TEST(MetricRegistry, EveryNameMakesItsMetric) {
+  const std::vector<std::string> names = metricNames();
+  const std::vector<std::string> expected = {"fig", "sig", "vuv", "rsv", "occlusion_aware", "unobserved_voxel"};
+  EXPECT_EQ(names, expected);
+  for (const std::string& n : names) {
+    const auto m = makeMetric(n);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->name(), n);
+    EXPECT_FALSE(m->description().empty());
+  }
+}
+
+TEST(MetricRegistry, UnknownNameListsTheValidOnes) {
+  try {
+    (void)makeMetric("FIG2");
+    FAIL() << "expected vantage::Error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("'FIG2'"), std::string::npos) << msg;
+    for (const std::string& n : metricNames()) EXPECT_NE(msg.find(n), std::string::npos) << n;
+  }
+  EXPECT_THROW((void)makeMetric(""), Error);
+  EXPECT_THROW((void)makeMetric("Fig"), Error);  // names are case-sensitive
+}
+
+TEST(MetricRegistry, EachMetricReadsItsOwnField) {
+  ViewStats s;
+  s.fig = 1.5;
+  s.sig = 2.5;
+  s.vuv = 7;
+  s.rsv = 11;
+  s.occlusion_aware = 0.25;
+  s.unobserved_voxel = 0.75;
+  EXPECT_EQ(makeMetric("fig")->value(s), 1.5);
+  EXPECT_EQ(makeMetric("sig")->value(s), 2.5);
+  EXPECT_EQ(makeMetric("vuv")->value(s), 7.0);
+  EXPECT_EQ(makeMetric("rsv")->value(s), 11.0);
+  EXPECT_EQ(makeMetric("occlusion_aware")->value(s), 0.25);
+  EXPECT_EQ(makeMetric("unobserved_voxel")->value(s), 0.75);
+}
+
+}  // namespace
+}  // namespace vantage::metrics

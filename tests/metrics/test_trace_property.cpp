@@ -1,0 +1,178 @@
+// Properties on random grids: the traversal visits exactly the cells a brute-force fine-step
+// walk finds, and trace() equals a plain set-based evaluation of equations 3-9.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "core/rng.h"
+#include "hand_grid.h"
+#include "metrics/detail/ray_walk.h"
+#include "metrics/trace.h"
+
+namespace vantage::metrics {
+namespace {
+
+map::DenseGrid randomGrid(Rng& rng, double p_free, double p_occupied) {
+  map::DenseGrid g = testing::makeGrid(20, 17, 13, 0.05, Vec3(-0.3, 0.1, 0.2));
+  for (float& p : g.probability) {
+    const double u = rng.uniform();
+    p = u < p_free ? static_cast<float>(rng.uniform(0.12, 0.44))
+                   : (u < p_free + p_occupied ? static_cast<float>(rng.uniform(0.56, 0.97))
+                                              : static_cast<float>(rng.uniform(0.45, 0.55)));
+  }
+  testing::finalize(g, true);
+  return g;
+}
+
+Vec3 randomUnit(Rng& rng) {
+  for (;;) {
+    const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    if (v.norm() > 0.1 && v.norm() <= 1.0) return v.normalized();
+  }
+}
+
+struct Cell {
+  int i, j, k;
+  bool operator==(const Cell&) const = default;
+};
+
+Cell cellFromIndex(const map::DenseGrid& g, std::size_t c) {
+  return {static_cast<int>(c % g.nx), static_cast<int>((c / g.nx) % g.ny), static_cast<int>(c / (g.nx * g.ny))};
+}
+
+// Length of the part of segment [0, max_range] of the ray inside cell c, metres.
+double chord(const map::DenseGrid& g, const Cell& c, const Vec3& o, const Vec3& d, double max_range) {
+  double t0 = 0.0, t1 = max_range;
+  const int idx[3] = {c.i, c.j, c.k};
+  for (int a = 0; a < 3; ++a) {
+    const double lo = g.origin[a] + idx[a] * g.resolution, hi = lo + g.resolution;
+    if (d[a] == 0.0) {
+      if (o[a] < lo || o[a] >= hi) return 0.0;
+      continue;
+    }
+    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return std::max(0.0, t1 - t0);
+}
+
+TEST(TraceProperty, CellSequenceMatchesFineStepReference) {
+  Rng rng(20240611);
+  const map::DenseGrid g = randomGrid(rng, 0.3, 0.03);
+  const Aabb box = g.bounds();
+  const double step = 2e-5;  // metres: 1/2500 of a cell
+  int rays_checked = 0, stopped = 0;
+  for (int r = 0; r < 300; ++r) {
+    // Half the origins inside the grid, half around it (out to 0.4 m beyond).
+    const double margin = r % 2 == 0 ? 0.0 : 0.4;
+    const Vec3 o(rng.uniform(box.min.x() - margin, box.max.x() + margin), rng.uniform(box.min.y() - margin, box.max.y() + margin),
+                 rng.uniform(box.min.z() - margin, box.max.z() + margin));
+    const Vec3 d = randomUnit(rng);
+    const double max_range = rng.uniform(0.05, 1.6);
+
+    std::vector<Cell> dda;
+    const detail::WalkResult w = detail::walkRay(g, o, d, max_range, [&](std::size_t c) {
+      dda.push_back(cellFromIndex(g, c));
+      return g.cls[c] != map::VoxelClass::kOccupied;
+    });
+    if (w.end == detail::WalkEnd::kStopped) ++stopped;
+
+    std::vector<Cell> ref;
+    for (double t = 0.5 * step; t < max_range; t += step) {
+      int i, j, k;
+      g.cellOf(o + t * d, i, j, k);
+      if (!g.inside(i, j, k)) {
+        if (!ref.empty()) break;  // left the (convex) grid
+        continue;
+      }
+      const Cell c{i, j, k};
+      if (!ref.empty() && ref.back() == c) continue;
+      ref.push_back(c);
+      if (g.cls[g.index(i, j, k)] == map::VoxelClass::kOccupied) break;
+    }
+
+    // Consecutive traversal cells share a face.
+    for (std::size_t n = 1; n < dda.size(); ++n) {
+      const int dist = std::abs(dda[n].i - dda[n - 1].i) + std::abs(dda[n].j - dda[n - 1].j) +
+                       std::abs(dda[n].k - dda[n - 1].k);
+      ASSERT_EQ(dist, 1) << "ray " << r;
+    }
+    // The reference is an ordered subsequence of the traversal; the traversal may only add cells
+    // whose chord is too short for the fine step to sample (rays grazing an edge or corner).
+    std::size_t m = 0;
+    for (const Cell& c : dda) {
+      if (m < ref.size() && ref[m] == c) {
+        ++m;
+      } else {
+        EXPECT_LT(chord(g, c, o, d, max_range), 2 * step) << "ray " << r << " extra cell " << c.i << " " << c.j << " " << c.k;
+      }
+    }
+    EXPECT_EQ(m, ref.size()) << "ray " << r << ": traversal misses reference cells";
+    if (!ref.empty()) ++rays_checked;
+  }
+  EXPECT_GT(rays_checked, 170);  // the inside half and some of the others
+  EXPECT_GT(stopped, 10);        // and some stop at an occupied cell
+}
+
+TEST(TraceProperty, TraceEqualsSetBasedEvaluationAndFigAtMostSig) {
+  Rng rng(99);
+  const map::DenseGrid g = randomGrid(rng, 0.4, 0.02);
+  SensorConfig s;
+  s.width = 24;
+  s.height = 18;
+  const ViewRays rays(s);
+  TraceScratch scratch;
+  const Vec3 centre = g.bounds().center();
+  for (int view = 0; view < 30; ++view) {
+    const Vec3 o = centre + rng.uniform(0.0, 0.9) * randomUnit(rng);
+    const Vec3 to = centre + 0.2 * randomUnit(rng) - o;
+    const double yaw = std::atan2(to.y(), to.x()), pitch = -std::atan2(to.z(), std::hypot(to.x(), to.y()));
+    const Pose pose = poseFromXyzRpy(o.x(), o.y(), o.z(), rng.uniform(-0.3, 0.3), pitch, yaw);
+    const double max_range = 1.0;
+    const ViewStats st = trace(g, pose, rays, max_range, scratch, RayChoice::kFull);
+
+    std::set<std::size_t> cells;
+    double sig = 0.0, oa = 0.0;
+    std::int64_t rsv = 0;
+    const RaySet& set = rays.full();
+    for (int r = 0; r < set.count; ++r) {
+      const Vec3 d = pose.linear() * Vec3(set.dirs[3 * r], set.dirs[3 * r + 1], set.dirs[3 * r + 2]).cast<double>();
+      double vis = 1.0;
+      const detail::WalkResult w = detail::walkRay(g, o, d, max_range, [&](std::size_t c) {
+        cells.insert(c);
+        sig += g.entropy[c];
+        if (g.cls[c] == map::VoxelClass::kUnknown) oa += vis * g.entropy[c];
+        vis *= 1.0 - g.probability[c];
+        return g.cls[c] != map::VoxelClass::kOccupied;
+      });
+      if (w.end == detail::WalkEnd::kStopped && w.next_cell >= 0 &&
+          g.cls[static_cast<std::size_t>(w.next_cell)] == map::VoxelClass::kUnknown) {
+        ++rsv;
+      }
+    }
+    double fig = 0.0;
+    std::int64_t vuv = 0, occ = 0;
+    for (std::size_t c : cells) {
+      if (g.cls[c] == map::VoxelClass::kUnknown) fig += g.entropy[c];
+      if (g.flags[c] & map::kFlagVisibleUnknown) ++vuv;
+      if (g.cls[c] == map::VoxelClass::kOccupied) ++occ;
+    }
+    EXPECT_EQ(st.touched, static_cast<std::int64_t>(cells.size())) << view;
+    EXPECT_NEAR(st.fig, fig, 1e-9 * (1 + fig)) << view;
+    EXPECT_NEAR(st.sig, sig, 1e-9 * (1 + sig)) << view;
+    EXPECT_NEAR(st.occlusion_aware, oa, 1e-9 * (1 + oa)) << view;
+    EXPECT_EQ(st.vuv, vuv) << view;
+    EXPECT_EQ(st.occupied, occ) << view;
+    EXPECT_EQ(st.rsv, rsv) << view;
+    EXPECT_LE(st.fig, st.sig + 1e-9) << view;
+    EXPECT_LE(st.unknown, st.touched);
+  }
+}
+
+}  // namespace
+}  // namespace vantage::metrics
