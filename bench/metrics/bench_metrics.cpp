@@ -185,29 +185,36 @@ void printComparison() {
               1e3 * t_full, 1e3 * t_adapt);
   std::printf("speed-up over octomap: full x%.0f, adaptive x%.0f\n", t_oct / t_full, t_oct / t_adapt);
 
-  // Adaptive accuracy over random views around the object.
-  vantage::Rng rng(2024);
-  std::vector<double> fig_err, vuv_err, strides;
-  for (int v = 0; v < 100; ++v) {
-    Vec3 u;
-    do {
-      u = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.3, 1));
-    } while (u.norm() > 1.0 || u.norm() < 0.2);
-    const Vec3 from = kCentre + rng.uniform(0.7, 1.3) * u.normalized();
-    const Vec3 target = kCentre + Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
-    const Pose pose = lookAt(from, target, rng.uniform(-0.3, 0.3));
-    const vm::ViewStats a = vm::trace(f.grid, pose, f.rays, kMaxRange, scratch, vm::RayChoice::kFull);
-    const vm::ViewStats b = vm::trace(f.grid, pose, f.rays, kMaxRange, scratch, vm::RayChoice::kAdaptive);
-    strides.push_back(f.rays.forView(f.grid, pose.translation()).stride);
-    if (a.fig > 0) fig_err.push_back(std::abs(b.fig - a.fig) / a.fig);
-    if (a.vuv > 0) vuv_err.push_back(std::abs(static_cast<double>(b.vuv - a.vuv)) / static_cast<double>(a.vuv));
+  // Adaptive accuracy over random views around the object, for the default spacing and two
+  // denser ones.
+  for (const double spacing : {0.75, 0.5, 0.35}) {
+    const vm::ViewRays rays(vantage::SensorConfig{}, spacing);
+    vantage::Rng rng(2024);
+    std::vector<double> fig_err, vuv_err, strides, ray_frac;
+    for (int v = 0; v < 100; ++v) {
+      Vec3 u;
+      do {
+        u = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.3, 1));
+      } while (u.norm() > 1.0 || u.norm() < 0.2);
+      const Vec3 from = kCentre + rng.uniform(0.7, 1.3) * u.normalized();
+      const Vec3 target = kCentre + Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+      const Pose pose = lookAt(from, target, rng.uniform(-0.3, 0.3));
+      const vm::ViewStats a = vm::trace(f.grid, pose, rays, kMaxRange, scratch, vm::RayChoice::kFull);
+      const vm::ViewStats b = vm::trace(f.grid, pose, rays, kMaxRange, scratch, vm::RayChoice::kAdaptive);
+      strides.push_back(rays.forView(f.grid, pose.translation()).stride);
+      ray_frac.push_back(static_cast<double>(b.rays) / static_cast<double>(a.rays));
+      if (a.fig > 0) fig_err.push_back(std::abs(b.fig - a.fig) / a.fig);
+      if (a.vuv > 0) vuv_err.push_back(std::abs(static_cast<double>(b.vuv - a.vuv)) / static_cast<double>(a.vuv));
+    }
+    std::printf("adaptive (max_spacing_voxels %.2f) vs full, 100 random views 0.7-1.3 m: stride median %.0f [%.0f, %.0f], "
+                "rays %.1f %% of full\n",
+                spacing, quantile(strides, 0.5), quantile(strides, 0.0), quantile(strides, 1.0),
+                100 * quantile(ray_frac, 0.5));
+    std::printf("  relative FIG error: median %.4f, p90 %.4f, max %.4f (%zu views)\n", quantile(fig_err, 0.5),
+                quantile(fig_err, 0.9), quantile(fig_err, 1.0), fig_err.size());
+    std::printf("  relative VUV error: median %.4f, p90 %.4f, max %.4f (%zu views)\n", quantile(vuv_err, 0.5),
+                quantile(vuv_err, 0.9), quantile(vuv_err, 1.0), vuv_err.size());
   }
-  std::printf("adaptive vs full over 100 random views (0.7-1.3 m): stride median %.0f [%.0f, %.0f]\n",
-              quantile(strides, 0.5), quantile(strides, 0.0), quantile(strides, 1.0));
-  std::printf("  relative FIG error: median %.4f, p90 %.4f, max %.4f (%zu views)\n", quantile(fig_err, 0.5),
-              quantile(fig_err, 0.9), quantile(fig_err, 1.0), fig_err.size());
-  std::printf("  relative VUV error: median %.4f, p90 %.4f, max %.4f (%zu views)\n", quantile(vuv_err, 0.5),
-              quantile(vuv_err, 0.9), quantile(vuv_err, 1.0), vuv_err.size());
   std::fflush(stdout);
 }
 
