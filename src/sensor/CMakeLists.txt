@@ -1,0 +1,3 @@
+vantage_module(sensor
+  SOURCES range_sensor.cpp scan.cpp
+  PUBLIC_DEPS vantage::core)

@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// One range scan and its conversion into the rays the partial model integrates.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/types.h"
+#include "sensor/range_sensor.h"
+
+namespace vantage::sensor {
+
+/// Outcome of one sensor ray.
+enum class RayStatus : std::uint8_t {
+  kHit = 0,       ///< a surface within [min_range, max_range]
+  kNoReturn = 1,  ///< nothing within max_range
+  kTooNear = 2,   ///< the first surface met is closer than min_range
+};
+
+/// One scan: per-ray results plus the hit points (in ray order).
+struct Scan {
+  Pose sensor_pose = Pose::Identity();  ///< sensor frame -> world
+  std::vector<float> range;             ///< per ray, metres along the unit ray; NaN unless kHit
+  std::vector<RayStatus> status;        ///< per ray
+  PointCloud points_world;              ///< one point per kHit ray, world frame, metres
+  PointCloud points_sensor;             ///< the same points in the sensor frame
+  std::vector<int> ray_of_point;        ///< ray index of each point (increasing)
+  std::vector<std::uint8_t> geometry_of_point;  ///< which scene part each point lies on (sim: 0 object, 1 table, 2 floor)
+
+  [[nodiscard]] std::size_t hitCount() const { return points_world.size(); }
+};
+
+/// Rays for the partial model's integrate(origin, endpoints, hit): free space is cleared from
+/// `origin` to every endpoint, and endpoints with hit = 1 are marked occupied.
+struct IntegrationRays {
+  Vec3 origin = Vec3::Zero();    ///< sensor position, world frame, metres
+  PointCloud endpoints;          ///< world frame, metres
+  std::vector<std::uint8_t> hit; ///< 1: endpoint is a measured surface; 0: free up to it
+};
+
+/// Converts a scan into integration rays, in ray order: a hit within `max_range` gives its point
+/// with hit = 1; a hit beyond `max_range` gives the point at `max_range` along its ray with
+/// hit = 0; a kNoReturn ray gives the point at `max_range` with hit = 0 if `include_misses`, and
+/// nothing otherwise; kTooNear rays give nothing. Throws vantage::Error if the scan does not
+/// match the sensor or max_range <= 0.
+IntegrationRays integrationRays(const Scan& scan, const RangeSensor& sensor, double max_range, bool include_misses);
+
+}  // namespace vantage::sensor
