@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// Triangle meshes of the simulated scene: loaded from files (via assimp) or built procedurally.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace vantage::sim {
+
+/// An indexed triangle mesh (counter-clockwise faces seen from outside), metres once placed.
+struct TriangleMesh {
+  std::vector<Vec3f> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+
+  /// Bounding box of the vertices (all zero for an empty mesh).
+  [[nodiscard]] Aabb bounds() const;
+  /// Total surface area, square units.
+  [[nodiscard]] double area() const;
+  [[nodiscard]] bool empty() const { return triangles.empty(); }
+  /// The three corners of triangle `t`.
+  [[nodiscard]] std::array<Vec3, 3> corners(std::size_t t) const;
+};
+
+/// `mesh` with every vertex mapped by `transform`.
+TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Affine3d& transform);
+/// Concatenation of two meshes.
+TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b);
+
+/// Loads every mesh of a file (PLY, OBJ, STL and the other formats assimp reads), triangulated
+/// and merged into one. Throws vantage::Error naming the file if it is missing, unreadable, of
+/// an unsupported format (with assimp's reason) or holds no triangles.
+TriangleMesh loadMesh(const std::filesystem::path& path);
+
+/// Icosphere centred at the origin: an icosahedron subdivided `subdivisions` times (20 * 4^s
+/// faces), vertices on the sphere of `radius`.
+TriangleMesh makeSphere(double radius, int subdivisions);
+/// Axis-aligned box centred at the origin, 12 triangles.
+TriangleMesh makeBox(const Vec3& size);
+/// Torus about the z axis, centred at the origin: tube centre radius `major_radius`, tube
+/// radius `minor_radius` (< major_radius).
+TriangleMesh makeTorus(double major_radius, double minor_radius, int major_segments = 64, int minor_segments = 32);
+/// Closed cylinder about the z axis, centred at the origin.
+TriangleMesh makeCylinder(double radius, double height, int segments = 64);
+
+/// The scene object by name: "bunny" (data_dir/objects/bunny.ply; fetched by scripts/setup.sh),
+/// "sphere", "box", "torus", "cylinder" (procedural, about 1 unit tall), else the path of a mesh
+/// file (relative paths as given). Throws vantage::Error as loadMesh, and says how to get the bunny.
+TriangleMesh resolveObject(const std::string& name_or_path, const std::filesystem::path& data_dir);
+
+}  // namespace vantage::sim
