@@ -4,6 +4,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -32,6 +33,7 @@ void checkDevice(RTCDevice device, const char* what) {
 
 // Rays per task: large enough to amortise scheduling, small enough to balance 2-8 cores.
 constexpr std::size_t kGrain = 512;
+constexpr std::size_t kPacket = 16;
 
 }  // namespace
 
@@ -107,34 +109,45 @@ void RayCaster::cast(const CastRequest& request, std::span<float> range, std::sp
   float* out_range = range.data();
   std::uint8_t* out_geom = geometry.data();
 
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& chunk) {
+  // Packets of kPacket consecutive rays: a sensor row is coherent, which packet traversal exploits.
+  const std::size_t packets = (n + kPacket - 1) / kPacket;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, packets, kGrain / kPacket), [&](const tbb::blocked_range<std::size_t>& chunk) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    for (std::size_t i = chunk.begin(); i < chunk.end(); ++i) {
-      const Eigen::Vector3f d = rotation * dirs[i];
-      RTCRayHit rh;
-      rh.ray.org_x = origin.x();
-      rh.ray.org_y = origin.y();
-      rh.ray.org_z = origin.z();
-      rh.ray.tnear = tnear;
-      rh.ray.dir_x = d.x();
-      rh.ray.dir_y = d.y();
-      rh.ray.dir_z = d.z();
-      rh.ray.time = 0.0f;
-      rh.ray.tfar = tfar;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene, &context, &rh);
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-        out_range[i] = kInf;
-        out_geom[i] = kNoGeometry;
-      } else {
-        out_range[i] = rh.ray.tfar;
-        out_geom[i] = static_cast<std::uint8_t>(rh.hit.geomID);
+    alignas(64) int valid[kPacket];
+    alignas(64) RTCRayHit16 rh;
+    for (std::size_t packet = chunk.begin(); packet < chunk.end(); ++packet) {
+      const std::size_t first = packet * kPacket;
+      const std::size_t count = std::min(kPacket, n - first);
+      for (std::size_t k = 0; k < kPacket; ++k) {
+        const Eigen::Vector3f d = k < count ? Eigen::Vector3f(rotation * dirs[first + k]) : Eigen::Vector3f::UnitX();
+        valid[k] = k < count ? -1 : 0;
+        rh.ray.org_x[k] = origin.x();
+        rh.ray.org_y[k] = origin.y();
+        rh.ray.org_z[k] = origin.z();
+        rh.ray.tnear[k] = tnear;
+        rh.ray.dir_x[k] = d.x();
+        rh.ray.dir_y[k] = d.y();
+        rh.ray.dir_z[k] = d.z();
+        rh.ray.time[k] = 0.0f;
+        rh.ray.tfar[k] = tfar;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = static_cast<unsigned>(k);
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, scene, &context, &rh);
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t i = first + k;
+        if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+          out_range[i] = kInf;
+          out_geom[i] = kNoGeometry;
+        } else {
+          out_range[i] = rh.ray.tfar[k];
+          out_geom[i] = static_cast<std::uint8_t>(rh.hit.geomID[k]);
+        }
       }
     }
   });

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -42,10 +43,12 @@ sensor::Scan Simulator::scan(const Pose& sensor_pose, Rng& rng) const {
   const auto max_range = static_cast<float>(config.max_range);
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
   const std::size_t blocks = (n + kNoiseBlock - 1) / kNoiseBlock;
+  std::vector<std::size_t> block_hits(blocks + 1, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t b = r.begin(); b < r.end(); ++b) {
       Rng noise = noise_base.split(b);
       const std::size_t end = std::min(n, (b + 1) * kNoiseBlock);
+      std::size_t hits = 0;
       for (std::size_t i = b * kNoiseBlock; i < end; ++i) {
         const float t = scan.range[i];
         if (!(t <= max_range)) {
@@ -57,28 +60,38 @@ sensor::Scan Simulator::scan(const Pose& sensor_pose, Rng& rng) const {
         } else {
           scan.status[i] = RayStatus::kHit;
           if (sigma > 0.0) scan.range[i] = static_cast<float>(std::max(0.0, t + sigma * noise.normal()));
+          ++hits;
         }
       }
+      block_hits[b + 1] = hits;
     }
   });
 
-  std::size_t hits = 0;
-  for (RayStatus s : scan.status) hits += s == RayStatus::kHit ? 1 : 0;
-  scan.points_world.reserve(hits);
-  scan.points_sensor.reserve(hits);
-  scan.ray_of_point.reserve(hits);
-  scan.geometry_of_point.reserve(hits);
+  // Points in ray order: block b writes from the number of hits in blocks before it.
+  for (std::size_t b = 0; b < blocks; ++b) block_hits[b + 1] += block_hits[b];
+  const std::size_t hits = block_hits[blocks];
+  scan.points_world.resize(hits);
+  scan.points_sensor.resize(hits);
+  scan.ray_of_point.resize(hits);
+  scan.geometry_of_point.resize(hits);
   const Eigen::Matrix3d rotation = sensor_pose.linear();
   const Vec3 origin = sensor_pose.translation();
   const auto& dirs = sensor_.directions();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (scan.status[i] != RayStatus::kHit) continue;
-    const Vec3 p = dirs[i].cast<double>() * static_cast<double>(scan.range[i]);
-    scan.points_sensor.push_back(p.cast<float>());
-    scan.points_world.push_back((origin + rotation * p).cast<float>());
-    scan.ray_of_point.push_back(static_cast<int>(i));
-    scan.geometry_of_point.push_back(geometry[i]);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      std::size_t p = block_hits[b];
+      const std::size_t end = std::min(n, (b + 1) * kNoiseBlock);
+      for (std::size_t i = b * kNoiseBlock; i < end; ++i) {
+        if (scan.status[i] != RayStatus::kHit) continue;
+        const Vec3 q = dirs[i].cast<double>() * static_cast<double>(scan.range[i]);
+        scan.points_sensor[p] = q.cast<float>();
+        scan.points_world[p] = (origin + rotation * q).cast<float>();
+        scan.ray_of_point[p] = static_cast<int>(i);
+        scan.geometry_of_point[p] = geometry[i];
+        ++p;
+      }
+    }
+  });
   return scan;
 }
 
