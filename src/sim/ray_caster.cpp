@@ -87,6 +87,7 @@ void RayCaster::cast(const CastRequest& request, CastResult& result) const {
 }
 
 void RayCaster::cast(const CastRequest& request, std::span<float> range, std::span<std::uint8_t> geometry) const {
+  if (!impl_) throw Error("RayCaster::cast: this RayCaster was moved from");
   const std::size_t n = request.directions.size();
   if (range.size() != n || geometry.size() != n)
     throw Error("RayCaster::cast: " + std::to_string(n) + " rays but output arrays of " + std::to_string(range.size()) + " and " +

@@ -42,7 +42,8 @@ class RayCaster {
   RayCaster(const RayCaster&) = delete;
   RayCaster& operator=(const RayCaster&) = delete;
 
-  /// Casts all rays of `request` in parallel into `result` (resized; its buffers are reused).
+  /// Casts all rays of `request` in parallel (TBB; packets of 16 consecutive rays, so pass rays
+  /// of one sensor row next to each other) into `result` (resized; its buffers are reused).
   void cast(const CastRequest& request, CastResult& result) const;
   [[nodiscard]] CastResult cast(const CastRequest& request) const;
 
