@@ -1,0 +1,515 @@
+#include "map/partial_model.h"
+
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <limits>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/timer.h"
+#include "map/detail/octree_access.h"
+
+namespace vantage::map {
+
+namespace {
+
+constexpr double kBoxTolerance = 1e-9;  // metres: a centre on the box boundary is inside
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+VoxelClass classOfProbability(double p, const MapConfig& c) {
+  if (p < c.unknown_min) return VoxelClass::kFree;
+  if (p > c.unknown_max) return VoxelClass::kOccupied;
+  return VoxelClass::kUnknown;
+}
+
+// Same formula as OctoMap's probability(logodds), so queries agree with the octree bit for bit.
+double probabilityOfLogOdds(float l) { return 1.0 - (1.0 / (1.0 + std::exp(static_cast<double>(l)))); }
+
+void validate(const MapConfig& c) {
+  if (!(c.resolution > 0.0) || !std::isfinite(c.resolution))
+    throw Error("map.resolution must be a positive number of metres, got " + fmt(c.resolution));
+  if (!c.object_box.valid())
+    throw Error("map.object_box must have max > min on every axis (metres)");
+  if (!(c.unknown_min < c.unknown_max))
+    throw Error("map.unknown_min (" + fmt(c.unknown_min) + ") must be below map.unknown_max (" + fmt(c.unknown_max) + ")");
+  if (!(c.prob_hit > 0.5 && c.prob_hit < 1.0)) throw Error("map.prob_hit must lie in (0.5, 1), got " + fmt(c.prob_hit));
+  if (!(c.prob_miss > 0.0 && c.prob_miss < 0.5)) throw Error("map.prob_miss must lie in (0, 0.5), got " + fmt(c.prob_miss));
+  if (!(c.clamp_min > 0.0 && c.clamp_min < 0.5 && c.clamp_max > 0.5 && c.clamp_max < 1.0))
+    throw Error("map.clamp_min must lie in (0, 0.5) and map.clamp_max in (0.5, 1), got " + fmt(c.clamp_min) + " and " +
+                fmt(c.clamp_max));
+}
+
+void applySensorModel(octomap::OcTree& tree, const MapConfig& c) {
+  tree.setProbHit(c.prob_hit);
+  tree.setProbMiss(c.prob_miss);
+  tree.setClampingThresMin(c.clamp_min);
+  tree.setClampingThresMax(c.clamp_max);
+  tree.setOccupancyThres(0.5);
+}
+
+}  // namespace
+
+double entropy(double p) {
+  if (!(p > 0.0) || !(p < 1.0)) return 0.0;
+  return -p * std::log(p) - (1.0 - p) * std::log1p(-p);
+}
+
+struct PartialModel::Impl {
+  MapConfig cfg;
+  std::vector<Aabb> known;
+  std::unique_ptr<octomap::OcTree> tree;
+  double res = 0.02;
+  double inv_res = 50.0;
+  int i0 = 0, j0 = 0, k0 = 0;  // global cell index of the W_box min cell: floor(x / res)
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<float> logodds;   // mirror of the octree leaves over W_box (0: never observed)
+  std::vector<std::uint8_t> marks;  // per-scan scratch: 0 none, 1 free, 2 occupied
+
+  Impl(const MapConfig& c, std::vector<Aabb> k, std::unique_ptr<octomap::OcTree> t)
+      : cfg(c), known(std::move(k)), tree(std::move(t)) {
+    res = cfg.resolution;
+    inv_res = 1.0 / res;
+    auto first = [&](double lo) { return static_cast<int>(std::ceil((lo - kBoxTolerance) / res - 0.5)); };
+    auto last = [&](double hi) { return static_cast<int>(std::floor((hi + kBoxTolerance) / res - 0.5)); };
+    i0 = first(cfg.object_box.min.x());
+    j0 = first(cfg.object_box.min.y());
+    k0 = first(cfg.object_box.min.z());
+    nx = last(cfg.object_box.max.x()) - i0 + 1;
+    ny = last(cfg.object_box.max.y()) - j0 + 1;
+    nz = last(cfg.object_box.max.z()) - k0 + 1;
+    if (nx <= 0 || ny <= 0 || nz <= 0)
+      throw Error("map.object_box holds no voxel centre at resolution " + fmt(res) + " m; enlarge the box or refine the resolution");
+    const long long max_cells = 1LL << 15;
+    if (std::abs(static_cast<long long>(i0)) + nx >= max_cells || std::abs(static_cast<long long>(j0)) + ny >= max_cells ||
+        std::abs(static_cast<long long>(k0)) + nz >= max_cells)
+      throw Error("map.object_box lies beyond the octree's reach (32768 voxels from the origin per axis)");
+    logodds.assign(size(), 0.0f);
+    marks.assign(size(), 0);
+  }
+
+  [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
+  [[nodiscard]] std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
+  }
+  [[nodiscard]] int cell(double x) const { return static_cast<int>(std::floor(x * inv_res)); }
+  [[nodiscard]] bool inBox(int gi, int gj, int gk) const {
+    return gi >= i0 && gj >= j0 && gk >= k0 && gi < i0 + nx && gj < j0 + ny && gk < k0 + nz;
+  }
+  [[nodiscard]] Vec3 centre(int gi, int gj, int gk) const { return res * Vec3(gi + 0.5, gj + 0.5, gk + 0.5); }
+  [[nodiscard]] octomap::OcTreeKey key(int gi, int gj, int gk) const {
+    constexpr int kOffset = 32768;  // OctoMap's tree_max_val at depth 16
+    return octomap::OcTreeKey(static_cast<octomap::key_type>(gi + kOffset), static_cast<octomap::key_type>(gj + kOffset),
+                              static_cast<octomap::key_type>(gk + kOffset));
+  }
+  // A priori class of a voxel outside W_box, by its centre.
+  [[nodiscard]] bool priorOccupied(int gi, int gj, int gk) const {
+    const Vec3 c = centre(gi, gj, gk);
+    for (const Aabb& b : known)
+      if (b.contains(c)) return true;
+    return false;
+  }
+  [[nodiscard]] double probabilityAt(int gi, int gj, int gk) const {
+    if (inBox(gi, gj, gk)) return probabilityOfLogOdds(logodds[index(gi - i0, gj - j0, gk - k0)]);
+    return priorOccupied(gi, gj, gk) ? 1.0 : 0.0;
+  }
+  [[nodiscard]] VoxelClass classAt(int gi, int gj, int gk) const { return classOfProbability(probabilityAt(gi, gj, gk), cfg); }
+  [[nodiscard]] bool visibleUnknownAt(int gi, int gj, int gk) const {
+    if (!inBox(gi, gj, gk) || classAt(gi, gj, gk) != VoxelClass::kUnknown) return false;
+    static constexpr int kN[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (const auto& n : kN)
+      if (classAt(gi + n[0], gj + n[1], gk + n[2]) == VoxelClass::kFree) return true;
+    return false;
+  }
+
+  // Rebuilds the mirror from the octree's leaves (after load).
+  void mirrorFromTree() {
+    std::fill(logodds.begin(), logodds.end(), 0.0f);
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      const double half = 0.5 * it.getSize();
+      const int a0 = cell(it.getX() - half + 0.5 * res), a1 = cell(it.getX() + half - 0.5 * res);
+      const int b0 = cell(it.getY() - half + 0.5 * res), b1 = cell(it.getY() + half - 0.5 * res);
+      const int c0 = cell(it.getZ() - half + 0.5 * res), c1 = cell(it.getZ() + half - 0.5 * res);
+      const float l = it->getLogOdds();
+      for (int k = std::max(c0, k0); k <= std::min(c1, k0 + nz - 1); ++k)
+        for (int j = std::max(b0, j0); j <= std::min(b1, j0 + ny - 1); ++j)
+          for (int i = std::max(a0, i0); i <= std::min(a1, i0 + nx - 1); ++i) logodds[index(i - i0, j - j0, k - k0)] = l;
+    }
+  }
+
+  // Marks the W_box voxels crossed by the segment a -> b (local voxel units) as free
+  // (Amanatides-Woo traversal clipped to the box).
+  bool walkFree(const Vec3& a, const Vec3& b) {
+    const Vec3 d = b - a;
+    const double n[3] = {static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
+    double t_in = 0.0, t_out = 1.0;
+    for (int ax = 0; ax < 3; ++ax) {
+      if (std::abs(d[ax]) < 1e-15) {
+        if (a[ax] < 0.0 || a[ax] >= n[ax]) return false;
+        continue;
+      }
+      double t0 = (0.0 - a[ax]) / d[ax], t1 = (n[ax] - a[ax]) / d[ax];
+      if (t0 > t1) std::swap(t0, t1);
+      t_in = std::max(t_in, t0);
+      t_out = std::min(t_out, t1);
+      if (t_in > t_out) return false;
+    }
+    const int lim[3] = {nx, ny, nz};
+    const Vec3 p = a + t_in * d;
+    const Vec3 q = a + t_out * d;
+    int c[3], e[3], step[3];
+    double t_max[3], t_delta[3];
+    for (int ax = 0; ax < 3; ++ax) {
+      c[ax] = std::clamp(static_cast<int>(std::floor(p[ax])), 0, lim[ax] - 1);
+      e[ax] = std::clamp(static_cast<int>(std::floor(q[ax])), 0, lim[ax] - 1);
+      if (d[ax] > 0.0) {
+        step[ax] = 1;
+        t_delta[ax] = 1.0 / d[ax];
+        t_max[ax] = (c[ax] + 1 - a[ax]) / d[ax];
+      } else if (d[ax] < 0.0) {
+        step[ax] = -1;
+        t_delta[ax] = -1.0 / d[ax];
+        t_max[ax] = (c[ax] - a[ax]) / d[ax];
+      } else {
+        step[ax] = 0;
+        t_delta[ax] = 0.0;
+        t_max[ax] = std::numeric_limits<double>::infinity();
+      }
+    }
+    const int max_steps = nx + ny + nz + 3;
+    for (int s = 0; s < max_steps; ++s) {
+      std::uint8_t& m = marks[index(c[0], c[1], c[2])];
+      if (m == 0) m = 1;
+      if (c[0] == e[0] && c[1] == e[1] && c[2] == e[2]) break;
+      const int ax = (t_max[0] < t_max[1]) ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+      if (t_max[ax] > t_out) break;
+      c[ax] += step[ax];
+      if (c[ax] < 0 || c[ax] >= lim[ax]) break;
+      t_max[ax] += t_delta[ax];
+    }
+    return true;
+  }
+};
+
+const PartialModel::Impl& implOf(const PartialModel& m);
+const PartialModel::Impl& implOf(const PartialModel& m) { return *m.impl_; }
+
+namespace detail {
+const octomap::OcTree& octreeOf(const PartialModel& model) { return *implOf(model).tree; }
+}  // namespace detail
+
+PartialModel::PartialModel(const MapConfig& config, std::vector<Aabb> known_occupied) {
+  validate(config);
+  auto tree = std::make_unique<octomap::OcTree>(config.resolution);
+  applySensorModel(*tree, config);
+  impl_ = std::make_unique<Impl>(config, std::move(known_occupied), std::move(tree));
+}
+
+PartialModel::~PartialModel() = default;
+PartialModel::PartialModel(PartialModel&&) noexcept = default;
+PartialModel& PartialModel::operator=(PartialModel&&) noexcept = default;
+
+PartialModel::PartialModel(const PartialModel& other) {
+  auto tree = std::make_unique<octomap::OcTree>(*other.impl_->tree);
+  impl_ = std::make_unique<Impl>(other.impl_->cfg, other.impl_->known, std::move(tree));
+  impl_->logodds = other.impl_->logodds;
+}
+
+PartialModel& PartialModel::operator=(const PartialModel& other) {
+  if (this != &other) *this = PartialModel(other);
+  return *this;
+}
+
+IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& endpoints, const std::vector<std::uint8_t>& hit) {
+  Stopwatch watch;
+  if (endpoints.size() != hit.size())
+    throw Error("PartialModel::integrate: 'endpoints' has " + std::to_string(endpoints.size()) + " rays but 'hit' has " +
+                std::to_string(hit.size()) + " flags; they must match");
+  if (!origin.allFinite()) throw Error("PartialModel::integrate: the scan origin is not finite");
+  Impl& m = *impl_;
+  IntegrationStats stats;
+  stats.rays = endpoints.size();
+  std::fill(m.marks.begin(), m.marks.end(), std::uint8_t{0});
+
+  const Vec3 shift(m.i0, m.j0, m.k0);
+  const Vec3 o_local = origin * m.inv_res - shift;
+  const double max_range = m.cfg.max_range > 0.0 ? m.cfg.max_range : std::numeric_limits<double>::infinity();
+  for (std::size_t r = 0; r < endpoints.size(); ++r) {
+    Vec3 e = endpoints[r].cast<double>();
+    bool is_hit = hit[r] != 0;
+    if (!e.allFinite()) {
+      ++stats.rays_skipped;
+      continue;
+    }
+    const Vec3 d = e - origin;
+    const double len = d.norm();
+    if (len > max_range) {
+      e = origin + d * (max_range / len);
+      is_hit = false;
+    }
+    if (!is_hit && !m.cfg.integrate_misses) {
+      ++stats.rays_skipped;
+      continue;
+    }
+    const Vec3 e_local = e * m.inv_res - shift;
+    const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
+    if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
+    bool crossed = m.walkFree(o_local, e_local);
+    if (is_hit) {
+      const int gi = m.cell(e.x()), gj = m.cell(e.y()), gk = m.cell(e.z());
+      if (m.inBox(gi, gj, gk)) {
+        m.marks[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] = 2;
+        crossed = true;
+      }
+    }
+    if (crossed) ++stats.rays_in_box;
+  }
+
+  octomap::OcTree& tree = *m.tree;
+  const float hit_log = tree.getProbHitLog(), miss_log = tree.getProbMissLog();
+  const float lmin = tree.getClampingThresMinLog(), lmax = tree.getClampingThresMaxLog();
+  for (int k = 0; k < m.nz; ++k)
+    for (int j = 0; j < m.ny; ++j) {
+      const std::size_t row = m.index(0, j, k);
+      for (int i = 0; i < m.nx; ++i) {
+        const std::uint8_t mark = m.marks[row + i];
+        if (mark == 0) continue;
+        const float update = mark == 2 ? hit_log : miss_log;
+        float& l = m.logodds[row + i];
+        // Same arithmetic as OctoMap's updateNodeLogOdds: add, then clamp.
+        l += update;
+        if (l < lmin) l = lmin;
+        if (l > lmax) l = lmax;
+        tree.updateNode(m.key(m.i0 + i, m.j0 + j, m.k0 + k), update, true);
+        ++(mark == 2 ? stats.voxels_occupied : stats.voxels_free);
+      }
+    }
+  tree.updateInnerOccupancy();
+  stats.seconds = watch.seconds();
+  return stats;
+}
+
+double PartialModel::probability(const Vec3& p) const {
+  const Impl& m = *impl_;
+  return m.probabilityAt(m.cell(p.x()), m.cell(p.y()), m.cell(p.z()));
+}
+
+VoxelClass PartialModel::classify(const Vec3& p) const { return classOfProbability(probability(p), impl_->cfg); }
+
+bool PartialModel::isVisibleUnknown(const Vec3& p) const {
+  const Impl& m = *impl_;
+  return m.visibleUnknownAt(m.cell(p.x()), m.cell(p.y()), m.cell(p.z()));
+}
+
+VoxelCounts PartialModel::counts() const {
+  const DenseGrid g = snapshot();
+  VoxelCounts c;
+  for (std::size_t n = 0; n < g.size(); ++n) {
+    if (!(g.flags[n] & kFlagInBox)) continue;
+    switch (g.cls[n]) {
+      case VoxelClass::kFree: ++c.free; break;
+      case VoxelClass::kUnknown: ++c.unknown; break;
+      case VoxelClass::kOccupied: ++c.occupied; break;
+    }
+    if (g.flags[n] & kFlagVisibleUnknown) ++c.visible_unknown;
+  }
+  return c;
+}
+
+double PartialModel::unknownVolume() const {
+  const double r = impl_->res;
+  return static_cast<double>(counts().unknown) * r * r * r;
+}
+
+std::size_t PartialModel::objectBoxVoxelCount() const { return impl_->size(); }
+
+Aabb PartialModel::objectBoxVoxelBounds() const {
+  const Impl& m = *impl_;
+  return {m.res * Vec3(m.i0, m.j0, m.k0), m.res * Vec3(m.i0 + m.nx, m.j0 + m.ny, m.k0 + m.nz)};
+}
+
+const MapConfig& PartialModel::config() const { return impl_->cfg; }
+const std::vector<Aabb>& PartialModel::knownOccupied() const { return impl_->known; }
+
+DenseGrid PartialModel::snapshot() const {
+  const Impl& m = *impl_;
+  DenseGrid g;
+  g.resolution = m.res;
+  g.nx = m.nx + 2;
+  g.ny = m.ny + 2;
+  g.nz = m.nz + 2;
+  g.origin = m.res * Vec3(m.i0 - 1, m.j0 - 1, m.k0 - 1);
+  const std::size_t n = g.size();
+  g.cls.resize(n);
+  g.flags.assign(n, 0);
+  g.probability.resize(n);
+  g.entropy.resize(n);
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t c = g.index(i, j, k);
+        const int li = i - 1, lj = j - 1, lk = k - 1;
+        const bool in_box = li >= 0 && lj >= 0 && lk >= 0 && li < m.nx && lj < m.ny && lk < m.nz;
+        double p;
+        if (in_box) {
+          p = probabilityOfLogOdds(m.logodds[m.index(li, lj, lk)]);
+          g.flags[c] = kFlagInBox;
+        } else {
+          p = m.priorOccupied(m.i0 + li, m.j0 + lj, m.k0 + lk) ? 1.0 : 0.0;
+        }
+        g.cls[c] = classOfProbability(p, m.cfg);
+        g.probability[c] = static_cast<float>(p);
+        g.entropy[c] = static_cast<float>(entropy(p));
+      }
+  const std::ptrdiff_t sx = 1, sy = g.nx, sz = static_cast<std::ptrdiff_t>(g.nx) * g.ny;
+  for (int k = 1; k < g.nz - 1; ++k)
+    for (int j = 1; j < g.ny - 1; ++j)
+      for (int i = 1; i < g.nx - 1; ++i) {
+        const std::size_t c = g.index(i, j, k);
+        if (g.cls[c] != VoxelClass::kUnknown) continue;
+        const VoxelClass* q = g.cls.data() + c;
+        if (q[sx] == VoxelClass::kFree || q[-sx] == VoxelClass::kFree || q[sy] == VoxelClass::kFree ||
+            q[-sy] == VoxelClass::kFree || q[sz] == VoxelClass::kFree || q[-sz] == VoxelClass::kFree)
+          g.flags[c] |= kFlagVisibleUnknown;
+      }
+  return g;
+}
+
+void PartialModel::save(const std::filesystem::path& path) const {
+  const std::string ext = path.extension().string();
+  const octomap::OcTree& tree = *impl_->tree;
+  if (ext == ".ot") {
+    writeViaTempFile(path, [&](const std::filesystem::path& tmp) { return tree.write(tmp.string()); });
+  } else if (ext == ".bt") {
+    writeViaTempFile(path, [&](const std::filesystem::path& tmp) { return tree.writeBinaryConst(tmp.string()); });
+  } else {
+    throw Error("cannot save the partial model to '" + path.string() + "': extension '" + ext +
+                "' is not supported; allowed: .ot (full probabilities), .bt (compact, maximum likelihood)");
+  }
+}
+
+PartialModel PartialModel::load(const std::filesystem::path& path, const MapConfig& config, std::vector<Aabb> known_occupied) {
+  validate(config);
+  const std::string ext = path.extension().string();
+  if (ext != ".ot" && ext != ".bt")
+    throw Error("cannot load a partial model from '" + path.string() + "': extension '" + ext + "' is not supported; allowed: .ot, .bt");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error("cannot load a partial model from '" + path.string() + "': no such file");
+  std::unique_ptr<octomap::OcTree> tree;
+  if (ext == ".ot") {
+    std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path.string()));
+    if (!any) throw Error("cannot read '" + path.string() + "' as an OctoMap .ot file (corrupt or not an octree)");
+    auto* occ = dynamic_cast<octomap::OcTree*>(any.get());
+    if (!occ)
+      throw Error("'" + path.string() + "' holds an OctoMap tree of type '" + any->getTreeType() + "'; an OcTree is required");
+    any.release();
+    tree.reset(occ);
+  } else {
+    tree = std::make_unique<octomap::OcTree>(config.resolution);
+    if (!tree->readBinary(path.string()))
+      throw Error("cannot read '" + path.string() + "' as an OctoMap .bt file (corrupt or not a binary octree)");
+  }
+  if (std::abs(tree->getResolution() - config.resolution) > 1e-9)
+    throw Error("'" + path.string() + "' has resolution " + fmt(tree->getResolution()) + " m but map.resolution is " +
+                fmt(config.resolution) + " m; they must match");
+  applySensorModel(*tree, config);
+  PartialModel model(config, std::move(known_occupied));
+  model.impl_->tree = std::move(tree);
+  model.impl_->mirrorFromTree();
+  return model;
+}
+
+// ---- grid file ----
+
+namespace {
+constexpr char kGridMagic[4] = {'V', 'G', 'R', 'D'};
+constexpr std::uint32_t kGridVersion = 1;
+
+template <class T>
+void putLE(std::string& out, T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+  out.append(reinterpret_cast<const char*>(b), sizeof(T));
+}
+template <class T>
+T getLE(const std::string& in, std::size_t& pos) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, in.data() + pos, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+  pos += sizeof(T);
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+}  // namespace
+
+void writeGridFile(const DenseGrid& grid, const std::filesystem::path& path) {
+  if (grid.nx < 0 || grid.ny < 0 || grid.nz < 0 || grid.cls.size() != grid.size() || grid.flags.size() != grid.size())
+    throw Error("writeGridFile('" + path.string() + "'): the grid's cls and flags must hold nx*ny*nz = " +
+                std::to_string(grid.size()) + " cells, they hold " + std::to_string(grid.cls.size()) + " and " +
+                std::to_string(grid.flags.size()));
+  std::string out;
+  out.reserve(48 + grid.size());
+  out.append(kGridMagic, 4);
+  putLE<std::uint32_t>(out, kGridVersion);
+  putLE<std::int32_t>(out, grid.nx);
+  putLE<std::int32_t>(out, grid.ny);
+  putLE<std::int32_t>(out, grid.nz);
+  for (int a = 0; a < 3; ++a) putLE<double>(out, grid.origin[a]);
+  putLE<double>(out, grid.resolution);
+  for (std::size_t n = 0; n < grid.size(); ++n)
+    out.push_back(static_cast<char>((static_cast<std::uint8_t>(grid.cls[n]) & 3u) | (grid.flags[n] << 2)));
+  writeFileAtomic(path, out);
+}
+
+DenseGrid readGridFile(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot open grid file '" + path.string() + "'");
+  std::string in((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  constexpr std::size_t kHeader = 4 + 4 + 3 * 4 + 4 * 8;
+  if (in.size() < kHeader || std::memcmp(in.data(), kGridMagic, 4) != 0)
+    throw Error("'" + path.string() + "' is not a Vantage grid file (expected magic \"VGRD\" and a " + std::to_string(kHeader) +
+                "-byte header)");
+  std::size_t pos = 4;
+  const auto version = getLE<std::uint32_t>(in, pos);
+  if (version != kGridVersion)
+    throw Error("grid file '" + path.string() + "' has version " + std::to_string(version) + "; this build reads version " +
+                std::to_string(kGridVersion));
+  DenseGrid g;
+  g.nx = getLE<std::int32_t>(in, pos);
+  g.ny = getLE<std::int32_t>(in, pos);
+  g.nz = getLE<std::int32_t>(in, pos);
+  for (int a = 0; a < 3; ++a) g.origin[a] = getLE<double>(in, pos);
+  g.resolution = getLE<double>(in, pos);
+  if (g.nx < 0 || g.ny < 0 || g.nz < 0 || !(g.resolution > 0.0))
+    throw Error("grid file '" + path.string() + "' has a bad header (negative size or non-positive resolution)");
+  if (in.size() - kHeader != g.size())
+    throw Error("grid file '" + path.string() + "' should hold " + std::to_string(g.size()) + " cells after its header, it holds " +
+                std::to_string(in.size() - kHeader) + " bytes (truncated or corrupt)");
+  g.cls.resize(g.size());
+  g.flags.resize(g.size());
+  for (std::size_t n = 0; n < g.size(); ++n) {
+    const auto b = static_cast<std::uint8_t>(in[kHeader + n]);
+    if ((b & 3u) > 2u) throw Error("grid file '" + path.string() + "' has an invalid class at cell " + std::to_string(n));
+    g.cls[n] = static_cast<VoxelClass>(b & 3u);
+    g.flags[n] = static_cast<std::uint8_t>(b >> 2);
+  }
+  return g;
+}
+
+}  // namespace vantage::map

@@ -1,0 +1,121 @@
+#pragma once
+/// @file
+/// The partial model M (paper, "Assumptions and concepts"): a probabilistic occupancy octree
+/// over the object box W_box. Every W_box voxel starts unknown (p = 0.5, never observed); the
+/// rest of the workspace is known a priori (free, except the known occupied boxes such as the
+/// table) and is never stored in the octree. Public headers speak Eigen and Vantage types only;
+/// the octree is reachable through map/detail/octree_access.h for tests and benchmarks.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "core/config.h"
+#include "core/types.h"
+#include "map/dense_grid.h"
+
+namespace vantage::map {
+
+/// Shannon entropy of a binary variable, H(p) = -p ln p - (1-p) ln(1-p), nats; H(0) = H(1) = 0.
+/// Values of p outside [0, 1] are clamped to it.
+double entropy(double p);
+
+/// What one call of PartialModel::integrate() did.
+struct IntegrationStats {
+  std::size_t rays = 0;              ///< rays given
+  std::size_t rays_in_box = 0;       ///< rays whose (range-limited) segment crossed W_box
+  std::size_t rays_skipped = 0;      ///< misses skipped (integrate_misses off) or degenerate rays
+  std::size_t voxels_free = 0;       ///< W_box voxels updated as free (once each)
+  std::size_t voxels_occupied = 0;   ///< W_box voxels updated as occupied (once each)
+  double seconds = 0.0;              ///< wall time of the call
+};
+
+/// Voxel counts over W_box. visible_unknown is a subset of unknown.
+struct VoxelCounts {
+  std::size_t free = 0;
+  std::size_t unknown = 0;
+  std::size_t occupied = 0;
+  std::size_t visible_unknown = 0;
+};
+
+/// Probabilistic occupancy octree restricted to W_box (SPEC section 2).
+///
+/// Voxels are the octree's cells (edge MapConfig.resolution, boundaries at multiples of it). A
+/// voxel belongs to W_box when its centre lies inside MapConfig.object_box (inclusive, 1e-9 m
+/// tolerance). Classes by occupancy probability p: free p < unknown_min, occupied
+/// p > unknown_max, unknown otherwise. Outside W_box, p is 1 inside a known occupied box and 0
+/// elsewhere (known with certainty, entropy 0).
+class PartialModel {
+ public:
+  /// An all-unknown model of W_box = config.object_box. `known_occupied`: boxes (metres) known to
+  /// be occupied outside W_box, e.g. the table. Throws vantage::Error on an invalid config.
+  explicit PartialModel(const MapConfig& config, std::vector<Aabb> known_occupied = {});
+  ~PartialModel();
+  PartialModel(const PartialModel& other);
+  PartialModel& operator=(const PartialModel& other);
+  PartialModel(PartialModel&&) noexcept;
+  PartialModel& operator=(PartialModel&&) noexcept;
+
+  /// Integrates one scan (UpdatePartialModel in the paper's Algorithm 1). Ray i goes from
+  /// `origin` to `endpoints[i]` (world, metres); `hit[i]` != 0 if the sensor returned a point
+  /// there. Each ray clears the W_box voxels it crosses; a hit marks its endpoint voxel occupied.
+  /// Within one scan each voxel is updated at most once and occupied wins over free. Hits
+  /// farther than MapConfig.max_range become misses cut at max_range; misses are skipped when
+  /// MapConfig.integrate_misses is off. Throws vantage::Error when the sizes differ.
+  IntegrationStats integrate(const Vec3& origin, const PointCloud& endpoints, const std::vector<std::uint8_t>& hit);
+
+  /// Occupancy probability of the voxel holding `p` (world, metres).
+  [[nodiscard]] double probability(const Vec3& p) const;
+  /// Class of the voxel holding `p`.
+  [[nodiscard]] VoxelClass classify(const Vec3& p) const;
+  /// True if the voxel holding `p` is unknown and one of its 6 neighbours is free (neighbours
+  /// outside W_box are classified a priori).
+  [[nodiscard]] bool isVisibleUnknown(const Vec3& p) const;
+  /// Class counts over the W_box voxels.
+  [[nodiscard]] VoxelCounts counts() const;
+  /// Volume of the unknown voxels (visible or not) inside W_box, m^3.
+  [[nodiscard]] double unknownVolume() const;
+  /// Number of voxels in W_box.
+  [[nodiscard]] std::size_t objectBoxVoxelCount() const;
+  /// Union of the W_box voxels (voxel-aligned), metres.
+  [[nodiscard]] Aabb objectBoxVoxelBounds() const;
+  [[nodiscard]] const MapConfig& config() const;
+  [[nodiscard]] const std::vector<Aabb>& knownOccupied() const;
+
+  /// Dense snapshot of W_box plus a one-voxel border; consistent with classify() and
+  /// isVisibleUnknown() on every cell; kFlagInBox marks the W_box cells.
+  [[nodiscard]] DenseGrid snapshot() const;
+
+  /// Writes the octree: ".ot" (full probabilities) or ".bt" (maximum likelihood, compact),
+  /// atomically. Throws vantage::Error on another extension or a write failure.
+  void save(const std::filesystem::path& path) const;
+  /// Reads a ".ot" or ".bt" file written by save() (or any OctoMap OcTree of the same
+  /// resolution). Only the voxels inside W_box are taken as the model; the rest is known a
+  /// priori. Throws vantage::Error naming the file when it is missing, unreadable, not an
+  /// OcTree, or of another resolution.
+  static PartialModel load(const std::filesystem::path& path, const MapConfig& config,
+                           std::vector<Aabb> known_occupied = {});
+
+  struct Impl;
+
+ private:
+  friend const Impl& implOf(const PartialModel&);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Compact voxel-class dump for the viewer (".vgrd"), little-endian:
+///   bytes 0-3   magic "VGRD"
+///   uint32      version (1)
+///   int32 x 3   nx, ny, nz
+///   float64 x 3 origin (min corner of cell (0,0,0)), metres
+///   float64     resolution, metres
+///   uint8 x (nx*ny*nz)  per cell, x fastest: class (VoxelClass, bits 0-1) | flags << 2
+/// Written atomically. Throws vantage::Error when the grid is inconsistent.
+void writeGridFile(const DenseGrid& grid, const std::filesystem::path& path);
+/// Reads a ".vgrd" file: cls and flags are filled, probability and entropy are left empty.
+/// Throws vantage::Error naming the file on a bad magic, version, size or truncation.
+DenseGrid readGridFile(const std::filesystem::path& path);
+
+}  // namespace vantage::map

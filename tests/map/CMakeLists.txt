@@ -1,0 +1,1 @@
+vantage_test(test_map SOURCES test_partial_model.cpp DEPS vantage::map)

@@ -1,0 +1,338 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+#include "map/detail/octree_access.h"
+#include "map/partial_model.h"
+
+using namespace vantage;
+using namespace vantage::map;
+
+namespace {
+
+double sigmoid(double l) { return 1.0 / (1.0 + std::exp(-l)); }
+double logit(double p) { return std::log(p / (1.0 - p)); }
+
+std::filesystem::path tempDir(const std::string& name) {
+  auto d = std::filesystem::temp_directory_path() / ("vantage_test_map_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// One ray (or several) from the same origin.
+IntegrationStats scan(PartialModel& m, const Vec3& origin, const std::vector<Vec3>& ends, const std::vector<std::uint8_t>& hits) {
+  PointCloud cloud;
+  for (const Vec3& e : ends) cloud.push_back(e.cast<float>());
+  return m.integrate(origin, cloud, hits);
+}
+
+// Small 3 x 3 x 3 box of 0.1 m voxels with centres 0.05, 0.15, 0.25 on each axis.
+MapConfig smallBox() {
+  MapConfig c;
+  c.resolution = 0.1;
+  c.object_box = {Vec3(0, 0, 0), Vec3(0.3, 0.3, 0.3)};
+  return c;
+}
+
+const Aabb kTable{Vec3(-0.3, -0.3, 0.0), Vec3(0.3, 0.3, 0.43)};
+
+}  // namespace
+
+TEST(PartialModel, DefaultBoxHas40x40x27VoxelsAllUnknown) {
+  PartialModel m(MapConfig{});
+  EXPECT_EQ(m.objectBoxVoxelCount(), 40u * 40u * 27u);
+  const VoxelCounts c = m.counts();
+  EXPECT_EQ(c.unknown, 43200u);
+  EXPECT_EQ(c.free, 0u);
+  EXPECT_EQ(c.occupied, 0u);
+  EXPECT_NEAR(m.unknownVolume(), 40 * 40 * 27 * 0.02 * 0.02 * 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(m.probability(Vec3(0.0, 0.0, 0.7)), 0.5);
+  const Aabb b = m.objectBoxVoxelBounds();
+  EXPECT_NEAR(b.min.z(), 0.42, 1e-12);
+  EXPECT_NEAR(b.max.z(), 0.96, 1e-12);
+  EXPECT_NEAR(b.min.x(), -0.40, 1e-12);
+  EXPECT_NEAR(b.max.x(), 0.40, 1e-12);
+  // Box faces: every surface voxel touches the known-free outside, so the 38*38*25 interior
+  // voxels are the only non-visible unknown ones.
+  EXPECT_EQ(c.visible_unknown, 43200u - 38u * 38u * 25u);
+}
+
+TEST(PartialModel, OutsideBoxIsKnownFreeExceptTable) {
+  PartialModel m(MapConfig{}, {kTable});
+  EXPECT_EQ(m.classify(Vec3(1.0, 1.0, 1.0)), VoxelClass::kFree);
+  EXPECT_DOUBLE_EQ(m.probability(Vec3(1.0, 1.0, 1.0)), 0.0);
+  EXPECT_EQ(m.classify(Vec3(0.0, 0.0, 0.2)), VoxelClass::kOccupied);
+  EXPECT_DOUBLE_EQ(m.probability(Vec3(0.0, 0.0, 0.2)), 1.0);
+  EXPECT_EQ(m.classify(Vec3(0.05, 0.05, 0.415)), VoxelClass::kOccupied);  // cell [0.40, 0.42], under the box
+  EXPECT_EQ(m.classify(Vec3(0.35, 0.0, 0.415)), VoxelClass::kFree);       // beside the table
+  EXPECT_EQ(m.classify(Vec3(0.05, 0.05, 0.425)), VoxelClass::kUnknown);   // cell [0.42, 0.44]: in W_box
+  EXPECT_FALSE(m.isVisibleUnknown(Vec3(1.0, 1.0, 1.0)));
+  // A bottom voxel above the table touches only the table and box voxels: not visible.
+  EXPECT_FALSE(m.isVisibleUnknown(Vec3(0.05, 0.05, 0.425)));
+  // A bottom voxel beside the table touches free space below.
+  EXPECT_TRUE(m.isVisibleUnknown(Vec3(0.35, 0.05, 0.425)));
+}
+
+TEST(PartialModel, OneRayAlongXThroughTheBox) {
+  PartialModel m(MapConfig{});
+  // Row y in [0, 0.02], z in [0.68, 0.70]; endpoint in cell x in [0.10, 0.12] (global index 5).
+  const auto st = scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  EXPECT_EQ(st.rays, 1u);
+  EXPECT_EQ(st.rays_in_box, 1u);
+  EXPECT_EQ(st.voxels_free, 25u);  // global x cells -20 .. 4
+  EXPECT_EQ(st.voxels_occupied, 1u);
+  for (int i = -20; i <= 19; ++i) {
+    const Vec3 c(0.02 * (i + 0.5), 0.01, 0.69);
+    const VoxelClass expected = i < 5 ? VoxelClass::kFree : (i == 5 ? VoxelClass::kOccupied : VoxelClass::kUnknown);
+    EXPECT_EQ(m.classify(c), expected) << "cell " << i;
+  }
+  EXPECT_NEAR(m.probability(Vec3(-0.2, 0.01, 0.69)), 0.4, 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.11, 0.01, 0.69)), 0.7, 1e-6);
+  EXPECT_EQ(m.classify(Vec3(0.0, 0.03, 0.69)), VoxelClass::kUnknown);  // neighbour row untouched
+  const VoxelCounts c = m.counts();
+  EXPECT_EQ(c.free, 25u);
+  EXPECT_EQ(c.occupied, 1u);
+  EXPECT_EQ(c.unknown, 43200u - 26u);
+  // Clearing the occupied voxel takes three passing rays: logit(0.7) + n logit(0.4).
+  const Vec3 v(0.11, 0.01, 0.69);
+  for (int n = 1; n <= 3; ++n) {
+    scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+    EXPECT_NEAR(m.probability(v), sigmoid(logit(0.7) + n * logit(0.4)), 1e-6) << n;
+  }
+  EXPECT_EQ(m.classify(v), VoxelClass::kFree);  // p = 0.409
+}
+
+TEST(PartialModel, OccupiedWinsAndOneUpdatePerScan) {
+  PartialModel m(MapConfig{});
+  const Vec3 o(-1.0, 0.01, 0.69);
+  // Ray A ends in cell 5; ray B passes through cell 5 to cell 10; ray C repeats B.
+  scan(m, o, {Vec3(0.111, 0.01, 0.69), Vec3(0.211, 0.01, 0.69), Vec3(0.211, 0.01, 0.69)}, {1, 1, 1});
+  EXPECT_NEAR(m.probability(Vec3(0.11, 0.01, 0.69)), 0.7, 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.01, 0.69)), 0.4, 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.21, 0.01, 0.69)), 0.7, 1e-6);
+}
+
+TEST(PartialModel, ClampingAndMaxRange) {
+  MapConfig cfg;
+  PartialModel m(cfg);
+  const Vec3 o(-1.0, 0.01, 0.69);
+  for (int n = 0; n < 30; ++n) scan(m, o, {Vec3(0.111, 0.01, 0.69)}, {1});
+  EXPECT_NEAR(m.probability(Vec3(0.11, 0.01, 0.69)), 0.97, 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.0, 0.01, 0.69)), 0.12, 1e-6);
+  // A hit beyond max_range (1.8 m) becomes a miss cut at 1.8 m: x = -1 + 1.8 = 0.8 (outside).
+  PartialModel r(cfg);
+  const auto st = scan(r, o, {Vec3(0.9, 0.01, 0.69)}, {1});
+  EXPECT_EQ(st.voxels_occupied, 0u);
+  EXPECT_EQ(st.voxels_free, 40u);
+  // Misses are skipped when integrate_misses is off.
+  cfg.integrate_misses = false;
+  PartialModel s(cfg);
+  const auto st2 = scan(s, o, {Vec3(0.111, 0.01, 0.69)}, {0});
+  EXPECT_EQ(st2.rays_skipped, 1u);
+  EXPECT_EQ(s.counts().unknown, 43200u);
+}
+
+TEST(PartialModel, ThresholdsAreConfigurable) {
+  MapConfig cfg;
+  cfg.unknown_min = 0.35;
+  cfg.unknown_max = 0.65;
+  PartialModel m(cfg);
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  EXPECT_EQ(m.classify(Vec3(0.0, 0.01, 0.69)), VoxelClass::kUnknown);   // p = 0.4
+  EXPECT_EQ(m.classify(Vec3(0.11, 0.01, 0.69)), VoxelClass::kOccupied);  // p = 0.7
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  EXPECT_EQ(m.classify(Vec3(0.0, 0.01, 0.69)), VoxelClass::kFree);  // p = 0.31
+}
+
+TEST(PartialModel, VisibleUnknownHandCountSmallBox) {
+  {
+    PartialModel m(smallBox());
+    EXPECT_EQ(m.objectBoxVoxelCount(), 27u);
+    EXPECT_EQ(m.counts().visible_unknown, 26u);  // all but the centre touch known-free outside
+    EXPECT_FALSE(m.isVisibleUnknown(Vec3(0.15, 0.15, 0.15)));
+  }
+  {
+    PartialModel m(smallBox(), {Aabb{Vec3(-1, -1, -1), Vec3(1, 1, 0)}});  // table under the box
+    EXPECT_EQ(m.counts().visible_unknown, 25u);  // the bottom centre touches only table and box
+    EXPECT_FALSE(m.isVisibleUnknown(Vec3(0.15, 0.15, 0.05)));
+    EXPECT_TRUE(m.isVisibleUnknown(Vec3(0.05, 0.15, 0.05)));
+  }
+  {
+    // Surrounded by known occupied space: visibility comes only from free voxels inside.
+    PartialModel m(smallBox(), {Aabb{Vec3(-1, -1, -1), Vec3(1, 1, 1)}});
+    EXPECT_EQ(m.counts().visible_unknown, 0u);
+    // A miss from inside the top centre voxel frees (1,1,2) and (1,1,1).
+    scan(m, Vec3(0.15, 0.15, 0.29), {Vec3(0.15, 0.15, 0.12)}, {0});
+    const VoxelCounts c = m.counts();
+    EXPECT_EQ(c.free, 2u);
+    EXPECT_EQ(c.unknown, 25u);
+    EXPECT_EQ(c.visible_unknown, 9u);  // 5 unknown neighbours of (1,1,1) + 4 of (1,1,2)
+    EXPECT_TRUE(m.isVisibleUnknown(Vec3(0.15, 0.15, 0.05)));
+    EXPECT_TRUE(m.isVisibleUnknown(Vec3(0.05, 0.15, 0.25)));
+    EXPECT_FALSE(m.isVisibleUnknown(Vec3(0.05, 0.05, 0.25)));  // corner: only diagonal to free
+    EXPECT_FALSE(m.isVisibleUnknown(Vec3(0.15, 0.15, 0.15)));  // free itself
+  }
+}
+
+TEST(PartialModel, SnapshotAgreesWithQueriesAndOctree) {
+  PartialModel m(MapConfig{}, {kTable});
+  // A fan of rays from a point 1 m away onto a small sphere, hits and misses.
+  PointCloud ends;
+  std::vector<std::uint8_t> hits;
+  const Vec3 o(1.0, 0.3, 0.9), c(0.0, 0.0, 0.69);
+  for (int a = 0; a < 40; ++a)
+    for (int b = 0; b < 40; ++b) {
+      const Vec3 t = c + Vec3(0, 0.01 * (a - 20), 0.01 * (b - 20));
+      const Vec3 d = (t - o).normalized();
+      const bool h = (a + b) % 3 != 0;
+      ends.push_back((o + d * (h ? (t - o).norm() : 3.0)).cast<float>());
+      hits.push_back(h);
+    }
+  m.integrate(o, ends, hits);
+  m.integrate(Vec3(-0.9, -0.2, 1.2), ends, hits);
+  const DenseGrid g = m.snapshot();
+  ASSERT_EQ(g.nx, 42);
+  ASSERT_EQ(g.ny, 42);
+  ASSERT_EQ(g.nz, 29);
+  const octomap::OcTree& tree = detail::octreeOf(m);
+  std::size_t in_box = 0, vuv = 0, free_cells = 0;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t n = g.index(i, j, k);
+        const Vec3 p = g.cellCenter(i, j, k);
+        ASSERT_EQ(g.cls[n], m.classify(p));
+        ASSERT_EQ((g.flags[n] & kFlagVisibleUnknown) != 0, m.isVisibleUnknown(p));
+        ASSERT_FLOAT_EQ(g.probability[n], static_cast<float>(m.probability(p)));
+        ASSERT_NEAR(g.entropy[n], entropy(m.probability(p)), 1e-6);
+        const bool border = i == 0 || j == 0 || k == 0 || i == g.nx - 1 || j == g.ny - 1 || k == g.nz - 1;
+        ASSERT_EQ((g.flags[n] & kFlagInBox) != 0, !border);
+        if (!border) {
+          ++in_box;
+          const octomap::OcTreeNode* node = tree.search(p.x(), p.y(), p.z());
+          const double pt = node ? node->getOccupancy() : 0.5;
+          ASSERT_DOUBLE_EQ(pt, m.probability(p));
+          vuv += (g.flags[n] & kFlagVisibleUnknown) != 0;
+          free_cells += g.cls[n] == VoxelClass::kFree;
+        }
+        int ci, cj, ck;
+        g.cellOf(p, ci, cj, ck);
+        ASSERT_TRUE(ci == i && cj == j && ck == k);
+      }
+  EXPECT_EQ(in_box, m.objectBoxVoxelCount());
+  EXPECT_EQ(vuv, m.counts().visible_unknown);
+  EXPECT_EQ(free_cells, m.counts().free);
+  EXPECT_GT(free_cells, 100u);
+  EXPECT_GT(m.counts().occupied, 100u);
+}
+
+TEST(PartialModel, CopyIsIndependent) {
+  PartialModel a(MapConfig{});
+  PartialModel b = a;
+  scan(b, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  EXPECT_EQ(a.counts().unknown, 43200u);
+  EXPECT_EQ(b.counts().occupied, 1u);
+  EXPECT_EQ(detail::octreeOf(a).size(), 0u);
+}
+
+TEST(PartialModel, MismatchedSizesAreAnError) {
+  PartialModel m(MapConfig{});
+  EXPECT_THROW(m.integrate(Vec3::Zero(), PointCloud(3, Vec3f::Zero()), std::vector<std::uint8_t>(2, 1)), Error);
+  MapConfig bad;
+  bad.resolution = -1;
+  EXPECT_THROW(PartialModel{bad}, Error);
+}
+
+TEST(Entropy, Values) {
+  EXPECT_DOUBLE_EQ(entropy(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(entropy(1.0), 0.0);
+  EXPECT_NEAR(entropy(0.5), std::log(2.0), 1e-15);
+  // -0.7 ln 0.7 - 0.3 ln 0.3 = 0.7 * 0.3566749 + 0.3 * 1.2039728
+  EXPECT_NEAR(entropy(0.7), 0.6108643, 1e-7);
+  EXPECT_NEAR(entropy(0.3), entropy(0.7), 1e-15);
+}
+
+TEST(PartialModelFiles, OtAndBtReadBackByOctoMap) {
+  const auto dir = tempDir("files");
+  PartialModel m(MapConfig{});
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69), Vec3(0.111, 0.21, 0.59)}, {1, 1});
+  const std::size_t nodes = detail::octreeOf(m).size();
+  ASSERT_GT(nodes, 30u);
+  m.save(dir / "m.ot");
+  m.save(dir / "m.bt");
+  {
+    std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read((dir / "m.ot").string()));
+    ASSERT_TRUE(t);
+    EXPECT_EQ(t->size(), nodes);
+    EXPECT_EQ(t->getTreeType(), "OcTree");
+  }
+  {
+    octomap::OcTree t(0.1);
+    ASSERT_TRUE(t.readBinary((dir / "m.bt").string()));
+    EXPECT_EQ(t.size(), nodes);
+    EXPECT_DOUBLE_EQ(t.getResolution(), 0.02);
+  }
+  for (const char* name : {"m.ot", "m.bt"}) {
+    const PartialModel l = PartialModel::load(dir / name, MapConfig{});
+    const VoxelCounts a = m.counts(), b = l.counts();
+    EXPECT_EQ(a.free, b.free) << name;
+    EXPECT_EQ(a.occupied, b.occupied) << name;
+    EXPECT_EQ(a.visible_unknown, b.visible_unknown) << name;
+    EXPECT_EQ(l.classify(Vec3(0.11, 0.01, 0.69)), VoxelClass::kOccupied);
+  }
+  EXPECT_NEAR(PartialModel::load(dir / "m.ot", MapConfig{}).probability(Vec3(0.11, 0.01, 0.69)), 0.7, 1e-6);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PartialModelFiles, BadExtensionAndBadFiles) {
+  const auto dir = tempDir("bad");
+  PartialModel m(MapConfig{});
+  try {
+    m.save(dir / "m.ply");
+    FAIL() << "expected vantage::Error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(".ply"), std::string::npos);
+    EXPECT_NE(msg.find(".ot"), std::string::npos);
+    EXPECT_NE(msg.find(".bt"), std::string::npos);
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "m.ply"));
+  EXPECT_THROW(PartialModel::load(dir / "missing.ot", MapConfig{}), Error);
+  EXPECT_THROW(PartialModel::load(dir / "m.txt", MapConfig{}), Error);
+  std::ofstream(dir / "junk.ot") << "not an octree\n";
+  EXPECT_THROW(PartialModel::load(dir / "junk.ot", MapConfig{}), Error);
+  m.save(dir / "m.bt");
+  MapConfig coarse;
+  coarse.resolution = 0.05;
+  EXPECT_THROW(PartialModel::load(dir / "m.bt", coarse), Error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GridFile, RoundTrip) {
+  const auto dir = tempDir("grid");
+  PartialModel m(MapConfig{}, {kTable});
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  const DenseGrid g = m.snapshot();
+  writeGridFile(g, dir / "g.vgrd");
+  EXPECT_EQ(std::filesystem::file_size(dir / "g.vgrd"), 52u + g.size());
+  const DenseGrid r = readGridFile(dir / "g.vgrd");
+  EXPECT_EQ(r.nx, g.nx);
+  EXPECT_EQ(r.ny, g.ny);
+  EXPECT_EQ(r.nz, g.nz);
+  EXPECT_EQ(r.origin, g.origin);
+  EXPECT_EQ(r.resolution, g.resolution);
+  EXPECT_EQ(r.cls, g.cls);
+  EXPECT_EQ(r.flags, g.flags);
+  std::ofstream(dir / "bad.vgrd", std::ios::binary) << "VGRX0000";
+  EXPECT_THROW(readGridFile(dir / "bad.vgrd"), Error);
+  {
+    std::ifstream in(dir / "g.vgrd", std::ios::binary);
+    std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(dir / "short.vgrd", std::ios::binary) << s.substr(0, s.size() - 7);
+  }
+  EXPECT_THROW(readGridFile(dir / "short.vgrd"), Error);
+  std::filesystem::remove_all(dir);
+}
