@@ -77,7 +77,7 @@ struct PartialModel::Impl {
   int i0 = 0, j0 = 0, k0 = 0;  // global cell index of the W_box min cell: floor(x / res)
   int nx = 0, ny = 0, nz = 0;
   std::vector<float> logodds;   // mirror of the octree leaves over W_box (0: never observed)
-  std::vector<std::uint8_t> marks;  // per-scan scratch: 0 none, 1 free, 2 occupied
+  std::vector<std::uint8_t> marks;  // per-scan scratch bits: 1 crossed (free), 2 endpoint (occupied wins)
 
   Impl(const MapConfig& c, std::vector<Aabb> k, std::unique_ptr<octomap::OcTree> t)
       : cfg(c), known(std::move(k)), tree(std::move(t)) {
@@ -168,37 +168,48 @@ struct PartialModel::Impl {
       if (t_in > t_out) return false;
     }
     const int lim[3] = {nx, ny, nz};
+    const std::ptrdiff_t stride[3] = {1, nx, static_cast<std::ptrdiff_t>(nx) * ny};
     const Vec3 p = a + t_in * d;
     const Vec3 q = a + t_out * d;
-    int c[3], e[3], step[3];
+    int remaining[3];
+    std::ptrdiff_t step[3];
     double t_max[3], t_delta[3];
+    std::ptrdiff_t idx = 0;
     for (int ax = 0; ax < 3; ++ax) {
-      c[ax] = std::clamp(static_cast<int>(std::floor(p[ax])), 0, lim[ax] - 1);
-      e[ax] = std::clamp(static_cast<int>(std::floor(q[ax])), 0, lim[ax] - 1);
-      if (d[ax] > 0.0) {
-        step[ax] = 1;
+      const int c = std::clamp(static_cast<int>(std::floor(p[ax])), 0, lim[ax] - 1);
+      const int e = std::clamp(static_cast<int>(std::floor(q[ax])), 0, lim[ax] - 1);
+      idx += c * stride[ax];
+      // The walk from cell c to cell e takes exactly |e - c| steps along this axis; an axis
+      // whose steps are used up is never stepped again, so rounding cannot leave the box.
+      remaining[ax] = std::abs(e - c);
+      if (d[ax] > 0.0 && e > c) {
+        step[ax] = stride[ax];
         t_delta[ax] = 1.0 / d[ax];
-        t_max[ax] = (c[ax] + 1 - a[ax]) / d[ax];
-      } else if (d[ax] < 0.0) {
-        step[ax] = -1;
+        t_max[ax] = (c + 1 - a[ax]) / d[ax];
+      } else if (d[ax] < 0.0 && e < c) {
+        step[ax] = -stride[ax];
         t_delta[ax] = -1.0 / d[ax];
-        t_max[ax] = (c[ax] - a[ax]) / d[ax];
+        t_max[ax] = (c - a[ax]) / d[ax];
       } else {
+        remaining[ax] = 0;
         step[ax] = 0;
         t_delta[ax] = 0.0;
         t_max[ax] = std::numeric_limits<double>::infinity();
       }
     }
-    const int max_steps = nx + ny + nz + 3;
-    for (int s = 0; s < max_steps; ++s) {
-      std::uint8_t& m = marks[index(c[0], c[1], c[2])];
-      if (m == 0) m = 1;
-      if (c[0] == e[0] && c[1] == e[1] && c[2] == e[2]) break;
-      const int ax = (t_max[0] < t_max[1]) ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-      if (t_max[ax] > t_out) break;
-      c[ax] += step[ax];
-      if (c[ax] < 0 || c[ax] >= lim[ax]) break;
-      t_max[ax] += t_delta[ax];
+    std::uint8_t* mk = marks.data();
+    mk[idx] |= 1;
+    for (int n = remaining[0] + remaining[1] + remaining[2]; n > 0; --n) {
+      // Branch-free choice of the axis whose boundary comes first (the pattern is irregular,
+      // so a branch here mispredicts often).
+      int ax = static_cast<int>(t_max[1] < t_max[0]);
+      ax = (t_max[2] < t_max[ax]) ? 2 : ax;
+      idx += step[ax];
+      mk[idx] |= 1;
+      if (--remaining[ax] == 0)
+        t_max[ax] = std::numeric_limits<double>::infinity();
+      else
+        t_max[ax] += t_delta[ax];
     }
     return true;
   }
@@ -271,7 +282,7 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
     if (is_hit) {
       const int gi = m.cell(e.x()), gj = m.cell(e.y()), gk = m.cell(e.z());
       if (m.inBox(gi, gj, gk)) {
-        m.marks[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] = 2;
+        m.marks[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] |= 2;
         crossed = true;
       }
     }
@@ -287,14 +298,15 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
       for (int i = 0; i < m.nx; ++i) {
         const std::uint8_t mark = m.marks[row + i];
         if (mark == 0) continue;
-        const float update = mark == 2 ? hit_log : miss_log;
+        const bool occupied = (mark & 2) != 0;
+        const float update = occupied ? hit_log : miss_log;
         float& l = m.logodds[row + i];
         // Same arithmetic as OctoMap's updateNodeLogOdds: add, then clamp.
         l += update;
         if (l < lmin) l = lmin;
         if (l > lmax) l = lmax;
         tree.updateNode(m.key(m.i0 + i, m.j0 + j, m.k0 + k), update, true);
-        ++(mark == 2 ? stats.voxels_occupied : stats.voxels_free);
+        ++(occupied ? stats.voxels_occupied : stats.voxels_free);
       }
     }
   tree.updateInnerOccupancy();

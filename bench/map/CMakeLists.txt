@@ -1,0 +1,1 @@
+vantage_bench(vantage_bench_map SOURCES bench_partial_model.cpp DEPS vantage::map)
