@@ -65,7 +65,8 @@ void BM_IntegrateFirstScanFreshModel(benchmark::State& state) {
 }
 BENCHMARK(BM_IntegrateFirstScanFreshModel)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
-// Baseline: OctoMap's own insertPointCloud over the whole ray (no W_box clipping).
+// Reference only (not the same work): OctoMap's insertPointCloud with the hit rays alone
+// (it cannot integrate misses) over the whole ray, no W_box clipping.
 void BM_OctoMapInsertPointCloudBaseline(benchmark::State& state) {
   const Scan scan = sphereScan();
   octomap::Pointcloud pc;

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include <tbb/parallel_for.h>
+
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/timer.h"
@@ -77,7 +79,12 @@ struct PartialModel::Impl {
   int i0 = 0, j0 = 0, k0 = 0;  // global cell index of the W_box min cell: floor(x / res)
   int nx = 0, ny = 0, nz = 0;
   std::vector<float> logodds;   // mirror of the octree leaves over W_box (0: never observed)
-  std::vector<std::uint8_t> marks;  // per-scan scratch bits: 1 crossed (free), 2 endpoint (occupied wins)
+  // Per-scan scratch bits: 1 crossed (free), 2 endpoint (occupied wins). Rays are split into a
+  // fixed number of chunks, each marking its own array; the arrays are OR-ed, so the result
+  // does not depend on the thread count or schedule.
+  static constexpr int kChunks = 4;
+  std::vector<std::uint8_t> marks;
+  std::array<std::vector<std::uint8_t>, kChunks> chunk_marks;
 
   Impl(const MapConfig& c, std::vector<Aabb> k, std::unique_ptr<octomap::OcTree> t)
       : cfg(c), known(std::move(k)), tree(std::move(t)) {
@@ -99,6 +106,7 @@ struct PartialModel::Impl {
       throw Error("map.object_box lies beyond the octree's reach (32768 voxels from the origin per axis)");
     logodds.assign(size(), 0.0f);
     marks.assign(size(), 0);
+    for (auto& cm : chunk_marks) cm.assign(size(), 0);
   }
 
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
@@ -152,7 +160,7 @@ struct PartialModel::Impl {
 
   // Marks the W_box voxels crossed by the segment a -> b (local voxel units) as free
   // (Amanatides-Woo traversal clipped to the box).
-  bool walkFree(const Vec3& a, const Vec3& b) {
+  bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk) const {
     const Vec3 d = b - a;
     const double n[3] = {static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
     double t_in = 0.0, t_out = 1.0;
@@ -197,7 +205,6 @@ struct PartialModel::Impl {
         t_max[ax] = std::numeric_limits<double>::infinity();
       }
     }
-    std::uint8_t* mk = marks.data();
     mk[idx] |= 1;
     for (int n = remaining[0] + remaining[1] + remaining[2]; n > 0; --n) {
       // Branch-free choice of the axis whose boundary comes first (the pattern is irregular,
@@ -253,40 +260,57 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
   Impl& m = *impl_;
   IntegrationStats stats;
   stats.rays = endpoints.size();
-  std::fill(m.marks.begin(), m.marks.end(), std::uint8_t{0});
 
   const Vec3 shift(m.i0, m.j0, m.k0);
   const Vec3 o_local = origin * m.inv_res - shift;
   const double max_range = m.cfg.max_range > 0.0 ? m.cfg.max_range : std::numeric_limits<double>::infinity();
-  for (std::size_t r = 0; r < endpoints.size(); ++r) {
-    Vec3 e = endpoints[r].cast<double>();
-    bool is_hit = hit[r] != 0;
-    if (!e.allFinite()) {
-      ++stats.rays_skipped;
-      continue;
-    }
-    const Vec3 d = e - origin;
-    const double len = d.norm();
-    if (len > max_range) {
-      e = origin + d * (max_range / len);
-      is_hit = false;
-    }
-    if (!is_hit && !m.cfg.integrate_misses) {
-      ++stats.rays_skipped;
-      continue;
-    }
-    const Vec3 e_local = e * m.inv_res - shift;
-    const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
-    if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
-    bool crossed = m.walkFree(o_local, e_local);
-    if (is_hit) {
-      const int gi = m.cell(e.x()), gj = m.cell(e.y()), gk = m.cell(e.z());
-      if (m.inBox(gi, gj, gk)) {
-        m.marks[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] |= 2;
-        crossed = true;
+  std::array<std::size_t, Impl::kChunks> in_box{}, skipped{};
+  const std::size_t n_rays = endpoints.size();
+  tbb::parallel_for(0, Impl::kChunks, [&](int chunk) {
+    std::uint8_t* mk = m.chunk_marks[chunk].data();
+    std::fill(mk, mk + m.size(), std::uint8_t{0});
+    const std::size_t r0 = n_rays * chunk / Impl::kChunks, r1 = n_rays * (chunk + 1) / Impl::kChunks;
+    for (std::size_t r = r0; r < r1; ++r) {
+      Vec3 e = endpoints[r].cast<double>();
+      bool is_hit = hit[r] != 0;
+      if (!e.allFinite()) {
+        ++skipped[chunk];
+        continue;
       }
+      const Vec3 d = e - origin;
+      const double len = d.norm();
+      if (len > max_range) {
+        e = origin + d * (max_range / len);
+        is_hit = false;
+      }
+      if (!is_hit && !m.cfg.integrate_misses) {
+        ++skipped[chunk];
+        continue;
+      }
+      const Vec3 e_local = e * m.inv_res - shift;
+      const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
+      if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
+      bool crossed = m.walkFree(o_local, e_local, mk);
+      if (is_hit) {
+        const int gi = m.cell(e.x()), gj = m.cell(e.y()), gk = m.cell(e.z());
+        if (m.inBox(gi, gj, gk)) {
+          mk[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] |= 2;
+          crossed = true;
+        }
+      }
+      if (crossed) ++in_box[chunk];
     }
-    if (crossed) ++stats.rays_in_box;
+  });
+  for (int chunk = 0; chunk < Impl::kChunks; ++chunk) {
+    stats.rays_in_box += in_box[chunk];
+    stats.rays_skipped += skipped[chunk];
+  }
+  {
+    const std::size_t n = m.size();
+    const std::uint8_t *c0 = m.chunk_marks[0].data(), *c1 = m.chunk_marks[1].data(), *c2 = m.chunk_marks[2].data(),
+                       *c3 = m.chunk_marks[3].data();
+    std::uint8_t* out = m.marks.data();
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(c0[i] | c1[i] | c2[i] | c3[i]);
   }
 
   octomap::OcTree& tree = *m.tree;

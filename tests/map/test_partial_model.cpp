@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -335,4 +337,27 @@ TEST(GridFile, RoundTrip) {
   }
   EXPECT_THROW(readGridFile(dir / "short.vgrd"), Error);
   std::filesystem::remove_all(dir);
+}
+
+TEST(PartialModel, SameResultForAnyThreadCount) {
+  PointCloud ends;
+  std::vector<std::uint8_t> hits;
+  const Vec3 o(1.0, 0.2, 0.8);
+  for (int a = 0; a < 60; ++a)
+    for (int b = 0; b < 60; ++b) {
+      const Vec3 t(0.1 * std::sin(0.3 * a), 0.01 * (a - 30), 0.69 + 0.01 * (b - 30));
+      ends.push_back(t.cast<float>());
+      hits.push_back((a * b) % 5 != 0);
+    }
+  PartialModel par(MapConfig{});
+  par.integrate(o, ends, hits);
+  PartialModel one(MapConfig{});
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+    one.integrate(o, ends, hits);
+  }
+  const DenseGrid a = par.snapshot(), b = one.snapshot();
+  EXPECT_EQ(a.cls, b.cls);
+  EXPECT_EQ(a.probability, b.probability);
+  EXPECT_GT(par.counts().occupied, 50u);
 }
