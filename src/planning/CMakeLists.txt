@@ -1,0 +1,3 @@
+vantage_module(planning
+  SOURCES nearest_neighbors.cpp planner.cpp ort_planner.cpp rs_planner.cpp
+  PUBLIC_DEPS vantage::core)

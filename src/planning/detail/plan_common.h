@@ -1,0 +1,50 @@
+#pragma once
+/// @file
+/// Internals shared by the planners: request checks, batched evaluation, best selection, paths.
+
+#include <chrono>
+#include <string_view>
+#include <vector>
+
+#include "planning/planner.h"
+
+namespace vantage::planning::detail {
+
+using Clock = std::chrono::steady_clock;
+
+/// Seconds between two clock readings.
+inline double secondsBetween(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+/// Throws vantage::Error naming `planner` and the bad field.
+void validateRequest(const PlanningContext& context, const PlanRequest& request, std::string_view planner);
+
+/// Appends a vertex (score 0, sensor position filled at evaluation) and returns its index.
+int addVertex(PlanResult& result, const double* state, int parent);
+
+/// Scores the vertices `pending` (whose tree path lengths are `path_length[v]`) with one
+/// evaluate() call, fills score and sensor_position, and clears `pending`.
+void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator,
+                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result);
+
+/// Highest score among vertices 1.., ties to the lowest index; -1 when there are none.
+int argmaxScore(const PlanResult& result);
+
+/// Fills path_length and motion_time from `path`.
+void measurePath(const PlanningContext& context, PlanResult& result);
+
+/// Wall-clock deadline of a request (never reached when time_budget_s == 0).
+class Deadline {
+ public:
+  Deadline(Clock::time_point start, double budget_s) : start_(start), budget_s_(budget_s) {}
+  [[nodiscard]] bool reached() const {
+    return budget_s_ > 0.0 && secondsBetween(start_, Clock::now()) >= budget_s_;
+  }
+
+ private:
+  Clock::time_point start_;
+  double budget_s_;
+};
+
+}  // namespace vantage::planning::detail

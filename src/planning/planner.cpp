@@ -1,0 +1,152 @@
+#include "planning/planner.h"
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "planning/detail/plan_common.h"
+
+namespace vantage::planning {
+
+std::string_view toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kSuccess: return "success";
+    case PlanStatus::kInvalidStart: return "invalid_start";
+    case PlanStatus::kNoValidState: return "no_valid_state";
+    case PlanStatus::kNoInformation: return "no_information";
+    case PlanStatus::kUnreachable: return "unreachable";
+  }
+  return "unknown";
+}
+
+PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> start, std::uint64_t seed) {
+  PlanRequest r;
+  r.start = std::move(start);
+  r.vertices = config.vertices;
+  r.step = config.step;
+  r.time_budget_s = config.time_budget_s;
+  r.max_failed_extensions = config.max_failed_extensions;
+  r.seed = seed;
+  r.rs_connect_tries = config.rs_connect_tries;
+  r.rs_rrt_iterations = config.rs_rrt_iterations;
+  return r;
+}
+
+namespace {
+struct Entry {
+  const char* name;
+  std::unique_ptr<Planner> (*make)();
+};
+// The registry: one line per planner.
+constexpr Entry kPlanners[] = {
+    {"ort", &makeOrtPlanner},
+    {"rs", &makeRsPlanner},
+};
+}  // namespace
+
+std::unique_ptr<Planner> makePlanner(std::string_view name) {
+  for (const auto& e : kPlanners) {
+    if (name == e.name) return e.make();
+  }
+  std::string valid;
+  for (const auto& e : kPlanners) valid += std::string(valid.empty() ? "" : ", ") + "'" + e.name + "'";
+  throw Error("planner.planner: unknown planner '" + std::string(name) + "'; valid planners: " + valid);
+}
+
+std::vector<std::string> plannerNames() {
+  std::vector<std::string> names;
+  for (const auto& e : kPlanners) names.emplace_back(e.name);
+  return names;
+}
+
+namespace detail {
+
+void validateRequest(const PlanningContext& context, const PlanRequest& request, std::string_view planner) {
+  const std::string who = "planner '" + std::string(planner) + "': ";
+  const int dim = context.dimension();
+  if (dim < 1) throw Error(who + "the planning context has dimension " + std::to_string(dim) + "; need >= 1");
+  if (static_cast<int>(request.start.size()) != dim) {
+    throw Error(who + "start has " + std::to_string(request.start.size()) + " values; the robot state has " +
+                std::to_string(dim));
+  }
+  for (double v : request.start) {
+    if (!std::isfinite(v)) throw Error(who + "start contains a non-finite value");
+  }
+  if (request.vertices < 1) throw Error(who + "vertices is " + std::to_string(request.vertices) + "; need >= 1");
+  if (!(request.step > 0.0) || !std::isfinite(request.step)) {
+    throw Error(who + "step is " + std::to_string(request.step) + "; need a finite value > 0");
+  }
+  if (!(request.time_budget_s >= 0.0)) {
+    throw Error(who + "time_budget_s is " + std::to_string(request.time_budget_s) + "; need >= 0 (0: no limit)");
+  }
+  if (request.max_failed_extensions < 0) {
+    throw Error(who + "max_failed_extensions is " + std::to_string(request.max_failed_extensions) +
+                "; need >= 0 (0: 10 * vertices)");
+  }
+  if (request.batch_size < 1) throw Error(who + "batch_size is " + std::to_string(request.batch_size) + "; need >= 1");
+  if (request.rs_connect_tries < 1) {
+    throw Error(who + "rs_connect_tries is " + std::to_string(request.rs_connect_tries) + "; need >= 1");
+  }
+  if (request.rs_rrt_iterations < 1) {
+    throw Error(who + "rs_rrt_iterations is " + std::to_string(request.rs_rrt_iterations) + "; need >= 1");
+  }
+  if (static_cast<int>(context.distanceWeights().size()) != dim ||
+      static_cast<int>(context.wrapsAround().size()) != dim) {
+    throw Error(who + "the planning context's distance weights / wrap flags do not have dimension() entries");
+  }
+}
+
+int addVertex(PlanResult& result, const double* state, int parent) {
+  const int v = static_cast<int>(result.parent.size());
+  result.states.insert(result.states.end(), state, state + result.dimension);
+  result.parent.push_back(parent);
+  result.score.push_back(0.0);
+  result.sensor_position.emplace_back(Vec3f::Zero());
+  return v;
+}
+
+void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator,
+                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result) {
+  if (pending.empty()) return;
+  const auto t0 = Clock::now();
+  std::vector<VertexQuery> queries(pending.size());
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    const int v = pending[i];
+    queries[i].state = result.state(v);
+    queries[i].sensor_pose = context.sensorPose(queries[i].state);
+    queries[i].path_length = path_length[v];
+    result.sensor_position[v] = queries[i].sensor_pose.translation().cast<float>();
+  }
+  std::vector<double> scores(pending.size(), 0.0);
+  evaluator.evaluate(queries, scores);
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    if (std::isnan(scores[i])) {
+      throw Error("VertexEvaluator returned NaN for vertex " + std::to_string(pending[i]) +
+                  "; scores must be numbers (0 for no information)");
+    }
+    result.score[pending[i]] = scores[i];
+  }
+  result.stats.evaluated += static_cast<long long>(pending.size());
+  pending.clear();
+  result.stats.seconds_evaluation += secondsBetween(t0, Clock::now());
+}
+
+int argmaxScore(const PlanResult& result) {
+  int best = -1;
+  for (int v = 1; v < result.vertexCount(); ++v) {
+    if (best < 0 || result.score[v] > result.score[best]) best = v;
+  }
+  return best;
+}
+
+void measurePath(const PlanningContext& context, PlanResult& result) {
+  result.path_length = 0.0;
+  result.motion_time = 0.0;
+  for (std::size_t i = 1; i < result.path.size(); ++i) {
+    result.path_length += context.distance(result.path[i - 1].data(), result.path[i].data());
+    result.motion_time += context.motionTime(result.path[i - 1].data(), result.path[i].data());
+  }
+}
+
+}  // namespace detail
+}  // namespace vantage::planning

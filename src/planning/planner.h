@@ -1,0 +1,111 @@
+#pragma once
+/// @file
+/// NBVS planners (paper, Algorithms 2 and 3, and the RS baseline) behind one interface, built
+/// only on PlanningContext (what the robot can do) and VertexEvaluator (the utility g(x),
+/// paper equation 1).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/config.h"
+#include "core/planning_context.h"
+#include "core/types.h"
+
+namespace vantage::planning {
+
+/// Outcome of a planning query (expected outcomes, never exceptions).
+enum class PlanStatus {
+  kSuccess,        ///< a vertex with positive score and a path to it
+  kInvalidStart,   ///< the start state is not valid
+  kNoValidState,   ///< no vertex could be added (ORT) / no sample was valid (RS)
+  kNoInformation,  ///< every evaluated score was <= 0
+  kUnreachable,    ///< RS: no positively scored sample could be connected to the start
+};
+
+/// "success", "invalid_start", "no_valid_state", "no_information", "unreachable".
+std::string_view toString(PlanStatus status);
+
+/// One planning query.
+struct PlanRequest {
+  std::vector<double> start;        ///< the current robot state (dimension() values)
+  /// K. ORT: vertices added to the tree besides the root (the paper's "tree size"; failed
+  /// extensions do not count). RS: uniform samples drawn (valid or not).
+  int vertices = 10000;
+  double step = 0.3;                ///< maximum extension, weighted state distance
+  double time_budget_s = 0.0;       ///< wall-clock limit, seconds; 0: none (then deterministic)
+  int max_failed_extensions = 0;    ///< ORT/RRT: stop after this many failures in a row; 0: 10 * K
+  int batch_size = 64;              ///< vertices per VertexEvaluator::evaluate() call (>= 1)
+  std::uint64_t seed = 1;           ///< all random draws come from Rng(seed)
+  int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order
+  int rs_rrt_iterations = 5000;     ///< RS: iterations of each bidirectional RRT
+};
+
+/// A request from the planner section of the config.
+PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> start, std::uint64_t seed);
+
+/// Counters and wall-clock seconds of one query.
+struct PlanStats {
+  long long attempts = 0;             ///< samples drawn (ORT: extension attempts)
+  long long vertices_added = 0;       ///< vertices beyond the root (RS: valid samples)
+  long long steer_failures = 0;       ///< steer() returned false or made no progress
+  long long collisions_rejected = 0;  ///< edges (ORT/RRT) or samples (RS) found invalid
+  long long evaluated = 0;            ///< vertices scored by the evaluator
+  double seconds_total = 0.0;
+  double seconds_sampling = 0.0;
+  double seconds_nearest = 0.0;
+  double seconds_steering = 0.0;
+  double seconds_collision = 0.0;
+  double seconds_evaluation = 0.0;
+};
+
+/// Result of a query. Vertex 0 is always the start (score 0: the sensor is already there, so
+/// it is never evaluated). ORT: the tree, parent[v] < v. RS: vertices 1.. are the valid samples
+/// (parent -1); the tree of the connecting RRT is not returned, only its path.
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoValidState;
+  int best = -1;                        ///< index of the chosen vertex, or -1
+  std::vector<double> best_state;       ///< its state (empty if best == -1)
+  double best_score = 0.0;              ///< its score g(x) (the highest score seen if best == -1)
+  /// States from the start to the best; consecutive states are steer() edges that
+  /// isMotionValid() accepted, so the robot can follow them with interpolate().
+  std::vector<std::vector<double>> path;
+  double path_length = 0.0;             ///< along `path`, weighted state distance
+  double motion_time = 0.0;             ///< along `path`, seconds (PlanningContext::motionTime)
+  int dimension = 0;
+  std::vector<double> states;           ///< all vertices, flat, `dimension` doubles each
+  std::vector<int> parent;              ///< -1 for the root (and for RS samples)
+  std::vector<double> score;            ///< g(x) per vertex
+  std::vector<Vec3f> sensor_position;   ///< sensor frame origin per vertex, world, metres
+  PlanStats stats;
+
+  [[nodiscard]] int vertexCount() const { return static_cast<int>(parent.size()); }
+  [[nodiscard]] const double* state(int v) const { return states.data() + static_cast<std::size_t>(v) * dimension; }
+};
+
+/// An NBVS planner. Implementations are stateless and const: one object may serve queries
+/// from several threads.
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  [[nodiscard]] virtual std::string_view name() const = 0;
+  /// Plans from request.start. Throws vantage::Error on a malformed request (start of the wrong
+  /// dimension, vertices < 1, step <= 0, batch_size < 1, ...); every expected failure is a
+  /// PlanStatus. Always returns: bounded by K, the time budget and max_failed_extensions.
+  [[nodiscard]] virtual PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
+                                        const PlanRequest& request) const = 0;
+};
+
+/// The object reconstruction tree (paper, Algorithms 2 and 3).
+std::unique_ptr<Planner> makeOrtPlanner();
+/// Random sampling + bidirectional RRT connection (the authors' earlier method).
+std::unique_ptr<Planner> makeRsPlanner();
+
+/// A planner by name ("ort", "rs"); unknown names throw vantage::Error listing the valid ones.
+std::unique_ptr<Planner> makePlanner(std::string_view name);
+/// The registered names, in registry order.
+std::vector<std::string> plannerNames();
+
+}  // namespace vantage::planning

@@ -1,0 +1,241 @@
+// The RS baseline: random samples scored by the utility, then connected in score order with a
+// bidirectional RRT from the start (the first reachable one wins).
+//
+// Only start-tree edges are ever followed as built. The goal tree only guides the search:
+// when the trees come within one step, the robot's path is completed by steering forward
+// from the start tree through the goal-tree vertices to the goal, each step re-validated with
+// isMotionValid(), so the path is traversable even when edges are not reversible.
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/rng.h"
+#include "planning/detail/plan_common.h"
+#include "planning/nearest_neighbors.h"
+#include "planning/planner.h"
+
+namespace vantage::planning {
+namespace {
+
+using detail::Clock;
+using detail::secondsBetween;
+
+/// A state within this weighted distance of a target counts as having reached it.
+constexpr double kReachTolerance = 1e-9;
+
+struct Tree {
+  int dim;
+  std::vector<double> states;
+  std::vector<int> parent;
+  NearestNeighbors nn;
+
+  Tree(const PlanningContext& c, const double* root)
+      : dim(c.dimension()), nn(c.distanceWeights(), c.wrapsAround()) {
+    add(root, -1);
+  }
+  int add(const double* x, int p) {
+    states.insert(states.end(), x, x + dim);
+    parent.push_back(p);
+    nn.add(x);
+    return static_cast<int>(parent.size()) - 1;
+  }
+  [[nodiscard]] const double* state(int v) const { return states.data() + static_cast<std::size_t>(v) * dim; }
+};
+
+class Connector {
+ public:
+  Connector(const PlanningContext& c, const PlanRequest& r, PlanStats& st, const detail::Deadline& d)
+      : c_(c), r_(r), st_(st), deadline_(d), dim_(c.dimension()), a_(dim_), b_(dim_), n_(dim_) {}
+
+  /// Bidirectional RRT from `start` to `goal`; on success writes the states start..goal.
+  bool connect(const double* start, const double* goal, Rng rng, std::vector<std::vector<double>>& path) {
+    Tree ta(c_, start);
+    Tree tb(c_, goal);
+    if (walk(ta, 0, tb, 0, path)) return true;
+    std::vector<double> x_rand(dim_);
+    for (int it = 0; it < r_.rs_rrt_iterations && !deadline_.reached(); ++it) {
+      auto t0 = Clock::now();
+      c_.sampleUniform(rng, x_rand.data());
+      st_.seconds_sampling += secondsBetween(t0, Clock::now());
+      const int a_new = extend(ta, x_rand.data());
+      const int b_new = extend(tb, a_new >= 0 ? ta.state(a_new) : x_rand.data());
+      if (a_new >= 0) {
+        double d = 0.0;
+        const int b = tb.nn.nearest(ta.state(a_new), &d);
+        if (d <= r_.step && walk(ta, a_new, tb, b, path)) return true;
+      }
+      if (b_new >= 0) {
+        double d = 0.0;
+        const int a = ta.nn.nearest(tb.state(b_new), &d);
+        if (d <= r_.step && walk(ta, a, tb, b_new, path)) return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  // One RRT extension of `tree` toward `target` (edge parent -> new, validated); -1 on failure.
+  int extend(Tree& tree, const double* target) {
+    auto t0 = Clock::now();
+    const int near = tree.nn.nearest(target);
+    std::copy_n(tree.state(near), dim_, a_.data());
+    auto t1 = Clock::now();
+    st_.seconds_nearest += secondsBetween(t0, t1);
+    const bool moved = c_.steer(a_.data(), target, r_.step, n_.data()) && c_.distance(a_.data(), n_.data()) > 0.0;
+    auto t2 = Clock::now();
+    st_.seconds_steering += secondsBetween(t1, t2);
+    if (!moved) {
+      ++st_.steer_failures;
+      return -1;
+    }
+    const bool valid = c_.isMotionValid(a_.data(), n_.data());
+    st_.seconds_collision += secondsBetween(t2, Clock::now());
+    if (!valid) {
+      ++st_.collisions_rejected;
+      return -1;
+    }
+    return tree.add(n_.data(), near);
+  }
+
+  // Forward path: start-tree root -> a, then steering from a through goal-tree vertices b,
+  // parent(b), ..., the goal (the goal tree's root).
+  bool walk(const Tree& ta, int a, const Tree& tb, int b, std::vector<std::vector<double>>& path) {
+    std::vector<std::vector<double>> out;
+    for (int v = a; v >= 0; v = ta.parent[v]) out.emplace_back(ta.state(v), ta.state(v) + dim_);
+    std::reverse(out.begin(), out.end());
+    std::copy_n(ta.state(a), dim_, a_.data());
+    for (int target = b; target >= 0; target = tb.parent[target]) {
+      const double* goal = tb.state(target);
+      const double first = c_.distance(a_.data(), goal);
+      const int max_steps = static_cast<int>(std::ceil(first / r_.step)) * 2 + 4;
+      bool stepped = false;
+      for (int s = 0; s < max_steps && c_.distance(a_.data(), goal) > kReachTolerance; ++s) {
+        auto t0 = Clock::now();
+        const bool moved =
+            c_.steer(a_.data(), goal, r_.step, n_.data()) && c_.distance(a_.data(), n_.data()) > 0.0;
+        auto t1 = Clock::now();
+        st_.seconds_steering += secondsBetween(t0, t1);
+        if (!moved) {
+          ++st_.steer_failures;
+          return false;
+        }
+        const bool valid = c_.isMotionValid(a_.data(), n_.data());
+        st_.seconds_collision += secondsBetween(t1, Clock::now());
+        if (!valid) {
+          ++st_.collisions_rejected;
+          return false;
+        }
+        out.emplace_back(n_.begin(), n_.end());
+        a_ = n_;
+        stepped = true;
+      }
+      if (c_.distance(a_.data(), goal) > kReachTolerance) return false;
+      // Within the tolerance of the target: end exactly on it (the last vertex is the goal).
+      if (stepped) {
+        out.back().assign(goal, goal + dim_);
+        std::copy_n(goal, dim_, a_.data());
+      }
+    }
+    path = std::move(out);
+    return true;
+  }
+
+  const PlanningContext& c_;
+  const PlanRequest& r_;
+  PlanStats& st_;
+  const detail::Deadline& deadline_;
+  int dim_;
+  std::vector<double> a_, b_, n_;
+};
+
+class RsPlanner final : public Planner {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "rs"; }
+
+  [[nodiscard]] PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
+                                const PlanRequest& request) const override {
+    const auto t_start = Clock::now();
+    detail::validateRequest(context, request, name());
+    const detail::Deadline deadline(t_start, request.time_budget_s);
+    const int dim = context.dimension();
+    PlanResult result;
+    result.dimension = dim;
+    PlanStats& st = result.stats;
+    if (!context.isStateValid(request.start.data())) {
+      result.status = PlanStatus::kInvalidStart;
+      st.seconds_total = secondsBetween(t_start, Clock::now());
+      return result;
+    }
+    detail::addVertex(result, request.start.data(), -1);
+    result.sensor_position[0] = context.sensorPose(request.start.data()).translation().cast<float>();
+    // Before connection a sample has no tree path: its straight-line distance stands in.
+    std::vector<double> path_length{0.0};
+
+    Rng rng(request.seed);
+    std::vector<double> x(dim);
+    std::vector<int> pending;
+    for (int k = 0; k < request.vertices && !deadline.reached(); ++k) {
+      ++st.attempts;
+      auto t0 = Clock::now();
+      context.sampleUniform(rng, x.data());
+      auto t1 = Clock::now();
+      st.seconds_sampling += secondsBetween(t0, t1);
+      const bool valid = context.isStateValid(x.data());
+      st.seconds_collision += secondsBetween(t1, Clock::now());
+      if (!valid) {
+        ++st.collisions_rejected;
+        continue;
+      }
+      const int v = detail::addVertex(result, x.data(), -1);
+      path_length.push_back(context.distance(request.start.data(), x.data()));
+      ++st.vertices_added;
+      pending.push_back(v);
+      if (static_cast<int>(pending.size()) >= request.batch_size) {
+        detail::evaluatePending(context, evaluator, path_length, pending, result);
+      }
+    }
+    detail::evaluatePending(context, evaluator, path_length, pending, result);
+
+    if (st.vertices_added == 0) {
+      result.status = PlanStatus::kNoValidState;
+      st.seconds_total = secondsBetween(t_start, Clock::now());
+      return result;
+    }
+    std::vector<int> order(result.vertexCount() - 1);
+    std::iota(order.begin(), order.end(), 1);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
+    result.best_score = result.score[order.front()];
+    if (!(result.best_score > 0.0)) {
+      result.status = PlanStatus::kNoInformation;
+      st.seconds_total = secondsBetween(t_start, Clock::now());
+      return result;
+    }
+
+    result.status = PlanStatus::kUnreachable;
+    Connector connector(context, request, st, deadline);
+    const int tries = std::min<int>(request.rs_connect_tries, static_cast<int>(order.size()));
+    for (int i = 0; i < tries && !deadline.reached(); ++i) {
+      const int v = order[i];
+      if (!(result.score[v] > 0.0)) break;
+      std::vector<std::vector<double>> path;
+      if (connector.connect(request.start.data(), result.state(v), rng.split(static_cast<std::uint64_t>(i)), path)) {
+        result.status = PlanStatus::kSuccess;
+        result.best = v;
+        result.best_score = result.score[v];
+        result.best_state.assign(result.state(v), result.state(v) + dim);
+        result.path = std::move(path);
+        detail::measurePath(context, result);
+        break;
+      }
+    }
+    st.seconds_total = secondsBetween(t_start, Clock::now());
+    return result;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> makeRsPlanner() { return std::make_unique<RsPlanner>(); }
+
+}  // namespace vantage::planning

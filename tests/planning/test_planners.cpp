@@ -1,0 +1,332 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "planning/planner.h"
+#include "toy_contexts.h"
+
+namespace vantage::planning {
+namespace {
+
+using test::BoxSpace8D;
+using test::FunctionEvaluator;
+using test::PointRobot2D;
+
+// A maze-like 2-D world: two walls with gaps between the start (left) and the right side.
+PointRobot2D mazeWorld() {
+  return PointRobot2D({{3.0, 0.0, 3.5, 7.0}, {6.0, 3.0, 6.5, 10.0}, {1.0, 8.0, 2.0, 9.0}});
+}
+
+PlanRequest request2D(int vertices, std::uint64_t seed = 1) {
+  PlanRequest r;
+  r.start = {1.0, 1.0};
+  r.vertices = vertices;
+  r.step = 0.5;
+  r.seed = seed;
+  return r;
+}
+
+// Invariants every successful result must satisfy.
+template <class Context>
+void checkPath(const Context& ctx, const PlanRequest& req, const PlanResult& res) {
+  ASSERT_EQ(res.status, PlanStatus::kSuccess);
+  ASSERT_GE(res.best, 1);
+  ASSERT_GE(res.path.size(), 2u);
+  EXPECT_EQ(res.path.front(), req.start);
+  EXPECT_EQ(res.path.back(), res.best_state);
+  const std::vector<double> best(res.state(res.best), res.state(res.best) + res.dimension);
+  EXPECT_EQ(best, res.best_state);
+  double length = 0.0;
+  for (std::size_t i = 1; i < res.path.size(); ++i) {
+    const double* a = res.path[i - 1].data();
+    const double* b = res.path[i].data();
+    EXPECT_TRUE(ctx.inBounds(b));
+    EXPECT_TRUE(ctx.fineMotionValid(a, b)) << "edge " << i;
+    EXPECT_LE(ctx.distance(a, b), req.step * (1.0 + 1e-9)) << "edge " << i;
+    length += ctx.distance(a, b);
+  }
+  EXPECT_NEAR(res.path_length, length, 1e-9);
+  double time = 0.0;
+  for (std::size_t i = 1; i < res.path.size(); ++i) time += ctx.motionTime(res.path[i - 1].data(), res.path[i].data());
+  EXPECT_NEAR(res.motion_time, time, 1e-9);
+  EXPECT_GT(res.motion_time, 0.0);
+}
+
+TEST(PlannerRegistry, NamesAndUnknown) {
+  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"ort", "rs"}));
+  EXPECT_EQ(makePlanner("ort")->name(), "ort");
+  EXPECT_EQ(makePlanner("rs")->name(), "rs");
+  try {
+    (void)makePlanner("prm");
+    FAIL() << "no exception";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("prm"), std::string::npos);
+    EXPECT_NE(msg.find("'ort'"), std::string::npos);
+    EXPECT_NE(msg.find("'rs'"), std::string::npos);
+  }
+}
+
+TEST(PlannerRegistry, StatusNames) {
+  EXPECT_EQ(toString(PlanStatus::kSuccess), "success");
+  EXPECT_EQ(toString(PlanStatus::kNoInformation), "no_information");
+  EXPECT_EQ(toString(PlanStatus::kUnreachable), "unreachable");
+}
+
+TEST(PlanRequest, FromConfig) {
+  PlannerConfig c;
+  c.vertices = 123;
+  c.step = 0.7;
+  c.time_budget_s = 2.5;
+  c.max_failed_extensions = 9;
+  c.rs_connect_tries = 4;
+  c.rs_rrt_iterations = 77;
+  const PlanRequest r = makePlanRequest(c, {1.0, 2.0}, 99);
+  EXPECT_EQ(r.start, (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(r.vertices, 123);
+  EXPECT_EQ(r.step, 0.7);
+  EXPECT_EQ(r.time_budget_s, 2.5);
+  EXPECT_EQ(r.max_failed_extensions, 9);
+  EXPECT_EQ(r.rs_connect_tries, 4);
+  EXPECT_EQ(r.rs_rrt_iterations, 77);
+  EXPECT_EQ(r.seed, 99u);
+}
+
+TEST(PlanRequest, MalformedThrows) {
+  const PointRobot2D ctx;
+  const FunctionEvaluator eval([](const double*) { return 1.0; });
+  for (const auto& name : plannerNames()) {
+    auto planner = makePlanner(name);
+    PlanRequest r = request2D(10);
+    r.start = {1.0};
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.step = 0.0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(0);
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.batch_size = 0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+  }
+}
+
+// Score grows toward the upper right: the best is far from the start, behind the walls.
+double towardCorner(const double* x) { return x[0] + x[1]; }
+
+TEST(Ort, PathIsValidAndEndsAtBest) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator eval(towardCorner);
+  const PlanRequest req = request2D(3000);
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  EXPECT_EQ(res.stats.vertices_added, 3000);
+  EXPECT_EQ(res.vertexCount(), 3001);
+  EXPECT_EQ(res.stats.evaluated, 3000);
+  // The best lies beyond both walls (x > 6.5), so the path had to go around them.
+  EXPECT_GT(res.best_state[0], 6.5);
+  // Every tree edge is valid too, parents precede children, sensor positions follow the state.
+  for (int v = 1; v < res.vertexCount(); ++v) {
+    const int p = res.parent[v];
+    ASSERT_GE(p, 0);
+    ASSERT_LT(p, v);
+    EXPECT_TRUE(ctx.fineMotionValid(res.state(p), res.state(v), 200));
+    EXPECT_FLOAT_EQ(res.sensor_position[v].x(), static_cast<float>(res.state(v)[0]));
+    EXPECT_FLOAT_EQ(res.sensor_position[v].z(), 1.0f);
+  }
+  EXPECT_EQ(res.parent[0], -1);
+}
+
+TEST(Ort, BestIsArgmaxTiesToLowestIndex) {
+  const PointRobot2D ctx = mazeWorld();
+  // A quantised score has many ties.
+  const FunctionEvaluator eval([](const double* x) { return std::floor(x[0]); });
+  const PlanRequest req = request2D(1500);
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  ASSERT_EQ(res.status, PlanStatus::kSuccess);
+  const auto begin = res.score.begin() + 1;
+  const double top = *std::max_element(begin, res.score.end());
+  EXPECT_EQ(res.best_score, top);
+  EXPECT_EQ(res.best, static_cast<int>(std::find(begin, res.score.end(), top) - res.score.begin()));
+  for (int v = 1; v < res.vertexCount(); ++v) EXPECT_EQ(res.score[v], std::floor(res.state(v)[0]));
+  EXPECT_EQ(res.score[0], 0.0);
+}
+
+TEST(Ort, SameSeedSameTreeAnyBatchSize) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator e1(towardCorner), e64(towardCorner);
+  PlanRequest req = request2D(700, 5);
+  req.batch_size = 1;
+  const PlanResult a = makeOrtPlanner()->plan(ctx, e1, req);
+  req.batch_size = 64;
+  const PlanResult b = makeOrtPlanner()->plan(ctx, e64, req);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_EQ(a.parent, b.parent);
+  EXPECT_EQ(a.score, b.score);
+  EXPECT_EQ(a.best, b.best);
+  EXPECT_EQ(a.path, b.path);
+  // The evaluator really was called in batches of at most batch_size.
+  EXPECT_EQ(e1.call_sizes.size(), 700u);
+  EXPECT_EQ(e64.call_sizes.size(), 11u);  // 10 x 64 + 60
+  EXPECT_EQ(*std::max_element(e64.call_sizes.begin(), e64.call_sizes.end()), 64);
+  // Another seed grows another tree.
+  req.seed = 6;
+  const PlanResult c = makeOrtPlanner()->plan(ctx, e64, req);
+  EXPECT_NE(a.states, c.states);
+}
+
+TEST(Ort, WrappingSpace8D) {
+  const BoxSpace8D ctx({{{-0.3, -0.3, -0.3}, {0.3, 0.3, 0.3}}, {{0.5, -1.0, -1.0}, {0.7, 0.6, 1.0}}});
+  // Best heading is near the seam (+-pi): reaching it is shorter across the seam.
+  const FunctionEvaluator eval([](const double* x) { return 2.0 + std::cos(x[3] - 3.1) + x[0]; });
+  PlanRequest req;
+  req.start = {-0.8, -0.8, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0};
+  req.vertices = 2000;
+  req.step = 0.3;
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  for (int v = 0; v < res.vertexCount(); ++v) {
+    EXPECT_GE(res.state(v)[3], -test::kPi);
+    EXPECT_LT(res.state(v)[3], test::kPi);
+  }
+}
+
+TEST(Ort, InvalidStart) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator eval(towardCorner);
+  for (const auto& name : plannerNames()) {
+    PlanRequest req = request2D(100);
+    req.start = {3.2, 1.0};  // inside a wall
+    const PlanResult res = makePlanner(name)->plan(ctx, eval, req);
+    EXPECT_EQ(res.status, PlanStatus::kInvalidStart) << name;
+    EXPECT_EQ(res.best, -1);
+    EXPECT_TRUE(res.path.empty());
+    EXPECT_TRUE(eval.call_sizes.empty());
+  }
+}
+
+TEST(Planners, EnclosedStartNoValidState) {
+  // Obstacles cover the whole square except a 2 mm pocket around the start.
+  const PointRobot2D ctx({{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0},
+                          {1.001, 0.0, 10.0, 10.0}});
+  const FunctionEvaluator eval(towardCorner);
+  const PlanRequest req = request2D(2000);
+  const PlanResult ort = makeOrtPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(ort.status, PlanStatus::kNoValidState);
+  EXPECT_EQ(ort.stats.vertices_added, 0);
+  EXPECT_EQ(ort.stats.attempts, 10LL * req.vertices);  // stopped by the failure bound
+  EXPECT_EQ(ort.vertexCount(), 1);
+  const PlanResult rs = makeRsPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(rs.status, PlanStatus::kNoValidState);
+  EXPECT_EQ(rs.stats.attempts, req.vertices);
+  EXPECT_TRUE(eval.call_sizes.empty());
+}
+
+TEST(Ort, MaxFailedExtensionsBound) {
+  const PointRobot2D ctx({{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0},
+                          {1.001, 0.0, 10.0, 10.0}});
+  const FunctionEvaluator eval(towardCorner);
+  PlanRequest req = request2D(2000);
+  req.max_failed_extensions = 37;
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(res.stats.attempts, 37);
+  EXPECT_EQ(res.stats.collisions_rejected + res.stats.steer_failures, 37);
+}
+
+TEST(Planners, AllZeroScoresNoInformation) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator eval([](const double*) { return 0.0; });
+  for (const auto& name : plannerNames()) {
+    const PlanResult res = makePlanner(name)->plan(ctx, eval, request2D(300));
+    EXPECT_EQ(res.status, PlanStatus::kNoInformation) << name;
+    EXPECT_EQ(res.best, -1);
+    EXPECT_TRUE(res.path.empty());
+    EXPECT_GT(res.stats.evaluated, 0);
+    EXPECT_EQ(res.best_score, 0.0);
+  }
+}
+
+// A closed hollow box (four walls) at [6, 8]^2: samples inside are valid but unreachable.
+PointRobot2D closedBoxWorld() {
+  return PointRobot2D({{6.0, 6.0, 8.0, 6.1}, {6.0, 7.9, 8.0, 8.0}, {6.0, 6.0, 6.1, 8.0}, {7.9, 6.0, 8.0, 8.0},
+                       {3.0, 0.0, 3.5, 5.0}});
+}
+bool insideClosedBox(const double* x) { return x[0] > 6.1 && x[0] < 7.9 && x[1] > 6.1 && x[1] < 7.9; }
+
+TEST(Rs, SkipsUnreachableBetterSampleAndConnectsNextBest) {
+  const PointRobot2D ctx = closedBoxWorld();
+  // Inside the closed box scores highest; outside, the score grows with x + y.
+  const FunctionEvaluator eval([](const double* x) { return insideClosedBox(x) ? 100.0 : towardCorner(x); });
+  PlanRequest req = request2D(400, 11);
+  req.rs_rrt_iterations = 1500;
+  const PlanResult res = makeRsPlanner()->plan(ctx, eval, req);
+  int inside = 0;
+  int best_outside = -1;
+  for (int v = 1; v < res.vertexCount(); ++v) {
+    EXPECT_TRUE(ctx.isStateValid(res.state(v)));
+    EXPECT_EQ(res.parent[v], -1);
+    if (insideClosedBox(res.state(v))) {
+      ++inside;
+    } else if (best_outside < 0 || res.score[v] > res.score[best_outside]) {
+      best_outside = v;
+    }
+  }
+  ASSERT_GE(inside, 1) << "the test needs at least one unreachable better sample";
+  ASSERT_LT(inside, req.rs_connect_tries);
+  checkPath(ctx, req, res);
+  EXPECT_FALSE(insideClosedBox(res.best_state.data()));
+  EXPECT_EQ(res.best, best_outside);
+  EXPECT_LT(res.best_score, 100.0);
+  EXPECT_EQ(res.stats.attempts, req.vertices);
+  EXPECT_EQ(res.stats.vertices_added, res.vertexCount() - 1);
+}
+
+TEST(Rs, ConnectsAroundWalls) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator eval(towardCorner);
+  PlanRequest req = request2D(300, 2);
+  const PlanResult res = makeRsPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  // The best sample overall is beyond both walls and reachable, so it is the one chosen.
+  const double top = *std::max_element(res.score.begin() + 1, res.score.end());
+  EXPECT_EQ(res.best_score, top);
+  EXPECT_GT(res.best_state[0], 6.5);
+  // Same seed, same result.
+  const PlanResult again = makeRsPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(again.path, res.path);
+  EXPECT_EQ(again.states, res.states);
+}
+
+TEST(Rs, StartInsideClosedBoxIsUnreachable) {
+  const PointRobot2D ctx = closedBoxWorld();
+  const FunctionEvaluator eval([](const double* x) { return insideClosedBox(x) ? 0.0 : 1.0; });
+  PlanRequest req = request2D(200, 4);
+  req.start = {7.0, 7.0};
+  req.rs_connect_tries = 3;
+  req.rs_rrt_iterations = 500;
+  const PlanResult res = makeRsPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(res.status, PlanStatus::kUnreachable);
+  EXPECT_EQ(res.best, -1);
+  EXPECT_TRUE(res.path.empty());
+}
+
+TEST(Rs, BatchSizeDoesNotChangeResult) {
+  const PointRobot2D ctx = mazeWorld();
+  const FunctionEvaluator e1(towardCorner), e64(towardCorner);
+  PlanRequest req = request2D(300, 8);
+  req.batch_size = 1;
+  const PlanResult a = makeRsPlanner()->plan(ctx, e1, req);
+  req.batch_size = 64;
+  const PlanResult b = makeRsPlanner()->plan(ctx, e64, req);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_EQ(a.score, b.score);
+  EXPECT_EQ(a.path, b.path);
+  EXPECT_GT(e1.call_sizes.size(), e64.call_sizes.size());
+}
+
+}  // namespace
+}  // namespace vantage::planning
