@@ -13,7 +13,7 @@ namespace vantage::planning {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
-constexpr int kLeafSize = 12;
+constexpr int kLeafSize = 32;
 
 // Wraps a difference of two angles that both lie in [-pi, pi) to [-pi, pi).
 inline double wrapDiff(double d) {
