@@ -1,0 +1,4 @@
+vantage_module(registration
+  SOURCES object_cloud.cpp icp.cpp
+  PUBLIC_DEPS vantage::core
+  PRIVATE_DEPS nanoflann::nanoflann)

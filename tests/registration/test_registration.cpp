@@ -1,0 +1,235 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "registration/icp.h"
+#include "registration/object_cloud.h"
+
+namespace vantage::registration {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The inside corner of a box: faces x = 0, y = 0, z = 0 over [0, size]^2, on a grid.
+PointCloud cornerGrid(double size, double spacing) {
+  PointCloud c;
+  const int n = static_cast<int>(std::round(size / spacing));
+  for (int i = 0; i <= n; ++i) {
+    for (int j = 0; j <= n; ++j) {
+      const float a = static_cast<float>(i * spacing), b = static_cast<float>(j * spacing);
+      c.emplace_back(a, b, 0.0f);
+      if (i > 0 && j > 0) c.emplace_back(a, 0.0f, b);
+      if (i > 0 && j > 0) c.emplace_back(0.0f, a, b);
+    }
+  }
+  return c;
+}
+
+// Random points on the same corner (not on the target's grid), with Gaussian noise.
+PointCloud cornerRandom(double size, int n, double noise, Rng& rng) {
+  PointCloud c;
+  for (int k = 0; k < n; ++k) {
+    const double a = rng.uniform(0.0, size), b = rng.uniform(0.0, size);
+    Vec3 p;
+    switch (k % 3) {
+      case 0: p = Vec3(a, b, 0.0); break;
+      case 1: p = Vec3(a, 0.0, b); break;
+      default: p = Vec3(0.0, a, b); break;
+    }
+    p += Vec3(rng.normal(0.0, noise), rng.normal(0.0, noise), rng.normal(0.0, noise));
+    c.push_back(p.cast<float>());
+  }
+  return c;
+}
+
+// A smooth bumpy patch z = h(x, y) (constrains all six degrees of freedom on its own).
+double bump(double x, double y) { return 0.03 * std::sin(12.0 * x) * std::cos(9.0 * y) + 0.2 * x * y; }
+PointCloud bumpGrid(double size, double spacing) {
+  PointCloud c;
+  const int n = static_cast<int>(std::round(size / spacing));
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const double x = i * spacing - size / 2, y = j * spacing - size / 2;
+      c.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(bump(x, y)));
+    }
+  return c;
+}
+PointCloud bumpRandom(double size, int n, double noise, Rng& rng) {
+  PointCloud c;
+  for (int k = 0; k < n; ++k) {
+    const double x = rng.uniform(-size / 2, size / 2), y = rng.uniform(-size / 2, size / 2);
+    c.emplace_back(static_cast<float>(x + rng.normal(0, noise)), static_cast<float>(y + rng.normal(0, noise)),
+                   static_cast<float>(bump(x, y) + rng.normal(0, noise)));
+  }
+  return c;
+}
+
+PointCloud transformed(const PointCloud& c, const Pose& t) {
+  PointCloud out;
+  for (const auto& p : c) out.push_back((t * p.cast<double>()).cast<float>());
+  return out;
+}
+
+double rotationError(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+RegistrationConfig testConfig() {
+  RegistrationConfig c;
+  c.max_correspondence = 0.06;
+  c.max_iterations = 60;
+  return c;
+}
+
+// The scan seen from a pose that is off by `truth`: registering must return `truth`.
+void expectRecovers(const ObjectCloud& target, const PointCloud& surface_points, const Pose& truth, double tol_t,
+                    double tol_r) {
+  const PointCloud scan = transformed(surface_points, truth.inverse());
+  const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT((r.transform.translation() - truth.translation()).norm(), tol_t);
+  EXPECT_LT(rotationError(r.transform, truth), tol_r);
+  EXPECT_GE(r.fitness, 0.95);
+  EXPECT_LE(r.fitness, 1.0);
+  EXPECT_GT(r.iterations, 1);
+}
+
+TEST(ObjectCloud, VoxelDeduplication) {
+  ObjectCloud cloud(0.001);
+  // Grid points at voxel centres (0.5 mm off the voxel faces).
+  const PointCloud grid = transformed(cornerGrid(0.05, 0.002), Pose(Eigen::Translation3d(0.0005, 0.0005, 0.0005)));
+  EXPECT_EQ(cloud.append(grid), static_cast<int>(grid.size()));
+  EXPECT_EQ(cloud.append(grid), 0);  // the same scan again adds nothing
+  EXPECT_EQ(cloud.size(), grid.size());
+  // Points a quarter millimetre away fall in the same voxels.
+  PointCloud shifted = transformed(grid, Pose(Eigen::Translation3d(0.00025, 0.00025, 0.00025)));
+  EXPECT_EQ(cloud.append(shifted), 0);
+  // Non-finite points are skipped.
+  EXPECT_EQ(cloud.append({Vec3f(NAN, 0, 0), Vec3f(1.0f, 1.0f, 1.0f)}), 1);
+  EXPECT_THROW(ObjectCloud(0.0), Error);
+  EXPECT_THROW(ObjectCloud(0.001, 2), Error);
+}
+
+TEST(ObjectCloud, PlaneNormalsAreUnitAndFaceViewpoint) {
+  ObjectCloud cloud(0.001, 8);
+  PointCloud plane;
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 30; ++j) plane.emplace_back(0.003f * i, 0.003f * j, 0.5f);
+  cloud.append(plane, Vec3(0.0, 0.0, 2.0));
+  ASSERT_EQ(cloud.normals().size(), plane.size());
+  for (const auto& n : cloud.normals()) {
+    EXPECT_NEAR(n.norm(), 1.0f, 1e-5f);
+    EXPECT_NEAR(n.z(), 1.0f, 1e-5f);  // toward the viewpoint above
+  }
+  float d2 = 0.0f;
+  EXPECT_EQ(cloud.nearest(Vec3f(0.0031f, 0.0f, 0.5f), &d2), 30);  // point (1, 0)
+  EXPECT_NEAR(d2, 1e-8f, 1e-9f);
+  EXPECT_EQ(cloud.kNearest(Vec3f(0, 0, 0.5f), 3).size(), 3u);
+}
+
+TEST(ObjectCloud, MoveKeepsIndexValid) {
+  ObjectCloud a(0.001);
+  a.append(cornerGrid(0.05, 0.005));
+  ObjectCloud b(std::move(a));
+  EXPECT_EQ(b.nearest(Vec3f(0.0f, 0.0f, 0.0f)), 0);
+  a = std::move(b);
+  EXPECT_EQ(a.nearest(Vec3f(0.0f, 0.0f, 0.0f)), 0);
+}
+
+TEST(Icp, IdentityWhenAligned) {
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  Rng rng(1);
+  const PointCloud scan = cornerRandom(0.2, 3000, 0.0, rng);
+  const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
+  EXPECT_TRUE(r.converged);
+  // Exact up to the face edges, where a point's nearest grid point may sit on the next face.
+  EXPECT_LT(r.transform.translation().norm(), 1e-4);
+  EXPECT_LT(rotationError(r.transform, Pose::Identity()), 1e-3);
+  EXPECT_NEAR(r.fitness, 1.0, 1e-12);
+  EXPECT_LT(r.rmse, 5e-4);
+}
+
+TEST(Icp, RecoversSmallTransformOnCorner) {
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  Rng rng(2);
+  const PointCloud surface = cornerRandom(0.2, 3000, 0.0, rng);
+  const Pose truth = Eigen::Translation3d(0.02, -0.015, 0.01) *
+                     Eigen::AngleAxisd(3.0 * kPi / 180.0, Vec3(1.0, 2.0, -0.5).normalized());
+  expectRecovers(target, surface, truth, 1e-4, 1e-3);
+}
+
+TEST(Icp, RecoversSmallTransformOnBumpyPatch) {
+  ObjectCloud target;
+  target.append(bumpGrid(0.3, 0.003));
+  Rng rng(3);
+  const PointCloud surface = bumpRandom(0.24, 4000, 0.0, rng);
+  const Pose truth = Eigen::Translation3d(-0.01, 0.02, 0.005) * Eigen::AngleAxisd(2.0 * kPi / 180.0, Vec3::UnitZ()) *
+                     Eigen::AngleAxisd(1.5 * kPi / 180.0, Vec3::UnitX());
+  expectRecovers(target, surface, truth, 5e-4, 3e-3);
+}
+
+TEST(Icp, RecoversWithNoise) {
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  Rng rng(4);
+  const PointCloud surface = cornerRandom(0.2, 4000, 0.001, rng);  // 1 mm sigma
+  const Pose truth = Eigen::Translation3d(-0.02, 0.01, 0.025) * Eigen::AngleAxisd(-4.0 * kPi / 180.0, Vec3::UnitZ());
+  expectRecovers(target, surface, truth, 1.5e-3, 3e-3);
+  const IcpResult r = registerPointToPlane(transformed(surface, truth.inverse()), target, Pose::Identity(), testConfig());
+  EXPECT_NEAR(r.rmse, 0.001, 0.0005);  // the residual is the noise
+}
+
+TEST(Icp, StartsFromInitialGuess) {
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  Rng rng(5);
+  const PointCloud surface = cornerRandom(0.2, 3000, 0.0, rng);
+  // 30 cm away: far beyond max_correspondence, but the initial guess is within 2 cm.
+  const Pose truth = Eigen::Translation3d(0.3, 0.0, 0.1) * Eigen::AngleAxisd(0.3, Vec3::UnitZ());
+  const PointCloud scan = transformed(surface, truth.inverse());
+  const Pose guess = Eigen::Translation3d(0.29, 0.01, 0.1) * Eigen::AngleAxisd(0.28, Vec3::UnitZ());
+  const IcpResult r = registerPointToPlane(scan, target, guess, testConfig());
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT((r.transform.translation() - truth.translation()).norm(), 1e-4);
+  EXPECT_LT(rotationError(r.transform, truth), 1e-3);
+}
+
+TEST(Icp, TinyOverlapIsNotConverged) {
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  // A plane z = 0 over [0.17, 1.0]^2: only about 0.1 % of it lies over the target.
+  PointCloud scan;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) scan.emplace_back(0.17f + 0.014f * i, 0.17f + 0.014f * j, 0.0f);
+  const Pose initial = Eigen::Translation3d(0.001, 0.0, 0.003) * Pose::Identity();
+  const IcpResult r = registerPointToPlane(scan, target, initial, testConfig());
+  EXPECT_FALSE(r.converged);
+  EXPECT_TRUE(r.transform.isApprox(initial));
+  EXPECT_GE(r.fitness, 0.0);
+  EXPECT_LT(r.fitness, testConfig().min_fitness);
+}
+
+TEST(Icp, EmptyInputsAndBadConfig) {
+  ObjectCloud target;
+  const PointCloud scan = cornerGrid(0.05, 0.01);
+  IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.fitness, 0.0);
+  target.append(scan);
+  r = registerPointToPlane({}, target, Pose::Identity(), testConfig());
+  EXPECT_FALSE(r.converged);
+  RegistrationConfig bad = testConfig();
+  bad.max_iterations = 0;
+  EXPECT_THROW((void)registerPointToPlane(scan, target, Pose::Identity(), bad), Error);
+  bad = testConfig();
+  bad.max_correspondence = 0.0;
+  EXPECT_THROW((void)registerPointToPlane(scan, target, Pose::Identity(), bad), Error);
+}
+
+}  // namespace
+}  // namespace vantage::registration
