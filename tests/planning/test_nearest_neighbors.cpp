@@ -131,6 +131,29 @@ TEST(NearestNeighbors, SeamClusterMatchesBruteForce) {
   }
 }
 
+// Enough points for several levels of trees (64 * 2^k) of some depth.
+TEST(NearestNeighbors, LargeSetMatchesBruteForce) {
+  const std::vector<double> w{1.0, 1.0, 1.0, 0.3, 0.5, 0.5, 0.5, 0.5};
+  const std::vector<bool> wraps{false, false, false, true, false, false, false, false};
+  NearestNeighbors nn(w, wraps);
+  Rng rng(9);
+  std::vector<double> pts;
+  double x[8];
+  for (int n = 0; n < 20000; ++n) {
+    randomPoint(rng, wraps, x, 0.1);
+    pts.insert(pts.end(), x, x + 8);
+    nn.add(x);
+  }
+  for (int k = 0; k < 300; ++k) {
+    randomPoint(rng, wraps, x, 0.3);
+    double d = 0.0;
+    const int idx = nn.nearest(x, &d);
+    const double ref = bruteNearest(pts, nn.size(), w, wraps, x);
+    ASSERT_NEAR(d, ref, 1e-12);
+    ASSERT_NEAR(refDistance(w, wraps, pts.data() + idx * 8, x), ref, 1e-12);
+  }
+}
+
 TEST(NearestNeighbors, DuplicatesAndDistanceFormula) {
   const std::vector<double> w{2.0, 1.0, 0.5};
   const std::vector<bool> wraps{false, true, false};

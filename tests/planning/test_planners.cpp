@@ -330,3 +330,23 @@ TEST(Rs, BatchSizeDoesNotChangeResult) {
 
 }  // namespace
 }  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+TEST(Planners, TimeBudgetStopsGrowth) {
+  const test::PointRobot2D ctx;
+  const test::FunctionEvaluator eval([](const double* x) { return x[0]; });
+  for (const auto& name : plannerNames()) {
+    PlanRequest req;
+    req.start = {5.0, 5.0};
+    req.vertices = 100000000;  // far more than the budget allows
+    req.time_budget_s = 0.02;
+    const PlanResult res = makePlanner(name)->plan(ctx, eval, req);
+    EXPECT_LT(res.stats.vertices_added, req.vertices) << name;
+    EXPECT_LT(res.stats.seconds_total, 5.0) << name;  // a loose bound: it did stop
+  }
+}
+
+}  // namespace
+}  // namespace vantage::planning

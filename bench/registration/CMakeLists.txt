@@ -1,0 +1,1 @@
+vantage_bench(vantage_bench_registration SOURCES bench_registration.cpp DEPS vantage::registration)
