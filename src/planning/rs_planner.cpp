@@ -46,7 +46,7 @@ struct Tree {
 class Connector {
  public:
   Connector(const PlanningContext& c, const PlanRequest& r, PlanStats& st, const detail::Deadline& d)
-      : c_(c), r_(r), st_(st), deadline_(d), dim_(c.dimension()), a_(dim_), b_(dim_), n_(dim_) {}
+      : c_(c), r_(r), st_(st), deadline_(d), dim_(c.dimension()), a_(dim_), n_(dim_) {}
 
   /// Bidirectional RRT from `start` to `goal`; on success writes the states start..goal.
   bool connect(const double* start, const double* goal, Rng rng, std::vector<std::vector<double>>& path) {
@@ -146,7 +146,7 @@ class Connector {
   PlanStats& st_;
   const detail::Deadline& deadline_;
   int dim_;
-  std::vector<double> a_, b_, n_;
+  std::vector<double> a_, n_;  // scratch: current state, next state
 };
 
 class RsPlanner final : public Planner {
