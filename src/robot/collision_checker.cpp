@@ -1,0 +1,233 @@
+#include "robot/collision_checker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/rng.h"
+
+namespace vantage::robot {
+namespace {
+
+struct LocalSphere {
+  Vec3 center;
+  double radius;
+};
+
+// Spheres containing one collision shape, in the link frame (see the header for the rules).
+void shapeSpheres(const CollisionShape& s, std::vector<LocalSphere>& out) {
+  switch (s.type) {
+    case ShapeType::kSphere:
+      if (s.radius > 0) out.push_back({s.origin.translation(), s.radius});
+      break;
+    case ShapeType::kCylinder: {
+      if (s.radius <= 0) break;
+      const int n = std::max(1, static_cast<int>(std::ceil(s.length / s.radius - 1e-9)));
+      const double step = s.length / n;
+      const double r = std::sqrt(s.radius * s.radius + 0.25 * step * step);
+      for (int i = 0; i < n; ++i) {
+        const double z = -0.5 * s.length + (i + 0.5) * step;
+        out.push_back({s.origin * Vec3(0, 0, z), r});
+      }
+      break;
+    }
+    case ShapeType::kBox: {
+      const Vec3 e = s.size;
+      if ((e.array() <= 0).any()) break;
+      const double cell = std::max(e.minCoeff(), e.maxCoeff() / 8.0);
+      int n[3];
+      Vec3 c;
+      for (int a = 0; a < 3; ++a) {
+        n[a] = std::max(1, static_cast<int>(std::ceil(e[a] / cell - 1e-9)));
+        c[a] = e[a] / n[a];
+      }
+      const double r = 0.5 * c.norm();
+      for (int i = 0; i < n[0]; ++i)
+        for (int j = 0; j < n[1]; ++j)
+          for (int k = 0; k < n[2]; ++k) {
+            const Vec3 local = -0.5 * e + Vec3((i + 0.5) * c.x(), (j + 0.5) * c.y(), (k + 0.5) * c.z());
+            out.push_back({s.origin * local, r});
+          }
+      break;
+    }
+  }
+}
+
+double squaredDistanceToBox(const Vec3& p, const Aabb& box) {
+  const Vec3 q = p.cwiseMax(box.min).cwiseMin(box.max);
+  return (p - q).squaredNorm();
+}
+
+}  // namespace
+
+CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, double margin)
+    : model_(std::move(model)), world_(std::move(world)), margin_(margin) {
+  if (!(margin_ >= 0.0)) throw Error("collision margin is " + std::to_string(margin_) + "; it must be >= 0 metres");
+  const auto& links = model_.links();
+  const int nl = model_.numLinks();
+  const DifferentialDrive& dd = model_.differentialDrive();
+  const auto isDriveJoint = [&](int j) { return j >= 0 && (j == dd.x || j == dd.y || j == dd.theta); };
+
+  // Rigid bodies, their frames relative to their first link, floor exemption.
+  std::vector<int> body_of(nl, 0);
+  std::vector<Pose> in_body(nl, Pose::Identity());
+  std::vector<bool> only_drive(nl, true);
+  bodies_.push_back(Body{0});
+  for (int i = 1; i < nl; ++i) {
+    const Link& l = links[i];
+    only_drive[i] = only_drive[l.parent] && (l.joint < 0 || isDriveJoint(l.joint));
+    if (l.joint < 0) {
+      body_of[i] = body_of[l.parent];
+      in_body[i] = in_body[l.parent] * l.origin;
+    } else {
+      body_of[i] = static_cast<int>(bodies_.size());
+      bodies_.push_back(Body{i});
+    }
+  }
+  for (auto& b : bodies_) b.floor_exempt = only_drive[b.link];
+
+  // Spheres grouped by body.
+  std::vector<std::vector<CollisionSphere>> per_body(bodies_.size());
+  std::vector<std::vector<LocalSphere>> per_link(nl);
+  for (int i = 0; i < nl; ++i) {
+    for (const CollisionShape& s : links[i].collision) shapeSpheres(s, per_link[i]);
+    for (const LocalSphere& ls : per_link[i]) per_body[body_of[i]].push_back({body_of[i], in_body[i] * ls.center, ls.radius});
+  }
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    Body& body = bodies_[b];
+    body.sphere_begin = static_cast<int>(spheres_.size());
+    spheres_.insert(spheres_.end(), per_body[b].begin(), per_body[b].end());
+    body.sphere_end = static_cast<int>(spheres_.size());
+    if (per_body[b].empty()) continue;
+    Vec3 c = Vec3::Zero();
+    for (const auto& s : per_body[b]) c += s.center;
+    c /= static_cast<double>(per_body[b].size());
+    double r = 0.0;
+    for (const auto& s : per_body[b]) r = std::max(r, (s.center - c).norm() + s.radius);
+    body.bound_center = c;
+    body.bound_radius = r;
+  }
+  if (spheres_.size() > 65535) {
+    throw Error("robot URDF '" + model_.source() + "': " + std::to_string(spheres_.size()) +
+                " collision spheres; at most 65535 are supported");
+  }
+
+  // Reach of each joint over the links downstream of it.
+  reach_.assign(model_.dof(), 0.0);
+  for (int c = 1; c < nl; ++c) {
+    const int j = links[c].joint;
+    if (j < 0) continue;
+    if (model_.joints()[j].type == JointType::kPrismatic) {
+      reach_[j] = 1.0;
+      continue;
+    }
+    for (int l = 0; l < nl; ++l) {
+      if (per_link[l].empty()) continue;
+      double chain = 0.0;
+      int m = l;
+      while (m > 0 && m != c) {
+        chain += links[m].origin.translation().norm();
+        if (links[m].joint >= 0 && model_.joints()[links[m].joint].type == JointType::kPrismatic) {
+          const Joint& pj = model_.joints()[links[m].joint];
+          chain += std::max(std::abs(pj.lower), std::abs(pj.upper));
+        }
+        m = links[m].parent;
+      }
+      if (m != c) continue;  // not downstream of joint j
+      for (const LocalSphere& s : per_link[l]) reach_[j] = std::max(reach_[j], chain + s.center.norm() + s.radius);
+    }
+  }
+
+  // Self-collision candidates: sphere pairs of bodies that are neither the same nor adjacent.
+  const auto parentBody = [&](int b) { return b == 0 ? -1 : body_of[links[bodies_[b].link].parent]; };
+  std::vector<std::pair<int, int>> body_candidates;
+  for (int a = 0; a < static_cast<int>(bodies_.size()); ++a)
+    for (int b = a + 1; b < static_cast<int>(bodies_.size()); ++b) {
+      if (bodies_[a].bound_radius < 0 || bodies_[b].bound_radius < 0) continue;
+      if (parentBody(a) == b || parentBody(b) == a) continue;
+      body_candidates.emplace_back(a, b);
+    }
+  // Drop sphere pairs that overlap at every sampled state (they overlap by design).
+  constexpr int kSamples = 256;
+  std::vector<std::pair<int, int>> candidates;
+  for (const auto& [a, b] : body_candidates)
+    for (int i = bodies_[a].sphere_begin; i < bodies_[a].sphere_end; ++i)
+      for (int k = bodies_[b].sphere_begin; k < bodies_[b].sphere_end; ++k) candidates.emplace_back(i, k);
+  std::vector<int> overlaps(candidates.size(), 0);
+  {
+    Rng rng(0x5E1FC011ULL);
+    std::vector<double> q(model_.dof());
+    std::vector<Vec3> centers(spheres_.size());
+    for (int s = 0; s < kSamples; ++s) {
+      for (int j = 0; j < model_.dof(); ++j) q[j] = rng.uniform(model_.joints()[j].lower, model_.joints()[j].upper);
+      sphereCenters(q.data(), centers.data());
+      for (std::size_t p = 0; p < candidates.size(); ++p) {
+        const auto [i, k] = candidates[p];
+        const double r = spheres_[i].radius + spheres_[k].radius;
+        if ((centers[i] - centers[k]).squaredNorm() < r * r) ++overlaps[p];
+      }
+    }
+  }
+  std::size_t p = 0;
+  for (const auto& [a, b] : body_candidates) {
+    BodyPair bp{a, b, static_cast<int>(pairs_.size()), 0};
+    const std::size_t count = static_cast<std::size_t>(bodies_[a].sphere_end - bodies_[a].sphere_begin) *
+                              (bodies_[b].sphere_end - bodies_[b].sphere_begin);
+    for (std::size_t e = p + count; p < e; ++p) {
+      if (overlaps[p] < kSamples) {
+        pairs_.emplace_back(static_cast<std::uint16_t>(candidates[p].first), static_cast<std::uint16_t>(candidates[p].second));
+      }
+    }
+    bp.pair_end = static_cast<int>(pairs_.size());
+    if (bp.pair_end > bp.pair_begin) body_pairs_.push_back(bp);
+  }
+}
+
+void CollisionChecker::setMap(const map::DenseGrid& grid) { field_.build(grid); }
+
+void CollisionChecker::sphereCenters(const double* q, Vec3* out) const {
+  thread_local std::vector<Pose> poses;
+  if (static_cast<int>(poses.size()) < model_.numLinks()) poses.resize(model_.numLinks());
+  model_.linkPoses(q, poses.data());
+  for (std::size_t s = 0; s < spheres_.size(); ++s) out[s] = poses[bodies_[spheres_[s].body].link] * spheres_[s].center;
+}
+
+Contact CollisionChecker::firstContact(const double* q) const {
+  thread_local std::vector<Pose> poses;
+  thread_local std::vector<Vec3> centers;
+  if (static_cast<int>(poses.size()) < model_.numLinks()) poses.resize(model_.numLinks());
+  if (centers.size() < spheres_.size()) centers.resize(spheres_.size());
+  model_.linkPoses(q, poses.data());
+  return contactAt(poses.data(), centers.data());
+}
+
+Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers) const {
+  const bool use_map = field_.hasObstacles();
+  for (const Body& body : bodies_) {
+    if (body.sphere_begin == body.sphere_end) continue;
+    const Pose& pose = poses[body.link];
+    for (int s = body.sphere_begin; s < body.sphere_end; ++s) {
+      const Vec3 c = pose * spheres_[s].center;
+      centers[s] = c;
+      const double r = spheres_[s].radius + margin_;
+      if (world_.floor && !body.floor_exempt && c.z() < r) return Contact::kFloor;
+      for (const Aabb& box : world_.boxes)
+        if (squaredDistanceToBox(c, box) < r * r) return Contact::kBox;
+      if (use_map && field_.clearance(c) < r) return Contact::kMap;
+    }
+  }
+  for (const BodyPair& bp : body_pairs_) {
+    const Body& a = bodies_[bp.a];
+    const Body& b = bodies_[bp.b];
+    const double rb = a.bound_radius + b.bound_radius;
+    if ((poses[a.link] * a.bound_center - poses[b.link] * b.bound_center).squaredNorm() >= rb * rb) continue;
+    for (int p = bp.pair_begin; p < bp.pair_end; ++p) {
+      const auto [i, k] = pairs_[p];
+      const double r = spheres_[i].radius + spheres_[k].radius;
+      if ((centers[i] - centers[k]).squaredNorm() < r * r) return Contact::kSelf;
+    }
+  }
+  return Contact::kNone;
+}
+
+}  // namespace vantage::robot

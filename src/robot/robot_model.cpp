@@ -1,0 +1,307 @@
+#include "robot/robot_model.h"
+
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace vantage::robot {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Pose toPose(const urdf::Pose& p) {
+  Pose pose = Pose::Identity();
+  pose.translation() = Vec3(p.position.x, p.position.y, p.position.z);
+  Eigen::Quaterniond q(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z);
+  pose.linear() = q.normalized().toRotationMatrix();
+  return pose;
+}
+
+[[noreturn]] void fail(const std::string& source, const std::string& what) {
+  throw Error("robot URDF '" + source + "': " + what);
+}
+
+std::vector<double> parseNumbers(const std::string& text, const std::string& source, const std::string& what) {
+  std::vector<double> values;
+  std::istringstream in(text);
+  std::string token;
+  while (in >> token) {
+    try {
+      std::size_t used = 0;
+      values.push_back(std::stod(token, &used));
+      if (used != token.size()) throw std::invalid_argument(token);
+    } catch (const std::exception&) {
+      fail(source, what + ": '" + token + "' is not a number");
+    }
+  }
+  return values;
+}
+
+bool isAxis(const Vec3& axis, const Vec3& unit) { return (axis - unit).norm() < 1e-9; }
+bool isIdentity(const Pose& p) { return p.matrix().isApprox(Eigen::Matrix4d::Identity(), 1e-12); }
+
+}  // namespace
+
+int RobotModel::linkIndex(const std::string& name) const {
+  for (int i = 0; i < numLinks(); ++i)
+    if (links_[i].name == name) return i;
+  return -1;
+}
+
+Pose RobotModel::jointMotion(int joint, double v) const {
+  const Joint& j = joints_[joint];
+  Pose m = Pose::Identity();
+  if (j.type == JointType::kPrismatic) {
+    m.translation() = v * j.axis;
+  } else {
+    m.linear() = Eigen::AngleAxisd(v, j.axis).toRotationMatrix();
+  }
+  return m;
+}
+
+void RobotModel::linkPoses(const double* q, Pose* out) const {
+  out[0] = Pose::Identity();
+  for (int i = 1; i < numLinks(); ++i) {
+    const Link& l = links_[i];
+    out[i] = out[l.parent] * l.origin;
+    if (l.joint >= 0) out[i] = out[i] * jointMotion(l.joint, q[l.joint]);
+  }
+}
+
+Pose RobotModel::linkPose(int link, const double* q) const {
+  Pose pose = Pose::Identity();
+  for (int i : chains_[link]) {
+    const Link& l = links_[i];
+    pose = pose * l.origin;
+    if (l.joint >= 0) pose = pose * jointMotion(l.joint, q[l.joint]);
+  }
+  return pose;
+}
+
+RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
+  // XML first, for a message with the line, and for what urdfdom drops: the file order of the
+  // joints (urdfdom keeps them in a map by name) and the vantage extension elements.
+  TiXmlDocument doc;
+  doc.Parse(urdf_xml.c_str());
+  if (doc.Error()) {
+    fail(source, std::string("malformed XML at line ") + std::to_string(doc.ErrorRow()) + ": " + doc.ErrorDesc());
+  }
+  const TiXmlElement* root_el = doc.RootElement();
+  if (root_el == nullptr || std::string(root_el->Value()) != "robot") {
+    fail(source, "the root element must be <robot>");
+  }
+
+  urdf::ModelInterfaceSharedPtr urdf_model;
+  try {
+    urdf_model = urdf::parseURDF(urdf_xml);
+  } catch (const std::exception& e) {
+    fail(source, std::string("invalid URDF: ") + e.what());
+  }
+  if (!urdf_model) {
+    fail(source, "invalid URDF (urdfdom rejected it: check links, joints, limits and geometry; details above on stderr)");
+  }
+  const urdf::LinkConstSharedPtr urdf_root = urdf_model->getRoot();
+  if (!urdf_root) fail(source, "no root link");
+
+  RobotModel model;
+  model.name_ = urdf_model->getName();
+  model.source_ = source;
+
+  std::string sensor_name = "sensor";
+  std::string dd_x, dd_y, dd_theta;
+  bool has_drive = false;
+  std::vector<double> initial;
+  bool has_initial = false;
+  std::vector<std::string> joint_order;
+  for (const TiXmlElement* el = root_el->FirstChildElement(); el != nullptr; el = el->NextSiblingElement()) {
+    const std::string tag = el->Value();
+    if (tag == "joint") {
+      const char* type = el->Attribute("type");
+      const char* name = el->Attribute("name");
+      if (type != nullptr && name != nullptr && std::string(type) != "fixed") joint_order.emplace_back(name);
+    } else if (tag == "vantage:sensor") {
+      const char* link = el->Attribute("link");
+      if (link == nullptr) fail(source, "<vantage:sensor> needs a link attribute");
+      sensor_name = link;
+    } else if (tag == "vantage:differential_drive") {
+      const char* x = el->Attribute("x");
+      const char* y = el->Attribute("y");
+      const char* t = el->Attribute("theta");
+      if (x == nullptr || y == nullptr || t == nullptr) {
+        fail(source, "<vantage:differential_drive> needs the attributes x, y and theta (joint names)");
+      }
+      dd_x = x, dd_y = y, dd_theta = t;
+      has_drive = true;
+    } else if (tag == "vantage:initial_state") {
+      const char* values = el->Attribute("values");
+      if (values == nullptr) fail(source, "<vantage:initial_state> needs a values attribute");
+      initial = parseNumbers(values, source, "<vantage:initial_state values>");
+      has_initial = true;
+    }
+  }
+
+  // Moving joints in file order.
+  std::map<std::string, int> joint_index;
+  for (const std::string& jname : joint_order) {
+    const urdf::JointConstSharedPtr uj = urdf_model->getJoint(jname);
+    if (!uj) fail(source, "joint '" + jname + "' was not parsed");
+    if (uj->mimic) fail(source, "joint '" + jname + "' is a mimic joint; mimic joints are not supported");
+    Joint j;
+    j.name = jname;
+    switch (uj->type) {
+      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
+      case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
+      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
+      default:
+        fail(source, "joint '" + jname + "' has an unsupported type (floating or planar); allowed: revolute, continuous, prismatic, fixed");
+    }
+    const Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
+    if (axis.norm() < 1e-9) fail(source, "joint '" + jname + "' has a zero axis");
+    j.axis = axis.normalized();
+    if (j.type == JointType::kContinuous) {
+      j.lower = -kPi;
+      j.upper = kPi;
+    } else {
+      if (!uj->limits) fail(source, "joint '" + jname + "' needs <limit lower upper velocity>");
+      j.lower = uj->limits->lower;
+      j.upper = uj->limits->upper;
+      if (!(j.upper > j.lower)) {
+        fail(source, "joint '" + jname + "' has limits [" + std::to_string(j.lower) + ", " + std::to_string(j.upper) +
+                         "]; upper must exceed lower");
+      }
+    }
+    if (!uj->limits || !(uj->limits->velocity > 0.0)) {
+      fail(source, "joint '" + jname + "' needs a positive velocity limit (<limit velocity=\"...\">, rad/s or m/s) for the motion time");
+    }
+    j.max_velocity = uj->limits->velocity;
+    joint_index[jname] = static_cast<int>(model.joints_.size());
+    model.joints_.push_back(j);
+  }
+
+  // Links, parents first (depth-first from the root).
+  std::vector<urdf::LinkConstSharedPtr> stack{urdf_root};
+  std::map<std::string, int> link_index;
+  while (!stack.empty()) {
+    const urdf::LinkConstSharedPtr ul = stack.back();
+    stack.pop_back();
+    Link l;
+    l.name = ul->name;
+    if (ul->parent_joint) {
+      const urdf::JointConstSharedPtr uj = ul->parent_joint;
+      l.parent = link_index.at(uj->parent_link_name);
+      l.origin = toPose(uj->parent_to_joint_origin_transform);
+      if (uj->type != urdf::Joint::FIXED) l.joint = joint_index.at(uj->name);
+    }
+    for (const urdf::CollisionSharedPtr& c : ul->collision_array) {
+      if (!c || !c->geometry) continue;
+      CollisionShape s;
+      s.origin = toPose(c->origin);
+      switch (c->geometry->type) {
+        case urdf::Geometry::SPHERE:
+          s.type = ShapeType::kSphere;
+          s.radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
+          break;
+        case urdf::Geometry::BOX: {
+          s.type = ShapeType::kBox;
+          const auto& d = static_cast<const urdf::Box&>(*c->geometry).dim;
+          s.size = Vec3(d.x, d.y, d.z);
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          s.type = ShapeType::kCylinder;
+          const auto& cyl = static_cast<const urdf::Cylinder&>(*c->geometry);
+          s.radius = cyl.radius;
+          s.length = cyl.length;
+          break;
+        }
+        default:
+          fail(source, "link '" + ul->name + "' has mesh collision geometry; allowed: box, cylinder, sphere");
+      }
+      if (s.radius < 0 || s.length < 0 || (s.size.array() < 0).any()) {
+        fail(source, "link '" + ul->name + "' has negative collision dimensions");
+      }
+      l.collision.push_back(s);
+    }
+    link_index[l.name] = static_cast<int>(model.links_.size());
+    model.links_.push_back(std::move(l));
+    for (auto it = ul->child_links.rbegin(); it != ul->child_links.rend(); ++it) stack.push_back(*it);
+  }
+
+  model.chains_.resize(model.links_.size());
+  for (int i = 0; i < model.numLinks(); ++i) {
+    for (int k = i; k > 0; k = model.links_[k].parent) model.chains_[i].insert(model.chains_[i].begin(), k);
+  }
+
+  model.sensor_link_ = model.linkIndex(sensor_name);
+  if (model.sensor_link_ < 0) {
+    fail(source, "no sensor link named '" + sensor_name + "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>)");
+  }
+
+  if (has_drive) {
+    const auto find = [&](const std::string& jname, const char* role) {
+      const auto it = joint_index.find(jname);
+      if (it == joint_index.end()) {
+        fail(source, std::string("<vantage:differential_drive ") + role + "=\"" + jname + "\">: no moving joint of that name");
+      }
+      return it->second;
+    };
+    DifferentialDrive dd{find(dd_x, "x"), find(dd_y, "y"), find(dd_theta, "theta")};
+    // The child link of each joint, to check the chain root -> x -> y -> theta.
+    std::vector<int> child(model.joints_.size(), -1);
+    for (int i = 0; i < model.numLinks(); ++i)
+      if (model.links_[i].joint >= 0) child[model.links_[i].joint] = i;
+    const Link& lx = model.links_[child[dd.x]];
+    const Link& ly = model.links_[child[dd.y]];
+    const Link& lt = model.links_[child[dd.theta]];
+    const Joint& jx = model.joints_[dd.x];
+    const Joint& jy = model.joints_[dd.y];
+    const Joint& jt = model.joints_[dd.theta];
+    const bool ok = jx.type == JointType::kPrismatic && isAxis(jx.axis, Vec3::UnitX()) && lx.parent == 0 &&
+                    isIdentity(lx.origin) && jy.type == JointType::kPrismatic && isAxis(jy.axis, Vec3::UnitY()) &&
+                    ly.parent == child[dd.x] && isIdentity(ly.origin) && jt.type != JointType::kPrismatic &&
+                    isAxis(jt.axis, Vec3::UnitZ()) && lt.parent == child[dd.y] && isIdentity(lt.origin);
+    if (!ok) {
+      fail(source, "<vantage:differential_drive>: joints must chain root -> x (prismatic, axis 1 0 0) -> y (prismatic, "
+                   "axis 0 1 0) -> theta (continuous or revolute, axis 0 0 1), all with identity origins");
+    }
+    model.drive_ = dd;
+  }
+
+  if (has_initial) {
+    if (static_cast<int>(initial.size()) != model.dof()) {
+      fail(source, "<vantage:initial_state> has " + std::to_string(initial.size()) + " values; the robot has " +
+                       std::to_string(model.dof()) + " moving joints");
+    }
+    model.default_state_ = initial;
+  } else {
+    model.default_state_.assign(model.joints_.size(), 0.0);
+    for (int i = 0; i < model.dof(); ++i) {
+      model.default_state_[i] = std::clamp(0.0, model.joints_[i].lower, model.joints_[i].upper);
+    }
+  }
+  return model;
+}
+
+RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::path& data_dir) {
+  std::filesystem::path path = name_or_path;
+  if (name_or_path == "mobile_manipulator" || name_or_path == "free_flyer") {
+    path = data_dir / "robots" / (name_or_path + ".urdf");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw Error("robot URDF '" + path.string() + "': cannot open the file (robot.urdf is \"mobile_manipulator\", " +
+                "\"free_flyer\" or the path of a URDF file)");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseRobot(text.str(), path.string());
+}
+
+}  // namespace vantage::robot
