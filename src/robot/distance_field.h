@@ -26,6 +26,8 @@ class DistanceField {
   [[nodiscard]] int nx() const { return nx_; }
   [[nodiscard]] int ny() const { return ny_; }
   [[nodiscard]] int nz() const { return nz_; }
+  /// The grid box, metres.
+  [[nodiscard]] Aabb bounds() const { return {origin_, origin_ + resolution_ * Vec3(nx_, ny_, nz_)}; }
   /// Distance, metres, between the centre of cell (i, j, k) and the centre of the nearest
   /// obstacle cell (0 on an obstacle cell, +inf without obstacles).
   [[nodiscard]] float cellDistance(int i, int j, int k) const {

@@ -1,5 +1,6 @@
 #include "robot/robot_model.h"
 
+#include <console_bridge/console.h>
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -43,6 +44,19 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& sou
   }
   return values;
 }
+
+// Collects urdfdom's error messages (sent through console_bridge) for our own error message.
+class CollectErrors : public console_bridge::OutputHandler {
+ public:
+  CollectErrors() { console_bridge::useOutputHandler(this); }
+  ~CollectErrors() override { console_bridge::restorePreviousOutputHandler(); }
+  CollectErrors(const CollectErrors&) = delete;
+  CollectErrors& operator=(const CollectErrors&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) messages += (messages.empty() ? "" : "; ") + text;
+  }
+  std::string messages;
+};
 
 bool isAxis(const Vec3& axis, const Vec3& unit) { return (axis - unit).norm() < 1e-9; }
 bool isIdentity(const Pose& p) { return p.matrix().isApprox(Eigen::Matrix4d::Identity(), 1e-12); }
@@ -99,14 +113,15 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   }
 
   urdf::ModelInterfaceSharedPtr urdf_model;
+  std::string urdf_errors;
   try {
+    const CollectErrors collect;
     urdf_model = urdf::parseURDF(urdf_xml);
+    urdf_errors = collect.messages;
   } catch (const std::exception& e) {
     fail(source, std::string("invalid URDF: ") + e.what());
   }
-  if (!urdf_model) {
-    fail(source, "invalid URDF (urdfdom rejected it: check links, joints, limits and geometry; details above on stderr)");
-  }
+  if (!urdf_model) fail(source, "invalid URDF: " + (urdf_errors.empty() ? std::string("rejected by urdfdom") : urdf_errors));
   const urdf::LinkConstSharedPtr urdf_root = urdf_model->getRoot();
   if (!urdf_root) fail(source, "no root link");
 

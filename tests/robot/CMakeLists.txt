@@ -1,0 +1,3 @@
+vantage_test(test_robot
+  SOURCES test_robot_model.cpp test_steering.cpp test_collision.cpp test_context.cpp
+  DEPS vantage::robot)
