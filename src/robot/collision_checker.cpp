@@ -181,6 +181,13 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
     bp.pair_end = static_cast<int>(pairs_.size());
     if (bp.pair_end > bp.pair_begin) body_pairs_.push_back(bp);
   }
+  run_end_.resize(pairs_.size());
+  for (const BodyPair& bp : body_pairs_) {
+    for (int e = bp.pair_end, p = bp.pair_end - 1; p >= bp.pair_begin; --p) {
+      if (p + 1 < bp.pair_end && pairs_[p + 1].first != pairs_[p].first) e = p + 1;
+      run_end_[p] = e;
+    }
+  }
 }
 
 void CollisionChecker::setMap(const map::DenseGrid& grid) { field_.build(grid); }
@@ -203,6 +210,8 @@ Contact CollisionChecker::firstContact(const double* q) const {
 
 Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers) const {
   const bool use_map = field_.hasObstacles();
+  // Map obstacles lie inside the grid box: spheres farther than their radius from it skip the field.
+  const Aabb grid = use_map ? field_.bounds() : Aabb{};
   for (const Body& body : bodies_) {
     if (body.sphere_begin == body.sphere_end) continue;
     const Pose& pose = poses[body.link];
@@ -213,7 +222,7 @@ Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers) const {
       if (world_.floor && !body.floor_exempt && c.z() < r) return Contact::kFloor;
       for (const Aabb& box : world_.boxes)
         if (squaredDistanceToBox(c, box) < r * r) return Contact::kBox;
-      if (use_map && field_.clearance(c) < r) return Contact::kMap;
+      if (use_map && squaredDistanceToBox(c, grid) < r * r && field_.clearance(c) < r) return Contact::kMap;
     }
   }
   for (const BodyPair& bp : body_pairs_) {
@@ -221,10 +230,20 @@ Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers) const {
     const Body& b = bodies_[bp.b];
     const double rb = a.bound_radius + b.bound_radius;
     if ((poses[a.link] * a.bound_center - poses[b.link] * b.bound_center).squaredNorm() >= rb * rb) continue;
-    for (int p = bp.pair_begin; p < bp.pair_end; ++p) {
-      const auto [i, k] = pairs_[p];
-      const double r = spheres_[i].radius + spheres_[k].radius;
-      if ((centers[i] - centers[k]).squaredNorm() < r * r) return Contact::kSelf;
+    // Pairs come in runs of one sphere of a against spheres of b: test it against b's bound first.
+    const Vec3 b_center = poses[b.link] * b.bound_center;
+    for (int p = bp.pair_begin; p < bp.pair_end;) {
+      const int i = pairs_[p].first;
+      const int run_end = run_end_[p];
+      const double rr = spheres_[i].radius + b.bound_radius;
+      if ((centers[i] - b_center).squaredNorm() < rr * rr) {
+        for (; p < run_end; ++p) {
+          const int k = pairs_[p].second;
+          const double r = spheres_[i].radius + spheres_[k].radius;
+          if ((centers[i] - centers[k]).squaredNorm() < r * r) return Contact::kSelf;
+        }
+      }
+      p = run_end;
     }
   }
   return Contact::kNone;

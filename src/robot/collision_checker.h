@@ -97,6 +97,7 @@ class CollisionChecker {
   std::vector<CollisionSphere> spheres_;
   std::vector<std::pair<std::uint16_t, std::uint16_t>> pairs_;
   std::vector<BodyPair> body_pairs_;
+  std::vector<int> run_end_;  ///< per pair: end of its run of pairs sharing the first sphere
   std::vector<double> reach_;
   DistanceField field_;
 };

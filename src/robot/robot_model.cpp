@@ -80,21 +80,90 @@ Pose RobotModel::jointMotion(int joint, double v) const {
   return m;
 }
 
+void RobotModel::buildFk() {
+  fk_.assign(links_.size(), FkStep{});
+  for (std::size_t i = 1; i < links_.size(); ++i) {
+    FkStep& f = fk_[i];
+    f.rotation = links_[i].origin.linear();
+    f.translation = links_[i].origin.translation();
+    f.identity_origin = links_[i].origin.matrix().isIdentity(0.0);
+    const int j = links_[i].joint;
+    if (j < 0) continue;
+    const Joint& joint = joints_[j];
+    if (joint.type == JointType::kPrismatic) {
+      f.kind = 5;
+    } else if (joint.axis == Vec3::UnitX()) {
+      f.kind = 1;
+    } else if (joint.axis == Vec3::UnitY()) {
+      f.kind = 2;
+    } else if (joint.axis == Vec3::UnitZ()) {
+      f.kind = 3;
+    } else {
+      f.kind = 4;
+    }
+  }
+}
+
+// out = parent * origin * motion(q), with the common axis-aligned joints written out.
+void RobotModel::step(int link, const double* q, const Pose& parent, Pose& out) const {
+  const FkStep& f = fk_[link];
+  out.makeAffine();
+  Eigen::Matrix3d r;
+  Vec3 t;
+  if (f.identity_origin) {
+    r = parent.linear();
+    t = parent.translation();
+  } else {
+    r.noalias() = parent.linear() * f.rotation;
+    t = parent.translation() + parent.linear() * f.translation;
+  }
+  if (f.kind == 0) {
+    out.linear() = r;
+    out.translation() = t;
+    return;
+  }
+  const int j = links_[link].joint;
+  const double v = q[j];
+  if (f.kind == 5) {
+    out.linear() = r;
+    out.translation() = t + v * (r * joints_[j].axis);
+    return;
+  }
+  out.translation() = t;
+  const double c = std::cos(v), s = std::sin(v);
+  auto o = out.linear();
+  switch (f.kind) {
+    case 1:
+      o.col(0) = r.col(0);
+      o.col(1) = c * r.col(1) + s * r.col(2);
+      o.col(2) = c * r.col(2) - s * r.col(1);
+      break;
+    case 2:
+      o.col(0) = c * r.col(0) - s * r.col(2);
+      o.col(1) = r.col(1);
+      o.col(2) = s * r.col(0) + c * r.col(2);
+      break;
+    case 3:
+      o.col(0) = c * r.col(0) + s * r.col(1);
+      o.col(1) = c * r.col(1) - s * r.col(0);
+      o.col(2) = r.col(2);
+      break;
+    default:
+      o = r * Eigen::AngleAxisd(v, joints_[j].axis).toRotationMatrix();
+  }
+}
+
 void RobotModel::linkPoses(const double* q, Pose* out) const {
   out[0] = Pose::Identity();
-  for (int i = 1; i < numLinks(); ++i) {
-    const Link& l = links_[i];
-    out[i] = out[l.parent] * l.origin;
-    if (l.joint >= 0) out[i] = out[i] * jointMotion(l.joint, q[l.joint]);
-  }
+  for (int i = 1; i < numLinks(); ++i) step(i, q, out[links_[i].parent], out[i]);
 }
 
 Pose RobotModel::linkPose(int link, const double* q) const {
   Pose pose = Pose::Identity();
   for (int i : chains_[link]) {
-    const Link& l = links_[i];
-    pose = pose * l.origin;
-    if (l.joint >= 0) pose = pose * jointMotion(l.joint, q[l.joint]);
+    Pose next = Pose::Identity();
+    step(i, q, pose, next);
+    pose = next;
   }
   return pose;
 }
@@ -254,6 +323,7 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
     for (int k = i; k > 0; k = model.links_[k].parent) model.chains_[i].insert(model.chains_[i].begin(), k);
   }
 
+  model.buildFk();
   model.sensor_link_ = model.linkIndex(sensor_name);
   if (model.sensor_link_ < 0) {
     fail(source, "no sensor link named '" + sensor_name + "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>)");

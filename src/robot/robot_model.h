@@ -108,6 +108,16 @@ class RobotModel {
   std::vector<Joint> joints_;
   std::vector<Link> links_;
   std::vector<std::vector<int>> chains_;  ///< per link: the links from the root's first child down to it
+  /// Per link, the forward-kinematics step in plain form (filled by parseRobot).
+  struct FkStep {
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< of the joint origin
+    Vec3 translation = Vec3::Zero();                         ///< of the joint origin
+    bool identity_origin = true;
+    int kind = 0;  ///< 0 fixed, 1 rot x, 2 rot y, 3 rot z, 4 rot about axis, 5 prismatic
+  };
+  std::vector<FkStep> fk_;
+  void step(int link, const double* q, const Pose& parent, Pose& out) const;
+  void buildFk();
   int sensor_link_ = -1;
   DifferentialDrive drive_;
   std::vector<double> default_state_;

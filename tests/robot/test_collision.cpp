@@ -167,5 +167,26 @@ TEST(CollisionChecker, SelfCollisionOfAFoldedArm) {
   }
 }
 
+TEST(CollisionChecker, SelfContactAgreesWithBruteForceOverPairs) {
+  const RobotModel& m = mobileManipulator();
+  const CollisionChecker checker(m, CollisionWorld{{}, false}, 0.0);
+  Rng rng(13);
+  std::vector<double> q(8);
+  std::vector<Vec3> c(checker.spheres().size());
+  int self = 0;
+  for (int n = 0; n < 2000; ++n) {
+    for (int j = 0; j < 8; ++j) q[j] = rng.uniform(m.joints()[j].lower, m.joints()[j].upper);
+    checker.sphereCenters(q.data(), c.data());
+    bool brute = false;
+    for (const auto& [a, b] : checker.selfPairs()) {
+      brute = brute || (c[a] - c[b]).norm() < checker.spheres()[a].radius + checker.spheres()[b].radius;
+    }
+    EXPECT_EQ(checker.firstContact(q.data()) == Contact::kSelf, brute);
+    self += brute;
+  }
+  EXPECT_GT(self, 100);
+  EXPECT_LT(self, 1900);
+}
+
 }  // namespace
 }  // namespace vantage::robot

@@ -1,0 +1,139 @@
+// Timings of the robot hot paths: forward kinematics, state validity, edge checks, setMap (EDT).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "core/config.h"
+#include "robot/robot_context.h"
+
+namespace vantage::robot {
+namespace {
+
+const RobotModel& model() {
+  static const RobotModel m = loadRobot("mobile_manipulator", std::filesystem::path(VANTAGE_SOURCE_DIR) / "data");
+  return m;
+}
+
+// The default W_box at 2 cm plus a one-voxel border (42 x 42 x 28 cells): an occupied block with
+// unknown cells above it, as after a first scan.
+map::DenseGrid objectGrid() {
+  map::DenseGrid g;
+  g.resolution = 0.02;
+  const Aabb box = MapConfig{}.object_box;
+  g.origin = box.min - Vec3::Constant(g.resolution);
+  g.nx = 42, g.ny = 42, g.nz = 28;
+  g.cls.assign(g.size(), map::VoxelClass::kFree);
+  g.flags.assign(g.size(), 0);
+  g.probability.assign(g.size(), 0.2f);
+  g.entropy.assign(g.size(), 0.5f);
+  for (int k = 1; k < g.nz - 1; ++k)
+    for (int j = 1; j < g.ny - 1; ++j)
+      for (int i = 1; i < g.nx - 1; ++i) {
+        g.flags[g.index(i, j, k)] = map::kFlagInBox;
+        if (i >= 14 && i < 28 && j >= 14 && j < 28 && k < 16) g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
+        if (i >= 10 && i < 32 && j >= 10 && j < 32 && k >= 16) g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
+      }
+  return g;
+}
+
+RobotPlanningContext& context() {
+  static RobotPlanningContext ctx = [] {
+    RobotPlanningContext c(model(), RobotConfig{}, {tableBox(SceneConfig{})}, true);
+    c.setMap(objectGrid());
+    return c;
+  }();
+  return ctx;
+}
+
+std::vector<std::vector<double>> states(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<std::vector<double>> out(n, std::vector<double>(8));
+  for (auto& s : out) context().sampleUniform(rng, s.data());
+  return out;
+}
+
+void BM_LinkPoses(benchmark::State& state) {
+  const auto qs = states(1024, 1);
+  std::vector<Pose> poses(model().numLinks());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    model().linkPoses(qs[i++ & 1023].data(), poses.data());
+    benchmark::DoNotOptimize(poses.data());
+  }
+}
+BENCHMARK(BM_LinkPoses);
+
+void BM_SensorPose(benchmark::State& state) {
+  const auto qs = states(1024, 2);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(model().sensorPose(qs[i++ & 1023].data()));
+}
+BENCHMARK(BM_SensorPose);
+
+// Random states (about 40% invalid: early exits included) with the table, floor and a map.
+void BM_IsStateValid(benchmark::State& state) {
+  const auto qs = states(1024, 3);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(context().isStateValid(qs[i++ & 1023].data()));
+}
+BENCHMARK(BM_IsStateValid);
+
+// Only collision-free states: every sphere and every self pair is tested.
+void BM_IsStateValidFreeStates(benchmark::State& state) {
+  auto qs = states(4096, 4);
+  std::erase_if(qs, [](const auto& q) { return !context().isStateValid(q.data()); });
+  const std::size_t n = qs.size();
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(context().isStateValid(qs[i++ % n].data()));
+  state.counters["spheres"] = static_cast<double>(context().collisionChecker().spheres().size());
+}
+BENCHMARK(BM_IsStateValidFreeStates);
+
+// Edges of a step of 0.3 (the default planner step) from valid states, checked at 2 cm.
+void BM_IsMotionValid(benchmark::State& state) {
+  const auto from = states(4096, 5);
+  const auto toward = states(4096, 6);
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> edges;
+  for (std::size_t k = 0; k < from.size() && edges.size() < 512; ++k) {
+    if (!context().isStateValid(from[k].data())) continue;
+    std::vector<double> to(8);
+    if (context().steer(from[k].data(), toward[k].data(), 0.3, to.data())) edges.emplace_back(from[k], to);
+  }
+  std::size_t i = 0, checks = 0;
+  for (auto _ : state) {
+    const auto& e = edges[i++ % edges.size()];
+    benchmark::DoNotOptimize(context().isMotionValid(e.first.data(), e.second.data()));
+  }
+  for (const auto& e : edges) checks += context().motionCheckCount(e.first.data(), e.second.data());
+  state.counters["states_per_edge"] = static_cast<double>(checks) / edges.size();
+}
+BENCHMARK(BM_IsMotionValid);
+
+void BM_Steer(benchmark::State& state) {
+  const auto from = states(1024, 7);
+  const auto toward = states(1024, 8);
+  std::vector<double> out(8);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ & 1023;
+    benchmark::DoNotOptimize(context().steer(from[k].data(), toward[k].data(), 0.3, out.data()));
+  }
+}
+BENCHMARK(BM_Steer);
+
+// Rebuilding the distance field from a 42 x 42 x 28 grid (once per scan).
+void BM_SetMap(benchmark::State& state) {
+  const map::DenseGrid g = objectGrid();
+  CollisionChecker checker(model(), CollisionWorld{}, 0.0);
+  for (auto _ : state) {
+    checker.setMap(g);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_SetMap)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace vantage::robot
+
+BENCHMARK_MAIN();
