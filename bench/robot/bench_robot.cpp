@@ -11,7 +11,8 @@ namespace vantage::robot {
 namespace {
 
 const RobotModel& model() {
-  static const RobotModel m = loadRobot("mobile_manipulator", std::filesystem::path(VANTAGE_SOURCE_DIR) / "data");
+  static const RobotModel m =
+      loadRobot("mobile_manipulator", std::filesystem::path(VANTAGE_SOURCE_DIR) / "data");
   return m;
 }
 
@@ -31,8 +32,10 @@ map::DenseGrid objectGrid() {
     for (int j = 1; j < g.ny - 1; ++j)
       for (int i = 1; i < g.nx - 1; ++i) {
         g.flags[g.index(i, j, k)] = map::kFlagInBox;
-        if (i >= 14 && i < 28 && j >= 14 && j < 28 && k < 16) g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
-        if (i >= 10 && i < 32 && j >= 10 && j < 32 && k >= 16) g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
+        if (i >= 14 && i < 28 && j >= 14 && j < 28 && k < 16)
+          g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
+        if (i >= 10 && i < 32 && j >= 10 && j < 32 && k >= 16)
+          g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
       }
   return g;
 }

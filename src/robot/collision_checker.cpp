@@ -62,7 +62,8 @@ double squaredDistanceToBox(const Vec3& p, const Aabb& box) {
 
 CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, double margin)
     : model_(std::move(model)), world_(std::move(world)), margin_(margin) {
-  if (!(margin_ >= 0.0)) throw Error("collision margin is " + std::to_string(margin_) + "; it must be >= 0 metres");
+  if (!(margin_ >= 0.0))
+    throw Error("collision margin is " + std::to_string(margin_) + "; it must be >= 0 metres");
   const auto& links = model_.links();
   const int nl = model_.numLinks();
   const DifferentialDrive& dd = model_.differentialDrive();
@@ -91,7 +92,8 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
   std::vector<std::vector<LocalSphere>> per_link(nl);
   for (int i = 0; i < nl; ++i) {
     for (const CollisionShape& s : links[i].collision) shapeSpheres(s, per_link[i]);
-    for (const LocalSphere& ls : per_link[i]) per_body[body_of[i]].push_back({body_of[i], in_body[i] * ls.center, ls.radius});
+    for (const LocalSphere& ls : per_link[i])
+      per_body[body_of[i]].push_back({body_of[i], in_body[i] * ls.center, ls.radius});
   }
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     Body& body = bodies_[b];
@@ -134,7 +136,8 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
         m = links[m].parent;
       }
       if (m != c) continue;  // not downstream of joint j
-      for (const LocalSphere& s : per_link[l]) reach_[j] = std::max(reach_[j], chain + s.center.norm() + s.radius);
+      for (const LocalSphere& s : per_link[l])
+        reach_[j] = std::max(reach_[j], chain + s.center.norm() + s.radius);
     }
   }
 
@@ -159,7 +162,8 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
     std::vector<double> q(model_.dof());
     std::vector<Vec3> centers(spheres_.size());
     for (int s = 0; s < kSamples; ++s) {
-      for (int j = 0; j < model_.dof(); ++j) q[j] = rng.uniform(model_.joints()[j].lower, model_.joints()[j].upper);
+      for (int j = 0; j < model_.dof(); ++j)
+        q[j] = rng.uniform(model_.joints()[j].lower, model_.joints()[j].upper);
       sphereCenters(q.data(), centers.data());
       for (std::size_t p = 0; p < candidates.size(); ++p) {
         const auto [i, k] = candidates[p];
@@ -175,7 +179,8 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
                               (bodies_[b].sphere_end - bodies_[b].sphere_begin);
     for (std::size_t e = p + count; p < e; ++p) {
       if (overlaps[p] < kSamples) {
-        pairs_.emplace_back(static_cast<std::uint16_t>(candidates[p].first), static_cast<std::uint16_t>(candidates[p].second));
+        pairs_.emplace_back(static_cast<std::uint16_t>(candidates[p].first),
+                            static_cast<std::uint16_t>(candidates[p].second));
       }
     }
     bp.pair_end = static_cast<int>(pairs_.size());
@@ -190,13 +195,16 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
   }
 }
 
-void CollisionChecker::setMap(const map::DenseGrid& grid) { field_.build(grid); }
+void CollisionChecker::setMap(const map::DenseGrid& grid) {
+  field_.build(grid);
+}
 
 void CollisionChecker::sphereCenters(const double* q, Vec3* out) const {
   thread_local std::vector<Pose> poses;
   if (static_cast<int>(poses.size()) < model_.numLinks()) poses.resize(model_.numLinks());
   model_.linkPoses(q, poses.data());
-  for (std::size_t s = 0; s < spheres_.size(); ++s) out[s] = poses[bodies_[spheres_[s].body].link] * spheres_[s].center;
+  for (std::size_t s = 0; s < spheres_.size(); ++s)
+    out[s] = poses[bodies_[spheres_[s].body].link] * spheres_[s].center;
 }
 
 Contact CollisionChecker::firstContact(const double* q) const {

@@ -41,7 +41,7 @@ struct CollisionSphere {
   double radius = 0.0;         ///< metres
 };
 
-/// What a state hits first (checks run in this order).
+/// What a state hits first: per sphere the floor, the boxes and the map, then self-collision.
 enum class Contact : std::uint8_t { kNone, kFloor, kBox, kMap, kSelf };
 
 class CollisionChecker {
@@ -67,7 +67,9 @@ class CollisionChecker {
   [[nodiscard]] const DistanceField& distanceField() const { return field_; }
   [[nodiscard]] const CollisionWorld& world() const { return world_; }
   /// Sphere index pairs checked for self-collision.
-  [[nodiscard]] const std::vector<std::pair<std::uint16_t, std::uint16_t>>& selfPairs() const { return pairs_; }
+  [[nodiscard]] const std::vector<std::pair<std::uint16_t, std::uint16_t>>& selfPairs() const {
+    return pairs_;
+  }
   /// Per joint (state index), an upper bound, metres, on how far any point of the robot moves per
   /// unit of that joint (1 for prismatic joints; for a revolute joint the largest distance of a
   /// point downstream from its axis). Used to space edge checks.
@@ -75,7 +77,7 @@ class CollisionChecker {
 
   /// A rigid body: links joined by fixed joints.
   struct Body {
-    int link = 0;                 ///< its first link (the frame of its spheres)
+    int link = 0;  ///< its first link (the frame of its spheres)
     int sphere_begin = 0, sphere_end = 0;
     Vec3 bound_center = Vec3::Zero();  ///< bounding sphere of its spheres, body frame
     double bound_radius = -1.0;        ///< < 0: no spheres

@@ -64,7 +64,8 @@ void DistanceField::transform1d(int n) {
   }
 }
 
-void DistanceField::build(const Vec3& origin, double resolution, int nx, int ny, int nz, const std::uint8_t* obstacle) {
+void DistanceField::build(const Vec3& origin, double resolution, int nx, int ny, int nz,
+                          const std::uint8_t* obstacle) {
   if (nx <= 0 || ny <= 0 || nz <= 0 || !(resolution > 0.0)) {
     throw Error("DistanceField::build: grid " + std::to_string(nx) + " x " + std::to_string(ny) + " x " +
                 std::to_string(nz) + " at resolution " + std::to_string(resolution) +
@@ -92,7 +93,8 @@ void DistanceField::build(const Vec3& origin, double resolution, int nx, int ny,
   }
   const std::size_t sx = 1, sy = static_cast<std::size_t>(nx), sz = static_cast<std::size_t>(nx) * ny;
   // Along x, then y, then z: each pass gathers a line into f_, transforms it and scatters it back.
-  const auto pass = [&](int n, std::size_t stride, int na, std::size_t stride_a, int nb, std::size_t stride_b) {
+  const auto pass = [&](int n, std::size_t stride, int na, std::size_t stride_a, int nb,
+                        std::size_t stride_b) {
     for (int b = 0; b < nb; ++b) {
       for (int a = 0; a < na; ++a) {
         const std::size_t base = a * stride_a + b * stride_b;
@@ -111,8 +113,9 @@ void DistanceField::build(const Vec3& origin, double resolution, int nx, int ny,
 
 void DistanceField::build(const map::DenseGrid& grid) {
   if (grid.cls.size() != grid.size() || grid.flags.size() != grid.size()) {
-    throw Error("DistanceField::build: the DenseGrid has " + std::to_string(grid.cls.size()) + " classes and " +
-                std::to_string(grid.flags.size()) + " flags for " + std::to_string(grid.size()) + " cells");
+    throw Error("DistanceField::build: the DenseGrid has " + std::to_string(grid.cls.size()) +
+                " classes and " + std::to_string(grid.flags.size()) + " flags for " +
+                std::to_string(grid.size()) + " cells");
   }
   thread_local std::vector<std::uint8_t> obstacle;
   obstacle.resize(grid.size());

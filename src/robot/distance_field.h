@@ -31,7 +31,8 @@ class DistanceField {
   /// Distance, metres, between the centre of cell (i, j, k) and the centre of the nearest
   /// obstacle cell (0 on an obstacle cell, +inf without obstacles).
   [[nodiscard]] float cellDistance(int i, int j, int k) const {
-    return dist_[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx_) * (j + static_cast<std::size_t>(ny_) * k)];
+    return dist_[static_cast<std::size_t>(i) +
+                 static_cast<std::size_t>(nx_) * (j + static_cast<std::size_t>(ny_) * k)];
   }
   /// A lower bound, metres, on the distance from p to the nearest obstacle cell taken as a solid
   /// cube: cellDistance(cell of p) - (sqrt(3)/2) resolution - |p - centre of that cell|; outside
@@ -40,7 +41,7 @@ class DistanceField {
   [[nodiscard]] double clearance(const Vec3& p) const;
 
  private:
-  void transform1d(int n) ;
+  void transform1d(int n);
   Vec3 origin_ = Vec3::Zero();
   double resolution_ = 1.0;
   int nx_ = 0, ny_ = 0, nz_ = 0;

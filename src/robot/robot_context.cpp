@@ -12,8 +12,9 @@ Aabb tableBox(const SceneConfig& scene) {
           Vec3(0.5 * scene.table_size_x, 0.5 * scene.table_size_y, scene.table_height)};
 }
 
-RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& config, std::vector<Aabb> known_obstacles,
-                                           bool floor, std::vector<double> weights)
+RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& config,
+                                           std::vector<Aabb> known_obstacles, bool floor,
+                                           std::vector<double> weights)
     : resolution_(config.collision_resolution) {
   if (!(resolution_ > 0.0)) {
     throw Error("robot.collision_resolution is " + std::to_string(resolution_) + "; it must be > 0 metres");
@@ -22,10 +23,12 @@ RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& 
   const DifferentialDrive drive = model.differentialDrive();
   initial_ = config.initial_state.empty() ? model.defaultState() : config.initial_state;
   if (static_cast<int>(initial_.size()) != model.dof()) {
-    throw Error("robot.initial_state has " + std::to_string(initial_.size()) + " values; robot '" + model.name() +
-                "' (" + model.source() + ") has " + std::to_string(model.dof()) + " moving joints");
+    throw Error("robot.initial_state has " + std::to_string(initial_.size()) + " values; robot '" +
+                model.name() + "' (" + model.source() + ") has " + std::to_string(model.dof()) +
+                " moving joints");
   }
-  checker_ = CollisionChecker(std::move(model), CollisionWorld{std::move(known_obstacles), floor}, config.collision_margin);
+  checker_ = CollisionChecker(std::move(model), CollisionWorld{std::move(known_obstacles), floor},
+                              config.collision_margin);
   steering_ = Steering(std::move(space), drive);
 }
 

@@ -26,8 +26,8 @@ class RobotPlanningContext final : public PlanningContext {
   /// distance weight per state coordinate (empty: 1 for every metre and radian). Uses
   /// config.collision_resolution and config.collision_margin; config.initial_state (if not empty)
   /// must have model.dof() values.
-  RobotPlanningContext(RobotModel model, const RobotConfig& config, std::vector<Aabb> known_obstacles, bool floor,
-                       std::vector<double> weights = {});
+  RobotPlanningContext(RobotModel model, const RobotConfig& config, std::vector<Aabb> known_obstacles,
+                       bool floor, std::vector<double> weights = {});
 
   /// Rebuilds the obstacles from the partial model: occupied cells and unknown cells inside W_box.
   void setMap(const map::DenseGrid& grid) { checker_.setMap(grid); }
@@ -46,7 +46,9 @@ class RobotPlanningContext final : public PlanningContext {
   // PlanningContext.
   [[nodiscard]] int dimension() const override { return stateSpace().dimension(); }
   void sampleUniform(Rng& rng, double* out) const override { stateSpace().sampleUniform(rng, out); }
-  [[nodiscard]] double distance(const double* a, const double* b) const override { return stateSpace().distance(a, b); }
+  [[nodiscard]] double distance(const double* a, const double* b) const override {
+    return stateSpace().distance(a, b);
+  }
   [[nodiscard]] const std::vector<double>& distanceWeights() const override { return stateSpace().weights(); }
   [[nodiscard]] const std::vector<bool>& wrapsAround() const override { return stateSpace().wraps(); }
   bool steer(const double* from, const double* toward, double max_step, double* out) const override {

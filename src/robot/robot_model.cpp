@@ -29,7 +29,8 @@ Pose toPose(const urdf::Pose& p) {
   throw Error("robot URDF '" + source + "': " + what);
 }
 
-std::vector<double> parseNumbers(const std::string& text, const std::string& source, const std::string& what) {
+std::vector<double> parseNumbers(const std::string& text, const std::string& source,
+                                 const std::string& what) {
   std::vector<double> values;
   std::istringstream in(text);
   std::string token;
@@ -58,8 +59,12 @@ class CollectErrors : public console_bridge::OutputHandler {
   std::string messages;
 };
 
-bool isAxis(const Vec3& axis, const Vec3& unit) { return (axis - unit).norm() < 1e-9; }
-bool isIdentity(const Pose& p) { return p.matrix().isApprox(Eigen::Matrix4d::Identity(), 1e-12); }
+bool isAxis(const Vec3& axis, const Vec3& unit) {
+  return (axis - unit).norm() < 1e-9;
+}
+bool isIdentity(const Pose& p) {
+  return p.matrix().isApprox(Eigen::Matrix4d::Identity(), 1e-12);
+}
 
 }  // namespace
 
@@ -174,7 +179,8 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   TiXmlDocument doc;
   doc.Parse(urdf_xml.c_str());
   if (doc.Error()) {
-    fail(source, std::string("malformed XML at line ") + std::to_string(doc.ErrorRow()) + ": " + doc.ErrorDesc());
+    fail(source,
+         std::string("malformed XML at line ") + std::to_string(doc.ErrorRow()) + ": " + doc.ErrorDesc());
   }
   const TiXmlElement* root_el = doc.RootElement();
   if (root_el == nullptr || std::string(root_el->Value()) != "robot") {
@@ -190,7 +196,8 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   } catch (const std::exception& e) {
     fail(source, std::string("invalid URDF: ") + e.what());
   }
-  if (!urdf_model) fail(source, "invalid URDF: " + (urdf_errors.empty() ? std::string("rejected by urdfdom") : urdf_errors));
+  if (!urdf_model)
+    fail(source, "invalid URDF: " + (urdf_errors.empty() ? std::string("rejected by urdfdom") : urdf_errors));
   const urdf::LinkConstSharedPtr urdf_root = urdf_model->getRoot();
   if (!urdf_root) fail(source, "no root link");
 
@@ -240,11 +247,19 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
     Joint j;
     j.name = jname;
     switch (uj->type) {
-      case urdf::Joint::REVOLUTE: j.type = JointType::kRevolute; break;
-      case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
-      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
+      case urdf::Joint::REVOLUTE:
+        j.type = JointType::kRevolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        j.type = JointType::kContinuous;
+        break;
+      case urdf::Joint::PRISMATIC:
+        j.type = JointType::kPrismatic;
+        break;
       default:
-        fail(source, "joint '" + jname + "' has an unsupported type (floating or planar); allowed: revolute, continuous, prismatic, fixed");
+        fail(source, "joint '" + jname +
+                         "' has an unsupported type (floating or planar); allowed: revolute, continuous, "
+                         "prismatic, fixed");
     }
     const Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
     if (axis.norm() < 1e-9) fail(source, "joint '" + jname + "' has a zero axis");
@@ -257,12 +272,14 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
       j.lower = uj->limits->lower;
       j.upper = uj->limits->upper;
       if (!(j.upper > j.lower)) {
-        fail(source, "joint '" + jname + "' has limits [" + std::to_string(j.lower) + ", " + std::to_string(j.upper) +
-                         "]; upper must exceed lower");
+        fail(source, "joint '" + jname + "' has limits [" + std::to_string(j.lower) + ", " +
+                         std::to_string(j.upper) + "]; upper must exceed lower");
       }
     }
     if (!uj->limits || !(uj->limits->velocity > 0.0)) {
-      fail(source, "joint '" + jname + "' needs a positive velocity limit (<limit velocity=\"...\">, rad/s or m/s) for the motion time");
+      fail(source, "joint '" + jname +
+                       "' needs a positive velocity limit (<limit velocity=\"...\">, rad/s or m/s) for the "
+                       "motion time");
     }
     j.max_velocity = uj->limits->velocity;
     joint_index[jname] = static_cast<int>(model.joints_.size());
@@ -326,14 +343,16 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   model.buildFk();
   model.sensor_link_ = model.linkIndex(sensor_name);
   if (model.sensor_link_ < 0) {
-    fail(source, "no sensor link named '" + sensor_name + "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>)");
+    fail(source, "no sensor link named '" + sensor_name +
+                     "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>)");
   }
 
   if (has_drive) {
     const auto find = [&](const std::string& jname, const char* role) {
       const auto it = joint_index.find(jname);
       if (it == joint_index.end()) {
-        fail(source, std::string("<vantage:differential_drive ") + role + "=\"" + jname + "\">: no moving joint of that name");
+        fail(source, std::string("<vantage:differential_drive ") + role + "=\"" + jname +
+                         "\">: no moving joint of that name");
       }
       return it->second;
     };
@@ -349,20 +368,23 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
     const Joint& jy = model.joints_[dd.y];
     const Joint& jt = model.joints_[dd.theta];
     const bool ok = jx.type == JointType::kPrismatic && isAxis(jx.axis, Vec3::UnitX()) && lx.parent == 0 &&
-                    isIdentity(lx.origin) && jy.type == JointType::kPrismatic && isAxis(jy.axis, Vec3::UnitY()) &&
-                    ly.parent == child[dd.x] && isIdentity(ly.origin) && jt.type != JointType::kPrismatic &&
-                    isAxis(jt.axis, Vec3::UnitZ()) && lt.parent == child[dd.y] && isIdentity(lt.origin);
+                    isIdentity(lx.origin) && jy.type == JointType::kPrismatic &&
+                    isAxis(jy.axis, Vec3::UnitY()) && ly.parent == child[dd.x] && isIdentity(ly.origin) &&
+                    jt.type != JointType::kPrismatic && isAxis(jt.axis, Vec3::UnitZ()) &&
+                    lt.parent == child[dd.y] && isIdentity(lt.origin);
     if (!ok) {
-      fail(source, "<vantage:differential_drive>: joints must chain root -> x (prismatic, axis 1 0 0) -> y (prismatic, "
-                   "axis 0 1 0) -> theta (continuous or revolute, axis 0 0 1), all with identity origins");
+      fail(source,
+           "<vantage:differential_drive>: joints must chain root -> x (prismatic, axis 1 0 0) -> y "
+           "(prismatic, "
+           "axis 0 1 0) -> theta (continuous or revolute, axis 0 0 1), all with identity origins");
     }
     model.drive_ = dd;
   }
 
   if (has_initial) {
     if (static_cast<int>(initial.size()) != model.dof()) {
-      fail(source, "<vantage:initial_state> has " + std::to_string(initial.size()) + " values; the robot has " +
-                       std::to_string(model.dof()) + " moving joints");
+      fail(source, "<vantage:initial_state> has " + std::to_string(initial.size()) +
+                       " values; the robot has " + std::to_string(model.dof()) + " moving joints");
     }
     model.default_state_ = initial;
   } else {
@@ -381,7 +403,8 @@ RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::pat
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw Error("robot URDF '" + path.string() + "': cannot open the file (robot.urdf is \"mobile_manipulator\", " +
+    throw Error("robot URDF '" + path.string() +
+                "': cannot open the file (robot.urdf is \"mobile_manipulator\", " +
                 "\"free_flyer\" or the path of a URDF file)");
   }
   std::ostringstream text;

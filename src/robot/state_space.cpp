@@ -9,7 +9,10 @@ namespace vantage::robot {
 
 StateSpace::StateSpace(std::vector<double> lower, std::vector<double> upper, std::vector<bool> wraps,
                        std::vector<double> weights)
-    : lower_(std::move(lower)), upper_(std::move(upper)), weights_(std::move(weights)), wraps_(std::move(wraps)) {
+    : lower_(std::move(lower)),
+      upper_(std::move(upper)),
+      weights_(std::move(weights)),
+      wraps_(std::move(wraps)) {
   const std::size_t n = lower_.size();
   if (n == 0 || upper_.size() != n || wraps_.size() != n || weights_.size() != n) {
     throw Error("StateSpace: lower, upper, wraps and weights need one entry per coordinate (got " +
@@ -18,8 +21,9 @@ StateSpace::StateSpace(std::vector<double> lower, std::vector<double> upper, std
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!(upper_[i] > lower_[i])) {
-      throw Error("StateSpace: coordinate " + std::to_string(i) + " has bounds [" + std::to_string(lower_[i]) + ", " +
-                  std::to_string(upper_[i]) + "]; upper must exceed lower");
+      throw Error("StateSpace: coordinate " + std::to_string(i) + " has bounds [" +
+                  std::to_string(lower_[i]) + ", " + std::to_string(upper_[i]) +
+                  "]; upper must exceed lower");
     }
     if (!(weights_[i] > 0.0) || !std::isfinite(weights_[i])) {
       throw Error("StateSpace: weight " + std::to_string(i) + " is " + std::to_string(weights_[i]) +
@@ -38,8 +42,8 @@ StateSpace StateSpace::fromModel(const RobotModel& model, std::vector<double> we
   }
   if (weights.empty()) weights.assign(lower.size(), 1.0);
   if (weights.size() != lower.size()) {
-    throw Error("state space weights: " + std::to_string(weights.size()) + " values given; robot '" + model.name() +
-                "' has " + std::to_string(lower.size()) + " moving joints");
+    throw Error("state space weights: " + std::to_string(weights.size()) + " values given; robot '" +
+                model.name() + "' has " + std::to_string(lower.size()) + " moving joints");
   }
   return StateSpace(std::move(lower), std::move(upper), std::move(wraps), std::move(weights));
 }
@@ -78,7 +82,8 @@ bool StateSpace::satisfiesBounds(const double* x) const {
 }
 
 void StateSpace::enforceBounds(double* x) const {
-  for (int i = 0; i < dimension(); ++i) x[i] = wraps_[i] ? wrapAngle(x[i]) : std::clamp(x[i], lower_[i], upper_[i]);
+  for (int i = 0; i < dimension(); ++i)
+    x[i] = wraps_[i] ? wrapAngle(x[i]) : std::clamp(x[i], lower_[i], upper_[i]);
 }
 
 }  // namespace vantage::robot

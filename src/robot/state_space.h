@@ -17,7 +17,8 @@ class StateSpace {
   /// lower/upper: bounds per coordinate; wraps: continuous coordinates (bounds [-pi, pi));
   /// weights: w_i > 0 (1 per metre or radian by default). Throws vantage::Error on mismatched
   /// sizes, empty or inverted bounds, or non-positive weights.
-  StateSpace(std::vector<double> lower, std::vector<double> upper, std::vector<bool> wraps, std::vector<double> weights);
+  StateSpace(std::vector<double> lower, std::vector<double> upper, std::vector<bool> wraps,
+             std::vector<double> weights);
   /// Bounds and wrap-around from the robot's joints; weights empty: 1 for every coordinate.
   static StateSpace fromModel(const RobotModel& model, std::vector<double> weights = {});
 

@@ -23,14 +23,14 @@ namespace vantage::robot {
 
 /// The base part of an edge under the motion model above.
 struct BaseMotion {
-  double chord = 0.0;        ///< |(x1, y1) - (x0, y0)|, metres
-  double direction = 1.0;    ///< +1 forward, -1 backward
-  double alpha0 = 0.0;       ///< initial driving direction, radians (theta0, or theta0 + pi backward)
-  double phi = 0.0;          ///< angle from the driving direction to the chord, radians, |phi| <= pi/2
-  double arc_length = 0.0;   ///< metres
-  double arc_turn = 0.0;     ///< heading change along the arc (2 phi), radians
-  double turn = 0.0;         ///< turn in place after the arc, radians, in [-pi, pi)
-  double arc_fraction = 1.0; ///< share of the edge's progress t taken by the arc, in [0, 1]
+  double chord = 0.0;         ///< |(x1, y1) - (x0, y0)|, metres
+  double direction = 1.0;     ///< +1 forward, -1 backward
+  double alpha0 = 0.0;        ///< initial driving direction, radians (theta0, or theta0 + pi backward)
+  double phi = 0.0;           ///< angle from the driving direction to the chord, radians, |phi| <= pi/2
+  double arc_length = 0.0;    ///< metres
+  double arc_turn = 0.0;      ///< heading change along the arc (2 phi), radians
+  double turn = 0.0;          ///< turn in place after the arc, radians, in [-pi, pi)
+  double arc_fraction = 1.0;  ///< share of the edge's progress t taken by the arc, in [0, 1]
 };
 
 class Steering {
@@ -51,7 +51,8 @@ class Steering {
   [[nodiscard]] BaseMotion baseMotion(const double* from, const double* to) const;
 
  private:
-  void interpolateWith(const BaseMotion& bm, const double* from, const double* to, double t, double* out) const;
+  void interpolateWith(const BaseMotion& bm, const double* from, const double* to, double t,
+                       double* out) const;
   StateSpace space_;
   DifferentialDrive drive_;
 };

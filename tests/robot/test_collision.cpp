@@ -33,12 +33,15 @@ TEST(DistanceField, MatchesBruteForce) {
         for (int c = 0; c < nz; ++c)
           for (int b = 0; b < ny; ++b)
             for (int a = 0; a < nx; ++a)
-              if (obstacle[idx(a, b, c)]) best = std::min(best, res * std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
+              if (obstacle[idx(a, b, c)])
+                best = std::min(
+                    best, res * std::sqrt(double((a - i) * (a - i) + (b - j) * (b - j) + (c - k) * (c - k))));
         ASSERT_NEAR(field.cellDistance(i, j, k), best, 1e-5) << i << " " << j << " " << k;
       }
   // clearance() never exceeds the true distance to the obstacle cubes, inside and outside the grid.
   for (int s = 0; s < 500; ++s) {
-    const Vec3 p = origin + Vec3(rng.uniform(-0.3, nx * res + 0.3), rng.uniform(-0.3, ny * res + 0.3), rng.uniform(-0.3, nz * res + 0.3));
+    const Vec3 p = origin + Vec3(rng.uniform(-0.3, nx * res + 0.3), rng.uniform(-0.3, ny * res + 0.3),
+                                 rng.uniform(-0.3, nz * res + 0.3));
     double truth = std::numeric_limits<double>::infinity();
     for (int c = 0; c < nz; ++c)
       for (int b = 0; b < ny; ++b)
@@ -89,7 +92,7 @@ TEST(CollisionChecker, MapObstaclesOccupiedAndUnknownInBox) {
   ASSERT_TRUE(g.inside(i, j, k));
   checker.setMap(g);
   EXPECT_EQ(checker.firstContact(q.data()), Contact::kNone);  // all free
-  g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;  // unknown outside W_box: not an obstacle
+  g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;        // unknown outside W_box: not an obstacle
   checker.setMap(g);
   EXPECT_EQ(checker.firstContact(q.data()), Contact::kNone);
   g.flags[g.index(i, j, k)] = map::kFlagInBox;  // unknown inside W_box: an obstacle
@@ -122,7 +125,8 @@ TEST(CollisionChecker, SpheresContainTheGeometry) {
           const double a = rng.uniform(0, 2 * M_PI), r = s.radius * std::sqrt(rng.uniform());
           local = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(-0.5, 0.5) * s.length);
         } else if (s.type == ShapeType::kBox) {
-          local = Vec3(rng.uniform(-0.5, 0.5) * s.size.x(), rng.uniform(-0.5, 0.5) * s.size.y(), rng.uniform(-0.5, 0.5) * s.size.z());
+          local = Vec3(rng.uniform(-0.5, 0.5) * s.size.x(), rng.uniform(-0.5, 0.5) * s.size.y(),
+                       rng.uniform(-0.5, 0.5) * s.size.z());
         } else {
           continue;
         }
@@ -156,14 +160,19 @@ TEST(CollisionChecker, SelfCollisionOfAFoldedArm) {
   EXPECT_GT(hits, 0);
   EXPECT_GT(free, 0);
   // Bodies joined by one moving joint are never checked against each other.
-  const auto bodyName = [&](int sphere) { return m.links()[checker.bodies()[checker.spheres()[sphere].body].link].name; };
-  const std::vector<std::pair<std::string, std::string>> adjacent = {
-      {"base_link", "arm_link1"}, {"arm_link1", "arm_link2"}, {"arm_link2", "arm_link3"},
-      {"arm_link3", "arm_link4"}, {"arm_link4", "arm_link5"}};
+  const auto bodyName = [&](int sphere) {
+    return m.links()[checker.bodies()[checker.spheres()[sphere].body].link].name;
+  };
+  const std::vector<std::pair<std::string, std::string>> adjacent = {{"base_link", "arm_link1"},
+                                                                     {"arm_link1", "arm_link2"},
+                                                                     {"arm_link2", "arm_link3"},
+                                                                     {"arm_link3", "arm_link4"},
+                                                                     {"arm_link4", "arm_link5"}};
   ASSERT_FALSE(checker.selfPairs().empty());
   for (const auto& [a, b] : checker.selfPairs()) {
     EXPECT_NE(bodyName(a), bodyName(b));
-    for (const auto& [x, y] : adjacent) EXPECT_FALSE((bodyName(a) == x && bodyName(b) == y) || (bodyName(a) == y && bodyName(b) == x));
+    for (const auto& [x, y] : adjacent)
+      EXPECT_FALSE((bodyName(a) == x && bodyName(b) == y) || (bodyName(a) == y && bodyName(b) == x));
   }
 }
 

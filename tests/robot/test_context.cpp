@@ -114,8 +114,10 @@ map::DenseGrid objectGrid() {
     for (int j = 1; j < g.ny - 1; ++j)
       for (int i = 1; i < g.nx - 1; ++i) {
         g.flags[g.index(i, j, k)] = map::kFlagInBox;
-        if (i >= 8 && i < 14 && j >= 8 && j < 14 && k < 9) g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
-        if (i >= 6 && i < 16 && j >= 6 && j < 16 && k >= 9 && k < 12) g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
+        if (i >= 8 && i < 14 && j >= 8 && j < 14 && k < 9)
+          g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
+        if (i >= 6 && i < 16 && j >= 6 && j < 16 && k >= 9 && k < 12)
+          g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
       }
   return g;
 }
@@ -199,8 +201,12 @@ TEST(RobotContext, ConstMethodsAgreeAcrossThreads) {
   for (auto& s : states) ctx.sampleUniform(rng, s.data());
   std::vector<char> serial(states.size()), parallel(states.size());
   for (std::size_t i = 0; i < states.size(); ++i) serial[i] = ctx.isStateValid(states[i].data());
-  std::thread t1([&] { for (std::size_t i = 0; i < states.size(); i += 2) parallel[i] = ctx.isStateValid(states[i].data()); });
-  std::thread t2([&] { for (std::size_t i = 1; i < states.size(); i += 2) parallel[i] = ctx.isStateValid(states[i].data()); });
+  std::thread t1([&] {
+    for (std::size_t i = 0; i < states.size(); i += 2) parallel[i] = ctx.isStateValid(states[i].data());
+  });
+  std::thread t2([&] {
+    for (std::size_t i = 1; i < states.size(); i += 2) parallel[i] = ctx.isStateValid(states[i].data());
+  });
   t1.join();
   t2.join();
   EXPECT_EQ(serial, parallel);

@@ -13,13 +13,30 @@ namespace {
 using test::dataDir;
 using test::mobileManipulator;
 
-Pose rotX(double a) { Pose p = Pose::Identity(); p.linear() = Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); return p; }
-Pose rotY(double a) { Pose p = Pose::Identity(); p.linear() = Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); return p; }
-Pose rotZ(double a) { Pose p = Pose::Identity(); p.linear() = Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); return p; }
-Pose trans(double x, double y, double z) { Pose p = Pose::Identity(); p.translation() = Vec3(x, y, z); return p; }
+Pose rotX(double a) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix();
+  return p;
+}
+Pose rotY(double a) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix();
+  return p;
+}
+Pose rotZ(double a) {
+  Pose p = Pose::Identity();
+  p.linear() = Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix();
+  return p;
+}
+Pose trans(double x, double y, double z) {
+  Pose p = Pose::Identity();
+  p.translation() = Vec3(x, y, z);
+  return p;
+}
 
 void expectPoseNear(const Pose& a, const Pose& b, double tol = 1e-9) {
-  EXPECT_LT((a.translation() - b.translation()).norm(), tol) << a.translation().transpose() << " vs " << b.translation().transpose();
+  EXPECT_LT((a.translation() - b.translation()).norm(), tol)
+      << a.translation().transpose() << " vs " << b.translation().transpose();
   EXPECT_LT((a.linear() - b.linear()).norm(), tol);
 }
 
@@ -40,7 +57,8 @@ std::vector<Pose> dhFrames(const std::vector<double>& q) {
 TEST(RobotModel, MobileManipulatorStructure) {
   const RobotModel& m = mobileManipulator();
   ASSERT_EQ(m.dof(), 8);
-  const char* names[8] = {"base_x", "base_y", "base_theta", "arm_joint1", "arm_joint2", "arm_joint3", "arm_joint4", "arm_joint5"};
+  const char* names[8] = {"base_x",     "base_y",     "base_theta", "arm_joint1",
+                          "arm_joint2", "arm_joint3", "arm_joint4", "arm_joint5"};
   for (int i = 0; i < 8; ++i) EXPECT_EQ(m.joints()[i].name, names[i]);
   EXPECT_EQ(m.differentialDrive().x, 0);
   EXPECT_EQ(m.differentialDrive().y, 1);
@@ -62,8 +80,8 @@ TEST(RobotModel, MobileManipulatorStructure) {
 TEST(RobotModel, ForwardKinematicsMatchesDhFacts) {
   const RobotModel& m = mobileManipulator();
   const std::vector<std::vector<double>> qs = {
-      {0, 0, 0, 0, 0, 0, 0, 0},        {0, 0, 0, 0.5, 0, 0, 0, 0},      {0, 0, 0, 0, 1.0, 0, 0, 0},
-      {0, 0, 0, 0, 0, 0, -1.2, 0},     {1.0, -0.5, 2.0, 0, 0, 0, 0, 0}, {-1.7, 0, 0, 0, 1.57, -1.57, 0, 0},
+      {0, 0, 0, 0, 0, 0, 0, 0},           {0, 0, 0, 0.5, 0, 0, 0, 0},      {0, 0, 0, 0, 1.0, 0, 0, 0},
+      {0, 0, 0, 0, 0, 0, -1.2, 0},        {1.0, -0.5, 2.0, 0, 0, 0, 0, 0}, {-1.7, 0, 0, 0, 1.57, -1.57, 0, 0},
       {0.3, 0.2, -2.5, 1, 2, -1, -3, 1.2}};
   std::vector<Pose> poses(m.numLinks());
   for (const auto& q : qs) {
@@ -99,11 +117,13 @@ TEST(RobotModel, ForwardKinematicsClosedForms) {
   // mount + 0.329 (cos q1 x_m + sin q1 y_m).
   q[3] = 0.5;
   m.linkPoses(q.data(), poses.data());
-  const Vec3 f4b = mount + 0.329 * (std::cos(0.5) * Vec3(std::cos(p), 0, -std::sin(p)) + std::sin(0.5) * Vec3::UnitY());
+  const Vec3 f4b =
+      mount + 0.329 * (std::cos(0.5) * Vec3(std::cos(p), 0, -std::sin(p)) + std::sin(0.5) * Vec3::UnitY());
   EXPECT_LT((poses[l4].translation() - f4b).norm(), 1e-9);
   // The base pose (x, y, theta) carries everything: mount at (x, y) + Rz(theta) (0.23, 0, 0.775).
   q = {1.0, 2.0, M_PI / 2, 0, 0, 0, 0, 0};
-  EXPECT_LT((m.linkPose(m.linkIndex("arm_link1"), q.data()).translation() - Vec3(1.0, 2.23, 0.775)).norm(), 1e-9);
+  EXPECT_LT((m.linkPose(m.linkIndex("arm_link1"), q.data()).translation() - Vec3(1.0, 2.23, 0.775)).norm(),
+            1e-9);
 }
 
 TEST(RobotModel, TinyTwoLinkUrdf) {

@@ -6,7 +6,9 @@
 
 namespace vantage::robot::test {
 
-inline std::filesystem::path dataDir() { return std::filesystem::path(VANTAGE_SOURCE_DIR) / "data"; }
+inline std::filesystem::path dataDir() {
+  return std::filesystem::path(VANTAGE_SOURCE_DIR) / "data";
+}
 
 inline const RobotModel& mobileManipulator() {
   static const RobotModel model = loadRobot("mobile_manipulator", dataDir());
