@@ -16,14 +16,14 @@ const RobotModel& model() {
   return m;
 }
 
-// The default W_box at 2 cm plus a one-voxel border (42 x 42 x 28 cells): an occupied block with
+// The default W_box at 2 cm plus a one-voxel border (42 x 42 x 29 cells): an occupied block with
 // unknown cells above it, as after a first scan.
 map::DenseGrid objectGrid() {
   map::DenseGrid g;
   g.resolution = 0.02;
   const Aabb box = MapConfig{}.object_box;
   g.origin = box.min - Vec3::Constant(g.resolution);
-  g.nx = 42, g.ny = 42, g.nz = 28;
+  g.nx = 42, g.ny = 42, g.nz = 29;
   g.cls.assign(g.size(), map::VoxelClass::kFree);
   g.flags.assign(g.size(), 0);
   g.probability.assign(g.size(), 0.2f);
@@ -125,7 +125,7 @@ void BM_Steer(benchmark::State& state) {
 }
 BENCHMARK(BM_Steer);
 
-// Rebuilding the distance field from a 42 x 42 x 28 grid (once per scan).
+// Rebuilding the distance field from a 42 x 42 x 29 grid (once per scan).
 void BM_SetMap(benchmark::State& state) {
   const map::DenseGrid g = objectGrid();
   CollisionChecker checker(model(), CollisionWorld{}, 0.0);

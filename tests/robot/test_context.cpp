@@ -56,6 +56,14 @@ TEST(RobotContext, InitialStateIsValidAndSeesTheObjectBox) {
   EXPECT_GT(frustumFractionThroughBox(sensor, w_box, 1.8), 0.8);
 }
 
+TEST(RobotContext, FreeFlyerInitialStateIsValidAndSeesTheObjectBox) {
+  const RobotPlanningContext ctx(loadRobot("free_flyer", test::dataDir()), RobotConfig{}, {tableBox(SceneConfig{})}, true);
+  const std::vector<double>& q = ctx.initialState();
+  ASSERT_EQ(q.size(), 6u);
+  EXPECT_TRUE(ctx.isStateValid(q.data()));
+  EXPECT_GT(frustumFractionThroughBox(ctx.sensorPose(q.data()), MapConfig{}.object_box, 1.8), 0.8);
+}
+
 TEST(RobotContext, JointLimitsArePartOfValidity) {
   const RobotPlanningContext ctx = defaultContext();
   std::vector<double> q = ctx.initialState();
