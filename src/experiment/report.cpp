@@ -1,0 +1,498 @@
+#include "experiment/report.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "experiment/svg_plot.h"
+
+namespace vantage::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ConfigRows {
+  std::string id;
+  std::map<std::string, std::string> params;
+  std::map<int, std::size_t> rows;  ///< scan -> row index
+};
+
+struct SummaryView {
+  const CsvTable* table = nullptr;
+  std::vector<std::string> param_keys;
+  std::vector<ConfigRows> configs;  ///< in file order
+
+  double cell(const ConfigRows& c, int scan, const std::string& column) const {
+    const int col = table->column(column);
+    const auto it = c.rows.find(scan);
+    if (col < 0 || it == c.rows.end()) return kNaN;
+    return parseNumber(table->rows[it->second][static_cast<std::size_t>(col)]);
+  }
+  int lastScan(const ConfigRows& c) const { return c.rows.empty() ? 0 : c.rows.rbegin()->first; }
+};
+
+SummaryView viewOf(const CsvTable& t) {
+  SummaryView v;
+  v.table = &t;
+  const int scan_col = t.column("scan");
+  if (t.column("config") != 0 || scan_col < 0) throw Error("summary table: expected the columns 'config', ..., 'scan'");
+  for (int i = 1; i < scan_col; ++i) v.param_keys.push_back(t.header[static_cast<std::size_t>(i)]);
+  std::map<std::string, std::size_t> index;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    const auto& row = t.rows[r];
+    auto [it, added] = index.emplace(row[0], v.configs.size());
+    if (added) {
+      ConfigRows c;
+      c.id = row[0];
+      for (int i = 1; i < scan_col; ++i) c.params[t.header[static_cast<std::size_t>(i)]] = row[static_cast<std::size_t>(i)];
+      v.configs.push_back(std::move(c));
+    }
+    v.configs[it->second].rows[std::stoi(row[static_cast<std::size_t>(scan_col)])] = r;
+  }
+  return v;
+}
+
+/// Configurations grouped by every swept value except `key`.
+std::vector<std::pair<std::string, std::vector<const ConfigRows*>>> groupsBy(const SummaryView& v, const std::string& key) {
+  std::vector<std::pair<std::string, std::vector<const ConfigRows*>>> groups;
+  for (const auto& c : v.configs) {
+    std::string g;
+    for (const auto& k : v.param_keys)
+      if (k != key) g += (g.empty() ? "" : ", ") + k + " = " + c.params.at(k);
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& p) { return p.first == g; });
+    if (it == groups.end()) groups.push_back({g, {&c}});
+    else it->second.push_back(&c);
+  }
+  return groups;
+}
+
+ClaimNumber cellNumber(const SummaryView& v, const ConfigRows& c, int scan, const std::string& column, const std::string& label) {
+  return {label, v.cell(c, scan, column), "cell:" + c.id + ":" + std::to_string(scan) + ":" + column};
+}
+
+double ciOrZero(double ci) { return std::isnan(ci) ? 0.0 : ci; }
+
+ClaimResult notEvaluated(const std::string& id, const std::string& claim, const std::string& reason) {
+  ClaimResult r;
+  r.id = id;
+  r.claim = claim;
+  r.reason = reason;
+  return r;
+}
+
+const char* kClaimA = "Coverage grows with K and saturates (20k close to 40k)";
+const char* kClaimB = "K = 10,000 gives the best reconstruction efficiency";
+const char* kClaimC = "ORT beats RS at equal samples";
+const char* kClaimD = "FIG and VUV beat SIG and RSV";
+
+double parseK(const std::string& s) {
+  try {
+    return std::stod(s);
+  } catch (const std::logic_error&) {
+    throw Error("summary table: planner.vertices value '" + s + "' is not a number");
+  }
+}
+
+std::vector<const ConfigRows*> sortedByK(std::vector<const ConfigRows*> cs) {
+  std::sort(cs.begin(), cs.end(), [](const ConfigRows* a, const ConfigRows* b) {
+    return parseK(a->params.at("planner.vertices")) < parseK(b->params.at("planner.vertices"));
+  });
+  return cs;
+}
+
+void claimA(const SummaryView& v, std::vector<ClaimResult>& out) {
+  const std::string key = "planner.vertices";
+  if (std::find(v.param_keys.begin(), v.param_keys.end(), key) == v.param_keys.end()) {
+    out.push_back(notEvaluated("a", kClaimA, "the experiment does not sweep planner.vertices"));
+    return;
+  }
+  for (const auto& [group, members] : groupsBy(v, key)) {
+    ClaimResult r;
+    r.id = "a";
+    r.claim = kClaimA;
+    r.group = group;
+    const auto cs = sortedByK(members);
+    if (cs.size() < 3) {
+      r.reason = "needs at least 3 values of planner.vertices, the sweep has " + std::to_string(cs.size());
+      out.push_back(r);
+      continue;
+    }
+    std::vector<double> m, ci;
+    for (const auto* c : cs) {
+      const int s = v.lastScan(*c);
+      r.numbers.push_back(cellNumber(v, *c, s, "coverage_mean", "K = " + c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(cellNumber(v, *c, s, "coverage_ci95", "K = " + c->params.at(key) + ": 95 % CI"));
+      m.push_back(r.numbers[r.numbers.size() - 2].value);
+      ci.push_back(ciOrZero(r.numbers.back().value));
+    }
+    std::string drops;
+    for (std::size_t i = 0; i + 1 < cs.size(); ++i)
+      if (m[i + 1] < m[i] - std::max(ci[i], ci[i + 1]))
+        drops += (drops.empty() ? "" : ", ") + cs[i]->params.at(key) + " -> " + cs[i + 1]->params.at(key);
+    // The pairs compared for saturation: 20k->40k vs 5k->10k when present, else by position.
+    auto find = [&](double k) -> int {
+      for (std::size_t i = 0; i < cs.size(); ++i)
+        if (parseK(cs[i]->params.at(key)) == k) return static_cast<int>(i);
+      return -1;
+    };
+    int top_a, top_b, ref_a, ref_b;
+    const std::size_t n = cs.size();
+    if (find(5000) >= 0 && find(10000) >= 0 && find(20000) >= 0 && find(40000) >= 0) {
+      ref_a = find(5000), ref_b = find(10000), top_a = find(20000), top_b = find(40000);
+    } else if (n >= 4) {
+      ref_a = static_cast<int>(n) - 4, ref_b = static_cast<int>(n) - 3, top_a = static_cast<int>(n) - 2, top_b = static_cast<int>(n) - 1;
+    } else {
+      ref_a = 0, ref_b = 1, top_a = 1, top_b = 2;
+    }
+    auto gain = [&](int a, int b) {
+      const auto* ca = cs[static_cast<std::size_t>(b)];
+      const auto* cb = cs[static_cast<std::size_t>(a)];
+      return ClaimNumber{"gain K = " + cb->params.at(key) + " -> " + ca->params.at(key), m[static_cast<std::size_t>(b)] - m[static_cast<std::size_t>(a)],
+                         "diff:" + ca->id + ":" + cb->id + ":" + std::to_string(v.lastScan(*ca)) + ":" +
+                             std::to_string(v.lastScan(*cb)) + ":coverage_mean"};
+    };
+    const ClaimNumber g_top = gain(top_a, top_b), g_ref = gain(ref_a, ref_b);
+    r.numbers.push_back(g_ref);
+    r.numbers.push_back(g_top);
+    const bool saturates = g_top.value < g_ref.value || std::abs(g_top.value) <= 0.01;
+    r.verdict = drops.empty() && saturates ? Verdict::kHolds : Verdict::kFails;
+    r.reason = (drops.empty() ? std::string("final coverage does not drop with K beyond the CI")
+                              : "final coverage drops beyond the CI at " + drops) +
+               "; " + (saturates ? "it saturates (" : "it does not saturate (") + g_top.label +
+               (saturates ? " is below " : " is not below ") + g_ref.label + " nor within 0.01)";
+    out.push_back(r);
+  }
+}
+
+/// Mean of a column over a configuration's scans >= first (falls back to all scans).
+ClaimNumber scanMean(const SummaryView& v, const ConfigRows& c, int first, const std::string& column, const std::string& label) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& [scan, row] : c.rows) {
+    if (scan < first) continue;
+    const double x = v.cell(c, scan, column);
+    if (!std::isnan(x)) sum += x, ++n;
+  }
+  return {label, n ? sum / n : kNaN, "scanmean:" + c.id + ":" + std::to_string(first) + ":" + column};
+}
+
+void claimB(const SummaryView& v, std::vector<ClaimResult>& out) {
+  const std::string key = "planner.vertices";
+  if (std::find(v.param_keys.begin(), v.param_keys.end(), key) == v.param_keys.end()) {
+    out.push_back(notEvaluated("b", kClaimB, "the experiment does not sweep planner.vertices"));
+    return;
+  }
+  if (v.table->column("efficiency_mean") < 0) {
+    out.push_back(notEvaluated("b", kClaimB, "summary.csv has no efficiency column"));
+    return;
+  }
+  for (const auto& [group, members] : groupsBy(v, key)) {
+    ClaimResult r;
+    r.id = "b";
+    r.claim = kClaimB;
+    r.group = group;
+    const auto cs = sortedByK(members);
+    int target = -1;
+    for (std::size_t i = 0; i < cs.size(); ++i)
+      if (parseK(cs[i]->params.at(key)) == 10000) target = static_cast<int>(i);
+    if (target < 0 && cs.size() >= 3 && cs.size() % 2 == 1) target = static_cast<int>(cs.size() / 2);
+    if (target < 0 || cs.size() < 2) {
+      r.reason = "needs K = 10,000 (or an odd number of K values) among at least 2 values of planner.vertices";
+      out.push_back(r);
+      continue;
+    }
+    int first = 2;
+    bool any_later = false;
+    for (const auto* c : cs) any_later = any_later || v.lastScan(*c) >= 2;
+    if (!any_later) first = 1;
+    int best = -1;
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      r.numbers.push_back(scanMean(v, *cs[i], first, "efficiency_mean",
+                                   "K = " + cs[i]->params.at(key) + ": mean efficiency (1/s)"));
+      if (!std::isnan(r.numbers.back().value) && (best < 0 || r.numbers.back().value > r.numbers[static_cast<std::size_t>(best)].value))
+        best = static_cast<int>(i);
+    }
+    const std::string tk = cs[static_cast<std::size_t>(target)]->params.at(key);
+    const bool holds = best >= 0 && r.numbers[static_cast<std::size_t>(target)].value >= r.numbers[static_cast<std::size_t>(best)].value;
+    r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
+    r.reason = std::string("mean over scans >= ") + std::to_string(first) + " of the per-scan mean efficiency; K = " + tk +
+               (parseK(tk) == 10000 ? "" : " (the middle K, standing for 10,000)") +
+               (holds ? " is the highest" : " is not the highest (K = " + cs[static_cast<std::size_t>(std::max(best, 0))]->params.at(key) + " is)");
+    out.push_back(r);
+  }
+}
+
+const ConfigRows* withValue(const std::vector<const ConfigRows*>& cs, const std::string& key, const std::string& value) {
+  for (const auto* c : cs) {
+    std::string v = c->params.at(key);
+    std::transform(v.begin(), v.end(), v.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    if (v == value) return c;
+  }
+  return nullptr;
+}
+
+void claimC(const SummaryView& v, std::vector<ClaimResult>& out) {
+  const std::string key = "planner.planner";
+  if (std::find(v.param_keys.begin(), v.param_keys.end(), key) == v.param_keys.end()) {
+    out.push_back(notEvaluated("c", kClaimC, "the experiment does not sweep planner.planner"));
+    return;
+  }
+  for (const auto& [group, cs] : groupsBy(v, key)) {
+    ClaimResult r;
+    r.id = "c";
+    r.claim = kClaimC;
+    r.group = group;
+    const auto* ort = withValue(cs, key, "ort");
+    const auto* rs = withValue(cs, key, "rs");
+    if (!ort || !rs) {
+      r.reason = "needs both planner.planner = ort and rs";
+      out.push_back(r);
+      continue;
+    }
+    for (const auto* c : {ort, rs}) {
+      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_ci95", c->params.at(key) + ": 95 % CI"));
+    }
+    const bool holds = r.numbers[0].value > r.numbers[2].value;
+    r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
+    r.reason = holds ? "ORT's final mean coverage is higher than RS's" : "ORT's final mean coverage is not higher than RS's";
+    out.push_back(r);
+  }
+}
+
+void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
+  const std::string key = "utility.metric";
+  if (std::find(v.param_keys.begin(), v.param_keys.end(), key) == v.param_keys.end()) {
+    out.push_back(notEvaluated("d", kClaimD, "the experiment does not sweep utility.metric"));
+    return;
+  }
+  for (const auto& [group, cs] : groupsBy(v, key)) {
+    ClaimResult r;
+    r.id = "d";
+    r.claim = kClaimD;
+    r.group = group;
+    std::vector<const ConfigRows*> good, bad;
+    for (const char* m : {"fig", "vuv"})
+      if (const auto* c = withValue(cs, key, m)) good.push_back(c);
+    for (const char* m : {"sig", "rsv"})
+      if (const auto* c = withValue(cs, key, m)) bad.push_back(c);
+    if (good.empty() || bad.empty()) {
+      r.reason = "needs at least one of fig/vuv and one of sig/rsv among the utility.metric values";
+      out.push_back(r);
+      continue;
+    }
+    double min_good = std::numeric_limits<double>::infinity(), max_bad = -min_good;
+    for (const auto* c : good) {
+      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      min_good = std::min(min_good, r.numbers.back().value);
+    }
+    for (const auto* c : bad) {
+      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      max_bad = std::max(max_bad, r.numbers.back().value);
+    }
+    const bool holds = min_good > max_bad;
+    r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
+    r.reason = std::string(holds ? "the lowest" : "the lowest") + " final mean coverage of fig/vuv is " +
+               (holds ? "above" : "not above") + " the highest of sig/rsv" +
+               (good.size() + bad.size() < 4 ? " (not all four metrics were swept)" : "");
+    out.push_back(r);
+  }
+}
+
+std::string seriesLabel(const SummaryView& v, const ConfigRows& c, const std::vector<std::string>& short_names) {
+  std::string s;
+  for (std::size_t i = 0; i < v.param_keys.size(); ++i)
+    s += (s.empty() ? "" : ", ") + short_names[i] + " = " + c.params.at(v.param_keys[i]);
+  return s.empty() ? "all runs" : s;
+}
+
+struct PlotDef {
+  std::string name, column, title, y_label, figure;
+  int first_scan = 1;
+};
+
+std::string numberSpan(const ClaimNumber& n) {
+  return "<span class=\"num\" data-source=\"" + escapeXml(n.source) + "\" data-value=\"" + escapeXml(formatNumber(n.value)) +
+         "\">" + escapeXml(displayNumber(n.value)) + "</span>";
+}
+
+}  // namespace
+
+std::string displayNumber(double v) {
+  if (std::isnan(v)) return "n/a";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::vector<ClaimResult> evaluateClaims(const CsvTable& summary) {
+  const SummaryView v = viewOf(summary);
+  std::vector<ClaimResult> out;
+  claimA(v, out);
+  claimB(v, out);
+  claimC(v, out);
+  claimD(v, out);
+  return out;
+}
+
+void writeReport(const fs::path& out_dir) {
+  const fs::path summary_file = out_dir / "summary.csv";
+  if (!fs::exists(summary_file))
+    throw Error("'" + out_dir.string() + "': summary.csv is missing (run the experiment, or write its results, first)");
+  const CsvTable table = readCsv(summary_file);
+  const SummaryView v = viewOf(table);
+
+  std::string name = out_dir.filename().string(), description;
+  std::size_t seeds = 0;
+  if (fs::exists(out_dir / "experiment.yaml")) {
+    try {
+      const YAML::Node y = YAML::LoadFile((out_dir / "experiment.yaml").string());
+      if (y["name"]) name = y["name"].as<std::string>();
+      if (y["description"]) description = y["description"].as<std::string>();
+      if (y["seeds"] && y["seeds"].IsSequence()) seeds = y["seeds"].size();
+    } catch (const YAML::Exception& e) {
+      throw Error((out_dir / "experiment.yaml").string() + ": not valid YAML: " + e.msg);
+    }
+  }
+  std::size_t failures = 0;
+  if (fs::exists(out_dir / "failures.csv")) failures = readCsv(out_dir / "failures.csv").rows.size();
+
+  // Short names of the swept keys for legends.
+  std::vector<std::string> short_names;
+  for (const auto& k : v.param_keys) {
+    const std::string tail = k.substr(k.find('.') + 1);
+    int same = 0;
+    for (const auto& o : v.param_keys) same += o.substr(o.find('.') + 1) == tail;
+    short_names.push_back(same > 1 ? k : tail);
+  }
+  auto swept = [&](const std::string& k) { return std::find(v.param_keys.begin(), v.param_keys.end(), k) != v.param_keys.end(); };
+  const std::string coverage_fig = swept("planner.vertices") ? "paper fig. 6" : swept("planner.planner") ? "paper fig. 10"
+                                   : swept("utility.metric")   ? "paper fig. 11" : "";
+  const std::vector<PlotDef> defs = {
+      {"coverage", "coverage", "Surface coverage per scan", "surface coverage (fraction)", coverage_fig, 1},
+      {"path_length", "path_length", "Trajectory length to the NBVS per scan", "path length (state distance)", "paper fig. 7", 1},
+      {"efficiency", "efficiency", "Reconstruction efficiency per scan", "efficiency dc/dt (1/s)", "paper fig. 8", 2},
+      {"unknown_volume", "unknown_volume_m3", "Unknown volume inside the object box", "unknown volume (m\xc2\xb3)", "paper fig. 12", 1},
+      {"planning_time", "t_plan_s", "Planning time per scan", "planning time (s)", "", 2},
+  };
+
+  std::ostringstream plots_html;
+  std::error_code ec;
+  fs::remove_all(out_dir / "plots", ec);
+  int plot_count = 0;
+  for (const auto& d : defs) {
+    if (table.column(d.column + "_mean") < 0) continue;
+    PlotSpec p;
+    p.name = d.name;
+    p.title = d.title;
+    p.x_label = "scan";
+    p.y_label = d.y_label;
+    bool any = false;
+    for (const auto& c : v.configs) {
+      PlotSeries s;
+      s.label = seriesLabel(v, c, short_names);
+      for (const auto& [scan, row] : c.rows) {
+        if (scan < d.first_scan) continue;
+        const double m = v.cell(c, scan, d.column + "_mean"), ci = v.cell(c, scan, d.column + "_ci95");
+        s.x.push_back(scan);
+        s.y.push_back(m);
+        s.lo.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : m - ci);
+        s.hi.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : m + ci);
+        any = any || !std::isnan(m);
+      }
+      p.series.push_back(std::move(s));
+    }
+    if (!any) continue;
+    const std::string svg = renderPlot(p);
+    writeFileAtomic(out_dir / "plots" / (d.name + ".svg"), "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
+    ++plot_count;
+    plots_html << "<figure id=\"plot-" << d.name << "\">\n" << svg << "<figcaption>" << escapeXml(d.title)
+               << ": mean over the runs of each configuration, band: 95 % confidence interval of the mean"
+               << (d.first_scan > 1 ? "; from scan 2 (scan 1 is not planned)" : "")
+               << (d.figure.empty() ? "" : " (cf. " + d.figure + ")") << ". <a href=\"plots/" << d.name
+               << ".svg\">plots/" << d.name << ".svg</a></figcaption>\n</figure>\n";
+  }
+
+  const auto claims = evaluateClaims(table);
+  std::ostringstream claims_html;
+  for (const auto& c : claims) {
+    const char* cls = c.verdict == Verdict::kHolds ? "holds" : c.verdict == Verdict::kFails ? "fails" : "na";
+    const char* text = c.verdict == Verdict::kHolds ? "holds" : c.verdict == Verdict::kFails ? "does not hold" : "not evaluated";
+    claims_html << "<tr class=\"claim\" data-claim=\"" << c.id << "\" data-verdict=\"" << cls << "\"><td>(" << c.id << ") "
+                << escapeXml(c.claim) << (c.group.empty() ? "" : "<br><span class=\"group\">" + escapeXml(c.group) + "</span>")
+                << "</td><td><ul>";
+    for (const auto& n : c.numbers) claims_html << "<li>" << escapeXml(n.label) << ": " << numberSpan(n) << "</li>";
+    claims_html << "</ul><p class=\"reason\">" << escapeXml(c.reason) << "</p></td><td class=\"verdict " << cls << "\">" << text
+                << "</td></tr>\n";
+  }
+
+  std::ostringstream final_html;
+  for (const auto& c : v.configs) {
+    const int s = v.lastScan(c);
+    final_html << "<tr><td>" << escapeXml(seriesLabel(v, c, short_names)) << "</td><td>" << s << "</td>";
+    for (const char* col : {"coverage", "unknown_volume_m3", "cumulative_path_length"}) {
+      const std::string m = std::string(col) + "_mean", ci = std::string(col) + "_ci95", n = std::string(col) + "_n";
+      if (table.column(m) < 0) {
+        final_html << "<td>n/a</td>";
+        continue;
+      }
+      final_html << "<td>" << numberSpan(cellNumber(v, c, s, m, "")) << " &plusmn; " << numberSpan(cellNumber(v, c, s, ci, ""))
+                 << " <span class=\"n\">(n = " << escapeXml(displayNumber(v.cell(c, s, n))) << ")</span></td>";
+    }
+    final_html << "</tr>\n";
+  }
+
+  std::ostringstream html;
+  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Vantage experiment: " << escapeXml(name)
+       << "</title>\n<style>\n"
+          "body{font-family:Helvetica,Arial,sans-serif;color:#222;margin:0 auto;max-width:1100px;padding:24px;line-height:1.4}\n"
+          "h1{font-size:24px;margin:0 0 4px}h2{font-size:18px;margin:28px 0 10px;border-bottom:1px solid #ddd;padding-bottom:4px}\n"
+          ".meta{color:#555;margin:0}\n"
+          "table{border-collapse:collapse;width:100%;font-size:14px}\n"
+          "th,td{border:1px solid #ddd;padding:6px 8px;text-align:left;vertical-align:top}\n"
+          "th{background:#f5f5f5}\n"
+          "td ul{margin:0;padding-left:18px}.reason{margin:4px 0 0;color:#555;font-size:13px}\n"
+          ".group{color:#666;font-size:12px}.n{color:#777;font-size:12px}\n"
+          ".verdict{font-weight:bold;white-space:nowrap}.holds{color:#1a7f37}.fails{color:#b42318}.na{color:#888;font-weight:normal}\n"
+          ".plots{display:flex;flex-wrap:wrap;gap:16px}\n"
+          "figure{margin:0;border:1px solid #e5e5e5;border-radius:4px;padding:8px;background:#fff}\n"
+          "figcaption{font-size:12px;color:#555;max-width:680px}\n"
+          "svg.plot{display:block;max-width:100%;height:auto}\n"
+          "footer{margin-top:28px;font-size:12px;color:#666}\n"
+          "</style>\n</head>\n<body>\n";
+  html << "<header><h1>" << escapeXml(name) << "</h1><p class=\"meta\">";
+  if (!description.empty()) html << escapeXml(description) << " &middot; ";
+  html << v.configs.size() << " configuration" << (v.configs.size() == 1 ? "" : "s");
+  if (seeds) html << " &times; " << seeds << " seed" << (seeds == 1 ? "" : "s");
+  if (!v.param_keys.empty()) {
+    html << " &middot; swept: ";
+    for (std::size_t i = 0; i < v.param_keys.size(); ++i) html << (i ? ", " : "") << escapeXml(v.param_keys[i]);
+  }
+  html << " &middot; failed runs: " << failures << "</p></header>\n";
+  html << "<section id=\"claims\"><h2>The paper's claims</h2>\n<table class=\"claims\"><thead><tr><th>Claim</th>"
+          "<th>Measured here (from summary.csv)</th><th>Verdict</th></tr></thead><tbody>\n"
+       << claims_html.str() << "</tbody></table></section>\n";
+  html << "<section id=\"plots-section\"><h2>Per-scan figures</h2>\n<div class=\"plots\" data-plots=\"" << plot_count << "\">\n"
+       << plots_html.str() << "</div></section>\n";
+  html << "<section id=\"final\"><h2>Final values per configuration</h2>\n<table class=\"final\"><thead><tr><th>Configuration</th>"
+          "<th>Scans</th><th>Coverage (mean &plusmn; 95 % CI)</th><th>Unknown volume, m&sup3;</th><th>Cumulative path length</th>"
+          "</tr></thead><tbody>\n"
+       << final_html.str() << "</tbody></table></section>\n";
+  html << "<footer>Runs that stopped early carry their last coverage, voxel coverage, unknown volume and cumulative path "
+          "length forward; their per-scan figures (times, efficiency, path length) count only for the scans they made. "
+          "Confidence intervals: Student's t with n &minus; 1 degrees of freedom. Data: summary.csv, runs.csv.</footer>\n";
+  html << "</body>\n</html>\n";
+  writeFileAtomic(out_dir / "report.html", html.str());
+}
+
+}  // namespace vantage::experiment

@@ -1,0 +1,228 @@
+#include "experiment/results.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "experiment/csv.h"
+#include "experiment/runner.h"
+#include "experiment/stats.h"
+
+namespace vantage::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// One run's per-scan figures: scan number -> figure -> value.
+struct RunRecord {
+  const RunSpec* run = nullptr;
+  std::map<int, std::map<std::string, double>> scans;
+};
+
+double jsonNumber(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; }
+
+RunRecord readRun(const RunSpec& run, const fs::path& file, std::set<std::string>& extra) {
+  std::ifstream in(file);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(file.string() + ": not valid JSON: " + e.what());
+  }
+  RunRecord rec;
+  rec.run = &run;
+  const auto& its = j["iterations"];
+  for (std::size_t k = 0; k < its.size(); ++k) {
+    const auto& it = its[k];
+    if (!it.is_object()) throw Error(file.string() + ": iterations[" + std::to_string(k) + "] is not an object");
+    int scan = static_cast<int>(k) + 1;
+    if (it.contains("scan")) {
+      if (!it["scan"].is_number_integer() || it["scan"].get<int>() < 1)
+        throw Error(file.string() + ": iterations[" + std::to_string(k) + "].scan must be an integer >= 1");
+      scan = it["scan"].get<int>();
+    }
+    auto& row = rec.scans[scan];
+    for (const auto& [key, value] : it.items()) {
+      if (key == "scan") continue;
+      if (value.is_number() || value.is_null()) {
+        row[key] = jsonNumber(value);
+        extra.insert(key);
+      } else if (value.is_object()) {
+        for (const auto& [sub, sv] : value.items())
+          if (sv.is_number()) {
+            row[key + "_" + sub] = sv.get<double>();
+            extra.insert(key + "_" + sub);
+          }
+      }
+    }
+  }
+  // Cumulative path length, over the scans in order.
+  double total = 0.0;
+  for (auto& [scan, row] : rec.scans) {
+    const auto p = row.find("path_length");
+    if (p != row.end() && !std::isnan(p->second)) total += p->second;
+    row["cumulative_path_length"] = total;
+  }
+  return rec;
+}
+
+std::vector<std::string> paramHeader(const std::vector<RunSpec>& runs) {
+  std::vector<std::string> h;
+  if (!runs.empty())
+    for (const auto& p : runs.front().params) h.push_back(p.key);
+  return h;
+}
+
+}  // namespace
+
+const std::vector<std::string>& documentedFigures() {
+  static const std::vector<std::string> kFigures = {
+      "coverage",  "coverage_increment", "voxel_coverage", "unknown_volume_m3", "t_plan_s",    "t_move_s",
+      "t_update_s", "efficiency",        "path_length",    "best_utility",      "points_added"};
+  return kFigures;
+}
+
+bool carriedForward(const std::string& figure) {
+  return figure == "coverage" || figure == "voxel_coverage" || figure == "unknown_volume_m3" ||
+         figure == "cumulative_path_length";
+}
+
+std::size_t writeFailures(const fs::path& out_dir, const std::vector<RunSpec>& runs) {
+  std::vector<std::string> header = {"id", "config", "seed"};
+  for (const auto& k : paramHeader(runs)) header.push_back(k);
+  header.push_back("error");
+  std::string text = csvLine(header);
+  std::size_t n = 0;
+  for (const auto& r : runs) {
+    const fs::path err = out_dir / "runs" / r.id / "error.txt";
+    std::ifstream in(err, std::ios::binary);
+    if (!in) continue;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string msg = ss.str();
+    while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
+    std::vector<std::string> row = {r.id, r.config_id, std::to_string(r.seed)};
+    for (const auto& p : r.params) row.push_back(p.value);
+    row.push_back(msg);
+    text += csvLine(row);
+    ++n;
+  }
+  writeFileAtomic(out_dir / "failures.csv", text);
+  return n;
+}
+
+ResultsSummary writeResults(const fs::path& out_dir) {
+  const fs::path spec_file = out_dir / "experiment.yaml";
+  if (!fs::exists(spec_file))
+    throw Error("'" + out_dir.string() + "' is not an experiment folder: experiment.yaml is missing");
+  const ExperimentSpec spec = loadExperiment(spec_file);
+  const std::vector<RunSpec> runs = expandRuns(spec);
+
+  ResultsSummary summary;
+  summary.runs = runs.size();
+  std::set<std::string> seen_figures;
+  std::vector<RunRecord> records;
+  for (const auto& r : runs) {
+    const fs::path dir = out_dir / "runs" / r.id;
+    if (runFolderState(dir) == RunFolderState::kFinished) {
+      records.push_back(readRun(r, dir / "run.json", seen_figures));
+      ++summary.finished;
+    } else if (fs::exists(dir / "error.txt")) {
+      ++summary.failed;
+    } else {
+      ++summary.missing;
+    }
+  }
+  writeFailures(out_dir, runs);
+
+  // Figure columns: the documented ones that occur, then the others in name order.
+  std::vector<std::string> figures;
+  for (const auto& f : documentedFigures())
+    if (seen_figures.count(f)) figures.push_back(f);
+  for (const auto& f : seen_figures)
+    if (std::find(figures.begin(), figures.end(), f) == figures.end()) figures.push_back(f);
+  figures.push_back("cumulative_path_length");
+
+  const std::vector<std::string> params = paramHeader(runs);
+
+  // runs.csv
+  {
+    std::vector<std::string> header = {"id", "config", "seed"};
+    header.insert(header.end(), params.begin(), params.end());
+    header.push_back("scan");
+    header.insert(header.end(), figures.begin(), figures.end());
+    std::string text = csvLine(header);
+    for (const auto& rec : records)
+      for (const auto& [scan, values] : rec.scans) {
+        std::vector<std::string> row = {rec.run->id, rec.run->config_id, std::to_string(rec.run->seed)};
+        for (const auto& p : rec.run->params) row.push_back(p.value);
+        row.push_back(std::to_string(scan));
+        for (const auto& f : figures) {
+          const auto v = values.find(f);
+          row.push_back(formatNumber(v == values.end() ? kNaN : v->second));
+        }
+        text += csvLine(row);
+      }
+    writeFileAtomic(out_dir / "runs.csv", text);
+  }
+
+  // summary.csv, configurations in run-list order.
+  {
+    std::vector<std::string> header = {"config"};
+    header.insert(header.end(), params.begin(), params.end());
+    header.push_back("scan");
+    for (const auto& f : figures)
+      for (const char* s : {"_n", "_mean", "_std", "_ci95"}) header.push_back(f + s);
+    std::string text = csvLine(header);
+    std::vector<std::string> order;
+    std::map<std::string, std::vector<const RunRecord*>> by_config;
+    std::map<std::string, const RunSpec*> first_run;
+    for (const auto& r : runs)
+      if (!first_run.count(r.config_id)) {
+        first_run[r.config_id] = &r;
+        order.push_back(r.config_id);
+      }
+    for (const auto& rec : records) by_config[rec.run->config_id].push_back(&rec);
+    for (const auto& config : order) {
+      const auto& recs = by_config[config];
+      int last_scan = 0;
+      for (const auto* rec : recs)
+        if (!rec->scans.empty()) last_scan = std::max(last_scan, rec->scans.rbegin()->first);
+      for (int scan = 1; scan <= last_scan; ++scan) {
+        std::vector<std::string> row = {config};
+        for (const auto& p : first_run[config]->params) row.push_back(p.value);
+        row.push_back(std::to_string(scan));
+        for (const auto& f : figures) {
+          std::vector<double> values;
+          for (const auto* rec : recs) {
+            if (rec->scans.empty()) continue;
+            auto it = rec->scans.find(scan);
+            if (it == rec->scans.end() && carriedForward(f) && scan > rec->scans.rbegin()->first)
+              it = std::prev(rec->scans.end());
+            if (it == rec->scans.end()) continue;
+            const auto v = it->second.find(f);
+            if (v != it->second.end() && !std::isnan(v->second)) values.push_back(v->second);
+          }
+          const SampleStats s = sampleStats(values);
+          row.push_back(std::to_string(s.n));
+          row.push_back(formatNumber(s.mean));
+          row.push_back(formatNumber(s.stddev));
+          row.push_back(formatNumber(s.ci95));
+        }
+        text += csvLine(row);
+      }
+    }
+    writeFileAtomic(out_dir / "summary.csv", text);
+  }
+  return summary;
+}
+
+}  // namespace vantage::experiment

@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// The result tables of an experiment, built from its run folders (re-runnable at any time):
+///
+/// - runs.csv: one row per run and scan: id, config, seed, every swept key, scan, every numeric
+///   per-scan figure of run.json (the documented ones first, then any other numeric field; nested
+///   objects such as "planner" as planner_<field>), and cumulative_path_length.
+/// - summary.csv: one row per configuration (the swept values without the seed) and scan, with
+///   <figure>_n, _mean, _std, _ci95 (half-width of the 95 % confidence interval of the mean,
+///   Student's t with n - 1 degrees of freedom) for every figure.
+/// - failures.csv: the runs whose folder holds error.txt, with the message.
+///
+/// Runs that stopped early (fewer scans than others of their configuration): the state figures
+/// coverage, voxel_coverage, unknown_volume_m3 and cumulative_path_length carry the run's last
+/// value forward (the reconstruction stays as it was), so every run counts in every scan of
+/// those; every other figure (increments, times, efficiency, path length, utility, planner
+/// statistics) describes a scan that did not happen and is excluded from the scans after the
+/// run's last one (their n drops).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiment/spec.h"
+
+namespace vantage::experiment {
+
+struct ResultsSummary {
+  std::size_t runs = 0;      ///< in the experiment
+  std::size_t finished = 0;  ///< with a finished run.json (in runs.csv)
+  std::size_t failed = 0;    ///< with error.txt (in failures.csv)
+  std::size_t missing = 0;   ///< neither (not run yet, or interrupted)
+};
+
+/// Writes runs.csv, summary.csv and failures.csv in out_dir from out_dir/experiment.yaml and
+/// out_dir/runs/<id>/run.json, atomically. Throws vantage::Error naming the file that is missing or malformed.
+ResultsSummary writeResults(const std::filesystem::path& out_dir);
+
+/// Writes out_dir/failures.csv (id, config, seed, swept keys, error) for the runs whose folder holds error.txt.
+std::size_t writeFailures(const std::filesystem::path& out_dir, const std::vector<RunSpec>& runs);
+
+/// The per-scan figures documented in docs/run-format.md, in column order.
+const std::vector<std::string>& documentedFigures();
+
+/// True for the figures whose last value is carried forward after a run's last scan.
+bool carriedForward(const std::string& figure);
+
+}  // namespace vantage::experiment

@@ -1,0 +1,326 @@
+#include "experiment/spec.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace vantage::experiment {
+namespace {
+
+std::string nodeText(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+long long parseInteger(const YAML::Node& n, const std::string& where, long long lo) {
+  if (!n.IsScalar()) throw Error(where + ": got '" + nodeText(n) + "', expected an integer >= " + std::to_string(lo));
+  const std::string& s = n.Scalar();
+  std::size_t pos = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(s, &pos);
+  } catch (const std::logic_error&) {
+    pos = std::string::npos;
+  }
+  if (pos != s.size() || v < lo) throw Error(where + ": got '" + s + "', expected an integer >= " + std::to_string(lo));
+  return v;
+}
+
+/// Keeps characters that are safe in a file name on every platform; the rest become '-'.
+std::string safeText(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '+';
+    out += ok ? c : '-';
+  }
+  return out.empty() ? "-" : out;
+}
+
+std::vector<std::uint64_t> parseSeeds(const YAML::Node& n, const std::string& source) {
+  std::vector<std::uint64_t> seeds;
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      seeds.push_back(static_cast<std::uint64_t>(parseInteger(n[i], source + ": key 'seeds[" + std::to_string(i) + "]'", 0)));
+  } else if (n.IsMap()) {
+    long long count = -1, first = 1;
+    for (const auto& item : n) {
+      const std::string key = item.first.as<std::string>();
+      if (key == "count") count = parseInteger(item.second, source + ": key 'seeds.count'", 1);
+      else if (key == "first") first = parseInteger(item.second, source + ": key 'seeds.first'", 0);
+      else throw Error(source + ": unknown key 'seeds." + key + "' (allowed: count, first)");
+    }
+    if (count < 0) throw Error(source + ": key 'seeds' is a map without 'count'; write {count: 10, first: 1} or a list [1, 2, 3]");
+    for (long long i = 0; i < count; ++i) seeds.push_back(static_cast<std::uint64_t>(first + i));
+  } else {
+    throw Error(source + ": key 'seeds': got '" + nodeText(n) + "', expected a list of integers or {count: N, first: S}");
+  }
+  if (seeds.empty()) throw Error(source + ": key 'seeds' is an empty list; give at least one seed");
+  std::set<std::uint64_t> seen;
+  for (auto s : seeds)
+    if (!seen.insert(s).second) throw Error(source + ": key 'seeds': seed " + std::to_string(s) + " appears twice");
+  return seeds;
+}
+
+void checkOverride(const Config& base, const std::string& key, const std::string& value, const std::string& where) {
+  Config c = base;
+  try {
+    applyOverride(c, key + "=" + value);
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+}
+
+void checkKeyShape(const std::string& key, const std::string& where) {
+  const auto dot = key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
+    throw Error(where + ": expected a key of the form section.key, e.g. planner.vertices");
+}
+
+QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const Config& base,
+                         const std::vector<SweepAxis>& sweep) {
+  QuickSettings q;
+  if (n.IsNull()) return q;
+  if (!n.IsMap()) throw Error(source + ": key 'quick' must be a map (seeds, max_vertices, max_scans, set)");
+  for (const auto& item : n) {
+    const std::string key = item.first.as<std::string>();
+    const std::string where = source + ": key 'quick." + key + "'";
+    if (key == "seeds") {
+      q.seeds = static_cast<int>(parseInteger(item.second, where, 1));
+    } else if (key == "max_vertices") {
+      q.max_vertices = static_cast<int>(parseInteger(item.second, where, 1));
+    } else if (key == "max_scans") {
+      q.max_scans = static_cast<int>(parseInteger(item.second, where, 1));
+    } else if (key == "set") {
+      if (!item.second.IsMap()) throw Error(where + " must be a map \"section.key\": value");
+      for (const auto& s : item.second) {
+        const std::string k = s.first.as<std::string>();
+        const std::string w = source + ": key 'quick.set." + k + "'";
+        checkKeyShape(k, w);
+        for (const auto& axis : sweep)
+          if (axis.key == k)
+            throw Error(w + ": the key is swept; quick cannot set it to one value" +
+                        std::string(k == "planner.vertices" ? " (use quick.max_vertices to scale the swept values down)" : ""));
+        if (k == "recon.seed") throw Error(w + ": seeds come from 'seeds' (use quick.seeds)");
+        const std::string v = nodeText(s.second);
+        checkOverride(base, k, v, w);
+        q.set.emplace_back(k, v);
+      }
+    } else {
+      throw Error(source + ": unknown key 'quick." + key + "' (allowed: seeds, max_vertices, max_scans, set)");
+    }
+  }
+  return q;
+}
+
+int parseVertices(const std::string& text) {
+  Config c;
+  applyOverride(c, "planner.vertices=" + text);
+  return c.planner.vertices;
+}
+
+}  // namespace
+
+ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesystem::path& source_path,
+                               const std::filesystem::path& base_dir) {
+  const std::string source = source_path.string();
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+  if (!root.IsMap()) throw Error(source + ": expected a map with name, base or base_config, sweep, seeds, quick");
+  static const std::set<std::string> kKeys = {"name", "description", "base_config", "base", "sweep", "seeds", "quick"};
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    if (!kKeys.count(key))
+      throw Error(source + ": unknown key '" + key + "' (allowed: name, description, base_config, base, sweep, seeds, quick)");
+  }
+
+  ExperimentSpec spec;
+  spec.source = source_path;
+  if (root["name"]) {
+    if (!root["name"].IsScalar() || root["name"].Scalar().empty())
+      throw Error(source + ": key 'name': expected a non-empty string");
+    spec.name = root["name"].Scalar();
+  } else {
+    spec.name = source_path.stem().string();
+  }
+  if (root["description"]) spec.description = nodeText(root["description"]);
+
+  if (const auto bc = root["base_config"]) {
+    if (!bc.IsScalar() || bc.Scalar().empty()) throw Error(source + ": key 'base_config': expected the path of a config file");
+    std::filesystem::path p = bc.Scalar();
+    if (p.is_relative()) p = base_dir / p;
+    if (!std::filesystem::exists(p))
+      throw Error(source + ": key 'base_config': file '" + p.string() + "' does not exist (paths are relative to the experiment file)");
+    spec.base = loadConfig(p);
+  }
+  if (const auto b = root["base"]) {
+    if (!b.IsNull()) {
+      if (!b.IsMap()) throw Error(source + ": key 'base' must be a map of config sections, e.g. {planner: {vertices: 5000}}");
+      YAML::Emitter e;
+      e << b;
+      spec.base = parseConfig(e.c_str(), source + ": base", spec.base);
+    }
+  }
+
+  if (const auto sw = root["sweep"]) {
+    if (!sw.IsNull() && !sw.IsMap()) throw Error(source + ": key 'sweep' must be a map \"section.key\": [values]");
+    std::set<std::string> keys;
+    for (const auto& item : sw) {
+      SweepAxis axis;
+      axis.key = item.first.as<std::string>();
+      const std::string where = source + ": sweep key '" + axis.key + "'";
+      checkKeyShape(axis.key, where);
+      if (axis.key == "recon.seed") throw Error(where + ": seeds come from the 'seeds' key, do not sweep recon.seed");
+      if (!keys.insert(axis.key).second) throw Error(where + " appears twice");
+      if (!item.second.IsSequence()) throw Error(where + ": got '" + nodeText(item.second) + "', expected a list of values");
+      if (item.second.size() == 0) throw Error(where + ": the list of values is empty; give at least one value");
+      std::set<std::string> seen;
+      for (const auto& v : item.second) {
+        const std::string text = nodeText(v);
+        checkOverride(spec.base, axis.key, text, where);
+        if (!seen.insert(text).second) throw Error(where + ": value '" + text + "' appears twice");
+        axis.values.push_back(text);
+      }
+      spec.sweep.push_back(std::move(axis));
+    }
+  }
+
+  if (!root["seeds"]) throw Error(source + ": key 'seeds' is missing; give a list [1, 2, 3] or {count: 10, first: 1}");
+  spec.seeds = parseSeeds(root["seeds"], source);
+  spec.quick = parseQuick(root["quick"], source, spec.base, spec.sweep);
+  expandRuns(spec);  // id clashes are reported at load time
+  return spec;
+}
+
+ExperimentSpec loadExperiment(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read experiment file '" + path.string() + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseExperiment(ss.str(), path, path.parent_path());
+}
+
+ExperimentSpec resolveSpec(const ExperimentSpec& spec, bool quick) {
+  ExperimentSpec r = spec;
+  r.quick = QuickSettings{};
+  if (!quick) return r;
+  const QuickSettings& q = spec.quick;
+  if (static_cast<int>(r.seeds.size()) > q.seeds) r.seeds.resize(static_cast<std::size_t>(q.seeds));
+  for (const auto& [key, value] : q.set) applyOverride(r.base, key + "=" + value);
+
+  // planner.vertices: one factor for every run, so a sweep over K keeps its ratios.
+  SweepAxis* vertices_axis = nullptr;
+  SweepAxis* scans_axis = nullptr;
+  for (auto& axis : r.sweep) {
+    if (axis.key == "planner.vertices") vertices_axis = &axis;
+    if (axis.key == "recon.max_scans") scans_axis = &axis;
+  }
+  int vmax = r.base.planner.vertices;
+  if (vertices_axis) {
+    vmax = 0;
+    for (const auto& v : vertices_axis->values) vmax = std::max(vmax, parseVertices(v));
+  }
+  if (vmax > q.max_vertices) {
+    const double factor = static_cast<double>(q.max_vertices) / vmax;
+    auto scale = [&](int v) { return std::max(1, static_cast<int>(std::lround(v * factor))); };
+    if (vertices_axis) {
+      for (auto& v : vertices_axis->values) v = std::to_string(scale(parseVertices(v)));
+    } else {
+      r.base.planner.vertices = scale(r.base.planner.vertices);
+    }
+  }
+  if (scans_axis) {
+    for (auto& v : scans_axis->values) {
+      Config c;
+      applyOverride(c, "recon.max_scans=" + v);
+      v = std::to_string(std::min(c.recon.max_scans, q.max_scans));
+    }
+  } else {
+    r.base.recon.max_scans = std::min(r.base.recon.max_scans, q.max_scans);
+  }
+  r.description = (r.description.empty() ? "" : r.description + " ") + "(quick)";
+  return r;
+}
+
+std::string axisLabel(const std::vector<SweepAxis>& sweep, const std::string& key) {
+  const std::string tail = key.substr(key.find('.') + 1);
+  int same = 0;
+  for (const auto& axis : sweep) same += axis.key.substr(axis.key.find('.') + 1) == tail;
+  if (same <= 1) return tail;
+  std::string full = key;
+  std::replace(full.begin(), full.end(), '.', '-');
+  return full;
+}
+
+std::vector<RunSpec> expandRuns(const ExperimentSpec& spec) {
+  std::size_t combos = 1;
+  for (const auto& axis : spec.sweep) combos *= axis.values.size();
+  std::vector<RunSpec> runs;
+  runs.reserve(combos * spec.seeds.size());
+  std::set<std::string> ids;
+  std::vector<std::size_t> index(spec.sweep.size(), 0);
+  for (std::size_t c = 0; c < combos; ++c) {
+    // Mixed-radix counter, last axis fastest.
+    std::size_t rest = c;
+    for (std::size_t a = spec.sweep.size(); a-- > 0;) {
+      index[a] = rest % spec.sweep[a].values.size();
+      rest /= spec.sweep[a].values.size();
+    }
+    Config config = spec.base;
+    std::vector<RunParameter> params;
+    std::string config_id;
+    for (std::size_t a = 0; a < spec.sweep.size(); ++a) {
+      const auto& axis = spec.sweep[a];
+      const std::string& value = axis.values[index[a]];
+      applyOverride(config, axis.key + "=" + value);
+      params.push_back({axis.key, value});
+      config_id += (config_id.empty() ? "" : "_") + safeText(axisLabel(spec.sweep, axis.key)) + "=" + safeText(value);
+    }
+    if (config_id.empty()) config_id = "base";
+    for (auto seed : spec.seeds) {
+      RunSpec run;
+      run.config = config;
+      run.config.recon.seed = seed;
+      run.params = params;
+      run.seed = seed;
+      run.config_id = config_id;
+      run.id = (spec.sweep.empty() ? std::string() : config_id + "_") + "seed=" + std::to_string(seed);
+      if (!ids.insert(run.id).second)
+        throw Error(spec.source.string() + ": two runs get the id '" + run.id +
+                    "' (swept values that differ only in characters unsafe in file names, or scaled to the same value)");
+      runs.push_back(std::move(run));
+    }
+  }
+  return runs;
+}
+
+std::string specToYaml(const ExperimentSpec& spec) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << spec.name;
+  if (!spec.description.empty()) e << YAML::Key << "description" << YAML::Value << spec.description;
+  e << YAML::Key << "base" << YAML::Value << YAML::Load(configToYaml(spec.base));
+  e << YAML::Key << "sweep" << YAML::Value << YAML::BeginMap;
+  for (const auto& axis : spec.sweep) {
+    e << YAML::Key << axis.key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& v : axis.values) e << YAML::Load(v);
+    e << YAML::EndSeq;
+  }
+  e << YAML::EndMap;
+  e << YAML::Key << "seeds" << YAML::Value << YAML::Flow << spec.seeds;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace vantage::experiment
