@@ -87,7 +87,7 @@ void checkKeyShape(const std::string& key, const std::string& where) {
 QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const Config& base,
                          const std::vector<SweepAxis>& sweep) {
   QuickSettings q;
-  if (n.IsNull()) return q;
+  if (!n.IsDefined() || n.IsNull()) return q;
   if (!n.IsMap()) throw Error(source + ": key 'quick' must be a map (seeds, max_vertices, max_scans, set)");
   for (const auto& item : n) {
     const std::string key = item.first.as<std::string>();
