@@ -302,7 +302,7 @@ void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
     }
     const bool holds = min_good > max_bad;
     r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
-    r.reason = std::string(holds ? "the lowest" : "the lowest") + " final mean coverage of fig/vuv is " +
+    r.reason = std::string("the lowest final mean coverage of fig/vuv is ") +
                (holds ? "above" : "not above") + " the highest of sig/rsv" +
                (good.size() + bad.size() < 4 ? " (not all four metrics were swept)" : "");
     out.push_back(r);
@@ -338,10 +338,15 @@ std::string displayNumber(double v) {
 std::vector<ClaimResult> evaluateClaims(const CsvTable& summary) {
   const SummaryView v = viewOf(summary);
   std::vector<ClaimResult> out;
-  claimA(v, out);
-  claimB(v, out);
-  claimC(v, out);
-  claimD(v, out);
+  const std::pair<const char*, const char*> ids[] = {{"a", kClaimA}, {"b", kClaimB}, {"c", kClaimC}, {"d", kClaimD}};
+  for (auto* claim : {claimA, claimB, claimC, claimD}) {
+    const std::size_t before = out.size();
+    claim(v, out);
+    if (out.size() == before) {  // swept, but no configuration has finished runs
+      const auto& [id, text] = ids[claim == claimA ? 0 : claim == claimB ? 1 : claim == claimC ? 2 : 3];
+      out.push_back(notEvaluated(id, text, "no finished runs"));
+    }
+  }
   return out;
 }
 
@@ -383,7 +388,8 @@ void writeReport(const fs::path& out_dir) {
       {"path_length", "path_length", "Trajectory length to the NBVS per scan", "path length (state distance)", "paper fig. 7", 1},
       {"efficiency", "efficiency", "Reconstruction efficiency per scan", "efficiency dc/dt (1/s)", "paper fig. 8", 2},
       {"unknown_volume", "unknown_volume_m3", "Unknown volume inside the object box", "unknown volume (m\xc2\xb3)", "paper fig. 12", 1},
-      {"planning_time", "t_plan_s", "Planning time per scan", "planning time (s)", "", 2},
+      {"planning_time", "t_plan_s", "Planning time per scan", "planning time (s)",
+       "the paper's 176, 192, 220, 564 and 1,364 s per scan for K = 2.5k, 5k, 10k, 20k, 40k", 2},
   };
 
   std::ostringstream plots_html;
@@ -431,7 +437,19 @@ void writeReport(const fs::path& out_dir) {
     claims_html << "<tr class=\"claim\" data-claim=\"" << c.id << "\" data-verdict=\"" << cls << "\"><td>(" << c.id << ") "
                 << escapeXml(c.claim) << (c.group.empty() ? "" : "<br><span class=\"group\">" + escapeXml(c.group) + "</span>")
                 << "</td><td><ul>";
-    for (const auto& n : c.numbers) claims_html << "<li>" << escapeXml(n.label) << ": " << numberSpan(n) << "</li>";
+    for (std::size_t i = 0; i < c.numbers.size(); ++i) {
+      const auto& n = c.numbers[i];
+      // "X: final coverage" followed by "X: 95 % CI" reads as one line "X: final coverage m ± ci".
+      const std::string ci_suffix = ": 95 % CI";
+      const auto& next = i + 1 < c.numbers.size() ? c.numbers[i + 1] : n;
+      const auto colon = n.label.rfind(':');
+      if (&next != &n && colon != std::string::npos && next.label == n.label.substr(0, colon) + ci_suffix) {
+        claims_html << "<li>" << escapeXml(n.label) << " " << numberSpan(n) << " &plusmn; " << numberSpan(next) << "</li>";
+        ++i;
+      } else {
+        claims_html << "<li>" << escapeXml(n.label) << ": " << numberSpan(n) << "</li>";
+      }
+    }
     claims_html << "</ul><p class=\"reason\">" << escapeXml(c.reason) << "</p></td><td class=\"verdict " << cls << "\">" << text
                 << "</td></tr>\n";
   }
@@ -455,19 +473,19 @@ void writeReport(const fs::path& out_dir) {
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Vantage experiment: " << escapeXml(name)
        << "</title>\n<style>\n"
-          "body{font-family:Helvetica,Arial,sans-serif;color:#222;margin:0 auto;max-width:1100px;padding:24px;line-height:1.4}\n"
+          "body{font-family:Helvetica,Arial,sans-serif;color:#222;margin:0 auto;max-width:1440px;padding:24px;line-height:1.4}\n"
           "h1{font-size:24px;margin:0 0 4px}h2{font-size:18px;margin:28px 0 10px;border-bottom:1px solid #ddd;padding-bottom:4px}\n"
           ".meta{color:#555;margin:0}\n"
           "table{border-collapse:collapse;width:100%;font-size:14px}\n"
           "th,td{border:1px solid #ddd;padding:6px 8px;text-align:left;vertical-align:top}\n"
           "th{background:#f5f5f5}\n"
-          "td ul{margin:0;padding-left:18px}.reason{margin:4px 0 0;color:#555;font-size:13px}\n"
+          "td ul{margin:0;padding-left:18px;columns:2 260px}.reason{margin:4px 0 0;color:#555;font-size:13px}\n"
           ".group{color:#666;font-size:12px}.n{color:#777;font-size:12px}\n"
           ".verdict{font-weight:bold;white-space:nowrap}.holds{color:#1a7f37}.fails{color:#b42318}.na{color:#888;font-weight:normal}\n"
-          ".plots{display:flex;flex-wrap:wrap;gap:16px}\n"
+          ".plots{display:grid;grid-template-columns:repeat(auto-fill,minmax(600px,1fr));gap:16px}\n"
           "figure{margin:0;border:1px solid #e5e5e5;border-radius:4px;padding:8px;background:#fff}\n"
-          "figcaption{font-size:12px;color:#555;max-width:680px}\n"
-          "svg.plot{display:block;max-width:100%;height:auto}\n"
+          "figcaption{font-size:12px;color:#555}\n"
+          "svg.plot{display:block;width:100%;height:auto}\n"
           "footer{margin-top:28px;font-size:12px;color:#666}\n"
           "</style>\n</head>\n<body>\n";
   html << "<header><h1>" << escapeXml(name) << "</h1><p class=\"meta\">";

@@ -91,8 +91,13 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
   std::vector<double> xt;
   if (plot.integer_x) {
     const double span = std::max(1.0, xmax - xmin);
-    const std::vector<double> nt = niceTicks(0, span, 8);
-    const double step = std::max(1.0, std::ceil(nt.size() > 1 ? nt[1] - nt[0] : 1.0));
+    // Whole steps of 1, 2, 5, 10, ... with at most 12 ticks, so that scans fall on ticks.
+    double step = 1.0;
+    for (double mag = 1.0; span / step > 12.0; mag *= 10.0)
+      for (double m : {1.0, 2.0, 5.0}) {
+        step = m * mag;
+        if (span / step <= 12.0) break;
+      }
     for (double t = std::floor(xmin); t <= xmax + 1e-9; t += step) xt.push_back(t);
     if (xmax == xmin) xt = {xmin};
   } else {

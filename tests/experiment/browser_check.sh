@@ -19,7 +19,7 @@ flags="--headless --no-sandbox --disable-gpu --disable-background-networking --n
 timeout 90 "$chrome" $flags --enable-logging=stderr --v=0 --host-resolver-rules="MAP * ~NOTFOUND" \
   --dump-dom "file://$out/report.html" >"$out/dom.html" 2>"$out/chromium.log" || {
   echo "chromium failed"; cat "$out/chromium.log"; exit 1; }
-timeout 90 "$chrome" $flags --hide-scrollbars --window-size=1200,2600 --screenshot="$out/report.png" \
+timeout 90 "$chrome" $flags --hide-scrollbars --window-size=1400,2400 --screenshot="$out/report.png" \
   "file://$out/report.html" >/dev/null 2>&1 || { echo "screenshot failed"; exit 1; }
 
 fail=0

@@ -235,3 +235,15 @@ TEST(Report, MissingSummaryIsAnError) {
     EXPECT_NE(std::string(e.what()).find("summary.csv"), std::string::npos);
   }
 }
+
+TEST(Report, AnExperimentWithoutFinishedRunsStillGetsAPage) {
+  const auto dir = tempDir("nothing");
+  const auto spec = parseExperiment("name: none\nsweep: {planner.planner: [ort, rs]}\nseeds: [1]\n", "none.yaml", dir);
+  const auto r = runExperiment(spec, dir, {1, false}, [](const Config&, const fs::path&) { throw Error("no robot"); });
+  EXPECT_EQ(r.failed, 2u);
+  writeReport(dir);
+  const std::string html = readText(dir / "report.html");
+  EXPECT_NE(html.find("failed runs: 2"), std::string::npos);
+  EXPECT_EQ(html.find("<svg class=\"plot\""), std::string::npos);
+  EXPECT_NE(html.find("data-claim=\"c\" data-verdict=\"na\""), std::string::npos);
+}
