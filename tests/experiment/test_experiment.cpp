@@ -241,11 +241,25 @@ TEST(Csv, QuotingAndNumbersRoundTrip) {
 TEST(Runner, RunsEveryRunAndWritesTables) {
   const auto dir = tempDir("all");
   std::atomic<int> calls{0};
-  const auto r = runExperiment(parse(kTwoAxes), dir, {2, false}, [&](const Config& c, const fs::path& d) {
-    ++calls;
-    fake::writeFakeRun(c, d);
-  });
+  std::vector<Progress> seen;  // the callback is serialised by the runner
+  const auto r = runExperiment(
+      parse(kTwoAxes), dir, {2, false},
+      [&](const Config& c, const fs::path& d) {
+        ++calls;
+        fake::writeFakeRun(c, d);
+      },
+      [&](const Progress& p) { seen.push_back(p); });
   EXPECT_EQ(calls, 8);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.front().done, 0u);
+  EXPECT_TRUE(seen.back().finished);
+  EXPECT_EQ(seen.back().done, 8u);
+  EXPECT_EQ(seen.back().running, 0u);
+  EXPECT_EQ(seen.back().eta_s, 0.0);
+  std::size_t max_running = 0;
+  for (const auto& p : seen) max_running = std::max(max_running, p.running);
+  EXPECT_GE(max_running, 1u);
+  EXPECT_LE(max_running, 2u);
   EXPECT_EQ(r.finished, 8u);
   EXPECT_EQ(r.failed, 0u);
   EXPECT_TRUE(fs::exists(dir / "experiment.yaml"));
