@@ -45,7 +45,8 @@ SummaryView viewOf(const CsvTable& t) {
   SummaryView v;
   v.table = &t;
   const int scan_col = t.column("scan");
-  if (t.column("config") != 0 || scan_col < 0) throw Error("summary table: expected the columns 'config', ..., 'scan'");
+  if (t.column("config") != 0 || scan_col < 0)
+    throw Error("summary table: expected the columns 'config', ..., 'scan'");
   for (int i = 1; i < scan_col; ++i) v.param_keys.push_back(t.header[static_cast<std::size_t>(i)]);
   std::map<std::string, std::size_t> index;
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
@@ -54,7 +55,8 @@ SummaryView viewOf(const CsvTable& t) {
     if (added) {
       ConfigRows c;
       c.id = row[0];
-      for (int i = 1; i < scan_col; ++i) c.params[t.header[static_cast<std::size_t>(i)]] = row[static_cast<std::size_t>(i)];
+      for (int i = 1; i < scan_col; ++i)
+        c.params[t.header[static_cast<std::size_t>(i)]] = row[static_cast<std::size_t>(i)];
       v.configs.push_back(std::move(c));
     }
     v.configs[it->second].rows[std::stoi(row[static_cast<std::size_t>(scan_col)])] = r;
@@ -63,24 +65,30 @@ SummaryView viewOf(const CsvTable& t) {
 }
 
 /// Configurations grouped by every swept value except `key`.
-std::vector<std::pair<std::string, std::vector<const ConfigRows*>>> groupsBy(const SummaryView& v, const std::string& key) {
+std::vector<std::pair<std::string, std::vector<const ConfigRows*>>> groupsBy(const SummaryView& v,
+                                                                             const std::string& key) {
   std::vector<std::pair<std::string, std::vector<const ConfigRows*>>> groups;
   for (const auto& c : v.configs) {
     std::string g;
     for (const auto& k : v.param_keys)
       if (k != key) g += (g.empty() ? "" : ", ") + k + " = " + c.params.at(k);
     auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& p) { return p.first == g; });
-    if (it == groups.end()) groups.push_back({g, {&c}});
-    else it->second.push_back(&c);
+    if (it == groups.end())
+      groups.push_back({g, {&c}});
+    else
+      it->second.push_back(&c);
   }
   return groups;
 }
 
-ClaimNumber cellNumber(const SummaryView& v, const ConfigRows& c, int scan, const std::string& column, const std::string& label) {
+ClaimNumber cellNumber(const SummaryView& v, const ConfigRows& c, int scan, const std::string& column,
+                       const std::string& label) {
   return {label, v.cell(c, scan, column), "cell:" + c.id + ":" + std::to_string(scan) + ":" + column};
 }
 
-double ciOrZero(double ci) { return std::isnan(ci) ? 0.0 : ci; }
+double ciOrZero(double ci) {
+  return std::isnan(ci) ? 0.0 : ci;
+}
 
 ClaimResult notEvaluated(const std::string& id, const std::string& claim, const std::string& reason) {
   ClaimResult r;
@@ -130,7 +138,8 @@ void claimA(const SummaryView& v, std::vector<ClaimResult>& out) {
     std::vector<double> m, ci;
     for (const auto* c : cs) {
       const int s = v.lastScan(*c);
-      r.numbers.push_back(cellNumber(v, *c, s, "coverage_mean", "K = " + c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(
+          cellNumber(v, *c, s, "coverage_mean", "K = " + c->params.at(key) + ": final coverage"));
       r.numbers.push_back(cellNumber(v, *c, s, "coverage_ci95", "K = " + c->params.at(key) + ": 95 % CI"));
       m.push_back(r.numbers[r.numbers.size() - 2].value);
       ci.push_back(ciOrZero(r.numbers.back().value));
@@ -150,14 +159,16 @@ void claimA(const SummaryView& v, std::vector<ClaimResult>& out) {
     if (find(5000) >= 0 && find(10000) >= 0 && find(20000) >= 0 && find(40000) >= 0) {
       ref_a = find(5000), ref_b = find(10000), top_a = find(20000), top_b = find(40000);
     } else if (n >= 4) {
-      ref_a = static_cast<int>(n) - 4, ref_b = static_cast<int>(n) - 3, top_a = static_cast<int>(n) - 2, top_b = static_cast<int>(n) - 1;
+      ref_a = static_cast<int>(n) - 4, ref_b = static_cast<int>(n) - 3, top_a = static_cast<int>(n) - 2,
+      top_b = static_cast<int>(n) - 1;
     } else {
       ref_a = 0, ref_b = 1, top_a = 1, top_b = 2;
     }
     auto gain = [&](int a, int b) {
       const auto* ca = cs[static_cast<std::size_t>(b)];
       const auto* cb = cs[static_cast<std::size_t>(a)];
-      return ClaimNumber{"gain K = " + cb->params.at(key) + " -> " + ca->params.at(key), m[static_cast<std::size_t>(b)] - m[static_cast<std::size_t>(a)],
+      return ClaimNumber{"gain K = " + cb->params.at(key) + " -> " + ca->params.at(key),
+                         m[static_cast<std::size_t>(b)] - m[static_cast<std::size_t>(a)],
                          "diff:" + ca->id + ":" + cb->id + ":" + std::to_string(v.lastScan(*ca)) + ":" +
                              std::to_string(v.lastScan(*cb)) + ":coverage_mean"};
     };
@@ -175,7 +186,8 @@ void claimA(const SummaryView& v, std::vector<ClaimResult>& out) {
 }
 
 /// Mean of a column over a configuration's scans >= first (falls back to all scans).
-ClaimNumber scanMean(const SummaryView& v, const ConfigRows& c, int first, const std::string& column, const std::string& label) {
+ClaimNumber scanMean(const SummaryView& v, const ConfigRows& c, int first, const std::string& column,
+                     const std::string& label) {
   double sum = 0;
   int n = 0;
   for (const auto& [scan, row] : c.rows) {
@@ -207,7 +219,8 @@ void claimB(const SummaryView& v, std::vector<ClaimResult>& out) {
       if (parseK(cs[i]->params.at(key)) == 10000) target = static_cast<int>(i);
     if (target < 0 && cs.size() >= 3 && cs.size() % 2 == 1) target = static_cast<int>(cs.size() / 2);
     if (target < 0 || cs.size() < 2) {
-      r.reason = "needs K = 10,000 (or an odd number of K values) among at least 2 values of planner.vertices";
+      r.reason =
+          "needs K = 10,000 (or an odd number of K values) among at least 2 values of planner.vertices";
       out.push_back(r);
       continue;
     }
@@ -219,23 +232,30 @@ void claimB(const SummaryView& v, std::vector<ClaimResult>& out) {
     for (std::size_t i = 0; i < cs.size(); ++i) {
       r.numbers.push_back(scanMean(v, *cs[i], first, "efficiency_mean",
                                    "K = " + cs[i]->params.at(key) + ": mean efficiency (1/s)"));
-      if (!std::isnan(r.numbers.back().value) && (best < 0 || r.numbers.back().value > r.numbers[static_cast<std::size_t>(best)].value))
+      if (!std::isnan(r.numbers.back().value) &&
+          (best < 0 || r.numbers.back().value > r.numbers[static_cast<std::size_t>(best)].value))
         best = static_cast<int>(i);
     }
     const std::string tk = cs[static_cast<std::size_t>(target)]->params.at(key);
-    const bool holds = best >= 0 && r.numbers[static_cast<std::size_t>(target)].value >= r.numbers[static_cast<std::size_t>(best)].value;
+    const bool holds = best >= 0 && r.numbers[static_cast<std::size_t>(target)].value >=
+                                        r.numbers[static_cast<std::size_t>(best)].value;
     r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
-    r.reason = std::string("mean over scans >= ") + std::to_string(first) + " of the per-scan mean efficiency; K = " + tk +
+    r.reason = std::string("mean over scans >= ") + std::to_string(first) +
+               " of the per-scan mean efficiency; K = " + tk +
                (parseK(tk) == 10000 ? "" : " (the middle K, standing for 10,000)") +
-               (holds ? " is the highest" : " is not the highest (K = " + cs[static_cast<std::size_t>(std::max(best, 0))]->params.at(key) + " is)");
+               (holds ? " is the highest"
+                      : " is not the highest (K = " +
+                            cs[static_cast<std::size_t>(std::max(best, 0))]->params.at(key) + " is)");
     out.push_back(r);
   }
 }
 
-const ConfigRows* withValue(const std::vector<const ConfigRows*>& cs, const std::string& key, const std::string& value) {
+const ConfigRows* withValue(const std::vector<const ConfigRows*>& cs, const std::string& key,
+                            const std::string& value) {
   for (const auto* c : cs) {
     std::string v = c->params.at(key);
-    std::transform(v.begin(), v.end(), v.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    std::transform(v.begin(), v.end(), v.begin(),
+                   [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
     if (v == value) return c;
   }
   return nullptr;
@@ -260,12 +280,15 @@ void claimC(const SummaryView& v, std::vector<ClaimResult>& out) {
       continue;
     }
     for (const auto* c : {ort, rs}) {
-      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
-      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_ci95", c->params.at(key) + ": 95 % CI"));
+      r.numbers.push_back(
+          cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(
+          cellNumber(v, *c, v.lastScan(*c), "coverage_ci95", c->params.at(key) + ": 95 % CI"));
     }
     const bool holds = r.numbers[0].value > r.numbers[2].value;
     r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
-    r.reason = holds ? "ORT's final mean coverage is higher than RS's" : "ORT's final mean coverage is not higher than RS's";
+    r.reason = holds ? "ORT's final mean coverage is higher than RS's"
+                     : "ORT's final mean coverage is not higher than RS's";
     out.push_back(r);
   }
 }
@@ -293,11 +316,13 @@ void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
     }
     double min_good = std::numeric_limits<double>::infinity(), max_bad = -min_good;
     for (const auto* c : good) {
-      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(
+          cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
       min_good = std::min(min_good, r.numbers.back().value);
     }
     for (const auto* c : bad) {
-      r.numbers.push_back(cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
+      r.numbers.push_back(
+          cellNumber(v, *c, v.lastScan(*c), "coverage_mean", c->params.at(key) + ": final coverage"));
       max_bad = std::max(max_bad, r.numbers.back().value);
     }
     const bool holds = min_good > max_bad;
@@ -309,7 +334,8 @@ void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
   }
 }
 
-std::string seriesLabel(const SummaryView& v, const ConfigRows& c, const std::vector<std::string>& short_names) {
+std::string seriesLabel(const SummaryView& v, const ConfigRows& c,
+                        const std::vector<std::string>& short_names) {
   std::string s;
   for (std::size_t i = 0; i < v.param_keys.size(); ++i)
     s += (s.empty() ? "" : ", ") + short_names[i] + " = " + c.params.at(v.param_keys[i]);
@@ -322,8 +348,8 @@ struct PlotDef {
 };
 
 std::string numberSpan(const ClaimNumber& n) {
-  return "<span class=\"num\" data-source=\"" + escapeXml(n.source) + "\" data-value=\"" + escapeXml(formatNumber(n.value)) +
-         "\">" + escapeXml(displayNumber(n.value)) + "</span>";
+  return "<span class=\"num\" data-source=\"" + escapeXml(n.source) + "\" data-value=\"" +
+         escapeXml(formatNumber(n.value)) + "\">" + escapeXml(displayNumber(n.value)) + "</span>";
 }
 
 }  // namespace
@@ -338,7 +364,8 @@ std::string displayNumber(double v) {
 std::vector<ClaimResult> evaluateClaims(const CsvTable& summary) {
   const SummaryView v = viewOf(summary);
   std::vector<ClaimResult> out;
-  const std::pair<const char*, const char*> ids[] = {{"a", kClaimA}, {"b", kClaimB}, {"c", kClaimC}, {"d", kClaimD}};
+  const std::pair<const char*, const char*> ids[] = {
+      {"a", kClaimA}, {"b", kClaimB}, {"c", kClaimC}, {"d", kClaimD}};
   for (auto* claim : {claimA, claimB, claimC, claimD}) {
     const std::size_t before = out.size();
     claim(v, out);
@@ -353,7 +380,8 @@ std::vector<ClaimResult> evaluateClaims(const CsvTable& summary) {
 void writeReport(const fs::path& out_dir) {
   const fs::path summary_file = out_dir / "summary.csv";
   if (!fs::exists(summary_file))
-    throw Error("'" + out_dir.string() + "': summary.csv is missing (run the experiment, or write its results, first)");
+    throw Error("'" + out_dir.string() +
+                "': summary.csv is missing (run the experiment, or write its results, first)");
   const CsvTable table = readCsv(summary_file);
   const SummaryView v = viewOf(table);
 
@@ -380,14 +408,21 @@ void writeReport(const fs::path& out_dir) {
     for (const auto& o : v.param_keys) same += o.substr(o.find('.') + 1) == tail;
     short_names.push_back(same > 1 ? k : tail);
   }
-  auto swept = [&](const std::string& k) { return std::find(v.param_keys.begin(), v.param_keys.end(), k) != v.param_keys.end(); };
-  const std::string coverage_fig = swept("planner.vertices") ? "paper fig. 6" : swept("planner.planner") ? "paper fig. 10"
-                                   : swept("utility.metric")   ? "paper fig. 11" : "";
+  auto swept = [&](const std::string& k) {
+    return std::find(v.param_keys.begin(), v.param_keys.end(), k) != v.param_keys.end();
+  };
+  const std::string coverage_fig = swept("planner.vertices")  ? "paper fig. 6"
+                                   : swept("planner.planner") ? "paper fig. 10"
+                                   : swept("utility.metric")  ? "paper fig. 11"
+                                                              : "";
   const std::vector<PlotDef> defs = {
       {"coverage", "coverage", "Surface coverage per scan", "surface coverage (fraction)", coverage_fig, 1},
-      {"path_length", "path_length", "Trajectory length to the NBVS per scan", "path length (state distance)", "paper fig. 7", 1},
-      {"efficiency", "efficiency", "Reconstruction efficiency per scan", "efficiency dc/dt (1/s)", "paper fig. 8", 2},
-      {"unknown_volume", "unknown_volume_m3", "Unknown volume inside the object box", "unknown volume (m\xc2\xb3)", "paper fig. 12", 1},
+      {"path_length", "path_length", "Trajectory length to the NBVS per scan", "path length (state distance)",
+       "paper fig. 7", 1},
+      {"efficiency", "efficiency", "Reconstruction efficiency per scan", "efficiency dc/dt (1/s)",
+       "paper fig. 8", 2},
+      {"unknown_volume", "unknown_volume_m3", "Unknown volume inside the object box",
+       "unknown volume (m\xc2\xb3)", "paper fig. 12", 1},
       {"planning_time", "t_plan_s", "Planning time per scan", "planning time (s)",
        "the paper's 176, 192, 220, 564 and 1,364 s per scan for K = 2.5k, 5k, 10k, 20k, 40k", 2},
   };
@@ -420,9 +455,11 @@ void writeReport(const fs::path& out_dir) {
     }
     if (!any) continue;
     const std::string svg = renderPlot(p);
-    writeFileAtomic(out_dir / "plots" / (d.name + ".svg"), "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
+    writeFileAtomic(out_dir / "plots" / (d.name + ".svg"),
+                    "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
     ++plot_count;
-    plots_html << "<figure id=\"plot-" << d.name << "\">\n" << svg << "<figcaption>" << escapeXml(d.title)
+    plots_html << "<figure id=\"plot-" << d.name << "\">\n"
+               << svg << "<figcaption>" << escapeXml(d.title)
                << ": mean over the runs of each configuration, band: 95 % confidence interval of the mean"
                << (d.first_scan > 1 ? "; from scan 2 (scan 1 is not planned)" : "")
                << (d.figure.empty() ? "" : " (cf. " + d.figure + ")") << ". <a href=\"plots/" << d.name
@@ -433,9 +470,12 @@ void writeReport(const fs::path& out_dir) {
   std::ostringstream claims_html;
   for (const auto& c : claims) {
     const char* cls = c.verdict == Verdict::kHolds ? "holds" : c.verdict == Verdict::kFails ? "fails" : "na";
-    const char* text = c.verdict == Verdict::kHolds ? "holds" : c.verdict == Verdict::kFails ? "does not hold" : "not evaluated";
-    claims_html << "<tr class=\"claim\" data-claim=\"" << c.id << "\" data-verdict=\"" << cls << "\"><td>(" << c.id << ") "
-                << escapeXml(c.claim) << (c.group.empty() ? "" : "<br><span class=\"group\">" + escapeXml(c.group) + "</span>")
+    const char* text = c.verdict == Verdict::kHolds   ? "holds"
+                       : c.verdict == Verdict::kFails ? "does not hold"
+                                                      : "not evaluated";
+    claims_html << "<tr class=\"claim\" data-claim=\"" << c.id << "\" data-verdict=\"" << cls << "\"><td>("
+                << c.id << ") " << escapeXml(c.claim)
+                << (c.group.empty() ? "" : "<br><span class=\"group\">" + escapeXml(c.group) + "</span>")
                 << "</td><td><ul>";
     for (std::size_t i = 0; i < c.numbers.size(); ++i) {
       const auto& n = c.numbers[i];
@@ -444,14 +484,15 @@ void writeReport(const fs::path& out_dir) {
       const auto& next = i + 1 < c.numbers.size() ? c.numbers[i + 1] : n;
       const auto colon = n.label.rfind(':');
       if (&next != &n && colon != std::string::npos && next.label == n.label.substr(0, colon) + ci_suffix) {
-        claims_html << "<li>" << escapeXml(n.label) << " " << numberSpan(n) << " &plusmn; " << numberSpan(next) << "</li>";
+        claims_html << "<li>" << escapeXml(n.label) << " " << numberSpan(n) << " &plusmn; "
+                    << numberSpan(next) << "</li>";
         ++i;
       } else {
         claims_html << "<li>" << escapeXml(n.label) << ": " << numberSpan(n) << "</li>";
       }
     }
-    claims_html << "</ul><p class=\"reason\">" << escapeXml(c.reason) << "</p></td><td class=\"verdict " << cls << "\">" << text
-                << "</td></tr>\n";
+    claims_html << "</ul><p class=\"reason\">" << escapeXml(c.reason) << "</p></td><td class=\"verdict "
+                << cls << "\">" << text << "</td></tr>\n";
   }
 
   std::ostringstream final_html;
@@ -459,29 +500,37 @@ void writeReport(const fs::path& out_dir) {
     const int s = v.lastScan(c);
     final_html << "<tr><td>" << escapeXml(seriesLabel(v, c, short_names)) << "</td><td>" << s << "</td>";
     for (const char* col : {"coverage", "unknown_volume_m3", "cumulative_path_length"}) {
-      const std::string m = std::string(col) + "_mean", ci = std::string(col) + "_ci95", n = std::string(col) + "_n";
+      const std::string m = std::string(col) + "_mean", ci = std::string(col) + "_ci95",
+                        n = std::string(col) + "_n";
       if (table.column(m) < 0) {
         final_html << "<td>n/a</td>";
         continue;
       }
-      final_html << "<td>" << numberSpan(cellNumber(v, c, s, m, "")) << " &plusmn; " << numberSpan(cellNumber(v, c, s, ci, ""))
-                 << " <span class=\"n\">(n = " << escapeXml(displayNumber(v.cell(c, s, n))) << ")</span></td>";
+      final_html << "<td>" << numberSpan(cellNumber(v, c, s, m, "")) << " &plusmn; "
+                 << numberSpan(cellNumber(v, c, s, ci, ""))
+                 << " <span class=\"n\">(n = " << escapeXml(displayNumber(v.cell(c, s, n)))
+                 << ")</span></td>";
     }
     final_html << "</tr>\n";
   }
 
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Vantage experiment: " << escapeXml(name)
+  html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Vantage experiment: "
+       << escapeXml(name)
        << "</title>\n<style>\n"
-          "body{font-family:Helvetica,Arial,sans-serif;color:#222;margin:0 auto;max-width:1440px;padding:24px;line-height:1.4}\n"
-          "h1{font-size:24px;margin:0 0 4px}h2{font-size:18px;margin:28px 0 10px;border-bottom:1px solid #ddd;padding-bottom:4px}\n"
+          "body{font-family:Helvetica,Arial,sans-serif;color:#222;margin:0 "
+          "auto;max-width:1440px;padding:24px;line-height:1.4}\n"
+          "h1{font-size:24px;margin:0 0 4px}h2{font-size:18px;margin:28px 0 10px;border-bottom:1px solid "
+          "#ddd;padding-bottom:4px}\n"
           ".meta{color:#555;margin:0}\n"
           "table{border-collapse:collapse;width:100%;font-size:14px}\n"
           "th,td{border:1px solid #ddd;padding:6px 8px;text-align:left;vertical-align:top}\n"
           "th{background:#f5f5f5}\n"
-          "td ul{margin:0;padding-left:18px;columns:2 260px}.reason{margin:4px 0 0;color:#555;font-size:13px}\n"
+          "td ul{margin:0;padding-left:18px;columns:2 260px}.reason{margin:4px 0 "
+          "0;color:#555;font-size:13px}\n"
           ".group{color:#666;font-size:12px}.n{color:#777;font-size:12px}\n"
-          ".verdict{font-weight:bold;white-space:nowrap}.holds{color:#1a7f37}.fails{color:#b42318}.na{color:#888;font-weight:normal}\n"
+          ".verdict{font-weight:bold;white-space:nowrap}.holds{color:#1a7f37}.fails{color:#b42318}.na{color:#"
+          "888;font-weight:normal}\n"
           ".plots{display:grid;grid-template-columns:repeat(auto-fill,minmax(600px,1fr));gap:16px}\n"
           "figure{margin:0;border:1px solid #e5e5e5;border-radius:4px;padding:8px;background:#fff}\n"
           "figcaption{font-size:12px;color:#555}\n"
@@ -494,21 +543,29 @@ void writeReport(const fs::path& out_dir) {
   if (seeds) html << " &times; " << seeds << " seed" << (seeds == 1 ? "" : "s");
   if (!v.param_keys.empty()) {
     html << " &middot; swept: ";
-    for (std::size_t i = 0; i < v.param_keys.size(); ++i) html << (i ? ", " : "") << escapeXml(v.param_keys[i]);
+    for (std::size_t i = 0; i < v.param_keys.size(); ++i)
+      html << (i ? ", " : "") << escapeXml(v.param_keys[i]);
   }
   html << " &middot; failed runs: " << failures << "</p></header>\n";
-  html << "<section id=\"claims\"><h2>The paper's claims</h2>\n<table class=\"claims\"><thead><tr><th>Claim</th>"
+  html << "<section id=\"claims\"><h2>The paper's claims</h2>\n<table "
+          "class=\"claims\"><thead><tr><th>Claim</th>"
           "<th>Measured here (from summary.csv)</th><th>Verdict</th></tr></thead><tbody>\n"
        << claims_html.str() << "</tbody></table></section>\n";
-  html << "<section id=\"plots-section\"><h2>Per-scan figures</h2>\n<div class=\"plots\" data-plots=\"" << plot_count << "\">\n"
+  html << "<section id=\"plots-section\"><h2>Per-scan figures</h2>\n<div class=\"plots\" data-plots=\""
+       << plot_count << "\">\n"
        << plots_html.str() << "</div></section>\n";
-  html << "<section id=\"final\"><h2>Final values per configuration</h2>\n<table class=\"final\"><thead><tr><th>Configuration</th>"
-          "<th>Scans</th><th>Coverage (mean &plusmn; 95 % CI)</th><th>Unknown volume, m&sup3;</th><th>Cumulative path length</th>"
+  html << "<section id=\"final\"><h2>Final values per configuration</h2>\n<table "
+          "class=\"final\"><thead><tr><th>Configuration</th>"
+          "<th>Scans</th><th>Coverage (mean &plusmn; 95 % CI)</th><th>Unknown volume, "
+          "m&sup3;</th><th>Cumulative path length</th>"
           "</tr></thead><tbody>\n"
        << final_html.str() << "</tbody></table></section>\n";
-  html << "<footer>Runs that stopped early carry their last coverage, voxel coverage, unknown volume and cumulative path "
-          "length forward; their per-scan figures (times, efficiency, path length) count only for the scans they made. "
-          "Confidence intervals: Student's t with n &minus; 1 degrees of freedom. Data: summary.csv, runs.csv.</footer>\n";
+  html << "<footer>Runs that stopped early carry their last coverage, voxel coverage, unknown volume and "
+          "cumulative path "
+          "length forward; their per-scan figures (times, efficiency, path length) count only for the scans "
+          "they made. "
+          "Confidence intervals: Student's t with n &minus; 1 degrees of freedom. Data: summary.csv, "
+          "runs.csv.</footer>\n";
   html << "</body>\n</html>\n";
   writeFileAtomic(out_dir / "report.html", html.str());
 }

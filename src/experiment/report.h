@@ -18,7 +18,8 @@ enum class Verdict { kHolds, kFails, kNotEvaluated };
 /// tests) can check it against summary.csv:
 ///   "cell:<config>:<scan>:<column>"                   a summary.csv cell
 ///   "diff:<config a>:<config b>:<scan a>:<scan b>:<column>"  cell of a minus cell of b
-///   "scanmean:<config>:<first scan>:<column>"         mean of the column over the config's scans >= first scan
+///   "scanmean:<config>:<first scan>:<column>"         mean of the column over the config's scans >= first
+///   scan
 struct ClaimNumber {
   std::string label;
   double value = 0.0;

@@ -27,7 +27,9 @@ struct RunRecord {
   std::map<int, std::map<std::string, double>> scans;
 };
 
-double jsonNumber(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; }
+double jsonNumber(const nlohmann::json& v) {
+  return v.is_number() ? v.get<double>() : kNaN;
+}
 
 RunRecord readRun(const RunSpec& run, const fs::path& file, std::set<std::string>& extra) {
   std::ifstream in(file);
@@ -42,7 +44,8 @@ RunRecord readRun(const RunSpec& run, const fs::path& file, std::set<std::string
   const auto& its = j["iterations"];
   for (std::size_t k = 0; k < its.size(); ++k) {
     const auto& it = its[k];
-    if (!it.is_object()) throw Error(file.string() + ": iterations[" + std::to_string(k) + "] is not an object");
+    if (!it.is_object())
+      throw Error(file.string() + ": iterations[" + std::to_string(k) + "] is not an object");
     int scan = static_cast<int>(k) + 1;
     if (it.contains("scan")) {
       if (!it["scan"].is_number_integer() || it["scan"].get<int>() < 1)
@@ -85,8 +88,8 @@ std::vector<std::string> paramHeader(const std::vector<RunSpec>& runs) {
 
 const std::vector<std::string>& documentedFigures() {
   static const std::vector<std::string> kFigures = {
-      "coverage",  "coverage_increment", "voxel_coverage", "unknown_volume_m3", "t_plan_s",    "t_move_s",
-      "t_update_s", "efficiency",        "path_length",    "best_utility",      "points_added"};
+      "coverage",   "coverage_increment", "voxel_coverage", "unknown_volume_m3", "t_plan_s",    "t_move_s",
+      "t_update_s", "efficiency",         "path_length",    "best_utility",      "points_added"};
   return kFigures;
 }
 

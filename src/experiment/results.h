@@ -33,10 +33,12 @@ struct ResultsSummary {
 };
 
 /// Writes runs.csv, summary.csv and failures.csv in out_dir from out_dir/experiment.yaml and
-/// out_dir/runs/<id>/run.json, atomically. Throws vantage::Error naming the file that is missing or malformed.
+/// out_dir/runs/<id>/run.json, atomically. Throws vantage::Error naming the file that is missing or
+/// malformed.
 ResultsSummary writeResults(const std::filesystem::path& out_dir);
 
-/// Writes out_dir/failures.csv (id, config, seed, swept keys, error) for the runs whose folder holds error.txt.
+/// Writes out_dir/failures.csv (id, config, seed, swept keys, error) for the runs whose folder holds
+/// error.txt.
 std::size_t writeFailures(const std::filesystem::path& out_dir, const std::vector<RunSpec>& runs);
 
 /// The per-scan figures documented in docs/run-format.md, in column order.

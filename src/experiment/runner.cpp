@@ -49,7 +49,8 @@ std::string readText(const fs::path& p) {
 ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const RunOptions& options,
                                const RunFunction& run, const ProgressCallback& progress) {
   if (!run) throw Error("runExperiment: no run function given");
-  if (options.jobs < 0) throw Error("--jobs: got " + std::to_string(options.jobs) + ", expected 0 (all cores) or more");
+  if (options.jobs < 0)
+    throw Error("--jobs: got " + std::to_string(options.jobs) + ", expected 0 (all cores) or more");
   const int jobs = options.jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.jobs;
 
   const ExperimentSpec resolved = resolveSpec(spec, options.quick);
@@ -57,13 +58,16 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
   const std::string yaml = specToYaml(resolved);
   const fs::path spec_file = out_dir / "experiment.yaml";
   if (fs::exists(spec_file) && readText(spec_file) != yaml)
-    throw Error("output folder '" + out_dir.string() + "' holds a different experiment (its experiment.yaml differs from '" +
-                spec.source.string() + (options.quick ? "' with --quick" : "'") +
+    throw Error("output folder '" + out_dir.string() +
+                "' holds a different experiment (its experiment.yaml differs from '" + spec.source.string() +
+                (options.quick ? "' with --quick" : "'") +
                 "); choose another output folder or delete this one");
   writeFileAtomic(spec_file, yaml);
 
   const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
 
   ExperimentResult result;
   result.runs.resize(runs.size());
@@ -87,7 +91,8 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
   auto report = [&](bool finished) {  // call with `mutex` held
     state.elapsed_s = elapsed();
     const std::size_t remaining = state.total - state.done - state.failed;
-    state.eta_s = completed_now > 0 ? state.elapsed_s / completed_now * remaining : (remaining == 0 ? 0.0 : -1.0);
+    state.eta_s =
+        completed_now > 0 ? state.elapsed_s / completed_now * remaining : (remaining == 0 ? 0.0 : -1.0);
     state.finished = finished;
     if (progress) progress(state);
   };
@@ -116,7 +121,8 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
         fs::create_directories(dir);
         run(r.config, dir);
         if (runFolderState(dir) != RunFolderState::kFinished)
-          error = "the run returned without writing a finished run.json (summary.status other than 'running')";
+          error =
+              "the run returned without writing a finished run.json (summary.status other than 'running')";
       } catch (const std::exception& e) {
         error = e.what();
         if (error.empty()) error = "exception without a message";

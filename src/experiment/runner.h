@@ -31,9 +31,9 @@ struct Progress {
   std::size_t done = 0;     ///< finished, resumed ones included
   std::size_t running = 0;
   std::size_t failed = 0;
-  double elapsed_s = 0.0;   ///< since this invocation started
-  double eta_s = -1.0;      ///< estimated seconds left; negative: unknown yet
-  bool finished = false;    ///< the last call
+  double elapsed_s = 0.0;  ///< since this invocation started
+  double eta_s = -1.0;     ///< estimated seconds left; negative: unknown yet
+  bool finished = false;   ///< the last call
 };
 
 using ProgressCallback = std::function<void(const Progress&)>;

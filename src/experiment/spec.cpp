@@ -21,7 +21,8 @@ std::string nodeText(const YAML::Node& n) {
 }
 
 long long parseInteger(const YAML::Node& n, const std::string& where, long long lo) {
-  if (!n.IsScalar()) throw Error(where + ": got '" + nodeText(n) + "', expected an integer >= " + std::to_string(lo));
+  if (!n.IsScalar())
+    throw Error(where + ": got '" + nodeText(n) + "', expected an integer >= " + std::to_string(lo));
   const std::string& s = n.Scalar();
   std::size_t pos = 0;
   long long v = 0;
@@ -30,7 +31,8 @@ long long parseInteger(const YAML::Node& n, const std::string& where, long long 
   } catch (const std::logic_error&) {
     pos = std::string::npos;
   }
-  if (pos != s.size() || v < lo) throw Error(where + ": got '" + s + "', expected an integer >= " + std::to_string(lo));
+  if (pos != s.size() || v < lo)
+    throw Error(where + ": got '" + s + "', expected an integer >= " + std::to_string(lo));
   return v;
 }
 
@@ -48,28 +50,37 @@ std::vector<std::uint64_t> parseSeeds(const YAML::Node& n, const std::string& so
   std::vector<std::uint64_t> seeds;
   if (n.IsSequence()) {
     for (std::size_t i = 0; i < n.size(); ++i)
-      seeds.push_back(static_cast<std::uint64_t>(parseInteger(n[i], source + ": key 'seeds[" + std::to_string(i) + "]'", 0)));
+      seeds.push_back(static_cast<std::uint64_t>(
+          parseInteger(n[i], source + ": key 'seeds[" + std::to_string(i) + "]'", 0)));
   } else if (n.IsMap()) {
     long long count = -1, first = 1;
     for (const auto& item : n) {
       const std::string key = item.first.as<std::string>();
-      if (key == "count") count = parseInteger(item.second, source + ": key 'seeds.count'", 1);
-      else if (key == "first") first = parseInteger(item.second, source + ": key 'seeds.first'", 0);
-      else throw Error(source + ": unknown key 'seeds." + key + "' (allowed: count, first)");
+      if (key == "count")
+        count = parseInteger(item.second, source + ": key 'seeds.count'", 1);
+      else if (key == "first")
+        first = parseInteger(item.second, source + ": key 'seeds.first'", 0);
+      else
+        throw Error(source + ": unknown key 'seeds." + key + "' (allowed: count, first)");
     }
-    if (count < 0) throw Error(source + ": key 'seeds' is a map without 'count'; write {count: 10, first: 1} or a list [1, 2, 3]");
+    if (count < 0)
+      throw Error(source +
+                  ": key 'seeds' is a map without 'count'; write {count: 10, first: 1} or a list [1, 2, 3]");
     for (long long i = 0; i < count; ++i) seeds.push_back(static_cast<std::uint64_t>(first + i));
   } else {
-    throw Error(source + ": key 'seeds': got '" + nodeText(n) + "', expected a list of integers or {count: N, first: S}");
+    throw Error(source + ": key 'seeds': got '" + nodeText(n) +
+                "', expected a list of integers or {count: N, first: S}");
   }
   if (seeds.empty()) throw Error(source + ": key 'seeds' is an empty list; give at least one seed");
   std::set<std::uint64_t> seen;
   for (auto s : seeds)
-    if (!seen.insert(s).second) throw Error(source + ": key 'seeds': seed " + std::to_string(s) + " appears twice");
+    if (!seen.insert(s).second)
+      throw Error(source + ": key 'seeds': seed " + std::to_string(s) + " appears twice");
   return seeds;
 }
 
-void checkOverride(const Config& base, const std::string& key, const std::string& value, const std::string& where) {
+void checkOverride(const Config& base, const std::string& key, const std::string& value,
+                   const std::string& where) {
   Config c = base;
   try {
     applyOverride(c, key + "=" + value);
@@ -107,14 +118,17 @@ QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const C
         for (const auto& axis : sweep)
           if (axis.key == k)
             throw Error(w + ": the key is swept; quick cannot set it to one value" +
-                        std::string(k == "planner.vertices" ? " (use quick.max_vertices to scale the swept values down)" : ""));
+                        std::string(k == "planner.vertices"
+                                        ? " (use quick.max_vertices to scale the swept values down)"
+                                        : ""));
         if (k == "recon.seed") throw Error(w + ": seeds come from 'seeds' (use quick.seeds)");
         const std::string v = nodeText(s.second);
         checkOverride(base, k, v, w);
         q.set.emplace_back(k, v);
       }
     } else {
-      throw Error(source + ": unknown key 'quick." + key + "' (allowed: seeds, max_vertices, max_scans, set)");
+      throw Error(source + ": unknown key 'quick." + key +
+                  "' (allowed: seeds, max_vertices, max_scans, set)");
     }
   }
   return q;
@@ -137,12 +151,15 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
   } catch (const YAML::Exception& e) {
     throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
   }
-  if (!root.IsMap()) throw Error(source + ": expected a map with name, base or base_config, sweep, seeds, quick");
-  static const std::set<std::string> kKeys = {"name", "description", "base_config", "base", "sweep", "seeds", "quick"};
+  if (!root.IsMap())
+    throw Error(source + ": expected a map with name, base or base_config, sweep, seeds, quick");
+  static const std::set<std::string> kKeys = {"name",  "description", "base_config", "base",
+                                              "sweep", "seeds",       "quick"};
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
     if (!kKeys.count(key))
-      throw Error(source + ": unknown key '" + key + "' (allowed: name, description, base_config, base, sweep, seeds, quick)");
+      throw Error(source + ": unknown key '" + key +
+                  "' (allowed: name, description, base_config, base, sweep, seeds, quick)");
   }
 
   ExperimentSpec spec;
@@ -157,16 +174,20 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
   if (root["description"]) spec.description = nodeText(root["description"]);
 
   if (const auto bc = root["base_config"]) {
-    if (!bc.IsScalar() || bc.Scalar().empty()) throw Error(source + ": key 'base_config': expected the path of a config file");
+    if (!bc.IsScalar() || bc.Scalar().empty())
+      throw Error(source + ": key 'base_config': expected the path of a config file");
     std::filesystem::path p = bc.Scalar();
     if (p.is_relative()) p = base_dir / p;
     if (!std::filesystem::exists(p))
-      throw Error(source + ": key 'base_config': file '" + p.string() + "' does not exist (paths are relative to the experiment file)");
+      throw Error(source + ": key 'base_config': file '" + p.string() +
+                  "' does not exist (paths are relative to the experiment file)");
     spec.base = loadConfig(p);
   }
   if (const auto b = root["base"]) {
     if (!b.IsNull()) {
-      if (!b.IsMap()) throw Error(source + ": key 'base' must be a map of config sections, e.g. {planner: {vertices: 5000}}");
+      if (!b.IsMap())
+        throw Error(source +
+                    ": key 'base' must be a map of config sections, e.g. {planner: {vertices: 5000}}");
       YAML::Emitter e;
       e << b;
       spec.base = parseConfig(e.c_str(), source + ": base", spec.base);
@@ -174,17 +195,21 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
   }
 
   if (const auto sw = root["sweep"]) {
-    if (!sw.IsNull() && !sw.IsMap()) throw Error(source + ": key 'sweep' must be a map \"section.key\": [values]");
+    if (!sw.IsNull() && !sw.IsMap())
+      throw Error(source + ": key 'sweep' must be a map \"section.key\": [values]");
     std::set<std::string> keys;
     for (const auto& item : sw) {
       SweepAxis axis;
       axis.key = item.first.as<std::string>();
       const std::string where = source + ": sweep key '" + axis.key + "'";
       checkKeyShape(axis.key, where);
-      if (axis.key == "recon.seed") throw Error(where + ": seeds come from the 'seeds' key, do not sweep recon.seed");
+      if (axis.key == "recon.seed")
+        throw Error(where + ": seeds come from the 'seeds' key, do not sweep recon.seed");
       if (!keys.insert(axis.key).second) throw Error(where + " appears twice");
-      if (!item.second.IsSequence()) throw Error(where + ": got '" + nodeText(item.second) + "', expected a list of values");
-      if (item.second.size() == 0) throw Error(where + ": the list of values is empty; give at least one value");
+      if (!item.second.IsSequence())
+        throw Error(where + ": got '" + nodeText(item.second) + "', expected a list of values");
+      if (item.second.size() == 0)
+        throw Error(where + ": the list of values is empty; give at least one value");
       std::set<std::string> seen;
       for (const auto& v : item.second) {
         const std::string text = nodeText(v);
@@ -196,7 +221,8 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
     }
   }
 
-  if (!root["seeds"]) throw Error(source + ": key 'seeds' is missing; give a list [1, 2, 3] or {count: 10, first: 1}");
+  if (!root["seeds"])
+    throw Error(source + ": key 'seeds' is missing; give a list [1, 2, 3] or {count: 10, first: 1}");
   spec.seeds = parseSeeds(root["seeds"], source);
   spec.quick = parseQuick(root["quick"], source, spec.base, spec.sweep);
   expandRuns(spec);  // id clashes are reported at load time
@@ -285,7 +311,8 @@ std::vector<RunSpec> expandRuns(const ExperimentSpec& spec) {
       const std::string& value = axis.values[index[a]];
       applyOverride(config, axis.key + "=" + value);
       params.push_back({axis.key, value});
-      config_id += (config_id.empty() ? "" : "_") + safeText(axisLabel(spec.sweep, axis.key)) + "=" + safeText(value);
+      config_id +=
+          (config_id.empty() ? "" : "_") + safeText(axisLabel(spec.sweep, axis.key)) + "=" + safeText(value);
     }
     if (config_id.empty()) config_id = "base";
     for (auto seed : spec.seeds) {
@@ -298,7 +325,8 @@ std::vector<RunSpec> expandRuns(const ExperimentSpec& spec) {
       run.id = (spec.sweep.empty() ? std::string() : config_id + "_") + "seed=" + std::to_string(seed);
       if (!ids.insert(run.id).second)
         throw Error(spec.source.string() + ": two runs get the id '" + run.id +
-                    "' (swept values that differ only in characters unsafe in file names, or scaled to the same value)");
+                    "' (swept values that differ only in characters unsafe in file names, or scaled to the "
+                    "same value)");
       runs.push_back(std::move(run));
     }
   }

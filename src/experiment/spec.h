@@ -14,9 +14,9 @@
 /// seeds: {count: 10, first: 1}         # or a list [1, 2, 3]; each seed becomes recon.seed
 /// quick:                               # optional, applied by --quick
 ///   seeds: 2                           # the first N seeds (default 2)
-///   max_vertices: 1000                 # planner.vertices scaled down so the largest is at most this (default 1000)
-///   max_scans: 4                       # recon.max_scans capped (default 4)
-///   set: {planner.step: 0.5}           # further overrides of keys that are not swept
+///   max_vertices: 1000                 # planner.vertices scaled down so the largest is at most this
+///   (default 1000) max_scans: 4                       # recon.max_scans capped (default 4) set:
+///   {planner.step: 0.5}           # further overrides of keys that are not swept
 /// ```
 
 #include <cstdint>
@@ -37,9 +37,9 @@ struct SweepAxis {
 
 /// What --quick changes.
 struct QuickSettings {
-  int seeds = 2;             ///< keep the first N seeds
-  int max_vertices = 1000;   ///< planner.vertices scaled by one factor so that the largest is at most this
-  int max_scans = 4;         ///< recon.max_scans capped at this
+  int seeds = 2;            ///< keep the first N seeds
+  int max_vertices = 1000;  ///< planner.vertices scaled by one factor so that the largest is at most this
+  int max_scans = 4;        ///< recon.max_scans capped at this
   std::vector<std::pair<std::string, std::string>> set;  ///< "section.key" -> value, keys not swept
 };
 
@@ -61,11 +61,13 @@ struct RunParameter {
 
 /// One run of an experiment.
 struct RunSpec {
-  std::string id;         ///< filesystem-safe, from the swept values and the seed, e.g. "planner=ort_vertices=2500_seed=3"
-  std::string config_id;  ///< the same without the seed: the configuration the run repeats ("base" when nothing is swept)
+  std::string
+      id;  ///< filesystem-safe, from the swept values and the seed, e.g. "planner=ort_vertices=2500_seed=3"
+  std::string config_id;  ///< the same without the seed: the configuration the run repeats ("base" when
+                          ///< nothing is swept)
   std::vector<RunParameter> params;  ///< the swept values, in sweep order
   std::uint64_t seed = 1;
-  Config config;          ///< base + swept values + recon.seed = seed
+  Config config;  ///< base + swept values + recon.seed = seed
 };
 
 /// Reads an experiment file. Throws vantage::Error naming the file and the key for anything wrong.

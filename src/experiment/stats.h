@@ -9,9 +9,9 @@ namespace vantage::experiment {
 
 struct SampleStats {
   int n = 0;
-  double mean = 0.0;   ///< NaN when n = 0
-  double stddev = 0.0; ///< sample standard deviation (divides by n - 1); NaN when n < 2
-  double ci95 = 0.0;   ///< t_{0.975, n-1} * stddev / sqrt(n); NaN when n < 2
+  double mean = 0.0;    ///< NaN when n = 0
+  double stddev = 0.0;  ///< sample standard deviation (divides by n - 1); NaN when n < 2
+  double ci95 = 0.0;    ///< t_{0.975, n-1} * stddev / sqrt(n); NaN when n < 2
 };
 
 /// Statistics of `values` (NaN entries are ignored).

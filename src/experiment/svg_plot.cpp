@@ -17,13 +17,16 @@ std::string num(double v) {
 
 std::string tickLabel(double v, double step) {
   int decimals = 0;
-  while (decimals < 6 && std::abs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-9)
+  while (decimals < 6 &&
+         std::abs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-9)
     ++decimals;
   if (std::abs(v) < step * 1e-9) v = 0.0;
   const double a = std::abs(v);
   char buf[48];
-  if (a != 0.0 && (a >= 1e6 || a < 1e-4)) std::snprintf(buf, sizeof buf, "%.2g", v);
-  else std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  if (a != 0.0 && (a >= 1e6 || a < 1e-4))
+    std::snprintf(buf, sizeof buf, "%.2g", v);
+  else
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
 }
 
@@ -33,11 +36,20 @@ std::string escapeXml(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -110,30 +122,38 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
   auto Y = [&](double v) { return top + ph - (v - y0) / (y1 - y0) * ph; };
 
   std::ostringstream o;
-  o << "<svg class=\"plot\" id=\"svg-" << escapeXml(plot.name) << "\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 "
-    << width << ' ' << height << "\" width=\"" << width << "\" height=\"" << height
+  o << "<svg class=\"plot\" id=\"svg-" << escapeXml(plot.name)
+    << "\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 " << width << ' ' << height << "\" width=\""
+    << width << "\" height=\"" << height
     << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\" role=\"img\">\n";
   o << "<title>" << escapeXml(plot.title) << "</title>\n";
   o << "<rect x=\"0\" y=\"0\" width=\"" << width << "\" height=\"" << height << "\" fill=\"#ffffff\"/>\n";
-  o << "<text x=\"" << num(left + pw / 2) << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\" fill=\"#222\">"
+  o << "<text x=\"" << num(left + pw / 2)
+    << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\" fill=\"#222\">"
     << escapeXml(plot.title) << "</text>\n";
   // Grid and ticks.
   o << "<g class=\"grid\" stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
-  for (double t : yt) o << "<line x1=\"" << num(left) << "\" x2=\"" << num(left + pw) << "\" y1=\"" << num(Y(t)) << "\" y2=\"" << num(Y(t)) << "\"/>\n";
-  for (double t : xt) o << "<line x1=\"" << num(X(t)) << "\" x2=\"" << num(X(t)) << "\" y1=\"" << num(top) << "\" y2=\"" << num(top + ph) << "\"/>\n";
+  for (double t : yt)
+    o << "<line x1=\"" << num(left) << "\" x2=\"" << num(left + pw) << "\" y1=\"" << num(Y(t)) << "\" y2=\""
+      << num(Y(t)) << "\"/>\n";
+  for (double t : xt)
+    o << "<line x1=\"" << num(X(t)) << "\" x2=\"" << num(X(t)) << "\" y1=\"" << num(top) << "\" y2=\""
+      << num(top + ph) << "\"/>\n";
   o << "</g>\n<g class=\"ticks\" fill=\"#444\">\n";
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   for (double t : yt)
-    o << "<text x=\"" << num(left - 6) << "\" y=\"" << num(Y(t) + 4) << "\" text-anchor=\"end\">" << tickLabel(t, ystep) << "</text>\n";
+    o << "<text x=\"" << num(left - 6) << "\" y=\"" << num(Y(t) + 4) << "\" text-anchor=\"end\">"
+      << tickLabel(t, ystep) << "</text>\n";
   for (double t : xt)
-    o << "<text x=\"" << num(X(t)) << "\" y=\"" << num(top + ph + 16) << "\" text-anchor=\"middle\">" << tickLabel(t, 1.0) << "</text>\n";
+    o << "<text x=\"" << num(X(t)) << "\" y=\"" << num(top + ph + 16) << "\" text-anchor=\"middle\">"
+      << tickLabel(t, 1.0) << "</text>\n";
   o << "</g>\n";
-  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw) << "\" height=\"" << num(ph)
-    << "\" fill=\"none\" stroke=\"#888\"/>\n";
-  o << "<text x=\"" << num(left + pw / 2) << "\" y=\"" << num(height - 12.0) << "\" text-anchor=\"middle\" fill=\"#222\">"
-    << escapeXml(plot.x_label) << "</text>\n";
-  o << "<text transform=\"translate(16 " << num(top + ph / 2) << ") rotate(-90)\" text-anchor=\"middle\" fill=\"#222\">"
-    << escapeXml(plot.y_label) << "</text>\n";
+  o << "<rect x=\"" << num(left) << "\" y=\"" << num(top) << "\" width=\"" << num(pw) << "\" height=\""
+    << num(ph) << "\" fill=\"none\" stroke=\"#888\"/>\n";
+  o << "<text x=\"" << num(left + pw / 2) << "\" y=\"" << num(height - 12.0)
+    << "\" text-anchor=\"middle\" fill=\"#222\">" << escapeXml(plot.x_label) << "</text>\n";
+  o << "<text transform=\"translate(16 " << num(top + ph / 2)
+    << ") rotate(-90)\" text-anchor=\"middle\" fill=\"#222\">" << escapeXml(plot.y_label) << "</text>\n";
 
   // Bands first, lines over them.
   for (std::size_t s = 0; s < plot.series.size(); ++s) {
@@ -147,11 +167,13 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
       while (j < se.x.size() && !std::isnan(se.lo[j]) && !std::isnan(se.hi[j])) ++j;
       if (j > i + 0) {
         std::ostringstream d;
-        for (std::size_t k = i; k < j; ++k) d << (k == i ? "M" : "L") << num(X(se.x[k])) << ',' << num(Y(se.hi[k]));
+        for (std::size_t k = i; k < j; ++k)
+          d << (k == i ? "M" : "L") << num(X(se.x[k])) << ',' << num(Y(se.hi[k]));
         for (std::size_t k = j; k-- > i;) d << 'L' << num(X(se.x[k])) << ',' << num(Y(se.lo[k]));
         d << 'Z';
         o << "<path class=\"band\" d=\"" << d.str() << "\" fill=\"" << seriesColor(s)
-          << "\" fill-opacity=\"0.16\" stroke=\"" << seriesColor(s) << "\" stroke-opacity=\"0.25\" stroke-width=\"0.5\"/>\n";
+          << "\" fill-opacity=\"0.16\" stroke=\"" << seriesColor(s)
+          << "\" stroke-opacity=\"0.25\" stroke-width=\"0.5\"/>\n";
       }
       i = j;
     }
@@ -168,11 +190,13 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
       d << (pen ? "L" : "M") << num(X(se.x[k])) << ',' << num(Y(se.y[k]));
       pen = true;
     }
-    o << "<path class=\"line\" data-series=\"" << escapeXml(se.label) << "\" d=\"" << d.str() << "\" fill=\"none\" stroke=\""
-      << seriesColor(s) << "\" stroke-width=\"2\" stroke-linejoin=\"round\"/>\n";
+    o << "<path class=\"line\" data-series=\"" << escapeXml(se.label) << "\" d=\"" << d.str()
+      << "\" fill=\"none\" stroke=\"" << seriesColor(s)
+      << "\" stroke-width=\"2\" stroke-linejoin=\"round\"/>\n";
     o << "<g fill=\"" << seriesColor(s) << "\">";
     for (std::size_t k = 0; k < se.x.size(); ++k)
-      if (!std::isnan(se.y[k])) o << "<circle cx=\"" << num(X(se.x[k])) << "\" cy=\"" << num(Y(se.y[k])) << "\" r=\"2.5\"/>";
+      if (!std::isnan(se.y[k]))
+        o << "<circle cx=\"" << num(X(se.x[k])) << "\" cy=\"" << num(Y(se.y[k])) << "\" r=\"2.5\"/>";
     o << "</g>\n";
   }
   // Legend.
@@ -180,10 +204,11 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
   const double lx = left + pw + 16;
   for (std::size_t s = 0; s < plot.series.size(); ++s) {
     const double ly = top + 8 + 20.0 * s;
-    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(ly - 6) << "\" width=\"18\" height=\"12\" fill=\"" << seriesColor(s)
-      << "\" fill-opacity=\"0.16\"/><line x1=\"" << num(lx) << "\" x2=\"" << num(lx + 18) << "\" y1=\"" << num(ly) << "\" y2=\""
-      << num(ly) << "\" stroke=\"" << seriesColor(s) << "\" stroke-width=\"2\"/><text x=\"" << num(lx + 24) << "\" y=\""
-      << num(ly + 4) << "\" fill=\"#222\">" << escapeXml(plot.series[s].label) << "</text>\n";
+    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(ly - 6) << "\" width=\"18\" height=\"12\" fill=\""
+      << seriesColor(s) << "\" fill-opacity=\"0.16\"/><line x1=\"" << num(lx) << "\" x2=\"" << num(lx + 18)
+      << "\" y1=\"" << num(ly) << "\" y2=\"" << num(ly) << "\" stroke=\"" << seriesColor(s)
+      << "\" stroke-width=\"2\"/><text x=\"" << num(lx + 24) << "\" y=\"" << num(ly + 4)
+      << "\" fill=\"#222\">" << escapeXml(plot.series[s].label) << "</text>\n";
   }
   o << "</g>\n</svg>\n";
   return o.str();

@@ -27,7 +27,8 @@ struct PlotSpec {
   bool integer_x = true;    ///< x ticks at integers (scans)
 };
 
-/// Round tick positions covering [lo, hi] (about `target` of them, steps 1, 2, 2.5 or 5 times a power of ten).
+/// Round tick positions covering [lo, hi] (about `target` of them, steps 1, 2, 2.5 or 5 times a power of
+/// ten).
 std::vector<double> niceTicks(double lo, double hi, int target = 5);
 
 /// The plot as an <svg class="plot" ...> element (with the xmlns, so it also stands alone).

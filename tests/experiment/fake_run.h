@@ -59,7 +59,9 @@ inline void writeFakeRun(const Config& c, const std::filesystem::path& dir, int 
                          {"planner", {{"status", "success"}, {"vertices", c.planner.vertices}}}};
     prev = cov;
     j["iterations"].push_back(it);
-    j["summary"] = {{"status", i == scans ? final_status : std::string("running")}, {"scans", i}, {"final_coverage", cov}};
+    j["summary"] = {{"status", i == scans ? final_status : std::string("running")},
+                    {"scans", i},
+                    {"final_coverage", cov}};
     writeFileAtomic(dir / "run.json", j.dump(1));
   }
 }

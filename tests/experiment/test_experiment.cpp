@@ -39,7 +39,9 @@ std::string readText(const fs::path& p) {
   return ss.str();
 }
 
-ExperimentSpec parse(const std::string& yaml) { return parseExperiment(yaml, "test.yaml", fs::temp_directory_path()); }
+ExperimentSpec parse(const std::string& yaml) {
+  return parseExperiment(yaml, "test.yaml", fs::temp_directory_path());
+}
 
 std::string errorOf(const std::string& yaml) {
   try {
@@ -71,8 +73,9 @@ TEST(Spec, ExpansionOrderIdsAndConfigs) {
   const auto spec = parse(kTwoAxes);
   const auto runs = expandRuns(spec);
   const std::vector<std::string> ids = {
-      "planner=ort_vertices=2500_seed=3", "planner=ort_vertices=2500_seed=4", "planner=ort_vertices=5000_seed=3",
-      "planner=ort_vertices=5000_seed=4", "planner=rs_vertices=2500_seed=3",  "planner=rs_vertices=2500_seed=4",
+      "planner=ort_vertices=2500_seed=3", "planner=ort_vertices=2500_seed=4",
+      "planner=ort_vertices=5000_seed=3", "planner=ort_vertices=5000_seed=4",
+      "planner=rs_vertices=2500_seed=3",  "planner=rs_vertices=2500_seed=4",
       "planner=rs_vertices=5000_seed=3",  "planner=rs_vertices=5000_seed=4"};
   ASSERT_EQ(runs.size(), ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) EXPECT_EQ(runs[i].id, ids[i]);
@@ -119,7 +122,8 @@ TEST(Spec, ErrorsNameTheFileAndKey) {
   EXPECT_NE(e.find("no-such-file.yaml"), std::string::npos) << e;
   e = errorOf("name: x\nbase: {planner: {vertices: -3}}\nseeds: [1]\n");
   EXPECT_NE(e.find("planner.vertices"), std::string::npos) << e;
-  e = errorOf("name: x\nsweep: {planner.vertices: [10, 20]}\nseeds: [1]\nquick: {set: {planner.vertices: 5}}\n");
+  e = errorOf(
+      "name: x\nsweep: {planner.vertices: [10, 20]}\nseeds: [1]\nquick: {set: {planner.vertices: 5}}\n");
   EXPECT_NE(e.find("quick.set.planner.vertices"), std::string::npos) << e;
   e = errorOf("name: x\nseeds: [1]\nquick: {set: {planner.nope: 5}}\n");
   EXPECT_NE(e.find("planner.nope"), std::string::npos) << e;
@@ -129,7 +133,8 @@ TEST(Spec, BaseConfigIsRelativeToTheExperimentFile) {
   const auto dir = tempDir("baseconfig");
   fs::create_directories(dir / "configs");
   std::ofstream(dir / "configs" / "c.yaml") << "planner: {vertices: 1234}\nutility: {metric: sig}\n";
-  std::ofstream(dir / "e.yaml") << "name: e\nbase_config: configs/c.yaml\nbase: {utility: {metric: rsv}}\nseeds: [1]\n";
+  std::ofstream(dir / "e.yaml")
+      << "name: e\nbase_config: configs/c.yaml\nbase: {utility: {metric: rsv}}\nseeds: [1]\n";
   const auto spec = loadExperiment(dir / "e.yaml");
   EXPECT_EQ(spec.base.planner.vertices, 1234);
   EXPECT_EQ(spec.base.utility.metric, "rsv");  // base is applied over base_config
@@ -155,7 +160,9 @@ TEST(Spec, QuickScalesVerticesCapsScansAndKeepsFirstSeeds) {
   ASSERT_EQ(r2.size(), 2u);
   EXPECT_EQ(r2[0].config.planner.vertices, 800);
   EXPECT_EQ(r2[0].config.recon.max_scans, 3);
-  auto s3 = parse("name: q\nbase: {planner: {vertices: 20000}}\nseeds: [4, 5, 6]\nquick: {seeds: 1, set: {planner.step: 0.5}}\n");
+  auto s3 = parse(
+      "name: q\nbase: {planner: {vertices: 20000}}\nseeds: [4, 5, 6]\nquick: {seeds: 1, set: {planner.step: "
+      "0.5}}\n");
   auto r3 = expandRuns(resolveSpec(s3, true));
   ASSERT_EQ(r3.size(), 1u);
   EXPECT_EQ(r3[0].seed, 4u);
@@ -265,10 +272,10 @@ TEST(Runner, RunsEveryRunAndWritesTables) {
   EXPECT_TRUE(fs::exists(dir / "experiment.yaml"));
   const auto runs = readCsv(dir / "runs.csv");
   EXPECT_EQ(runs.rows.size(), 8u * 3u);
-  for (const char* col : {"id", "seed", "planner.planner", "planner.vertices", "scan", "coverage", "coverage_increment",
-                          "voxel_coverage", "unknown_volume_m3", "t_plan_s", "t_move_s", "t_update_s", "efficiency",
-                          "path_length", "best_utility", "points_added", "cumulative_path_length", "planner_vertices",
-                          "registration_fitness"})
+  for (const char* col : {"id", "seed", "planner.planner", "planner.vertices", "scan", "coverage",
+                          "coverage_increment", "voxel_coverage", "unknown_volume_m3", "t_plan_s", "t_move_s",
+                          "t_update_s", "efficiency", "path_length", "best_utility", "points_added",
+                          "cumulative_path_length", "planner_vertices", "registration_fitness"})
     EXPECT_GE(runs.column(col), 0) << col;
   const auto summary = readCsv(dir / "summary.csv");
   EXPECT_EQ(summary.rows.size(), 4u * 3u);  // 4 configurations x 3 scans
@@ -283,13 +290,17 @@ TEST(Runner, RunsEveryRunAndWritesTables) {
   EXPECT_EQ(row[0], "planner=ort_vertices=5000");
   EXPECT_EQ(row[static_cast<std::size_t>(summary.column("scan"))], "2");
   EXPECT_EQ(row[static_cast<std::size_t>(summary.column("coverage_n"))], "2");
-  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(summary.column("coverage_mean"))]), (a + b) / 2, 1e-15);
-  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(summary.column("coverage_std"))]), std::abs(a - b) / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(summary.column("coverage_mean"))]), (a + b) / 2,
+              1e-15);
+  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(summary.column("coverage_std"))]),
+              std::abs(a - b) / std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(summary.column("coverage_ci95"))]),
               12.706204736174707 * std::abs(a - b) / 2.0, 1e-9);
   // Cumulative path length at scan 3 = 2 planned moves of 0.5 + K / 20000.
-  EXPECT_NEAR(parseNumber(summary.rows[1 * 3 + 2][static_cast<std::size_t>(summary.column("cumulative_path_length_mean"))]),
-              2 * (0.5 + 0.25), 1e-12);
+  EXPECT_NEAR(
+      parseNumber(
+          summary.rows[1 * 3 + 2][static_cast<std::size_t>(summary.column("cumulative_path_length_mean"))]),
+      2 * (0.5 + 0.25), 1e-12);
   // A different experiment in the same folder is refused.
   EXPECT_THROW(runExperiment(parse("name: other\nseeds: [1]\n"), dir, {1, false}, fakeRun()), Error);
 }
@@ -300,7 +311,8 @@ TEST(Runner, SummaryStatisticsOfThreeSeeds) {
   const std::map<std::uint64_t, double> cov = {{1, 0.1}, {2, 0.2}, {3, 0.4}};
   runExperiment(parse("name: t\nbase: {recon: {max_scans: 1}}\nseeds: [1, 2, 3]\n"), dir, {1, false},
                 [&](const Config& c, const fs::path& d) {
-                  nlohmann::json j = {{"format", "vantage-run"}, {"version", 1},
+                  nlohmann::json j = {{"format", "vantage-run"},
+                                      {"version", 1},
                                       {"iterations", {{{"scan", 1}, {"coverage", cov.at(c.recon.seed)}}}},
                                       {"summary", {{"status", "max_scans"}}}};
                   writeFileAtomic(d / "run.json", j.dump());
@@ -312,16 +324,21 @@ TEST(Runner, SummaryStatisticsOfThreeSeeds) {
   const double mean = (0.1 + 0.2 + 0.4) / 3, sd = std::sqrt(7.0 / 3.0) / 10.0;
   EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(s.column("coverage_mean"))]), mean, 1e-15);
   EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(s.column("coverage_std"))]), sd, 1e-14);
-  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(s.column("coverage_ci95"))]), 4.302652729911275 * sd / std::sqrt(3.0), 1e-9);
+  EXPECT_NEAR(parseNumber(row[static_cast<std::size_t>(s.column("coverage_ci95"))]),
+              4.302652729911275 * sd / std::sqrt(3.0), 1e-9);
 }
 
 TEST(Runner, EarlyStopCarriesCoverageForwardAndExcludesPerScanFigures) {
   const auto dir = tempDir("early");
   runExperiment(parse("name: t\nbase: {recon: {max_scans: 4}}\nseeds: [1, 2, 3]\n"), dir, {1, false},
-                [](const Config& c, const fs::path& d) { fake::writeFakeRun(c, d, c.recon.seed == 2 ? 2 : -1, "no_gain"); });
+                [](const Config& c, const fs::path& d) {
+                  fake::writeFakeRun(c, d, c.recon.seed == 2 ? 2 : -1, "no_gain");
+                });
   const auto s = readCsv(dir / "summary.csv");
   ASSERT_EQ(s.rows.size(), 4u);
-  auto cell = [&](int scan, const std::string& col) { return s.rows[static_cast<std::size_t>(scan - 1)][static_cast<std::size_t>(s.column(col))]; };
+  auto cell = [&](int scan, const std::string& col) {
+    return s.rows[static_cast<std::size_t>(scan - 1)][static_cast<std::size_t>(s.column(col))];
+  };
   EXPECT_EQ(cell(3, "coverage_n"), "3");
   EXPECT_EQ(cell(3, "unknown_volume_m3_n"), "3");
   EXPECT_EQ(cell(3, "cumulative_path_length_n"), "3");
@@ -342,7 +359,8 @@ TEST(Runner, FailuresAreRecordedAndOthersContinue) {
   std::atomic<int> calls{0};
   const auto r = runExperiment(parse(kTwoAxes), dir, {3, false}, [&](const Config& c, const fs::path& d) {
     ++calls;
-    if (c.planner.planner == "rs" && c.planner.vertices == 5000 && c.recon.seed == 3) throw Error("simulated failure, seed 3");
+    if (c.planner.planner == "rs" && c.planner.vertices == 5000 && c.recon.seed == 3)
+      throw Error("simulated failure, seed 3");
     fake::writeFakeRun(c, d);
   });
   EXPECT_EQ(calls, 8);
@@ -350,7 +368,8 @@ TEST(Runner, FailuresAreRecordedAndOthersContinue) {
   EXPECT_EQ(r.finished, 7u);
   EXPECT_EQ(r.runs[6].status, RunStatus::kFailed);
   EXPECT_EQ(r.runs[6].error, "simulated failure, seed 3");
-  EXPECT_EQ(readText(dir / "runs" / "planner=rs_vertices=5000_seed=3" / "error.txt"), "simulated failure, seed 3\n");
+  EXPECT_EQ(readText(dir / "runs" / "planner=rs_vertices=5000_seed=3" / "error.txt"),
+            "simulated failure, seed 3\n");
   const auto f = readCsv(dir / "failures.csv");
   ASSERT_EQ(f.rows.size(), 1u);
   EXPECT_EQ(f.rows[0][0], "planner=rs_vertices=5000_seed=3");
@@ -418,7 +437,8 @@ TEST(Runner, ResumeLosesNothingAndRepeatsNothing) {
   EXPECT_EQ(readCsv(dir / "failures.csv").rows.size(), 0u);
   EXPECT_EQ(readCsv(dir / "runs.csv").rows.size(), 8u * 3u);
   // A third invocation runs nothing.
-  const auto again = runExperiment(spec, dir, {2, false}, [&](const Config&, const fs::path&) { ADD_FAILURE() << "ran again"; });
+  const auto again = runExperiment(spec, dir, {2, false},
+                                   [&](const Config&, const fs::path&) { ADD_FAILURE() << "ran again"; });
   EXPECT_EQ(again.resumed, 8u);
 }
 
@@ -441,8 +461,8 @@ TEST(Runner, QuickRunsTheScaledRuns) {
   std::mutex m;
   std::set<int> ks;
   std::set<int> scans;
-  const auto r = runExperiment(loadExperiment(kSource / "experiments" / "paper-tree-size.yaml"), dir, {2, true},
-                               [&](const Config& c, const fs::path& d) {
+  const auto r = runExperiment(loadExperiment(kSource / "experiments" / "paper-tree-size.yaml"), dir,
+                               {2, true}, [&](const Config& c, const fs::path& d) {
                                  {
                                    std::lock_guard l(m);
                                    ks.insert(c.planner.vertices);
@@ -466,7 +486,8 @@ TEST(Progress, TerminalRedrawsAndPlainPrintsLines) {
   p.elapsed_s = 65;
   p.eta_s = 3725;
   EXPECT_EQ(ProgressBar::format(p),
-            "[#########...............] 3/10 done (1 resumed), 2 running, 1 failed, 00:01:05 elapsed, 01:02:05 left");
+            "[#########...............] 3/10 done (1 resumed), 2 running, 1 failed, 00:01:05 elapsed, "
+            "01:02:05 left");
   std::ostringstream tty, plain;
   ProgressBar bt(tty, true), bp(plain, false);
   for (ProgressBar* b : {&bt, &bp}) {

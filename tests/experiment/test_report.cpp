@@ -37,9 +37,11 @@ std::string readText(const fs::path& p) {
 
 /// A summary table with one swept key: per configuration a final coverage (mean, CI) at scan 2
 /// and an efficiency per scan (scan 1, scan 2).
-CsvTable summaryOf(const std::string& key, const std::vector<std::string>& values, const std::vector<double>& final_cov,
-                   const std::vector<double>& ci, const std::vector<double>& eff2 = {}) {
-  std::string text = csvLine({"config", key, "scan", "coverage_n", "coverage_mean", "coverage_ci95", "efficiency_mean"});
+CsvTable summaryOf(const std::string& key, const std::vector<std::string>& values,
+                   const std::vector<double>& final_cov, const std::vector<double>& ci,
+                   const std::vector<double>& eff2 = {}) {
+  std::string text =
+      csvLine({"config", key, "scan", "coverage_n", "coverage_mean", "coverage_ci95", "efficiency_mean"});
   for (std::size_t i = 0; i < values.size(); ++i) {
     const std::string id = "k=" + values[i];
     text += csvLine({id, values[i], "1", "10", "0.1", "0.01", "50"});  // scan 1: same for all, ignored by (b)
@@ -60,8 +62,9 @@ const std::vector<std::string> kKs = {"2500", "5000", "10000", "20000", "40000"}
 }  // namespace
 
 TEST(Claims, TreeSizeSaturatesAndTenThousandIsMostEfficient) {
-  const auto cs = evaluateClaims(summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.90, 0.905}, {0.02, 0.02, 0.02, 0.02, 0.02},
-                                           {0.010, 0.012, 0.015, 0.011, 0.006}));
+  const auto cs =
+      evaluateClaims(summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.90, 0.905},
+                               {0.02, 0.02, 0.02, 0.02, 0.02}, {0.010, 0.012, 0.015, 0.011, 0.006}));
   EXPECT_EQ(claim(cs, "a").verdict, Verdict::kHolds) << claim(cs, "a").reason;
   EXPECT_EQ(claim(cs, "b").verdict, Verdict::kHolds) << claim(cs, "b").reason;
   EXPECT_EQ(claim(cs, "c").verdict, Verdict::kNotEvaluated);
@@ -79,15 +82,17 @@ TEST(Claims, TreeSizeSaturatesAndTenThousandIsMostEfficient) {
 
 TEST(Claims, TreeSizeFailsWhenCoverageDropsOrDoesNotSaturate) {
   // A drop 0.86 -> 0.80 larger than the CI 0.02.
-  auto cs = evaluateClaims(summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.80, 0.81}, {0.02, 0.02, 0.02, 0.02, 0.02}));
+  auto cs = evaluateClaims(
+      summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.80, 0.81}, {0.02, 0.02, 0.02, 0.02, 0.02}));
   EXPECT_EQ(claim(cs, "a").verdict, Verdict::kFails);
   EXPECT_NE(claim(cs, "a").reason.find("10000 -> 20000"), std::string::npos) << claim(cs, "a").reason;
   // A small drop within the CI is tolerated.
-  cs = evaluateClaims(summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.85, 0.855}, {0.02, 0.02, 0.02, 0.02, 0.02}));
+  cs = evaluateClaims(
+      summaryOf("planner.vertices", kKs, {0.70, 0.80, 0.86, 0.85, 0.855}, {0.02, 0.02, 0.02, 0.02, 0.02}));
   EXPECT_EQ(claim(cs, "a").verdict, Verdict::kHolds) << claim(cs, "a").reason;
   // Still growing fast at the top: 40k - 20k = 0.10 > 10k - 5k = 0.02 and > 0.01.
-  cs = evaluateClaims(summaryOf("planner.vertices", kKs, {0.50, 0.55, 0.57, 0.70, 0.80}, {0.01, 0.01, 0.01, 0.01, 0.01},
-                                {0.02, 0.01, 0.01, 0.03, 0.01}));
+  cs = evaluateClaims(summaryOf("planner.vertices", kKs, {0.50, 0.55, 0.57, 0.70, 0.80},
+                                {0.01, 0.01, 0.01, 0.01, 0.01}, {0.02, 0.01, 0.01, 0.03, 0.01}));
   EXPECT_EQ(claim(cs, "a").verdict, Verdict::kFails);
   EXPECT_EQ(claim(cs, "b").verdict, Verdict::kFails);
   EXPECT_NE(claim(cs, "b").reason.find("K = 20000 is"), std::string::npos) << claim(cs, "b").reason;
@@ -106,17 +111,20 @@ TEST(Claims, OrtVersusRs) {
 }
 
 TEST(Claims, Metrics) {
-  auto cs = evaluateClaims(summaryOf("utility.metric", {"fig", "vuv", "sig", "rsv"}, {0.92, 0.90, 0.80, 0.85}, {0, 0, 0, 0}));
+  auto cs = evaluateClaims(
+      summaryOf("utility.metric", {"fig", "vuv", "sig", "rsv"}, {0.92, 0.90, 0.80, 0.85}, {0, 0, 0, 0}));
   EXPECT_EQ(claim(cs, "d").verdict, Verdict::kHolds);
   EXPECT_EQ(claim(cs, "d").numbers.size(), 4u);
-  cs = evaluateClaims(summaryOf("utility.metric", {"fig", "vuv", "sig", "rsv"}, {0.92, 0.84, 0.80, 0.85}, {0, 0, 0, 0}));
+  cs = evaluateClaims(
+      summaryOf("utility.metric", {"fig", "vuv", "sig", "rsv"}, {0.92, 0.84, 0.80, 0.85}, {0, 0, 0, 0}));
   EXPECT_EQ(claim(cs, "d").verdict, Verdict::kFails);
   cs = evaluateClaims(summaryOf("utility.metric", {"fig", "vuv"}, {0.92, 0.84}, {0, 0}));
   EXPECT_EQ(claim(cs, "d").verdict, Verdict::kNotEvaluated);
 }
 
 TEST(Claims, EvaluatedPerGroupOfTheOtherSweptKeys) {
-  std::string text = csvLine({"config", "planner.planner", "utility.metric", "scan", "coverage_mean", "coverage_ci95"});
+  std::string text =
+      csvLine({"config", "planner.planner", "utility.metric", "scan", "coverage_mean", "coverage_ci95"});
   text += csvLine({"a", "ort", "fig", "1", "0.9", "0"});
   text += csvLine({"b", "ort", "sig", "1", "0.8", "0"});
   text += csvLine({"c", "rs", "fig", "1", "0.7", "0"});
@@ -130,7 +138,7 @@ TEST(Claims, EvaluatedPerGroupOfTheOtherSweptKeys) {
     }
     if (c.id == "d") (c.verdict == Verdict::kHolds ? d_holds : d_fails)++;
   }
-  EXPECT_EQ(c_rows, 2);  // one per metric
+  EXPECT_EQ(c_rows, 2);   // one per metric
   EXPECT_EQ(d_holds, 1);  // with ORT
   EXPECT_EQ(d_fails, 1);  // with RS
 }
@@ -150,7 +158,8 @@ TEST(Svg, NiceTicksAndPlotElements) {
   EXPECT_NE(svg.find("T &lt;1&gt;"), std::string::npos);
   const std::regex line("class=\"line\"[^>]*d=\"([^\"]*)\""), band("class=\"band\"");
   std::vector<std::string> ds;
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it) ds.push_back((*it)[1]);
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it)
+    ds.push_back((*it)[1]);
   ASSERT_EQ(ds.size(), 2u);
   EXPECT_EQ(std::count(ds[0].begin(), ds[0].end(), 'L'), 2);
   EXPECT_EQ(std::count(ds[1].begin(), ds[1].end(), 'M'), 2);  // the NaN breaks the line
@@ -160,7 +169,8 @@ TEST(Svg, NiceTicksAndPlotElements) {
 TEST(Report, NumbersEqualSummaryCsvAndEveryPlotIsDrawn) {
   const auto dir = tempDir("report");
   const auto spec = parseExperiment(
-      "name: tree\nbase: {recon: {max_scans: 5}}\nsweep: {planner.vertices: [2500, 5000, 10000, 20000, 40000]}\nseeds: [1, 2, 3]\n",
+      "name: tree\nbase: {recon: {max_scans: 5}}\nsweep: {planner.vertices: [2500, 5000, 10000, 20000, "
+      "40000]}\nseeds: [1, 2, 3]\n",
       "tree.yaml", dir);
   runExperiment(spec, dir, {2, false}, [](const Config& c, const fs::path& d) { fake::writeFakeRun(c, d); });
   writeReport(dir);
@@ -190,20 +200,24 @@ TEST(Report, NumbersEqualSummaryCsvAndEveryPlotIsDrawn) {
       EXPECT_EQ(value, cell(src[1], std::stoi(src[2]), src[3])) << (*it)[1];
       ++cells;
     } else if (src[0] == "diff") {
-      const double d = parseNumber(cell(src[1], std::stoi(src[3]), src[5])) - parseNumber(cell(src[2], std::stoi(src[4]), src[5]));
+      const double d = parseNumber(cell(src[1], std::stoi(src[3]), src[5])) -
+                       parseNumber(cell(src[2], std::stoi(src[4]), src[5]));
       EXPECT_EQ(parseNumber(value), d) << (*it)[1];
       ++diffs;
     } else if (src[0] == "scanmean") {
       double sum = 0;
       int n = 0;
-      for (int scan = std::stoi(src[2]); scan <= 5; ++scan) sum += parseNumber(cell(src[1], scan, src[3])), ++n;
+      for (int scan = std::stoi(src[2]); scan <= 5; ++scan)
+        sum += parseNumber(cell(src[1], scan, src[3])), ++n;
       EXPECT_NEAR(parseNumber(value), sum / n, 1e-15) << (*it)[1];
       ++means;
     } else {
       ADD_FAILURE() << "unknown source " << (*it)[1];
     }
   }
-  EXPECT_EQ(cells, 10 + 5 * 6);  // claim (a): 5 means + 5 CIs; final table: 5 configurations x 3 columns x (mean, CI)
+  EXPECT_EQ(
+      cells,
+      10 + 5 * 6);  // claim (a): 5 means + 5 CIs; final table: 5 configurations x 3 columns x (mean, CI)
   EXPECT_EQ(diffs, 2);
   EXPECT_EQ(means, 5);
   // Claims: (a) and (b) evaluated on this sweep, (c) and (d) not.
@@ -212,13 +226,16 @@ TEST(Report, NumbersEqualSummaryCsvAndEveryPlotIsDrawn) {
   // Five plots inline and as files, each with one line per configuration.
   const std::regex svg_re("<svg class=\"plot\" id=\"svg-([a-z_]+)\"");
   std::vector<std::string> names;
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), svg_re); it != std::sregex_iterator(); ++it) names.push_back((*it)[1]);
-  EXPECT_EQ(names, (std::vector<std::string>{"coverage", "path_length", "efficiency", "unknown_volume", "planning_time"}));
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), svg_re); it != std::sregex_iterator(); ++it)
+    names.push_back((*it)[1]);
+  EXPECT_EQ(names, (std::vector<std::string>{"coverage", "path_length", "efficiency", "unknown_volume",
+                                             "planning_time"}));
   for (const auto& n : names) {
     const std::string file = readText(dir / "plots" / (n + ".svg"));
     EXPECT_EQ(std::count(file.begin(), file.end(), '\n') > 10, true);
     const std::regex line("class=\"line\"");
-    EXPECT_EQ(std::distance(std::sregex_iterator(file.begin(), file.end(), line), std::sregex_iterator()), 5) << n;
+    EXPECT_EQ(std::distance(std::sregex_iterator(file.begin(), file.end(), line), std::sregex_iterator()), 5)
+        << n;
   }
   // Self-contained: no external resource.
   EXPECT_EQ(html.find("<script"), std::string::npos);
@@ -238,8 +255,10 @@ TEST(Report, MissingSummaryIsAnError) {
 
 TEST(Report, AnExperimentWithoutFinishedRunsStillGetsAPage) {
   const auto dir = tempDir("nothing");
-  const auto spec = parseExperiment("name: none\nsweep: {planner.planner: [ort, rs]}\nseeds: [1]\n", "none.yaml", dir);
-  const auto r = runExperiment(spec, dir, {1, false}, [](const Config&, const fs::path&) { throw Error("no robot"); });
+  const auto spec =
+      parseExperiment("name: none\nsweep: {planner.planner: [ort, rs]}\nseeds: [1]\n", "none.yaml", dir);
+  const auto r =
+      runExperiment(spec, dir, {1, false}, [](const Config&, const fs::path&) { throw Error("no robot"); });
   EXPECT_EQ(r.failed, 2u);
   writeReport(dir);
   const std::string html = readText(dir / "report.html");
