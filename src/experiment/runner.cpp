@@ -22,6 +22,7 @@ namespace fs = std::filesystem;
 RunFolderState runFolderState(const fs::path& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) return RunFolderState::kMissing;
+  if (fs::exists(run_dir / "error.txt", ec)) return RunFolderState::kUnfinished;  // failed, whatever run.json says
   std::ifstream in(run_dir / "run.json");
   if (!in) return RunFolderState::kUnfinished;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);

@@ -59,7 +59,7 @@ struct ExperimentResult {
 enum class RunFolderState {
   kMissing,     ///< no folder
   kUnfinished,  ///< a folder without a finished run.json (interrupted, or failed: error.txt)
-  kFinished,    ///< run.json with "format": "vantage-run" and summary.status other than "running"
+  kFinished,    ///< run.json with "format": "vantage-run" and summary.status other than "running", no error.txt
 };
 
 RunFolderState runFolderState(const std::filesystem::path& run_dir);

@@ -508,3 +508,23 @@ TEST(Progress, TerminalRedrawsAndPlainPrintsLines) {
   p.eta_s = -1;
   EXPECT_NE(ProgressBar::format(p).find("--:--:-- left"), std::string::npos);
 }
+
+TEST(Runner, ARunThatThrowsAfterAFinishedRunJsonCountsAsFailedAndIsRepeated) {
+  const auto dir = tempDir("throwlate");
+  const auto spec = parse("name: t\nbase: {recon: {max_scans: 2}}\nseeds: [1, 2]\n");
+  auto r = runExperiment(spec, dir, {1, false}, [](const Config& c, const fs::path& d) {
+    fake::writeFakeRun(c, d);
+    if (c.recon.seed == 2) throw Error("failed while writing the last files");
+  });
+  EXPECT_EQ(r.failed, 1u);
+  EXPECT_EQ(runFolderState(dir / "runs" / "seed=2"), RunFolderState::kUnfinished);
+  EXPECT_EQ(readCsv(dir / "runs.csv").rows.size(), 2u);  // seed 1 only
+  int calls = 0;
+  r = runExperiment(spec, dir, {1, false}, [&](const Config& c, const fs::path& d) {
+    ++calls;
+    fake::writeFakeRun(c, d);
+  });
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(r.resumed, 1u);
+  EXPECT_EQ(readCsv(dir / "runs.csv").rows.size(), 4u);
+}
