@@ -16,7 +16,7 @@ function el(name, attrs, parent) {
  * @param {(scan: number) => void} onPick called when a scan's dot is clicked
  */
 export function drawCoverageChart(container, iterations, current, onPick) {
-  const W = 290, H = 150, L = 32, R = 8, T = 8, B = 22;
+  const W = 310, H = 120, L = 32, R = 8, T = 8, B = 22;
   container.textContent = '';
   const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': 'coverage per scan' }, container);
   const n = iterations.length;

@@ -113,7 +113,7 @@ function buildStatic(run) {
   const cx = ws ? (ws.min[0] + ws.max[0]) / 2 : 0, cy = ws ? (ws.min[1] + ws.max[1]) / 2 : 0;
   if (sc.floor !== false) {
     const floor = new THREE.Mesh(new THREE.PlaneGeometry(size, size),
-      new THREE.MeshStandardMaterial({ color: COLORS.floor, roughness: 0.95 }));
+      new THREE.MeshLambertMaterial({ color: COLORS.floor }));
     floor.position.set(cx, cy, -0.001);
     group.add(floor);
   }
@@ -124,7 +124,7 @@ function buildStatic(run) {
   if (sc.table_box) {
     const { min, max } = sc.table_box;
     const box = new THREE.Mesh(new THREE.BoxGeometry(max[0] - min[0], max[1] - min[1], max[2] - min[2]),
-      new THREE.MeshStandardMaterial({ color: COLORS.table, roughness: 0.8 }));
+      new THREE.MeshLambertMaterial({ color: COLORS.table }));
     box.position.set((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, (min[2] + max[2]) / 2);
     group.add(box);
   }
@@ -145,7 +145,7 @@ async function loadObject(run) {
   geom.setAttribute('position', new THREE.BufferAttribute(ply.positions, 3));
   if (ply.indices) geom.setIndex(new THREE.BufferAttribute(ply.indices, 1));
   geom.computeVertexNormals();
-  const mat = new THREE.MeshStandardMaterial({ color: COLORS.object, roughness: 0.6, metalness: 0.0,
+  const mat = new THREE.MeshLambertMaterial({ color: COLORS.object,
     transparent: true, opacity: 0.55, depthWrite: false, side: THREE.DoubleSide });
   const mesh = ply.indices ? new THREE.Mesh(geom, mat)
     : new THREE.Points(geom, new THREE.PointsMaterial({ color: COLORS.object, size: 2, sizeAttenuation: false }));
@@ -171,7 +171,7 @@ function geometryOf(g) {
 
 function buildRobot(robot) {
   const group = layers.robot;
-  const mat = new THREE.MeshStandardMaterial({ color: COLORS.robot, roughness: 0.45, metalness: 0.35 });
+  const mat = new THREE.MeshPhongMaterial({ color: COLORS.robot, shininess: 60, specular: 0x444444 });
   const links = [];
   let meshes = 0;
   for (const link of robot.links || []) {
@@ -197,11 +197,11 @@ function buildRobot(robot) {
 const unitBox = new THREE.BoxGeometry(1, 1, 1);
 function makeVoxelMesh(name, capacity) {
   const opts = {
-    occupied: { color: COLORS.occupied, roughness: 0.6 },
-    unknown: { color: COLORS.unknown, roughness: 0.8, transparent: true, opacity: 0.28, depthWrite: false },
-    visible: { color: COLORS.visible, roughness: 0.7, transparent: true, opacity: 0.85 },
+    occupied: { color: COLORS.occupied },
+    unknown: { color: COLORS.unknown, transparent: true, opacity: 0.4, depthWrite: false },
+    visible: { color: COLORS.visible, transparent: true, opacity: 0.85 },
   }[name];
-  const mesh = new THREE.InstancedMesh(unitBox, new THREE.MeshStandardMaterial(opts), Math.max(1, capacity));
+  const mesh = new THREE.InstancedMesh(unitBox, new THREE.MeshLambertMaterial(opts), Math.max(1, capacity));
   mesh.count = 0;
   mesh.frustumCulled = false;
   mesh.renderOrder = name === 'unknown' ? 3 : 1;
@@ -261,7 +261,7 @@ function rebuildCloud(scans) {
   geom.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   geom.setAttribute('color', new THREE.BufferAttribute(col, 3));
   if (!cloud.points) {
-    cloud.points = new THREE.Points(geom, new THREE.PointsMaterial({ size: 0.006, vertexColors: true }));
+    cloud.points = new THREE.Points(geom, new THREE.PointsMaterial({ size: 0.008, vertexColors: true }));
     cloud.points.frustumCulled = false;
     layers.cloud.add(cloud.points);
   } else {
@@ -386,7 +386,7 @@ const ui = {
   slider: document.getElementById('scan-slider'), label: document.getElementById('scan-label'),
   play: document.getElementById('play'), status: document.getElementById('status'),
   figures: document.getElementById('figures'), chart: document.getElementById('chart'),
-  layers: document.getElementById('layers'), countEls: {},
+  layers: document.getElementById('layers'), overlay: document.getElementById('overlay'), countEls: {},
 };
 
 function hex(c) { return `#${c.toString(16).padStart(6, '0')}`; }
@@ -429,28 +429,32 @@ function fmt(v, digits, unit = '') {
 function updateFigures(it) {
   const rows = it ? [
     ['coverage', fmt(it.coverage * 100, 1, ' %')],
-    ['dc (coverage increment)', fmt(it.coverage_increment * 100, 2, ' %')],
+    ['dc', fmt(it.coverage_increment * 100, 2, ' %')],
     ['voxel coverage', fmt(it.voxel_coverage * 100, 1, ' %')],
     ['t_plan', fmt(it.t_plan_s, 2, ' s')],
     ['t_mov', fmt(it.t_move_s, 2, ' s')],
     ['t_update', fmt(it.t_update_s, 3, ' s')],
-    ['efficiency dc/dt', fmt(it.efficiency, 3, ' /s')],
+    ['dc/dt', fmt(it.efficiency, 3, ' /s')],
     ['path length', fmt(it.path_length, 3)],
     ['utility (best)', fmt(it.best_utility, 4)],
     ['unknown volume', fmt(it.unknown_volume_m3 * 1000, 2, ' dm³')],
     ['points added', Number.isFinite(it.points_added) ? String(it.points_added) : '–'],
+    ['ICP fitness', fmt(it.registration?.fitness, 3)],
     ['planner', it.planner ? `${it.planner.status ?? '–'}${Number.isFinite(it.planner.vertices) ? `, ${it.planner.vertices} vertices` : ''}` : '–'],
-    ['registration fitness', fmt(it.registration?.fitness, 3)],
   ] : [];
   ui.figures.textContent = '';
   for (const [k, v] of rows) {
-    const tr = document.createElement('tr');
-    const a = document.createElement('td'); a.textContent = k;
-    const b = document.createElement('td'); b.textContent = v;
+    const cell = document.createElement('div');
+    cell.className = k === 'planner' ? 'figure wide' : 'figure';
+    const a = document.createElement('span'); a.className = 'key'; a.textContent = k;
+    const b = document.createElement('span'); b.className = 'value'; b.textContent = v;
     b.dataset.figure = k;
-    tr.append(a, b);
-    ui.figures.appendChild(tr);
+    cell.append(a, b);
+    ui.figures.appendChild(cell);
   }
+  ui.overlay.textContent = it
+    ? `scan ${it.scan ?? state.scan} / ${runData.iterations.length} · coverage ${fmt(it.coverage * 100, 1, ' %')}`
+    : '';
 }
 
 function counts() {
@@ -604,8 +608,8 @@ function frameCamera(run) {
     radius = Math.max(radius, target.distanceTo(new THREE.Vector3(x, y, z)));
   }
   const fov = THREE.MathUtils.degToRad(camera.fov);
-  const dist = Math.max(0.5, (radius / Math.sin(fov / 2)) * 0.72);
-  const az = THREE.MathUtils.degToRad(-58), el = THREE.MathUtils.degToRad(32);
+  const dist = Math.max(0.5, (radius / Math.sin(fov / 2)) * 0.95);
+  const az = THREE.MathUtils.degToRad(-60), el = THREE.MathUtils.degToRad(38);
   camera.position.set(target.x + dist * Math.cos(el) * Math.cos(az), target.y + dist * Math.cos(el) * Math.sin(az),
     target.z + dist * Math.sin(el));
   camera.near = dist / 200;

@@ -20,6 +20,7 @@ const shotDir = resolve(process.env.VIEWER_SCREENSHOT_DIR || join(here, '..', 't
 const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
 
 let tmp, expected, server, browser, userDataDir;
+let main;   // one page shared by the first three tests (they run in order)
 
 before(async () => {
   assert.ok(existsSync(join(dist, 'index.html')), `${dist}/index.html is missing: run 'npm run build' first`);
@@ -39,6 +40,7 @@ before(async () => {
 });
 
 after(async () => {
+  await main?.page.close();
   await browser?.close();
   await server?.close();
   for (const d of [tmp, userDataDir]) if (d) rmSync(d, { recursive: true, force: true });
@@ -94,7 +96,8 @@ function pixelCount(page, kind) {
 }
 
 test('loads the run, draws every layer of the last scan, no console errors', async () => {
-  const { page, problems } = await open('index.html?run=fixture/');
+  main = await open('index.html?run=fixture/');
+  const { page, problems } = main;
   assert.equal(await page.evaluate(() => window.__vantageViewer.scans), 3);
   assert.equal(await page.evaluate(() => window.__vantageViewer.scan), 3, 'opens at the last scan');
   assert.deepEqual(await counts(page), expectedCounts(expected[2]));
@@ -109,11 +112,10 @@ test('loads the run, draws every layer of the last scan, no console errors', asy
   mkdirSync(shotDir, { recursive: true });
   await page.screenshot({ path: join(shotDir, 'viewer-scan3.png') });
   assert.deepEqual(problems, []);
-  await page.close();
 });
 
 test('the slider, the keyboard, the chart and the play button change the scan', async () => {
-  const { page, problems } = await open('index.html?run=fixture/');
+  const { page, problems } = main;
   const slider = page.locator('#scan-slider');
   await slider.fill('1');
   await waitScan(page, 1);
@@ -134,11 +136,11 @@ test('the slider, the keyboard, the chart and the play button change the scan', 
   assert.deepEqual(await counts(page), expectedCounts(expected[2]));
   assert.equal(await page.locator('#play').textContent(), '▶', 'play stops at the last scan');
   assert.deepEqual(problems, []);
-  await page.close();
 });
 
 test('toggles hide a layer and only that layer', async () => {
-  const { page, problems } = await open('index.html?run=fixture/');
+  const { page, problems } = main;
+  assert.equal(await page.evaluate(() => window.__vantageViewer.scan), 3);
   const full = expectedCounts(expected[2]);
   const blueOn = await pixelCount(page, 'blue');
   const toggles = { occupied: ['occupied'], unknown: ['unknown'], visible: ['visible'], cloud: ['cloudPoints'],
@@ -166,6 +168,7 @@ test('toggles hide a layer and only that layer', async () => {
   assert.deepEqual(await counts(page), expectedCounts(expected[2], { wboxOnly: false }));
   assert.deepEqual(problems, []);
   await page.close();
+  main = null;
 });
 
 test('the run location: default run/ and an absolute URL without a trailing slash', async () => {
