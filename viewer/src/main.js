@@ -298,6 +298,9 @@ function setGeometry(obj, positions) {
 function showTree(tree) {
   const n = tree ? tree.n : 0;
   setGeometry(treeLayer.all, tree ? tree.positions : new Float32Array(0));
+  // Large trees: smaller, fainter dots so that the best ones and the path stand out.
+  treeLayer.all.material.size = n > 5000 ? 2 : 3;
+  treeLayer.all.material.opacity = n > 5000 ? 0.55 : 0.85;
   const top = tree ? topVertices(tree.scores, TOP_FRACTION) : [];
   const bp = new Float32Array(top.length * 3);
   top.forEach((v, i) => bp.set(tree.positions.subarray(3 * v, 3 * v + 3), 3 * i));
@@ -524,8 +527,10 @@ async function showScan(n) {
   setStatus(`loading scan ${n}…`);
   try {
     const pointScans = Array.from({ length: n }, (_, i) => loadPoints(i + 1));
+    const t0 = performance.now();
     const [grid, tree, ...pts] = await Promise.all([loadGrid(n), loadTree(n), ...pointScans]);
     if (token !== state.token) return;
+    const t1 = performance.now();
     const it = runData.iterations[n - 1];
     const classes = classifyGrid(grid, wboxOnly);
     const size = grid.resolution * 0.9;
@@ -554,6 +559,7 @@ async function showScan(n) {
     updateCountsUi();
     setStatus(`${runData.summary?.status ?? ''} · ${total} scans · ${grid.nx}×${grid.ny}×${grid.nz} grid, ${grid.resolution} m`);
     requestRender();
+    state.timing = { load_ms: t1 - t0, draw_ms: performance.now() - t1 };
     prefetch(n);
   } catch (err) {
     if (token !== state.token) return;
@@ -674,6 +680,8 @@ const hook = {
   get scans() { return runData ? runData.iterations.length : 0; },
   setScan: (n) => showScan(n),
   counts,
+  /** Milliseconds of the last shown scan: waiting for its files, building its layers. */
+  get timing() { return state.timing; },
   render: () => renderer.render(scene, camera),
 };
 window.__vantageViewer = hook;
