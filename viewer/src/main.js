@@ -251,7 +251,7 @@ function rebuildCloud(scans) {
   let o = 0;
   scans.forEach((p, i) => {
     pos.set(p.positions, o * 3);
-    const c = scanColor(i + 1, runData.iterations.length);
+    const c = scanColor(i + 1, Math.max(runData.iterations.length, runData.config?.recon?.max_scans || 0));
     const n = p.positions.length / 3;
     for (let k = 0; k < n; k++) { col[3 * (o + k)] = c.r; col[3 * (o + k) + 1] = c.g; col[3 * (o + k) + 2] = c.b; }
     o += n;
@@ -670,6 +670,30 @@ async function main() {
   await Promise.all([showScan(first), objectLoad]);
   renderer.render(scene, camera);   // the first frame compiles the shaders: ready means drawn
   hook.ready = true;
+  if (runData.summary?.status === 'running') followRun();
+}
+
+// A run still being written: re-read run.json (written last after each scan) every few seconds
+// and add its new scans; the view follows them when it was at the last scan.
+function followRun() {
+  const timer = setInterval(async () => {
+    let next;
+    try {
+      const res = await fetch(runUrl('run.json'), { cache: 'no-store' });
+      if (!res.ok) return;
+      next = await res.json();
+    } catch { return; }
+    const old = runData.iterations.length;
+    const atEnd = state.scan === old;
+    if (Array.isArray(next.iterations) && next.iterations.length > old) {
+      runData.iterations = next.iterations;
+      runData.summary = next.summary;
+      ui.slider.max = String(next.iterations.length);
+      if (atEnd && !playing) showScan(next.iterations.length);
+      else drawCoverageChart(ui.chart, runData.iterations, state.scan, (s) => showScan(s));
+    }
+    if (next.summary?.status !== 'running') { runData.summary = next.summary; clearInterval(timer); }
+  }, 3000);
 }
 
 // Test hook: lets a browser test drive the viewer and check what each layer draws.

@@ -6,7 +6,7 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { cpSync, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -27,7 +27,13 @@ before(async () => {
   assert.ok(existsSync(executablePath), `${executablePath} is missing: apt-get install -y chromium`);
   tmp = mkdtempSync(join(tmpdir(), 'vantage-viewer-'));
   expected = makeFixture(join(tmp, 'run'));
-  server = await startServer({ root: dist, mounts: { '/fixture/': join(tmp, 'run'), '/run/': join(tmp, 'run') } });
+  // A copy that is still "running": run.json has two of the three scans.
+  cpSync(join(tmp, 'run'), join(tmp, 'live'), { recursive: true });
+  const run = JSON.parse(readFileSync(join(tmp, 'run', 'run.json'), 'utf8'));
+  writeFileSync(join(tmp, 'live', 'run.json'),
+    JSON.stringify({ ...run, iterations: run.iterations.slice(0, 2), summary: { status: 'running', scans: 2 } }));
+  server = await startServer({ root: dist, mounts: { '/fixture/': join(tmp, 'run'), '/run/': join(tmp, 'run'),
+    '/live/': join(tmp, 'live') } });
   userDataDir = mkdtempSync(join(tmpdir(), 'vantage-viewer-chromium-'));
   browser = await chromium.launchPersistentContext(userDataDir, {
     executablePath,
@@ -180,6 +186,18 @@ test('the run location: default run/ and an absolute URL without a trailing slas
     assert.deepEqual(problems, []);
     await page.close();
   }
+});
+
+test('a running run is followed: a new scan in run.json is shown', async () => {
+  const { page, problems } = await open('index.html?run=live/');
+  assert.equal(await page.evaluate(() => window.__vantageViewer.scans), 2);
+  assert.deepEqual(await counts(page), expectedCounts(expected[1]));
+  cpSync(join(tmp, 'run', 'run.json'), join(tmp, 'live', 'run.json'));   // the run writes scan 3
+  await page.waitForFunction(() => window.__vantageViewer.scan === 3, null, { timeout: 15000 });
+  assert.deepEqual(await counts(page), expectedCounts(expected[2]));
+  assert.equal(await page.locator('#chart svg circle').count(), 3);
+  assert.deepEqual(problems, []);
+  await page.close();
 });
 
 test('a missing run says so in the panel', async () => {
