@@ -3,7 +3,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { parsePly, parseVgrd, classifyGrid, parseVtre, topVertices } from './formats.js';
+import { parsePly, parseVgrd, classifyGrid, parseVtre, topVertices, VOXEL_WBOX_BIT } from './formats.js';
 import { drawCoverageChart } from './chart.js';
 
 const params = new URLSearchParams(window.location.search);
@@ -336,7 +336,8 @@ function buildFrustum(run) {
   const fh = s.fov_h ?? 0.77, fv = s.fov_v ?? 0.61;
   const near = s.min_range ?? 0.4;
   // Drawn to the range at which scans are integrated (map.max_range) when the config has it.
-  const far = Math.min(run.config?.map?.max_range ?? s.max_range ?? 2, s.max_range ?? Infinity);
+  const mapRange = run.config?.map?.max_range ?? run.config?.['map.max_range'];
+  const far = Math.min(mapRange ?? s.max_range ?? 2, s.max_range ?? Infinity);
   const corners = (d) => [[d, d * Math.tan(fh / 2), d * Math.tan(fv / 2)], [d, -d * Math.tan(fh / 2), d * Math.tan(fv / 2)],
     [d, -d * Math.tan(fh / 2), -d * Math.tan(fv / 2)], [d, d * Math.tan(fh / 2), -d * Math.tan(fv / 2)]];
   const N = corners(near), F = corners(far);
@@ -532,7 +533,9 @@ async function showScan(n) {
     if (token !== state.token) return;
     const t1 = performance.now();
     const it = runData.iterations[n - 1];
-    const classes = classifyGrid(grid, wboxOnly);
+    // A grid without any W_box cell: the filter would hide everything, so it is not applied.
+    grid.hasWbox ??= grid.cells.some((c) => (c & VOXEL_WBOX_BIT) !== 0);
+    const classes = classifyGrid(grid, wboxOnly && grid.hasWbox);
     const size = grid.resolution * 0.9;
     setVoxels('occupied', classes.occupied, size);
     setVoxels('unknown', classes.unknown, size);
@@ -557,7 +560,8 @@ async function showScan(n) {
     updateFigures(it);
     drawCoverageChart(ui.chart, runData.iterations, n, (s) => showScan(s));
     updateCountsUi();
-    setStatus(`${runData.summary?.status ?? ''} · ${total} scans · ${grid.nx}×${grid.ny}×${grid.nz} grid, ${grid.resolution} m`);
+    setStatus(`${runData.summary?.status ?? ''} · ${total} scans · ${grid.nx}×${grid.ny}×${grid.nz} grid, ${grid.resolution} m` +
+      (grid.hasWbox ? '' : ' · no cell has the W_box bit: all cells drawn'));
     requestRender();
     state.timing = { load_ms: t1 - t0, draw_ms: performance.now() - t1 };
     prefetch(n);

@@ -32,8 +32,16 @@ before(async () => {
   const run = JSON.parse(readFileSync(join(tmp, 'run', 'run.json'), 'utf8'));
   writeFileSync(join(tmp, 'live', 'run.json'),
     JSON.stringify({ ...run, iterations: run.iterations.slice(0, 2), summary: { status: 'running', scans: 2 } }));
+  // A copy whose grids have no W_box bit set.
+  cpSync(join(tmp, 'run'), join(tmp, 'nowbox'), { recursive: true });
+  for (const n of ['001', '002', '003']) {
+    const f = join(tmp, 'nowbox', 'scans', n, 'grid.vgrd');
+    const g = readFileSync(f);
+    for (let i = 52; i < g.length; i++) g[i] &= ~8;
+    writeFileSync(f, g);
+  }
   server = await startServer({ root: dist, mounts: { '/fixture/': join(tmp, 'run'), '/run/': join(tmp, 'run'),
-    '/live/': join(tmp, 'live') } });
+    '/live/': join(tmp, 'live'), '/nowbox/': join(tmp, 'nowbox') } });
   userDataDir = mkdtempSync(join(tmpdir(), 'vantage-viewer-chromium-'));
   browser = await chromium.launchPersistentContext(userDataDir, {
     executablePath,
@@ -186,6 +194,14 @@ test('the run location: default run/ and an absolute URL without a trailing slas
     assert.deepEqual(problems, []);
     await page.close();
   }
+});
+
+test('grids without the W_box bit are drawn whole, and the panel says so', async () => {
+  const { page, problems } = await open('index.html?run=nowbox/');
+  assert.deepEqual(await counts(page), expectedCounts(expected[2], { wboxOnly: false }));
+  assert.match(await page.locator('#status').textContent(), /no cell has the W_box bit/);
+  assert.deepEqual(problems, []);
+  await page.close();
 });
 
 test('a running run is followed: a new scan in run.json is shown', async () => {
