@@ -1,18 +1,153 @@
-// vantage: the command-line tool. It parses arguments and calls the library; no logic lives here.
+// vantage: the command-line tool. Each subcommand parses its arguments and calls the library.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <iostream>
+#include <sstream>
+#include <unistd.h>
 
 #include "core/config.h"
 #include "core/error.h"
+#include "metrics/metric.h"
+#include "planning/planner.h"
+#include "recon/plan_job.h"
+#include "recon/reconstruction.h"
+#include "recon/scan_job.h"
 
 namespace {
 
-/// Loads --config (if given) over the defaults and applies every --set override.
-vantage::Config effectiveConfig(const std::string& config_path, const std::vector<std::string>& overrides) {
-  vantage::Config config = config_path.empty() ? vantage::Config{} : vantage::loadConfig(config_path);
-  for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
-  return config;
+using vantage::Config;
+
+/// Options every run-like subcommand shares: a config file, --set overrides.
+struct ConfigOptions {
+  std::string path;
+  std::vector<std::string> overrides;
+
+  void add(CLI::App* cmd) {
+    cmd->add_option("--config", path, "YAML config file (keys as `vantage config` prints them)")->check(CLI::ExistingFile);
+    cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)");
+  }
+  [[nodiscard]] Config load() const {
+    Config config = path.empty() ? Config{} : vantage::loadConfig(path);
+    for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
+    return config;
+  }
+};
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+std::vector<double> parseState(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  std::string cleaned = text;
+  for (char& c : cleaned)
+    if (c == ',' || c == '[' || c == ']' || c == '(' || c == ')') c = ' ';
+  std::istringstream in(cleaned);
+  std::string token;
+  while (in >> token) {
+    try {
+      std::size_t pos = 0;
+      out.push_back(std::stod(token, &pos));
+      if (pos != token.size()) throw std::invalid_argument(token);
+    } catch (const std::exception&) {
+      throw vantage::Error(option + ": '" + token + "' is not a number (expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\")");
+    }
+  }
+  if (out.empty()) throw vantage::Error(option + ": expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"");
+  return out;
+}
+
+int runScan(const ConfigOptions& opts, const std::string& object, const std::vector<double>& pose_values,
+            const std::string& out) {
+  Config config = opts.load();
+  if (!object.empty()) config.scene.object = object;
+  if (pose_values.empty() || pose_values.size() % 6 != 0)
+    throw vantage::Error("--pose: expected X Y Z ROLL PITCH YAW (metres, radians), once per scan");
+  std::vector<vantage::Pose> poses;
+  for (std::size_t i = 0; i < pose_values.size(); i += 6)
+    poses.push_back(vantage::poseFromXyzRpy(pose_values[i], pose_values[i + 1], pose_values[i + 2], pose_values[i + 3],
+                                            pose_values[i + 4], pose_values[i + 5]));
+  const auto r = vantage::recon::runScanJob(config, poses, out);
+  std::printf("%-6s %10s\n", "scan", "points");
+  for (std::size_t i = 0; i < r.points_per_scan.size(); ++i) std::printf("%-6zu %10zu\n", i + 1, r.points_per_scan[i]);
+  std::printf("\nobject points      %zu\n", r.object_points);
+  std::printf("surface coverage   %.2f %%  (%zu ground-truth points, %.0f mm threshold)\n", 100.0 * r.coverage,
+              r.ground_truth_points, 1000.0 * config.eval.coverage_threshold);
+  std::printf("voxel coverage     %.2f %%\n", 100.0 * r.voxel_coverage);
+  std::printf("voxels in W_box    occupied %zu, free %zu, unknown %zu (visible unknown %zu)\n", r.counts.occupied,
+              r.counts.free, r.counts.unknown, r.counts.visible_unknown);
+  std::printf("unknown volume     %.4f m^3\n", r.unknown_volume_m3);
+  if (!out.empty()) std::printf("\nwrote %s/scan.ply, %s/map.ot, %s/summary.json\n", out.c_str(), out.c_str(), out.c_str());
+  return 0;
+}
+
+int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::string& state_text,
+            const std::string& planner, const std::string& metric, int vertices, long long seed, const std::string& robot,
+            const std::string& out) {
+  Config config = opts.load();
+  if (!planner.empty()) config.planner.planner = planner;
+  if (!metric.empty()) config.utility.metric = metric;
+  if (!robot.empty()) config.robot.urdf = robot;
+  if (vertices > 0) config.planner.vertices = vertices;
+  if (seed >= 0) config.recon.seed = static_cast<std::uint64_t>(seed);
+  vantage::validateConfig(config, "command line");
+  const auto state = parseState(state_text, "--state");
+  const auto r = vantage::recon::runPlanJob(config, map_path, state, out);
+  std::printf("status      %s\n", std::string(vantage::planning::toString(r.status)).c_str());
+  std::printf("vertices    %d (attempts %lld, collisions rejected %lld)\n", r.vertexCount(), r.stats.attempts,
+              r.stats.collisions_rejected);
+  std::printf("best score  %.4f\n", r.best_score);
+  if (!r.best_state.empty()) {
+    std::printf("best state ");
+    for (double v : r.best_state) std::printf(" %.4f", v);
+    std::printf("\npath        %zu states, length %.3f, motion %.2f s\n", r.path.size(), r.path_length, r.motion_time);
+  }
+  std::printf("time        %.3f s\n", r.stats.seconds_total);
+  if (!out.empty()) std::printf("wrote %s/plan.json\n", out.c_str());
+  return r.status == vantage::planning::PlanStatus::kSuccess ? 0 : 3;
+}
+
+int runReconstruct(Config config, const std::string& out) {
+  vantage::validateConfig(config, "command line");
+  std::string out_dir = out;
+  if (out_dir.empty()) {
+    char name[64];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
+    out_dir = name;
+  }
+  vantage::recon::Reconstruction recon(config, {out_dir, true});
+  const bool tty = ::isatty(STDOUT_FILENO);
+  std::printf("reconstructing '%s' with %s, planner %s (K = %d), metric %s, seed %llu -> %s\n",
+              recon.config().scene.object.c_str(), recon.config().robot.urdf.c_str(),
+              recon.config().planner.planner.c_str(), recon.config().planner.vertices,
+              recon.config().utility.metric.c_str(), static_cast<unsigned long long>(recon.config().recon.seed),
+              out_dir.c_str());
+  std::printf("%5s %9s %8s %8s %8s %9s %8s %10s\n", "scan", "coverage", "dc", "t_plan", "t_mov", "t_update", "path",
+              "utility");
+  std::fflush(stdout);
+  vantage::recon::ProgressSink progress;
+  progress.planning_started = [&](int scan) {
+    if (tty) {
+      std::printf("  planning scan %d ...\r", scan);
+      std::fflush(stdout);
+    }
+  };
+  progress.scan_done = [&](const vantage::recon::IterationRecord& r) {
+    std::printf("%5d %8.2f%% %8.4f %7.2fs %7.2fs %8.3fs %8.3f %10.2f\n", r.scan, 100.0 * r.coverage,
+                r.coverage_increment, r.t_plan_s, r.t_move_s, r.t_update_s, r.path_length, r.best_utility);
+    std::fflush(stdout);
+  };
+  const auto s = recon.run(progress);
+  std::printf("\nstopped: %s after %d scans; final coverage %.2f %%; path length %.2f; planning %.1f s, motion %.1f s, "
+              "updates %.1f s; wall %.1f s\n",
+              vantage::recon::toString(s.reason).c_str(), s.scans, 100.0 * s.final_coverage, s.total_path_length,
+              s.total_plan_s, s.total_move_s, s.total_update_s, s.wall_s);
+  std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
+  return 0;
 }
 
 }  // namespace
@@ -22,11 +157,55 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "vantage 0.1.0");
 
-  std::string config_path;
-  std::vector<std::string> overrides;
+  // vantage config
+  ConfigOptions config_opts;
   auto* config_cmd = app.add_subcommand("config", "Print the effective configuration as YAML");
-  config_cmd->add_option("--config", config_path, "YAML config file")->check(CLI::ExistingFile);
-  config_cmd->add_option("--set", overrides, "Override one key: section.key=value");
+  config_opts.add(config_cmd);
+
+  // vantage scan
+  ConfigOptions scan_opts;
+  std::string scan_object, scan_out;
+  std::vector<double> scan_poses;
+  auto* scan_cmd = app.add_subcommand("scan", "Take simulated scans from sensor poses and integrate them");
+  scan_opts.add(scan_cmd);
+  scan_cmd->add_option("--object", scan_object, "bunny, sphere, box, torus, cylinder, or a mesh file");
+  scan_cmd->add_option("--pose", scan_poses, "Sensor pose X Y Z ROLL PITCH YAW (m, rad); repeat for more scans")
+      ->expected(6, 6 * 1000)
+      ->required();
+  scan_cmd->add_option("--out", scan_out, "Folder for scan.ply, map.ot, summary.json");
+
+  // vantage plan
+  ConfigOptions plan_opts;
+  std::string plan_map, plan_state, plan_planner, plan_metric, plan_robot, plan_out;
+  int plan_vertices = 0;
+  long long plan_seed = -1;
+  auto* plan_cmd = app.add_subcommand("plan", "Plan one next best view/state on a saved map");
+  plan_opts.add(plan_cmd);
+  plan_cmd->add_option("--map", plan_map, "Partial model (.ot or .bt)")->required()->check(CLI::ExistingFile);
+  plan_cmd->add_option("--state", plan_state, "Current robot state, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"")->required();
+  plan_cmd->add_option("--planner", plan_planner, "ort or rs");
+  plan_cmd->add_option("--metric", plan_metric, "Information metric: " + join(vantage::metrics::metricNames()));
+  plan_cmd->add_option("--robot", plan_robot, "mobile_manipulator, free_flyer, or a URDF file");
+  plan_cmd->add_option("--vertices", plan_vertices, "K: tree vertices (ORT) or samples (RS)")->check(CLI::PositiveNumber);
+  plan_cmd->add_option("--seed", plan_seed, "Seed of the planner's random draws")->check(CLI::NonNegativeNumber);
+  plan_cmd->add_option("--out", plan_out, "Folder for plan.json");
+
+  // vantage reconstruct
+  ConfigOptions rec_opts;
+  std::string rec_object, rec_robot, rec_planner, rec_metric, rec_out;
+  int rec_vertices = 0, rec_scans = 0, rec_threads = -1;
+  long long rec_seed = -1;
+  auto* rec_cmd = app.add_subcommand("reconstruct", "Reconstruct an object: the whole loop (paper, Algorithm 1)");
+  rec_opts.add(rec_cmd);
+  rec_cmd->add_option("--object", rec_object, "bunny, sphere, box, torus, cylinder, or a mesh file");
+  rec_cmd->add_option("--robot", rec_robot, "mobile_manipulator, free_flyer, or a URDF file");
+  rec_cmd->add_option("--planner", rec_planner, "Planner: " + join(vantage::planning::plannerNames()));
+  rec_cmd->add_option("--metric", rec_metric, "Information metric: " + join(vantage::metrics::metricNames()));
+  rec_cmd->add_option("--vertices", rec_vertices, "K: tree vertices (ORT) or samples (RS)")->check(CLI::PositiveNumber);
+  rec_cmd->add_option("--scans", rec_scans, "Maximum number of scans")->check(CLI::PositiveNumber);
+  rec_cmd->add_option("--seed", rec_seed, "Seed of every random draw")->check(CLI::NonNegativeNumber);
+  rec_cmd->add_option("--threads", rec_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  rec_cmd->add_option("--out", rec_out, "Run folder (default: a new folder under runs/)");
 
   try {
     app.parse(argc, argv);
@@ -35,7 +214,24 @@ int main(int argc, char** argv) {
   }
   try {
     if (*config_cmd) {
-      std::cout << vantage::configToYaml(effectiveConfig(config_path, overrides));
+      std::cout << vantage::configToYaml(config_opts.load());
+      return 0;
+    }
+    if (*scan_cmd) return runScan(scan_opts, scan_object, scan_poses, scan_out);
+    if (*plan_cmd)
+      return runPlan(plan_opts, plan_map, plan_state, plan_planner, plan_metric, plan_vertices, plan_seed, plan_robot,
+                     plan_out);
+    if (*rec_cmd) {
+      Config config = rec_opts.load();
+      if (!rec_object.empty()) config.scene.object = rec_object;
+      if (!rec_robot.empty()) config.robot.urdf = rec_robot;
+      if (!rec_planner.empty()) config.planner.planner = rec_planner;
+      if (!rec_metric.empty()) config.utility.metric = rec_metric;
+      if (rec_vertices > 0) config.planner.vertices = rec_vertices;
+      if (rec_scans > 0) config.recon.max_scans = rec_scans;
+      if (rec_seed >= 0) config.recon.seed = static_cast<std::uint64_t>(rec_seed);
+      if (rec_threads >= 0) config.recon.threads = rec_threads;
+      return runReconstruct(config, rec_out);
     }
   } catch (const vantage::Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";

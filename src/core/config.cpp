@@ -1,5 +1,6 @@
 #include "core/config.h"
 
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -317,6 +318,25 @@ std::string configToYaml(const Config& config) {
   if (!current.empty()) e << YAML::EndMap;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
+}
+
+std::string configToJson(const Config& config) {
+  Config c = config;
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& f : fields(c)) {
+    auto& slot = j[f.section][f.key];
+    std::visit(
+        [&](auto* p) {
+          using T = std::remove_pointer_t<decltype(p)>;
+          if constexpr (std::is_same_v<T, Aabb>) {
+            slot = {{"min", {p->min.x(), p->min.y(), p->min.z()}}, {"max", {p->max.x(), p->max.y(), p->max.z()}}};
+          } else {
+            slot = *p;
+          }
+        },
+        f.ref);
+  }
+  return j.dump();
 }
 
 void applyOverride(Config& config, const std::string& assignment) {

@@ -136,6 +136,9 @@ void validateConfig(const Config& config, const std::string& source = "config");
 /// The full effective config as YAML (every key, so a run can be repeated from it).
 std::string configToYaml(const Config& config);
 
+/// The full effective config as a JSON object (the same keys as the YAML), e.g. for run.json.
+std::string configToJson(const Config& config);
+
 /// Sets one value from a "section.key=value" override (as the CLI's --set); throws on unknown keys.
 void applyOverride(Config& config, const std::string& assignment);
 

@@ -135,3 +135,11 @@ TEST(Config, MissingFileIsAnError) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/file.yaml"), std::string::npos);
   }
 }
+
+TEST(Config, JsonHasEveryKey) {
+  Config c;
+  c.planner.vertices = 1234;
+  const std::string j = vantage::configToJson(c);
+  EXPECT_NE(j.find("\"vertices\":1234"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"object_box\":{\"max\":[0.4,0.4,0.95],\"min\":[-0.4,-0.4,0.43]}"), std::string::npos) << j;
+}

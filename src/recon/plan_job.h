@@ -1,0 +1,19 @@
+#pragma once
+/// @file
+/// `vantage plan`: one NBVS planning call on a saved partial model from a given robot state.
+
+#include <filesystem>
+#include <vector>
+
+#include "core/config.h"
+#include "planning/planner.h"
+
+namespace vantage::recon {
+
+/// Loads the map (.ot/.bt), checks `state` against the robot's limits and collisions (a
+/// vantage::Error says which joint or what is wrong), plans with config.planner and
+/// config.utility, and writes out_dir/plan.json if out_dir is given.
+planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
+                                const std::vector<double>& state, const std::filesystem::path& out_dir = {});
+
+}  // namespace vantage::recon

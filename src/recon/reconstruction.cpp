@@ -1,0 +1,264 @@
+#include "recon/reconstruction.h"
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/paths.h"
+#include "core/rng.h"
+#include "core/timer.h"
+#include "metrics/metric.h"
+#include "planning/planner.h"
+#include "recon/run_writer.h"
+#include "recon/utility.h"
+#include "recon/world.h"
+#include "registration/icp.h"
+#include "registration/object_cloud.h"
+#include "robot/robot_context.h"
+#include "robot/robot_model.h"
+
+namespace vantage::recon {
+
+std::string toString(StopReason reason) {
+  switch (reason) {
+    case StopReason::kMaxScans: return "max_scans";
+    case StopReason::kTargetCoverage: return "target_coverage";
+    case StopReason::kNoInformation: return "no_information";
+    case StopReason::kNoValidState: return "no_valid_state";
+    case StopReason::kUnreachable: return "unreachable";
+  }
+  return "unknown";
+}
+
+namespace {
+
+/// Applies the simulated robot's positioning error: the robot does not reach exactly the
+/// planned state, so the sensor is displaced from where the planner believes it is.
+Pose perturb(const Pose& pose, const RobotConfig& config, Rng& rng) {
+  if (config.translation_error <= 0.0 && config.rotation_error <= 0.0) return pose;
+  Pose out = pose;
+  const Vec3 dt(rng.normal(0, config.translation_error), rng.normal(0, config.translation_error),
+                rng.normal(0, config.translation_error));
+  const Vec3 dr(rng.normal(0, config.rotation_error), rng.normal(0, config.rotation_error),
+                rng.normal(0, config.rotation_error));
+  out.translation() += dt;
+  if (dr.norm() > 0) out.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix() * pose.linear();
+  return out;
+}
+
+}  // namespace
+
+struct Reconstruction::Impl {
+  Config config;
+  RunOptions options;
+  std::unique_ptr<World> world;
+  robot::RobotModel robot_model;
+  std::unique_ptr<robot::RobotPlanningContext> context;
+  registration::ObjectCloud object_cloud;
+  std::unique_ptr<planning::Planner> planner;
+  std::vector<IterationRecord> records;
+  std::unique_ptr<RunWriter> writer;
+
+  Impl(const Config& c, RunOptions o) : config(c), options(std::move(o)) {
+    validateConfig(config);
+    const auto data = dataDir();
+    // Names are checked first, so that a typo fails at once and before anything is written.
+    planner = planning::makePlanner(config.planner.planner);
+    (void)metrics::makeMetric(config.utility.metric);
+    (void)distanceFactor(config.utility, 0.0);
+    robot_model = robot::loadRobot(config.robot.urdf, data);
+    world = std::make_unique<World>(config, data);
+    context = std::make_unique<robot::RobotPlanningContext>(robot_model, config.robot, world->scene.knownObstacles(),
+                                                            config.scene.floor);
+    if (config.robot.initial_state.empty()) config.robot.initial_state = robot_model.defaultState();
+    world->config = config;
+    checkInitialState();
+    if (!options.out_dir.empty())
+      writer = std::make_unique<RunWriter>(options.out_dir, config, world->scene, robot_model);
+  }
+
+  void checkInitialState() {
+    const auto& x = config.robot.initial_state;
+    const auto& joints = robot_model.joints();
+    const int dim = context->dimension();
+    if (static_cast<int>(x.size()) != dim) {
+      std::string names;
+      for (const auto& j : joints) names += (names.empty() ? "" : ", ") + j.name;
+      throw Error("robot.initial_state: got " + std::to_string(x.size()) + " values, the robot '" +
+                  config.robot.urdf + "' has " + std::to_string(dim) + " joints (" + names + ")");
+    }
+    for (int i = 0; i < dim; ++i) {
+      if (joints[i].wraps()) continue;
+      if (x[i] < joints[i].lower - 1e-9 || x[i] > joints[i].upper + 1e-9)
+        throw Error("robot.initial_state: joint '" + joints[i].name + "' = " + std::to_string(x[i]) +
+                    " is out of its limits [" + std::to_string(joints[i].lower) + ", " +
+                    std::to_string(joints[i].upper) + "]");
+    }
+    const auto grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
+    context->setMap(*grid);
+    if (!context->isStateValid(x.data()))
+      throw Error("robot.initial_state is in collision (with the floor, the table, the unknown object box or "
+                  "the robot itself); choose a state clear of them");
+    UtilityEvaluator probe(grid, config.sensor, config.utility, config.map.max_range);
+    const UtilityFactors f = probe.factors(context->sensorPose(x.data()), 0.0);
+    if (f.unknown_cells == 0)
+      throw Error("robot.initial_state: the sensor does not see the object box from there (no ray reaches W_box "
+                  "within map.max_range = " + std::to_string(config.map.max_range) +
+                  " m); choose a state that looks at the object");
+  }
+
+  /// Positioning, Observation, RegisterTo and UpdatePartialModel for the state `x`.
+  IterationRecord observe(int scan, const std::vector<double>& x, Rng& rng) {
+    IterationRecord rec;
+    rec.scan = scan;
+    rec.state = x;
+    Stopwatch update_clock;
+    const Pose believed = context->sensorPose(x.data());
+    const Pose actual = perturb(believed, config.robot, rng);
+    const sensor::Scan z = world->simulator->scan(actual, rng);
+
+    // The robot only knows the believed pose: express the scan there, then let ICP correct it.
+    PointCloud points(z.points_sensor.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      points[i] = (believed * z.points_sensor[i].cast<double>()).cast<float>();
+    Pose correction = Pose::Identity();
+    PointCloud object_points = world->objectPoints(points);
+    if (config.registration.enabled && object_cloud.size() > 0 && !object_points.empty()) {
+      const registration::IcpResult icp =
+          registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), config.registration);
+      rec.registration_converged = icp.converged;
+      rec.registration_fitness = icp.fitness;
+      rec.registration_rmse = icp.rmse;
+      if (icp.converged && icp.fitness >= config.registration.min_fitness) correction = icp.transform;
+    }
+    rec.sensor_pose = correction * believed;
+    if (!correction.matrix().isIdentity(0)) {
+      for (auto& p : points) p = (correction * p.cast<double>()).cast<float>();
+      object_points = world->objectPoints(points);
+    }
+    object_cloud.append(object_points, rec.sensor_pose.translation());
+    rec.points_added = object_points.size();
+
+    // UpdatePartialModel with the registered scan.
+    sensor::Scan registered = z;
+    registered.sensor_pose = rec.sensor_pose;
+    registered.points_world = points;
+    world->integrate(registered);
+    rec.t_update_s = update_clock.seconds();
+
+    world->coverage->add(object_points);
+    rec.coverage = world->coverage->current();
+    rec.coverage_increment = rec.coverage - (records.empty() ? 0.0 : records.back().coverage);
+    rec.voxel_coverage = world->coverage->voxelCoverage(*world->model);
+    const auto counts = world->model->counts();
+    rec.occupied_voxels = counts.occupied;
+    rec.unknown_voxels = counts.unknown;
+    rec.free_voxels = counts.free;
+    rec.visible_unknown_voxels = counts.visible_unknown;
+    rec.unknown_volume_m3 = world->model->unknownVolume();
+    rec.link_poses.resize(static_cast<std::size_t>(robot_model.numLinks()));
+    robot_model.linkPoses(x.data(), rec.link_poses.data());
+    if (writer) writer->writeScanPoints(scan, object_points, options.write_scan_files);
+    return rec;
+  }
+
+  RunSummary run(const ProgressSink& progress) {
+    Stopwatch wall;
+    std::unique_ptr<tbb::global_control> threads;
+    if (config.recon.threads > 0)
+      threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      static_cast<std::size_t>(config.recon.threads));
+    Rng rng(config.recon.seed);
+    Rng sim_rng = rng.split(1);
+    std::vector<double> x = config.robot.initial_state;
+    RunSummary summary;
+    double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
+    planning::PlanResult last_plan;
+    bool have_plan = false;
+    for (int scan = 1;; ++scan) {
+      IterationRecord rec = observe(scan, x, sim_rng);
+      rec.t_plan_s = t_plan;
+      rec.t_move_s = t_move;
+      rec.path_length = path_length;
+      rec.best_utility = utility;
+      if (have_plan) fillPlannerStats(rec, last_plan);
+      const double dt = rec.t_plan_s + rec.t_move_s + rec.t_update_s;
+      rec.efficiency = dt > 0 ? rec.coverage_increment / dt : 0.0;
+      summary.total_path_length += rec.path_length;
+      summary.total_plan_s += rec.t_plan_s;
+      summary.total_move_s += rec.t_move_s;
+      summary.total_update_s += rec.t_update_s;
+      records.push_back(rec);
+      summary.scans = scan;
+      summary.final_coverage = rec.coverage;
+
+      std::shared_ptr<const map::DenseGrid> grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
+      if (writer) {
+        if (options.write_scan_files) {
+          writer->writeGrid(scan, *grid);
+          if (have_plan) writer->writeTree(scan, last_plan, *context);
+        }
+      }
+      if (progress.scan_done) progress.scan_done(rec);
+
+      bool stop = false;
+      if (config.recon.target_coverage > 0 && rec.coverage >= config.recon.target_coverage) {
+        summary.reason = StopReason::kTargetCoverage;
+        stop = true;
+      } else if (scan >= config.recon.max_scans) {
+        summary.reason = StopReason::kMaxScans;
+        stop = true;
+      }
+      if (!stop) {
+        if (progress.planning_started) progress.planning_started(scan + 1);
+        Stopwatch plan_clock;
+        context->setMap(*grid);
+        UtilityEvaluator evaluator(grid, config.sensor, config.utility, config.map.max_range);
+        planning::PlanRequest request = planning::makePlanRequest(config.planner, x, rng.split(100 + scan).next());
+        last_plan = planner->plan(*context, evaluator, request);
+        t_plan = plan_clock.seconds();
+        have_plan = true;
+        if (last_plan.status != planning::PlanStatus::kSuccess) {
+          summary.reason = last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
+                           : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
+                                                                                    : StopReason::kNoValidState;
+          stop = true;
+        } else {
+          x = last_plan.best_state;
+          path_length = last_plan.path_length;
+          utility = last_plan.best_score;
+          t_move = last_plan.motion_time;
+        }
+      }
+      summary.wall_s = wall.seconds();
+      if (writer) writer->writeRun(records, summary, stop ? "finished" : "running");
+      if (stop) break;
+    }
+    if (writer) writer->writeFinal(*world->model);
+    summary.wall_s = wall.seconds();
+    if (writer) writer->writeRun(records, summary, "finished");
+    return summary;
+  }
+
+  static void fillPlannerStats(IterationRecord& rec, const planning::PlanResult& plan) {
+    rec.planner_status = std::string(planning::toString(plan.status));
+    rec.planner_vertices = plan.stats.vertices_added;
+    rec.planner_attempts = plan.stats.attempts;
+    rec.planner_evaluated = plan.stats.evaluated;
+    rec.planner_collisions = plan.stats.collisions_rejected;
+    rec.planner_nn_s = plan.stats.seconds_nearest;
+    rec.planner_steer_s = plan.stats.seconds_steering;
+    rec.planner_collision_s = plan.stats.seconds_collision;
+    rec.planner_eval_s = plan.stats.seconds_evaluation;
+  }
+};
+
+Reconstruction::Reconstruction(const Config& config, RunOptions options)
+    : impl_(std::make_unique<Impl>(config, std::move(options))) {}
+Reconstruction::~Reconstruction() = default;
+RunSummary Reconstruction::run(const ProgressSink& progress) { return impl_->run(progress); }
+const std::vector<IterationRecord>& Reconstruction::iterations() const { return impl_->records; }
+const Config& Reconstruction::config() const { return impl_->config; }
+
+}  // namespace vantage::recon

@@ -1,0 +1,97 @@
+#pragma once
+/// @file
+/// The reconstruction loop of the paper's Algorithm 1: Positioning, Observation, RegisterTo,
+/// UpdatePartialModel, and planning the next best view/state, until a stop criterion holds.
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/types.h"
+
+namespace vantage::recon {
+
+/// What one iteration (one scan) of the loop measured (paper, "Performance metrics").
+struct IterationRecord {
+  int scan = 0;                     ///< 1-based
+  double coverage = 0.0;            ///< surface coverage in [0, 1]
+  double coverage_increment = 0.0;  ///< dc = c_i - c_(i-1) (eq. 10)
+  double voxel_coverage = 0.0;      ///< ground-truth surface voxels known occupied, [0, 1]
+  double unknown_volume_m3 = 0.0;   ///< unknown volume left inside W_box
+  double t_plan_s = 0.0;            ///< planning the state of this scan
+  double t_move_s = 0.0;            ///< moving there (path and joint velocity limits)
+  double t_update_s = 0.0;          ///< scan, registration and map update
+  double efficiency = 0.0;          ///< dc / (t_plan + t_move + t_update) (eq. 11, 12), 1/s
+  double path_length = 0.0;         ///< weighted state-space length of the path to this state
+  double best_utility = 0.0;        ///< g of this state when it was planned (0 for the first)
+  std::vector<double> state;        ///< the planned state of this scan
+  Pose sensor_pose = Pose::Identity();  ///< where the sensor believed it was (after registration)
+  std::vector<Pose> link_poses;     ///< world poses of the robot's links at `state`
+  std::size_t points_added = 0;     ///< object points this scan added to P_obj
+  bool registration_converged = false;
+  double registration_fitness = 0.0;
+  double registration_rmse = 0.0;
+  std::size_t occupied_voxels = 0, unknown_voxels = 0, free_voxels = 0, visible_unknown_voxels = 0;
+  /// Statistics of the planning call that chose `state` (empty for the first scan).
+  std::string planner_status;
+  std::size_t planner_vertices = 0, planner_attempts = 0, planner_evaluated = 0, planner_collisions = 0;
+  double planner_nn_s = 0.0, planner_steer_s = 0.0, planner_collision_s = 0.0, planner_eval_s = 0.0;
+};
+
+/// Why the loop ended.
+enum class StopReason {
+  kMaxScans,        ///< the configured number of scans was taken
+  kTargetCoverage,  ///< recon.target_coverage was reached
+  kNoInformation,   ///< no vertex had positive utility
+  kNoValidState,    ///< the planner could not add any valid state
+  kUnreachable,     ///< RS: no good sample could be connected
+};
+std::string toString(StopReason reason);
+
+struct RunSummary {
+  StopReason reason = StopReason::kMaxScans;
+  int scans = 0;
+  double final_coverage = 0.0;
+  double total_path_length = 0.0;
+  double total_plan_s = 0.0;
+  double total_move_s = 0.0;
+  double total_update_s = 0.0;
+  double wall_s = 0.0;
+};
+
+/// Observes the loop as it runs (the CLI prints progress from it).
+struct ProgressSink {
+  std::function<void(int scan)> planning_started;
+  std::function<void(const IterationRecord&)> scan_done;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir;  ///< empty: write nothing
+  bool write_scan_files = true;   ///< scans/NNN/{grid.vgrd, points.ply, tree.vtre}
+};
+
+/// Runs Algorithm 1 for a config. Throws vantage::Error on bad input (unknown object, robot,
+/// metric or planner; an initial state out of limits, in collision, or from which the object box
+/// is not visible) before anything is written.
+class Reconstruction {
+ public:
+  Reconstruction(const Config& config, RunOptions options);
+  ~Reconstruction();
+  Reconstruction(const Reconstruction&) = delete;
+  Reconstruction& operator=(const Reconstruction&) = delete;
+
+  /// Runs to a stop criterion. Writes the run folder after every scan (atomically).
+  RunSummary run(const ProgressSink& progress = {});
+
+  [[nodiscard]] const std::vector<IterationRecord>& iterations() const;
+  [[nodiscard]] const Config& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vantage::recon

@@ -1,0 +1,200 @@
+#include "recon/run_writer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstring>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/planning_context.h"
+#include "core/ply.h"
+#include "map/partial_model.h"
+#include "planning/planner.h"
+#include "recon/colors.h"
+#include "robot/robot_model.h"
+#include "sim/scene.h"
+
+namespace vantage::recon {
+namespace {
+
+using nlohmann::json;
+
+json poseJson(const Pose& p) {
+  const Eigen::Quaterniond q(p.linear());
+  return {p.translation().x(), p.translation().y(), p.translation().z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+json boxJson(const Aabb& b) {
+  return {{"min", {b.min.x(), b.min.y(), b.min.z()}}, {"max", {b.max.x(), b.max.y(), b.max.z()}}};
+}
+
+/// A triangle mesh as binary PLY with faces.
+void writeMeshPly(const std::filesystem::path& path, const sim::TriangleMesh& mesh) {
+  writeStreamAtomic(path, [&](std::ostream& out) {
+    out << "ply\nformat binary_little_endian 1.0\ncomment written by vantage\nelement vertex " << mesh.vertices.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << mesh.triangles.size()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    for (const auto& v : mesh.vertices) out.write(reinterpret_cast<const char*>(v.data()), 12);
+    for (const auto& t : mesh.triangles) {
+      const std::uint8_t n = 3;
+      out.write(reinterpret_cast<const char*>(&n), 1);
+      const std::int32_t idx[3] = {static_cast<std::int32_t>(t[0]), static_cast<std::int32_t>(t[1]),
+                                   static_cast<std::int32_t>(t[2])};
+      out.write(reinterpret_cast<const char*>(idx), 12);
+    }
+  });
+}
+
+json robotJson(const robot::RobotModel& robot) {
+  json links = json::array();
+  for (const auto& link : robot.links()) {
+    json shapes = json::array();
+    for (const auto& s : link.collision) {
+      json g;
+      switch (s.type) {
+        case robot::ShapeType::kSphere: g = {{"type", "sphere"}, {"radius", s.radius}}; break;
+        case robot::ShapeType::kBox: g = {{"type", "box"}, {"size", {s.size.x(), s.size.y(), s.size.z()}}}; break;
+        case robot::ShapeType::kCylinder: g = {{"type", "cylinder"}, {"radius", s.radius}, {"length", s.length}}; break;
+      }
+      g["origin"] = poseJson(s.origin);
+      shapes.push_back(g);
+    }
+    links.push_back({{"name", link.name}, {"geometry", shapes}});
+  }
+  return {{"name", robot.name()}, {"links", links}};
+}
+
+template <class T>
+void put(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+}  // namespace
+
+RunWriter::RunWriter(std::filesystem::path dir, const Config& config, const sim::Scene& scene,
+                     const robot::RobotModel& robot)
+    : dir_(std::move(dir)), config_(config), robot_name_(robot.name()), table_box_(scene.table_box) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw Error("--out '" + dir_.string() + "': cannot create the folder: " + ec.message());
+  for (const auto& j : robot.joints()) joint_names_.push_back(j.name);
+  writeFileAtomic(dir_ / "robot.json", robotJson(robot).dump() + "\n");
+  writeMeshPly(dir_ / "object.ply", scene.object);
+  writeFileAtomic(dir_ / "config.yaml", configToYaml(config_));
+}
+
+std::filesystem::path RunWriter::scanDir(int scan) const {
+  char name[16];
+  std::snprintf(name, sizeof(name), "%03d", scan);
+  return dir_ / "scans" / name;
+}
+
+void RunWriter::writeScanPoints(int scan, const PointCloud& points, bool write_file) {
+  if (static_cast<int>(scan_points_.size()) < scan) scan_points_.resize(static_cast<std::size_t>(scan));
+  scan_points_[static_cast<std::size_t>(scan - 1)] = points;
+  if (write_file) writePointCloudPly(scanDir(scan) / "points.ply", points);
+}
+
+void RunWriter::writeGrid(int scan, const map::DenseGrid& grid) { map::writeGridFile(grid, scanDir(scan) / "grid.vgrd"); }
+
+void RunWriter::writeTree(int scan, const planning::PlanResult& plan, const PlanningContext& context) {
+  writeStreamAtomic(scanDir(scan) / "tree.vtre", [&](std::ostream& out) {
+    const auto n = static_cast<std::uint32_t>(plan.vertexCount());
+    const auto dim = static_cast<std::uint32_t>(plan.dimension);
+    const auto m = static_cast<std::uint32_t>(plan.path.size());
+    out.write("VTRE", 4);
+    put(out, std::uint32_t{1});
+    put(out, n);
+    put(out, dim);
+    put(out, static_cast<std::int32_t>(plan.best));
+    put(out, m);
+    for (std::uint32_t i = 0; i < n; ++i) out.write(reinterpret_cast<const char*>(plan.sensor_position[i].data()), 12);
+    for (std::uint32_t i = 0; i < n; ++i) put(out, static_cast<float>(plan.score[i]));
+    for (std::uint32_t i = 0; i < n; ++i) put(out, static_cast<std::int32_t>(plan.parent[i]));
+    for (const auto& state : plan.path) {
+      const Vec3f p = context.sensorPose(state.data()).translation().cast<float>();
+      out.write(reinterpret_cast<const char*>(p.data()), 12);
+    }
+    for (double v : plan.states) put(out, static_cast<float>(v));
+  });
+}
+
+void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunSummary& summary,
+                         const std::string& state) {
+  json j;
+  j["format"] = "vantage-run";
+  j["version"] = 1;
+  j["state"] = state;
+  j["config"] = json::parse(configToJson(config_));
+  j["scene"] = {{"object_mesh", "object.ply"},
+                {"table_box", boxJson(table_box_)},
+                {"floor", config_.scene.floor},
+                {"object_box", boxJson(config_.map.object_box)},
+                {"workspace", boxJson(config_.map.workspace)}};
+  j["sensor"] = {{"width", config_.sensor.width},         {"height", config_.sensor.height},
+                 {"fov_h", config_.sensor.fov_h},         {"fov_v", config_.sensor.fov_v},
+                 {"min_range", config_.sensor.min_range}, {"max_range", config_.sensor.max_range}};
+  j["robot"] = {{"name", robot_name_}, {"joints", joint_names_}, {"links", "robot.json"}};
+  json its = json::array();
+  for (const auto& r : records) {
+    json links = json::array();
+    for (const auto& p : r.link_poses) links.push_back(poseJson(p));
+    json it = {{"scan", r.scan},
+               {"coverage", r.coverage},
+               {"coverage_increment", r.coverage_increment},
+               {"voxel_coverage", r.voxel_coverage},
+               {"unknown_volume_m3", r.unknown_volume_m3},
+               {"t_plan_s", r.t_plan_s},
+               {"t_move_s", r.t_move_s},
+               {"t_update_s", r.t_update_s},
+               {"efficiency", r.efficiency},
+               {"path_length", r.path_length},
+               {"best_utility", r.best_utility},
+               {"state", r.state},
+               {"sensor_pose", poseJson(r.sensor_pose)},
+               {"link_poses", links},
+               {"points_added", r.points_added},
+               {"voxels",
+                {{"free", r.free_voxels},
+                 {"unknown", r.unknown_voxels},
+                 {"occupied", r.occupied_voxels},
+                 {"visible_unknown", r.visible_unknown_voxels}}},
+               {"registration",
+                {{"converged", r.registration_converged},
+                 {"fitness", r.registration_fitness},
+                 {"rmse", r.registration_rmse}}}};
+    if (!r.planner_status.empty()) {
+      it["planner"] = {{"status", r.planner_status},       {"vertices", r.planner_vertices},
+                       {"attempts", r.planner_attempts},   {"evaluated", r.planner_evaluated},
+                       {"collisions_rejected", r.planner_collisions}, {"t_nearest_s", r.planner_nn_s},
+                       {"t_steer_s", r.planner_steer_s},   {"t_collision_s", r.planner_collision_s},
+                       {"t_evaluation_s", r.planner_eval_s}};
+    }
+    its.push_back(it);
+  }
+  j["iterations"] = its;
+  j["summary"] = {{"status", state == "finished" ? toString(summary.reason) : "running"},
+                  {"scans", summary.scans},
+                  {"final_coverage", summary.final_coverage},
+                  {"total_path_length", summary.total_path_length},
+                  {"total_plan_s", summary.total_plan_s},
+                  {"total_move_s", summary.total_move_s},
+                  {"total_update_s", summary.total_update_s},
+                  {"wall_s", summary.wall_s}};
+  writeFileAtomic(dir_ / "run.json", j.dump(1) + "\n");
+}
+
+void RunWriter::writeFinal(const map::PartialModel& model) {
+  model.save(dir_ / "map.ot");
+  model.save(dir_ / "map.bt");
+  PointCloud cloud;
+  std::vector<std::array<std::uint8_t, 3>> colors;
+  for (std::size_t s = 0; s < scan_points_.size(); ++s) {
+    cloud.insert(cloud.end(), scan_points_[s].begin(), scan_points_[s].end());
+    colors.insert(colors.end(), scan_points_[s].size(), scanColor(static_cast<int>(s)));
+  }
+  writePointCloudPly(dir_ / "cloud.ply", cloud, colors);
+}
+
+}  // namespace vantage::recon

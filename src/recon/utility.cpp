@@ -1,0 +1,74 @@
+#include "recon/utility.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "metrics/trace.h"
+
+namespace vantage::recon {
+
+double distanceFactor(const UtilityConfig& config, double path_length) {
+  if (config.distance == "none") return 1.0;
+  if (config.distance == "inverse") return 1.0 / (1.0 + config.distance_lambda * path_length);
+  if (config.distance == "exp") return std::exp(-config.distance_lambda * path_length);
+  throw Error("utility.distance: got '" + config.distance + "', expected one of: none, inverse, exp");
+}
+
+namespace {
+
+/// g = p r d I in cascade: r first (a view that cannot be registered is worth nothing), then d,
+/// then I. p = 1 for every vertex a planner asks about.
+UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::InformationMetric& metric,
+                       const UtilityConfig& config, double path_length) {
+  UtilityFactors f;
+  f.overlap = metrics::overlap(stats);
+  f.registration = f.overlap >= config.min_overlap ? 1.0 : 0.0;
+  if (f.registration == 0.0) return f;
+  f.distance = distanceFactor(config, path_length);
+  if (f.distance == 0.0) return f;
+  f.information = metric.value(stats);
+  f.utility = f.registration * f.distance * f.information;
+  return f;
+}
+
+}  // namespace
+
+UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, const SensorConfig& sensor,
+                                   const UtilityConfig& utility, double max_range)
+    : grid_(std::move(grid)),
+      rays_(sensor),
+      config_(utility),
+      max_range_(max_range),
+      metric_(metrics::makeMetric(utility.metric)) {
+  (void)distanceFactor(config_, 0.0);  // rejects an unknown distance factor now, not mid-plan
+}
+
+UtilityEvaluator::~UtilityEvaluator() = default;
+
+void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
+  if (scores.size() != queries.size()) throw Error("UtilityEvaluator::evaluate: scores and queries differ in size");
+  const auto choice = config_.full_rays ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
+  tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
+    auto& s = scratch.local();
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const auto stats = metrics::trace(*grid_, queries[i].sensor_pose, rays_, max_range_, s, choice);
+      scores[i] = cascade(stats, *metric_, config_, queries[i].path_length).utility;
+    }
+  });
+}
+
+UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length) const {
+  metrics::TraceScratch scratch;
+  const auto choice = config_.full_rays ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
+  const auto stats = metrics::trace(*grid_, sensor_pose, rays_, max_range_, scratch, choice);
+  UtilityFactors f = cascade(stats, *metric_, config_, path_length);
+  f.unknown_cells = stats.unknown;
+  if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0
+  return f;
+}
+
+}  // namespace vantage::recon

@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// The utility g(x) = p(x) r(x) d(x) I(x) of the paper's equation 1, evaluated in cascade, as the
+/// planners' vertex evaluator.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "core/config.h"
+#include "core/planning_context.h"
+#include "map/dense_grid.h"
+#include "metrics/metric.h"
+#include "metrics/view_rays.h"
+
+namespace vantage::recon {
+
+/// The factors of g for one view.
+struct UtilityFactors {
+  double registration = 0.0;  ///< r(x): 1 if overlap >= min_overlap, else 0
+  double distance = 0.0;      ///< d(x)
+  double information = 0.0;   ///< I(x), the chosen metric
+  double overlap = 0.0;       ///< occupied / (occupied + visible unknown) among the touched voxels
+  double utility = 0.0;       ///< g(x)
+  std::int64_t unknown_cells = 0;  ///< unknown voxels the view would touch
+};
+
+/// d(x) for a path of `path_length` (weighted state distance): 1 ("none"), 1 / (1 + lambda L)
+/// ("inverse") or exp(-lambda L) ("exp").
+double distanceFactor(const UtilityConfig& config, double path_length);
+
+/// Scores views against one snapshot of the partial model. p(x) is 1 for every vertex a planner
+/// asks about (the ORT and RS only ask about valid states reached along valid edges). Thread
+/// safe; evaluate() runs the batch in parallel and its scores do not depend on the thread count.
+class UtilityEvaluator final : public VertexEvaluator {
+ public:
+  UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, const SensorConfig& sensor,
+                   const UtilityConfig& utility, double max_range);
+  ~UtilityEvaluator() override;
+
+  void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override;
+
+  /// Every factor for one view (slower than evaluate(); for records and tests).
+  [[nodiscard]] UtilityFactors factors(const Pose& sensor_pose, double path_length) const;
+  [[nodiscard]] const metrics::InformationMetric& metric() const { return *metric_; }
+
+ private:
+  std::shared_ptr<const map::DenseGrid> grid_;
+  metrics::ViewRays rays_;
+  UtilityConfig config_;
+  double max_range_;
+  std::unique_ptr<metrics::InformationMetric> metric_;
+};
+
+}  // namespace vantage::recon

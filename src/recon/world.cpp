@@ -1,0 +1,43 @@
+#include "recon/world.h"
+
+#include <algorithm>
+
+#include "core/rng.h"
+#include "eval/coverage.h"
+
+namespace vantage::recon {
+namespace {
+
+/// Points closer than this above the table top are taken as the table, not the object (metres;
+/// four sigma of the default range noise).
+constexpr double kTableClearance = 0.004;
+
+}  // namespace
+
+World::World(const Config& c, const std::filesystem::path& data_dir) : config(c) {
+  scene = sim::buildScene(config.scene, data_dir);
+  simulator = std::make_unique<sim::Simulator>(scene, config.sensor);
+  model = std::make_unique<map::PartialModel>(config.map, scene.knownObstacles());
+  Rng gt_rng(config.eval.gt_seed);
+  ground_truth = eval::sampleSurface(scene.object.vertices, scene.object.triangles, config.eval.gt_density,
+                                     scene.table_height, gt_rng);
+  coverage = std::make_unique<eval::CoverageEvaluator>(ground_truth, config.eval.coverage_threshold);
+}
+
+PointCloud World::objectPoints(const PointCloud& world_points) const {
+  Aabb box = config.map.object_box;
+  box.min.z() = std::max(box.min.z(), scene.table_height + kTableClearance);
+  PointCloud out;
+  out.reserve(world_points.size() / 4);
+  for (const auto& p : world_points)
+    if (box.contains(p.cast<double>())) out.push_back(p);
+  return out;
+}
+
+void World::integrate(const sensor::Scan& scan) {
+  const auto rays =
+      sensor::integrationRays(scan, simulator->sensor(), config.map.max_range, config.map.integrate_misses);
+  model->integrate(rays.origin, rays.endpoints, rays.hit);
+}
+
+}  // namespace vantage::recon
