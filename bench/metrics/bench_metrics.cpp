@@ -163,7 +163,7 @@ void printComparison() {
 
   vm::TraceScratch scratch;
   const vm::ViewStats full = vm::trace(f.grid, view, f.rays, kMaxRange, scratch, vm::RayChoice::kFull);
-  const vm::RaySet& sub = f.rays.forView(f.grid, view.translation());
+  const vm::RaySet& sub = f.rays.forView(f.grid, view.translation(), kMaxRange);
   const vm::ViewStats adaptive = vm::trace(f.grid, view, sub, kMaxRange, scratch);
   const auto tree = buildOctree(f.grid);
   const double ofig = octomapFig(*tree, view, f.rays.full());
@@ -201,7 +201,7 @@ void printComparison() {
       const Pose pose = lookAt(from, target, rng.uniform(-0.3, 0.3));
       const vm::ViewStats a = vm::trace(f.grid, pose, rays, kMaxRange, scratch, vm::RayChoice::kFull);
       const vm::ViewStats b = vm::trace(f.grid, pose, rays, kMaxRange, scratch, vm::RayChoice::kAdaptive);
-      strides.push_back(rays.forView(f.grid, pose.translation()).stride);
+      strides.push_back(rays.forView(f.grid, pose.translation(), kMaxRange).stride);
       ray_frac.push_back(static_cast<double>(b.rays) / static_cast<double>(a.rays));
       if (a.fig > 0) fig_err.push_back(std::abs(b.fig - a.fig) / a.fig);
       if (a.vuv > 0) vuv_err.push_back(std::abs(static_cast<double>(b.vuv - a.vuv)) / static_cast<double>(a.vuv));

@@ -38,7 +38,7 @@ class Sig final : public InformationMetric {
  public:
   [[nodiscard]] std::string_view name() const override { return "sig"; }
   [[nodiscard]] std::string_view description() const override;
-  [[nodiscard]] double value(const ViewStats& s) const override { return s.sig; }
+  [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * s.sig; }
 };
 
 /// Visible unknown voxels, equations 6-7: unique touched unknown cells adjacent to free space.
@@ -54,7 +54,7 @@ class Rsv final : public InformationMetric {
  public:
   [[nodiscard]] std::string_view name() const override { return "rsv"; }
   [[nodiscard]] std::string_view description() const override;
-  [[nodiscard]] double value(const ViewStats& s) const override { return static_cast<double>(s.rsv); }
+  [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * static_cast<double>(s.rsv); }
 };
 
 /// Occlusion aware (Isler et al. 2016): visibility-weighted entropy of unknown cells per ray.
@@ -62,7 +62,7 @@ class OcclusionAware final : public InformationMetric {
  public:
   [[nodiscard]] std::string_view name() const override { return "occlusion_aware"; }
   [[nodiscard]] std::string_view description() const override;
-  [[nodiscard]] double value(const ViewStats& s) const override { return s.occlusion_aware; }
+  [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * s.occlusion_aware; }
 };
 
 /// Unobserved voxel (Isler et al. 2016): visibility-weighted count of unknown cells per ray.
@@ -70,7 +70,7 @@ class UnobservedVoxel final : public InformationMetric {
  public:
   [[nodiscard]] std::string_view name() const override { return "unobserved_voxel"; }
   [[nodiscard]] std::string_view description() const override;
-  [[nodiscard]] double value(const ViewStats& s) const override { return s.unobserved_voxel; }
+  [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * s.unobserved_voxel; }
 };
 
 /// The metric registered under `name` (case-sensitive). Throws vantage::Error naming the bad

@@ -107,8 +107,11 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
 
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays, double max_range,
                 TraceScratch& scratch, RayChoice choice) {
-  const RaySet& set = choice == RayChoice::kFull ? rays.full() : rays.forView(grid, sensor_pose.translation());
-  return trace(grid, sensor_pose, set, max_range, scratch);
+  const RaySet& set =
+      choice == RayChoice::kFull ? rays.full() : rays.forView(grid, sensor_pose.translation(), max_range);
+  ViewStats stats = trace(grid, sensor_pose, set, max_range, scratch);
+  stats.ray_weight = static_cast<double>(rays.full().count) / static_cast<double>(set.count);
+  return stats;
 }
 
 double overlap(const ViewStats& stats) {

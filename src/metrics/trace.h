@@ -45,6 +45,10 @@ struct ViewStats {
   std::int64_t rays = 0;      ///< rays cast (including those that miss the grid)
   std::int64_t rays_in_grid = 0;  ///< rays that touch at least one cell
   std::int64_t steps = 0;     ///< cell visits over all rays (the sum of |M_r|)
+  /// Sensor rays each traced ray stands for (full count / traced count; 1 with full rays).
+  /// Per-ray sums (SIG, RSV, occlusion aware, unobserved voxel) are scaled by it in the metrics,
+  /// so views traced at different ray densities compare on the scale of the full sensor.
+  double ray_weight = 1.0;
 };
 
 /// Per-thread scratch reused across views: per-cell visit marks as a generation counter (a cell

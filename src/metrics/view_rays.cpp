@@ -87,8 +87,12 @@ const RaySet& ViewRays::adaptive(double distance, double resolution) const {
   return sets_[best];
 }
 
-const RaySet& ViewRays::forView(const map::DenseGrid& grid, const Vec3& sensor_origin) const {
-  return adaptive(distanceToBox(grid.bounds(), sensor_origin), grid.resolution);
+const RaySet& ViewRays::forView(const map::DenseGrid& grid, const Vec3& sensor_origin, double max_range) const {
+  return adaptive(std::min(farthestDistanceToBox(grid.bounds(), sensor_origin), max_range), grid.resolution);
+}
+
+double farthestDistanceToBox(const Aabb& box, const Vec3& p) {
+  return (p - box.min).cwiseAbs().cwiseMax((p - box.max).cwiseAbs()).norm();
 }
 
 double distanceToBox(const Aabb& box, const Vec3& p) {

@@ -45,9 +45,10 @@ class ViewRays {
   /// The largest stride whose ray spacing at `distance` metres is at most
   /// maxSpacingVoxels() * `resolution` metres (stride 1 when distance <= 0).
   [[nodiscard]] const RaySet& adaptive(double distance, double resolution) const;
-  /// adaptive() at the distance from `sensor_origin` to the nearest point of the grid box
-  /// (0 inside the box).
-  [[nodiscard]] const RaySet& forView(const map::DenseGrid& grid, const Vec3& sensor_origin) const;
+  /// adaptive() at the distance from `sensor_origin` to the FARTHEST point of the grid box,
+  /// capped at `max_range` (the tracing range): the spacing bound then holds wherever a ray can
+  /// still touch the box, not only at its near face.
+  [[nodiscard]] const RaySet& forView(const map::DenseGrid& grid, const Vec3& sensor_origin, double max_range) const;
 
  private:
   std::vector<RaySet> sets_;
@@ -56,5 +57,11 @@ class ViewRays {
 
 /// Distance in metres from `p` to the nearest point of `box` (0 when inside).
 double distanceToBox(const Aabb& box, const Vec3& p);
+
+/// Distance from `p` to the farthest point of `box`, metres.
+double farthestDistanceToBox(const Aabb& box, const Vec3& p);
+
+/// Distance from `p` to the farthest point of `box`, metres.
+double farthestDistanceToBox(const Aabb& box, const Vec3& p);
 
 }  // namespace vantage::metrics

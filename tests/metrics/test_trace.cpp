@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "hand_grid.h"
+#include "metrics/metric.h"
 #include "metrics/trace.h"
 
 namespace vantage::metrics {
@@ -212,9 +213,14 @@ TEST(Trace, AdaptiveChoiceTracesTheSubset) {
   const Pose far = poseFromXyzRpy(-0.8, 0.2, 0.2, 0, 0, 0);
   const ViewStats a = trace(g, far, rays, 1.8, scratch, RayChoice::kAdaptive);
   const ViewStats f = trace(g, far, rays, 1.8, scratch, RayChoice::kFull);
-  EXPECT_EQ(a.rays, rays.forView(g, far.translation()).count);
+  EXPECT_EQ(a.rays, rays.forView(g, far.translation(), 1.8).count);
   EXPECT_EQ(f.rays, 176 * 144);
   EXPECT_LT(a.rays, f.rays);
+  // Each traced ray stands for full / traced sensor rays; per-ray metrics are scaled by it.
+  EXPECT_DOUBLE_EQ(a.ray_weight, static_cast<double>(f.rays) / static_cast<double>(a.rays));
+  EXPECT_DOUBLE_EQ(f.ray_weight, 1.0);
+  EXPECT_DOUBLE_EQ(Sig().value(a), a.ray_weight * a.sig);
+  EXPECT_DOUBLE_EQ(Fig().value(a), a.fig);
 }
 
 TEST(Trace, MismatchedGridThrows) {

@@ -70,10 +70,14 @@ TEST(ViewRays, AdaptivePicksTheLargestStrideWithinTheSpacing) {
   EXPECT_EQ(rays.adaptive(0.0, 0.02).stride, 1);
   EXPECT_EQ(rays.adaptive(0.01, 0.02).stride, 16);  // capped at max_stride
 
-  // forView measures the distance to the nearest point of the grid box.
+  // forView measures the distance to the farthest point of the grid box, capped at max_range.
   const map::DenseGrid g = testing::makeGrid(10, 10, 10, 0.02);  // box [0, 0.2]^3
-  EXPECT_EQ(rays.forView(g, Vec3(-0.8, 0.1, 0.1)).stride, expected);
-  EXPECT_EQ(rays.forView(g, Vec3(0.1, 0.1, 0.1)).stride, 1);
+  const Vec3 from(-0.6, 0.1, 0.1);  // farthest corner (0.2, 0 or 0.2, 0 or 0.2): sqrt(0.8^2 + 2 * 0.1^2)
+  const double far = std::sqrt(0.64 + 0.02);
+  EXPECT_DOUBLE_EQ(farthestDistanceToBox(g.bounds(), from), far);
+  EXPECT_EQ(rays.forView(g, from, 1.8).stride, static_cast<int>(std::floor(0.015 / (pitch * far))));
+  EXPECT_EQ(rays.forView(g, from, 0.5).stride, static_cast<int>(std::floor(0.015 / (pitch * 0.5))));
+  EXPECT_EQ(rays.forView(g, Vec3(0.1, 0.1, 0.1), 1.8).stride, 16);  // 0.17 m away at most: capped at max_stride
   EXPECT_DOUBLE_EQ(distanceToBox(g.bounds(), Vec3(0.5, 0.6, 0.1)), 0.5);
 }
 
