@@ -4,10 +4,12 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <thread>
 #include <unistd.h>
 
 #include "core/config.h"
 #include "core/error.h"
+#include "experiment/experiment.h"
 #include "metrics/metric.h"
 #include "planning/planner.h"
 #include "recon/plan_job.h"
@@ -150,6 +152,26 @@ int runReconstruct(Config config, const std::string& out) {
   return 0;
 }
 
+int runExperimentCommand(const std::string& file, const std::string& out, int jobs, bool quick) {
+  namespace ex = vantage::experiment;
+  const ex::ExperimentSpec spec = ex::loadExperiment(file);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int effective_jobs = jobs > 0 ? jobs : 1;
+  // Each run is single-threaded when several run at once, so the jobs share the cores instead of
+  // oversubscribing them (results do not depend on the thread count).
+  const int threads_per_run = effective_jobs > 1 ? std::max(1, static_cast<int>(cores) / effective_jobs) : 0;
+  const ex::RunFunction run = [threads_per_run](const Config& config, const std::filesystem::path& dir) {
+    Config c = config;
+    if (c.recon.threads == 0) c.recon.threads = threads_per_run;
+    vantage::recon::reconstructToFolder(c, dir);
+  };
+  const auto result = ex::runExperiment(spec, out, {effective_jobs, quick}, run, ex::stderrProgress());
+  ex::writeReport(out);
+  std::printf("%s: %zu runs (%zu resumed, %zu failed); wrote %s/runs.csv, summary.csv, report.html\n",
+              spec.name.c_str(), result.runs.size(), result.resumed, result.failed, out.c_str());
+  return result.failed > 0 ? 4 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -207,6 +229,21 @@ int main(int argc, char** argv) {
   rec_cmd->add_option("--threads", rec_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   rec_cmd->add_option("--out", rec_out, "Run folder (default: a new folder under runs/)");
 
+  // vantage experiment
+  std::string exp_file, exp_out;
+  int exp_jobs = 1;
+  bool exp_quick = false;
+  auto* exp_cmd = app.add_subcommand("experiment", "Run a sweep of reconstructions over configs and seeds");
+  exp_cmd->add_option("file", exp_file, "Experiment YAML (see experiments/)")->required()->check(CLI::ExistingFile);
+  exp_cmd->add_option("--out", exp_out, "Experiment folder (running again resumes)")->required();
+  exp_cmd->add_option("--jobs", exp_jobs, "Runs in parallel")->check(CLI::PositiveNumber);
+  exp_cmd->add_flag("--quick", exp_quick, "Scale the experiment down (fewer seeds, vertices and scans)");
+
+  // vantage report
+  std::string report_dir;
+  auto* report_cmd = app.add_subcommand("report", "Write DIR/report.html and plots from an experiment folder");
+  report_cmd->add_option("dir", report_dir, "Experiment folder")->required()->check(CLI::ExistingDirectory);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -215,6 +252,13 @@ int main(int argc, char** argv) {
   try {
     if (*config_cmd) {
       std::cout << vantage::configToYaml(config_opts.load());
+      return 0;
+    }
+    if (*exp_cmd) return runExperimentCommand(exp_file, exp_out, exp_jobs, exp_quick);
+    if (*report_cmd) {
+      vantage::experiment::writeResults(report_dir);
+      vantage::experiment::writeReport(report_dir);
+      std::printf("wrote %s/report.html and %s/plots/\n", report_dir.c_str(), report_dir.c_str());
       return 0;
     }
     if (*scan_cmd) return runScan(scan_opts, scan_object, scan_poses, scan_out);

@@ -261,4 +261,9 @@ RunSummary Reconstruction::run(const ProgressSink& progress) { return impl_->run
 const std::vector<IterationRecord>& Reconstruction::iterations() const { return impl_->records; }
 const Config& Reconstruction::config() const { return impl_->config; }
 
+RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir) {
+  Reconstruction recon(config, {run_dir, true});
+  return recon.run();
+}
+
 }  // namespace vantage::recon

@@ -94,4 +94,7 @@ class Reconstruction {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Runs one reconstruction of `config` into `run_dir` (the experiment runner's unit of work).
+RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir);
+
 }  // namespace vantage::recon

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# vantage scan and vantage plan write what they promise.
+set -euo pipefail
+source "$(dirname "$0")/lib.sh"
+V="$1"; out="$2"
+rm -rf "$out"; mkdir -p "$out"
+
+"$V" scan --object sphere --pose -1 0 0.6 0 0.1 0 --pose 1 0 0.6 0 0.1 3.14159 --out "$out/scan" > "$out/scan.txt"
+for f in scan.ply map.ot summary.json; do [ -s "$out/scan/$f" ] || fail "scan did not write $f"; done
+python3 - "$out/scan/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["scans"] == 2, s
+assert 0.0 < s["coverage"] <= 1.0, s
+assert s["voxels"]["occupied"] > 0 and s["voxels"]["free"] > 0, s
+assert s["points"] == sum(s["points_per_scan"]), s
+PY
+grep -q "surface coverage" "$out/scan.txt" || fail "scan printed no coverage"
+
+"$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" --vertices 300 --seed 3 --out "$out/plan" > "$out/plan.txt"
+python3 - "$out/plan/plan.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+assert p["status"] == "success", p["status"]
+assert len(p["vertices"]) == 301, len(p["vertices"])
+best = p["vertices"][p["best"]]
+assert abs(best["score"] - p["best_score"]) < 1e-9
+assert max(v["score"] for v in p["vertices"]) == p["best_score"]
+assert p["path"][0] == [-1.7, 0, 0, 0, 1.57, -1.57, 0, 0] and p["path"][-1] == p["best_state"]
+PY
+# Same seed, same plan.
+"$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" --vertices 300 --seed 3 --out "$out/plan2" > /dev/null
+cmp -s <(python3 -c "import json;p=json.load(open('$out/plan/plan.json'));print(p['best_state'],p['best_score'])") \
+       <(python3 -c "import json;p=json.load(open('$out/plan2/plan.json'));print(p['best_state'],p['best_score'])") \
+  || fail "the same seed gave another plan"
+expect_error 2 "joint 'arm_joint1'.*outside its limits" -- "$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 2 1.57 -1.57 0 0"
+expect_error 2 "got 2 values" -- "$V" plan --map "$out/scan/map.ot" --state "1 2"
+echo "cli_scan_plan: all checks passed"
