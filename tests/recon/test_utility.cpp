@@ -1,0 +1,145 @@
+// The utility g = p r d I (paper, equation 1) on a map worked out by hand.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "map/dense_grid.h"
+#include "recon/utility.h"
+
+namespace vantage::recon {
+namespace {
+
+using map::DenseGrid;
+using map::VoxelClass;
+
+double h(double p) { return -p * std::log(p) - (1 - p) * std::log(1 - p); }
+
+/// A 6 x 3 x 3 grid of 0.1 m cells; along the middle row y = z = 1 the cells are
+/// free, free, visible unknown, unknown, occupied, unknown. Everything else is free.
+std::shared_ptr<const DenseGrid> handGrid() {
+  auto g = std::make_shared<DenseGrid>();
+  g->origin = Vec3::Zero();
+  g->resolution = 0.1;
+  g->nx = 6;
+  g->ny = 3;
+  g->nz = 3;
+  g->cls.assign(g->size(), VoxelClass::kFree);
+  g->flags.assign(g->size(), map::kFlagInBox);
+  g->probability.assign(g->size(), 0.3f);
+  const VoxelClass row[6] = {VoxelClass::kFree,     VoxelClass::kFree,     VoxelClass::kUnknown,
+                             VoxelClass::kUnknown,  VoxelClass::kOccupied, VoxelClass::kUnknown};
+  const float p[6] = {0.3f, 0.3f, 0.5f, 0.5f, 0.9f, 0.5f};
+  for (int i = 0; i < 6; ++i) {
+    g->cls[g->index(i, 1, 1)] = row[i];
+    g->probability[g->index(i, 1, 1)] = p[i];
+  }
+  g->flags[g->index(2, 1, 1)] |= map::kFlagVisibleUnknown;
+  g->entropy.resize(g->size());
+  for (std::size_t c = 0; c < g->size(); ++c) g->entropy[c] = static_cast<float>(h(g->probability[c]));
+  return g;
+}
+
+SensorConfig oneRay() {
+  SensorConfig s;
+  s.width = 1;
+  s.height = 1;
+  return s;
+}
+
+/// The sensor 0.5 m before the grid, looking along +x through the middle row.
+const Pose kView = poseFromXyzRpy(-0.5, 0.15, 0.15, 0, 0, 0);
+
+TEST(Utility, FactorsByHand) {
+  UtilityConfig u;  // FIG, min overlap 0.5, d = 1
+  const UtilityEvaluator eval(handGrid(), oneRay(), u, 1.8);
+  const UtilityFactors f = eval.factors(kView, 0.0);
+  // The ray crosses cells 0..4 and stops at the occupied cell 4: unknown cells 2 and 3 (FIG = 2 ln 2),
+  // one visible unknown and one occupied cell (overlap 1 / (1 + 1)).
+  EXPECT_DOUBLE_EQ(f.overlap, 0.5);
+  EXPECT_DOUBLE_EQ(f.registration, 1.0);
+  EXPECT_DOUBLE_EQ(f.distance, 1.0);
+  EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);
+  EXPECT_NEAR(f.utility, 2 * std::log(2.0), 1e-6);
+  EXPECT_EQ(f.unknown_cells, 2);
+}
+
+TEST(Utility, RegistrationFactorCutsTheCascade) {
+  UtilityConfig u;
+  u.min_overlap = 0.6;  // 0.5 < 0.6: r = 0, so g = 0 whatever I is
+  const UtilityEvaluator eval(handGrid(), oneRay(), u, 1.8);
+  const UtilityFactors f = eval.factors(kView, 0.0);
+  EXPECT_DOUBLE_EQ(f.registration, 0.0);
+  EXPECT_DOUBLE_EQ(f.utility, 0.0);
+  EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);  // still reported
+}
+
+TEST(Utility, DistanceFactors) {
+  UtilityConfig u;
+  EXPECT_DOUBLE_EQ(distanceFactor(u, 7.0), 1.0);
+  u.distance = "inverse";
+  u.distance_lambda = 2.0;
+  EXPECT_DOUBLE_EQ(distanceFactor(u, 1.5), 0.25);
+  u.distance = "exp";
+  EXPECT_DOUBLE_EQ(distanceFactor(u, 1.5), std::exp(-3.0));
+  u.distance = "far";
+  EXPECT_THROW(distanceFactor(u, 1.0), Error);
+
+  u.distance = "inverse";
+  const UtilityEvaluator eval(handGrid(), oneRay(), u, 1.8);
+  EXPECT_NEAR(eval.factors(kView, 1.5).utility, 0.25 * 2 * std::log(2.0), 1e-6);
+}
+
+TEST(Utility, MetricsByHand) {
+  UtilityConfig u;
+  u.metric = "vuv";
+  EXPECT_NEAR(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).factors(kView, 0).utility, 1.0, 1e-12);
+  u.metric = "sig";  // every touched cell: 2 H(0.3) + 2 H(0.5) + H(0.9)
+  EXPECT_NEAR(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).factors(kView, 0).utility,
+              2 * h(0.3) + 2 * std::log(2.0) + h(0.9), 1e-5);
+  u.metric = "rsv";  // the cell behind the occupied one is unknown
+  EXPECT_NEAR(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).factors(kView, 0).utility, 1.0, 1e-12);
+  u.metric = "nope";
+  EXPECT_THROW(UtilityEvaluator(handGrid(), oneRay(), u, 1.8), Error);
+}
+
+TEST(Utility, MaxRangeStopsTheRay) {
+  UtilityConfig u;
+  // From x = -0.5 a range of 0.75 ends inside cell 2: only one unknown cell is touched, and no
+  // occupied one, so the overlap is 0 and the view cannot be registered.
+  const UtilityEvaluator eval(handGrid(), oneRay(), u, 0.75);
+  const UtilityFactors f = eval.factors(kView, 0.0);
+  EXPECT_EQ(f.unknown_cells, 1);
+  EXPECT_DOUBLE_EQ(f.overlap, 0.0);
+  EXPECT_DOUBLE_EQ(f.utility, 0.0);
+}
+
+TEST(Utility, BatchEqualsSingleAndIgnoresThreadCount) {
+  UtilityConfig u;
+  SensorConfig s;  // the full 176 x 144 sensor
+  const UtilityEvaluator eval(handGrid(), s, u, 1.8);
+  std::vector<Pose> poses;
+  std::vector<double> dummy(1, 0.0);
+  for (int i = 0; i < 40; ++i)
+    poses.push_back(poseFromXyzRpy(-0.6 + 0.01 * i, 0.1 + 0.002 * i, 0.12, 0, 0.05 * (i % 5) - 0.1, 0.02 * (i % 7)));
+  std::vector<VertexQuery> queries;
+  for (const auto& p : poses) queries.push_back({dummy.data(), p, 0.0});
+  std::vector<double> a(queries.size()), b(queries.size());
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    eval.evaluate(queries, a);
+  }
+  eval.evaluate(queries, b);
+  int positive = 0;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    positive += a[i] > 0;
+    EXPECT_EQ(a[i], b[i]) << i;
+    EXPECT_DOUBLE_EQ(a[i], eval.factors(poses[i], 0.0).utility) << i;
+  }
+  EXPECT_GT(positive, 10);  // the comparison is not between zeros
+}
+
+}  // namespace
+}  // namespace vantage::recon
