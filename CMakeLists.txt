@@ -40,7 +40,7 @@ target_compile_options(vantage_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-
 
 # One library per module; dependencies point one way:
 # core <- map <- sensor <- sim <- eval <- robot <- metrics <- planning <- registration <- recon <- experiment.
-set(VANTAGE_MODULES core map sensor sim eval robot metrics planning registration recon experiment)
+set(VANTAGE_MODULES core map sensor sim eval robot metrics planning registration recon experiment view)
 foreach(module IN LISTS VANTAGE_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})

@@ -1,0 +1,398 @@
+// The run server and the static export: a temporary run folder and a temporary fake viewer
+// dist/ served on a free loopback port, fetched with a raw socket client (so that request paths
+// such as /run/../x reach the server unchanged).
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <future>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "view/view.h"
+
+namespace fs = std::filesystem;
+using vantage::Error;
+using namespace vantage::view;
+
+namespace {
+
+void writeFile(const fs::path& p, const std::string& content) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << content;
+}
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Binary content with NUL bytes and high bytes, as a grid would have.
+const std::string kGrid = std::string("VGRD\x01\x00\x00\x00", 8) + std::string("\x00\xff\x02\x0a\x0d\x00", 6);
+const std::string kSecret = "SECRET-OUTSIDE-THE-ROOTS";
+
+/// A temporary folder with `run/` (a minimal run folder), `dist/` (a fake built viewer) and a
+/// secret file beside them that must never be served.
+struct Fixture {
+  fs::path root, run, dist;
+  Fixture() {
+    root = fs::temp_directory_path() / ("vantage-view-test-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root);
+    run = root / "run";
+    dist = root / "dist";
+    writeFile(dist / "index.html", "<!doctype html><title>viewer</title>");
+    writeFile(dist / "assets" / "index-abc.js", "console.log('viewer');");
+    writeFile(dist / "assets" / "index-abc.css", "body{margin:0}");
+    writeFile(dist / "icon.svg", "<svg xmlns='http://www.w3.org/2000/svg'/>");
+    writeFile(run / "run.json", R"({"format":"vantage-run","version":1,"state":"finished"})");
+    writeFile(run / "robot.json", R"({"name":"r","links":[]})");
+    writeFile(run / "object.ply", "ply\nformat binary_little_endian 1.0\nend_header\n");
+    writeFile(run / "scans" / "001" / "grid.vgrd", kGrid);
+    writeFile(run / "scans" / "002" / "tree.vtre", "VTRE");
+    writeFile(root / "secret.txt", kSecret);
+  }
+  ~Fixture() {
+    std::error_code ec;
+    fs::remove_all(root, ec);
+  }
+};
+
+struct Response {
+  int status = 0;
+  std::string headers;  // lower-cased header block
+  std::string body;
+  std::string header(const std::string& name) const {
+    const std::string key = "\r\n" + name + ":";
+    auto at = headers.find(key);
+    if (at == std::string::npos) return "";
+    auto start = headers.find_first_not_of(' ', at + key.size());
+    return headers.substr(start, headers.find("\r\n", start) - start);
+  }
+};
+
+int connectLoopback(int port) {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{5, 0};  // every read and write is bounded
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// One HTTP/1.1 request with `Connection: close`; the target is sent byte for byte.
+Response fetch(int port, const std::string& target, const std::string& method = "GET") {
+  Response r;
+  int fd = connectLoopback(port);
+  if (fd < 0) return r;
+  const std::string req = method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  ::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
+  std::string raw;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof(buf), 0)) > 0;) raw.append(buf, static_cast<size_t>(n));
+  ::close(fd);
+  auto end = raw.find("\r\n\r\n");
+  if (raw.rfind("HTTP/1.1 ", 0) != 0 || end == std::string::npos) return r;
+  r.status = std::stoi(raw.substr(9, 3));
+  r.headers = raw.substr(raw.find("\r\n"), end - raw.find("\r\n") + 2);
+  for (char& c : r.headers) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  r.body = raw.substr(end + 4);
+  return r;
+}
+
+/// A RunServer on a free port, running in a thread; stopped and joined at the end of the scope.
+struct Running {
+  RunServer server;
+  std::thread thread;
+  Running(const fs::path& run, const fs::path& dist) : server(run, dist, 0), thread([this] { server.run(); }) {}
+  ~Running() {
+    server.stop();
+    thread.join();
+  }
+  int port() const { return server.port(); }
+};
+
+/// A port that was free a moment ago (bound to 0 and released).
+int freePort() {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  socklen_t len = sizeof(addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no vantage::Error)";
+}
+
+}  // namespace
+
+TEST(ViewMime, TypesByExtension) {
+  EXPECT_EQ(mimeType("index.html"), "text/html; charset=utf-8");
+  EXPECT_EQ(mimeType("a/b/index-abc.js"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(mimeType("x.CSS"), "text/css; charset=utf-8");
+  EXPECT_EQ(mimeType("run.json"), "application/json; charset=utf-8");
+  EXPECT_EQ(mimeType("i.svg"), "image/svg+xml");
+  for (const char* f : {"cloud.ply", "grid.vgrd", "tree.vtre", "map.ot", "map.bt", "noext"})
+    EXPECT_EQ(mimeType(f), "application/octet-stream") << f;
+}
+
+TEST(ViewServer, ServesTheViewerAtRootAndTheRunAtRun) {
+  Fixture fx;
+  Running s(fx.run, fx.dist);
+  EXPECT_EQ(s.server.url(), "http://127.0.0.1:" + std::to_string(s.port()) + "/");
+
+  Response index = fetch(s.port(), "/");
+  EXPECT_EQ(index.status, 200);
+  EXPECT_EQ(index.body, readFile(fx.dist / "index.html"));
+  EXPECT_EQ(index.header("content-type"), "text/html; charset=utf-8");
+  EXPECT_EQ(index.header("cache-control"), "no-cache");
+  EXPECT_EQ(fetch(s.port(), "/index.html?run=run/&scan=2").body, index.body) << "the query is not part of the path";
+
+  struct Case { std::string target, type; fs::path file; };
+  for (const Case& c : {Case{"/assets/index-abc.js", "text/javascript; charset=utf-8", fx.dist / "assets/index-abc.js"},
+                        Case{"/assets/index-abc.css", "text/css; charset=utf-8", fx.dist / "assets/index-abc.css"},
+                        Case{"/icon.svg", "image/svg+xml", fx.dist / "icon.svg"},
+                        Case{"/run/run.json", "application/json; charset=utf-8", fx.run / "run.json"},
+                        Case{"/run/robot.json", "application/json; charset=utf-8", fx.run / "robot.json"},
+                        Case{"/run/object.ply", "application/octet-stream", fx.run / "object.ply"},
+                        Case{"/run/scans/001/grid.vgrd", "application/octet-stream", fx.run / "scans/001/grid.vgrd"},
+                        Case{"/run/scans/002/tree.vtre", "application/octet-stream", fx.run / "scans/002/tree.vtre"},
+                        Case{"/run/scans/%30%30%31/grid.vgrd", "application/octet-stream", fx.run / "scans/001/grid.vgrd"}}) {
+    Response r = fetch(s.port(), c.target);
+    EXPECT_EQ(r.status, 200) << c.target;
+    EXPECT_EQ(r.header("content-type"), c.type) << c.target;
+    EXPECT_EQ(r.body, readFile(c.file)) << c.target;
+  }
+  EXPECT_EQ(fetch(s.port(), "/run/scans/001/grid.vgrd").body, kGrid) << "binary bytes unchanged";
+
+  Response head = fetch(s.port(), "/run/scans/001/grid.vgrd", "HEAD");
+  EXPECT_EQ(head.status, 200);
+  EXPECT_EQ(head.header("content-length"), std::to_string(kGrid.size()));
+  EXPECT_EQ(head.body, "");
+
+  Response redirect = fetch(s.port(), "/run");
+  EXPECT_EQ(redirect.status, 301);
+  EXPECT_EQ(redirect.header("location"), "/run/");
+}
+
+TEST(ViewServer, MissingFilesAre404) {
+  Fixture fx;
+  Running s(fx.run, fx.dist);
+  for (const char* t : {"/run/scans/003/grid.vgrd", "/nothing.html", "/run/", "/assets/", "/run/scans/001/grid.vgrd/x",
+                        "/run/%252e%252e/secret.txt"})
+    EXPECT_EQ(fetch(s.port(), t).status, 404) << t;
+  // The run folder is only at /run/: the dist root has no run.json of its own.
+  EXPECT_EQ(fetch(s.port(), "/run.json").status, 404);
+  // A directory with an index.html serves it.
+  writeFile(fx.run / "scans" / "index.html", "scans index");
+  EXPECT_EQ(fetch(s.port(), "/run/scans/").body, "scans index");
+}
+
+TEST(ViewServer, NoPathLeavesItsRoot) {
+  Fixture fx;
+  fs::create_directory_symlink(fx.root, fx.run / "link-out");  // a link inside the run pointing outside
+  Running s(fx.run, fx.dist);
+  for (const char* t : {"/run/../../etc/passwd", "/run/../secret.txt", "/../secret.txt", "/run/%2e%2e/secret.txt",
+                        "/run/%2E%2E/%2E%2E/etc/passwd", "/run/..%2fsecret.txt", "/run/..%2F..%2Fetc%2Fpasswd",
+                        "/%2e%2e/secret.txt", "/assets/../../secret.txt", "/run/scans/../../secret.txt",
+                        "/run/link-out/secret.txt", "/run/%00/x", "/..", "/run/.."}) {
+    Response r = fetch(s.port(), t);
+    EXPECT_TRUE(r.status == 403 || r.status == 400) << t << " -> " << r.status;
+    EXPECT_EQ(r.body.find(kSecret), std::string::npos) << t;
+    EXPECT_EQ(r.body.find("root:"), std::string::npos) << t;
+  }
+  // `..` is refused even where it would stay inside the root: no normalisation games.
+  EXPECT_EQ(fetch(s.port(), "/run/scans/../run.json").status, 403);
+  // `.` segments and doubled slashes are harmless.
+  EXPECT_EQ(fetch(s.port(), "/run/./scans//001/grid.vgrd").body, kGrid);
+}
+
+TEST(ViewServer, ListensOnLoopbackOnly) {
+  Fixture fx;
+  Running s(fx.run, fx.dist);
+  // The listening socket is bound to 127.0.0.1: /proc/net/tcp lists it with local address
+  // 0100007F (127.0.0.1, little endian) and our port.
+  std::ifstream tcp("/proc/net/tcp");
+  std::string line;
+  char want[16];
+  std::snprintf(want, sizeof(want), ":%04X", s.port());
+  int listening = 0, loopback = 0;
+  while (std::getline(tcp, line)) {
+    std::istringstream ls(line);
+    std::string sl, local, remote, state;
+    ls >> sl >> local >> remote >> state;
+    if (state == "0A" && local.size() > 8 && local.substr(8) == want) {
+      ++listening;
+      if (local.substr(0, 8) == "0100007F") ++loopback;
+    }
+  }
+  EXPECT_EQ(listening, 1);
+  EXPECT_EQ(loopback, 1);
+}
+
+TEST(ViewServer, ErrorsNameTheProblem) {
+  Fixture fx;
+  fs::remove(fx.run / "run.json");
+  EXPECT_NE(errorOf([&] { RunServer(fx.run, fx.dist, 0); }).find("has no run.json"), std::string::npos);
+  writeFile(fx.run / "run.json", "{}");
+  fs::remove(fx.dist / "index.html");
+  const std::string no_viewer = errorOf([&] { RunServer(fx.run, fx.dist, 0); });
+  EXPECT_NE(no_viewer.find("viewer is not built"), std::string::npos) << no_viewer;
+  EXPECT_NE(no_viewer.find("npm run build"), std::string::npos) << no_viewer;
+  writeFile(fx.dist / "index.html", "x");
+  EXPECT_NE(errorOf([&] { RunServer(fx.run, fx.dist, 70000); }).find("port 70000 is out of range"), std::string::npos);
+  EXPECT_NE(errorOf([&] { RunServer(fx.run, fx.dist, -1); }).find("out of range"), std::string::npos);
+
+  // A port taken by another listener, and by another RunServer.
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof(addr);
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  const int taken = ntohs(addr.sin_port);
+  const std::string msg = errorOf([&] { RunServer(fx.run, fx.dist, taken); });
+  EXPECT_NE(msg.find("127.0.0.1:" + std::to_string(taken) + ": the port is taken"), std::string::npos) << msg;
+  ::close(fd);
+  Running first(fx.run, fx.dist);
+  EXPECT_NE(errorOf([&] { RunServer(fx.run, fx.dist, first.port()); }).find("the port is taken"), std::string::npos);
+}
+
+TEST(ViewServer, StopBeforeRunReturnsAtOnce) {
+  Fixture fx;
+  RunServer server(fx.run, fx.dist, 0);
+  server.stop();
+  auto done = std::async(std::launch::async, [&] { server.run(); });
+  EXPECT_EQ(done.wait_for(std::chrono::seconds(5)), std::future_status::ready);
+}
+
+TEST(ViewServer, ServeRunStopsOnSigtermAndRestoresHandlers) {
+  Fixture fx;
+  struct sigaction mine{}, before{}, after{};
+  mine.sa_handler = SIG_IGN;
+  sigemptyset(&mine.sa_mask);
+  sigaction(SIGTERM, &mine, &before);
+
+  const int port = freePort();
+  std::ostringstream log;
+  auto served = std::async(std::launch::async, [&] { serveRun(fx.run, fx.dist, port, log); });
+  int fd = -1;
+  for (int i = 0; i < 250 && fd < 0; ++i) {  // up to 5 s for the server to listen
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    fd = connectLoopback(port);
+  }
+  ASSERT_GE(fd, 0) << "serveRun did not listen on " << port;
+  ::close(fd);
+  EXPECT_EQ(fetch(port, "/run/run.json").body, readFile(fx.run / "run.json"));
+  ::kill(::getpid(), SIGTERM);  // handled by serveRun's handler (installed before it listens)
+  ASSERT_EQ(served.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "serveRun ignored SIGTERM";
+  served.get();
+  EXPECT_NE(log.str().find("http://127.0.0.1:" + std::to_string(port) + "/"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("Stopped."), std::string::npos);
+  EXPECT_LT(connectLoopback(port), 0) << "still listening after SIGTERM";
+
+  sigaction(SIGTERM, nullptr, &after);
+  EXPECT_EQ(after.sa_handler, SIG_IGN) << "the previous SIGTERM handler is back";
+  sigaction(SIGTERM, &before, nullptr);
+}
+
+TEST(ViewExport, CopiesTheViewerAndTheRunUnderRun) {
+  Fixture fx;
+  writeFile(fx.run / "scans" / "001" / "points.ply.tmp.123.0", "half written");
+  const fs::path out = fx.root / "exports" / "site";
+  exportView(fx.run, fx.dist, out);
+  for (const char* f : {"index.html", "assets/index-abc.js", "assets/index-abc.css", "icon.svg"})
+    EXPECT_EQ(readFile(out / f), readFile(fx.dist / f)) << f;
+  for (const char* f : {"run.json", "robot.json", "object.ply", "scans/001/grid.vgrd", "scans/002/tree.vtre"})
+    EXPECT_EQ(readFile(out / "run" / f), readFile(fx.run / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "run" / "scans" / "001" / "points.ply.tmp.123.0")) << "writer temp files are skipped";
+  // Only the export in its parent: no temporary folder left over.
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(out.parent_path())) ++entries;
+  EXPECT_EQ(entries, 1);
+
+  // The export is served as a viewer + run by any static server, ours included.
+  Running s(out / "run", out);
+  EXPECT_EQ(fetch(s.port(), "/run/scans/001/grid.vgrd").body, kGrid);
+}
+
+TEST(ViewExport, ReplacesAnEarlierExportOnly) {
+  Fixture fx;
+  const fs::path out = fx.root / "site";
+  exportView(fx.run, fx.dist, out);
+  writeFile(out / "stale.txt", "from before");
+  writeFile(fx.run / "scans" / "002" / "grid.vgrd", "new scan");
+  exportView(fx.run, fx.dist, out);
+  EXPECT_FALSE(fs::exists(out / "stale.txt")) << "the earlier export is replaced, not merged";
+  EXPECT_EQ(readFile(out / "run" / "scans" / "002" / "grid.vgrd"), "new scan");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(fx.root)) ++entries;
+  EXPECT_EQ(entries, 4) << "run, dist, secret.txt, site: no temporary folder left";
+
+  // An empty folder is filled; a folder with other content is refused and left alone.
+  fs::create_directory(fx.root / "empty");
+  exportView(fx.run, fx.dist, fx.root / "empty");
+  EXPECT_TRUE(fs::exists(fx.root / "empty" / "run" / "run.json"));
+  writeFile(fx.root / "mine" / "notes.txt", "keep");
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.root / "mine"); }).find("is not an earlier export"),
+            std::string::npos);
+  EXPECT_EQ(readFile(fx.root / "mine" / "notes.txt"), "keep");
+}
+
+TEST(ViewExport, Errors) {
+  Fixture fx;
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.run / "site"); }).find("inside the run folder"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.dist / "site"); }).find("inside the run folder"),
+            std::string::npos);
+  fs::remove(fx.dist / "index.html");
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.root / "a"); }).find("npm run build"), std::string::npos);
+  writeFile(fx.dist / "index.html", "x");
+  fs::remove(fx.run / "run.json");
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.root / "b"); }).find("has no run.json"), std::string::npos);
+  EXPECT_FALSE(fs::exists(fx.root / "a"));
+  EXPECT_FALSE(fs::exists(fx.root / "b"));
+}
+
+TEST(ViewDist, EnvironmentOverridesTheBuiltInFolder) {
+  const char* old = std::getenv("VANTAGE_VIEWER_DIR");
+  const std::string saved = old ? old : "";
+  ::unsetenv("VANTAGE_VIEWER_DIR");
+  EXPECT_EQ(viewerDist(), fs::path(VANTAGE_SOURCE_DIR) / "viewer" / "dist");
+  ::setenv("VANTAGE_VIEWER_DIR", "/somewhere/dist", 1);
+  EXPECT_EQ(viewerDist(), fs::path("/somewhere/dist"));
+  if (old) ::setenv("VANTAGE_VIEWER_DIR", saved.c_str(), 1);
+  else ::unsetenv("VANTAGE_VIEWER_DIR");
+}
