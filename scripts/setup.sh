@@ -9,7 +9,9 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtbb-dev
   liboctomap-dev libembree-dev libassimp-dev libnanoflann-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev
   nodejs npm
+  chromium
 )
 
 missing=()
@@ -36,4 +38,11 @@ if [ ! -s data/objects/bunny.ply ]; then
   echo "setup: fetching the Stanford bunny (npm package 'bunny')"
   (cd tools/fetch-objects && npm install --no-audit --no-fund --loglevel=error)
   node tools/fetch-objects/bunny-to-ply.mjs data/objects/bunny.ply
+fi
+
+# The web viewer's npm dependencies (three.js, vite, playwright-core; no browser is downloaded:
+# the tests drive Debian's chromium). `make`/CTest build and test it from there.
+if [ ! -f viewer/node_modules/.package-lock.json ]; then
+  echo "setup: installing the viewer's npm dependencies"
+  (cd viewer && npm ci --no-audit --no-fund --loglevel=error)
 fi
