@@ -5,7 +5,7 @@ BUILD_DIR ?= build
 JOBS ?= 2
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: all setup configure build demo test bench clean format
+.PHONY: all setup configure build viewer demo test bench clean format
 
 all: build
 
@@ -17,6 +17,13 @@ configure: setup
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
+	@$(MAKE) --no-print-directory viewer
+
+# The browser viewer (three.js, bundled by vite) that `vantage view` serves.
+VIEWER_SOURCES := $(wildcard viewer/src/*) viewer/index.html viewer/package-lock.json viewer/vite.config.js
+viewer: viewer/dist/index.html
+viewer/dist/index.html: $(VIEWER_SOURCES)
+	@cd viewer && { [ -d node_modules ] || npm ci --no-audit --no-fund --loglevel=error; } && npm run --silent build > /dev/null
 
 demo: build
 	@bash scripts/demo.sh $(BUILD_DIR)

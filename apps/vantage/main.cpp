@@ -15,6 +15,7 @@
 #include "recon/plan_job.h"
 #include "recon/reconstruction.h"
 #include "recon/scan_job.h"
+#include "view/view.h"
 
 namespace {
 
@@ -244,6 +245,18 @@ int main(int argc, char** argv) {
   auto* report_cmd = app.add_subcommand("report", "Write DIR/report.html and plots from an experiment folder");
   report_cmd->add_option("dir", report_dir, "Experiment folder")->required()->check(CLI::ExistingDirectory);
 
+  // vantage view / export-view
+  std::string view_run, view_viewer, export_out;
+  int view_port = 8080;
+  auto* view_cmd = app.add_subcommand("view", "Serve the 3-D viewer and a run on 127.0.0.1 (Ctrl-C stops it)");
+  view_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
+  view_cmd->add_option("--port", view_port, "Port (0: any free port)")->check(CLI::Range(0, 65535));
+  view_cmd->add_option("--viewer", view_viewer, "Built viewer folder (default: viewer/dist)");
+  auto* export_cmd = app.add_subcommand("export-view", "Write a static copy of the viewer and a run");
+  export_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
+  export_cmd->add_option("out", export_out, "Output folder")->required();
+  export_cmd->add_option("--viewer", view_viewer, "Built viewer folder (default: viewer/dist)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -252,6 +265,17 @@ int main(int argc, char** argv) {
   try {
     if (*config_cmd) {
       std::cout << vantage::configToYaml(config_opts.load());
+      return 0;
+    }
+    if (*view_cmd) {
+      vantage::view::serveRun(view_run, view_viewer.empty() ? vantage::view::viewerDist() : std::filesystem::path(view_viewer), view_port,
+                              std::cout);
+      return 0;
+    }
+    if (*export_cmd) {
+      vantage::view::exportView(view_run, view_viewer.empty() ? vantage::view::viewerDist() : std::filesystem::path(view_viewer), export_out);
+      std::printf("wrote %s (serve it with any static file server, e.g. python3 -m http.server -d %s)\n",
+                  export_out.c_str(), export_out.c_str());
       return 0;
     }
     if (*exp_cmd) return runExperimentCommand(exp_file, exp_out, exp_jobs, exp_quick);
