@@ -1,6 +1,8 @@
 #include "metrics/trace.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/error.h"
@@ -27,11 +29,7 @@ void checkGrid(const map::DenseGrid& grid, double max_range) {
   }
 }
 
-}  // namespace
-
-ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
-                TraceScratch& scratch) {
-  checkGrid(grid, max_range);
+std::uint32_t nextGeneration(const map::DenseGrid& grid, TraceScratch& scratch) {
   if (scratch.marks.size() != grid.size()) {
     scratch.marks.assign(grid.size(), 0);
     scratch.generation = 0;
@@ -40,7 +38,15 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
     std::fill(scratch.marks.begin(), scratch.marks.end(), 0u);
     scratch.generation = 1;
   }
-  const std::uint32_t gen = scratch.generation;
+  return scratch.generation;
+}
+
+}  // namespace
+
+ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                     TraceScratch& scratch) {
+  checkGrid(grid, max_range);
+  const std::uint32_t gen = nextGeneration(grid, scratch);
   std::uint32_t* marks = scratch.marks.data();
   const map::VoxelClass* cls = grid.cls.data();
   const std::uint8_t* flags = grid.flags.data();
@@ -89,6 +95,136 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
     if (w.end == detail::WalkEnd::kStopped && w.next_cell >= 0 &&
         cls[static_cast<std::size_t>(w.next_cell)] == map::VoxelClass::kUnknown) {
       ++rsv;
+    }
+  }
+  s.fig = fig;
+  s.sig = sig;
+  s.occlusion_aware = oa;
+  s.unobserved_voxel = uv;
+  s.vuv = vuv;
+  s.rsv = rsv;
+  s.occupied = occupied;
+  s.unknown = unknown;
+  s.touched = touched;
+  s.rays_in_grid = in_grid;
+  s.steps = steps;
+  return s;
+}
+
+ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                TraceScratch& scratch) {
+  checkGrid(grid, max_range);
+  // A hand-made set without its image layout: no culling possible.
+  if (rays.cols * rays.rows != rays.count || rays.tan_h.size() != static_cast<std::size_t>(rays.cols) ||
+      rays.tan_v.size() != static_cast<std::size_t>(rays.rows)) {
+    return tracePlain(grid, sensor_pose, rays, max_range, scratch);
+  }
+  ViewStats s;
+  s.rays = rays.count;
+  const PixelRect rect = raysReaching(rays, sensor_pose, grid.bounds(), max_range);
+  if (rect.empty() || grid.size() == 0) return s;
+  const std::uint32_t gen = nextGeneration(grid, scratch);
+  std::uint32_t* marks = scratch.marks.data();
+  const map::VoxelClass* cls = grid.cls.data();
+  const std::uint8_t* flags = grid.flags.data();
+  const float* prob = grid.probability.data();
+  const float* ent = grid.entropy.data();
+
+  const Eigen::Matrix3d rot = sensor_pose.linear();
+  const Vec3 origin = sensor_pose.translation();
+  const double inv_res = 1.0 / grid.resolution;
+  const int n[3] = {grid.nx, grid.ny, grid.nz};
+  const std::int64_t stride[3] = {1, grid.nx, static_cast<std::int64_t>(grid.nx) * grid.ny};
+  double p[3];
+  for (int a = 0; a < 3; ++a) p[a] = (origin[a] - grid.origin[a]) * inv_res;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+
+  double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
+  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0;
+  for (int row = rect.row_begin; row < rect.row_end; ++row) {
+    const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
+    for (int col = rect.col_begin; col < rect.col_end; ++col, dir += 3) {
+      const Vec3 dw = rot * Vec3(dir[0], dir[1], dir[2]);
+      // The same arithmetic as detail::walkRay, so the same cells in the same order.
+      double d[3];
+      for (int a = 0; a < 3; ++a) d[a] = dw[a] * inv_res;
+      double t0 = 0.0, t1 = max_range;
+      bool miss = false;
+      for (int a = 0; a < 3; ++a) {
+        if (d[a] == 0.0) {
+          if (p[a] < 0.0 || p[a] >= n[a]) miss = true;
+          continue;
+        }
+        const double inv = 1.0 / d[a];
+        double ta = -p[a] * inv, tb = (n[a] - p[a]) * inv;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      if (miss || !(t0 < t1)) continue;
+      int c[3], step[3];
+      double t_max[3], t_delta[3];
+      std::int64_t dcell[3];
+      for (int a = 0; a < 3; ++a) {
+        int ca = static_cast<int>(std::floor(p[a] + t0 * d[a]));
+        ca = std::min(std::max(ca, 0), n[a] - 1);
+        c[a] = ca;
+        if (d[a] > 0.0) {
+          step[a] = 1;
+          t_max[a] = (ca + 1 - p[a]) / d[a];
+          t_delta[a] = 1.0 / d[a];
+        } else if (d[a] < 0.0) {
+          step[a] = -1;
+          t_max[a] = (ca - p[a]) / d[a];
+          t_delta[a] = -1.0 / d[a];
+        } else {
+          step[a] = 0;
+          t_max[a] = kInf;
+          t_delta[a] = kInf;
+        }
+        dcell[a] = step[a] * stride[a];
+      }
+      // Cells left before the ray leaves the grid along each axis (steps, not cells).
+      int left[3];
+      for (int a = 0; a < 3; ++a) left[a] = step[a] > 0 ? n[a] - 1 - c[a] : step[a] < 0 ? c[a] : 1 << 30;
+      std::int64_t cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
+      double visibility = 1.0;
+      std::int64_t ray_steps = 0;
+      for (;;) {
+        const int a01 = t_max[0] < t_max[1] ? 0 : 1;
+        const int a = t_max[a01] < t_max[2] ? a01 : 2;
+        const std::size_t ci = static_cast<std::size_t>(cell);
+        ++ray_steps;
+        const map::VoxelClass k = cls[ci];
+        const double h = ent[ci];
+        sig += h;
+        const bool unk = k == map::VoxelClass::kUnknown;
+        const double vis_unk = unk ? visibility : 0.0;
+        oa += vis_unk * h;
+        uv += vis_unk;
+        const bool fresh = marks[ci] != gen;
+        marks[ci] = gen;
+        touched += fresh;
+        const bool fresh_unk = fresh & unk;
+        fig += fresh_unk ? h : 0.0;
+        unknown += fresh_unk;
+        vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
+        if (k == map::VoxelClass::kOccupied) {
+          occupied += fresh;
+          if (step[a] != 0 && left[a] > 0 &&
+              cls[static_cast<std::size_t>(cell + dcell[a])] == map::VoxelClass::kUnknown) {
+            ++rsv;
+          }
+          break;
+        }
+        visibility *= 1.0 - prob[ci];
+        if (t_max[a] >= max_range) break;
+        if (--left[a] < 0) break;
+        cell += dcell[a];
+        t_max[a] += t_delta[a];
+      }
+      steps += ray_steps;
+      ++in_grid;
     }
   }
   s.fig = fig;

@@ -62,8 +62,16 @@ struct TraceScratch {
 /// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.
 /// `max_range` in metres (MapConfig::max_range, 1.8 by default). Throws vantage::Error when the
 /// grid's arrays do not match its dimensions or max_range is not positive.
+/// Fast path: only the rays inside raysReaching() are walked (a view whose frustum misses the
+/// grid costs no walk at all) and the cell visitor is branch-free; the result equals
+/// tracePlain() field for field (same cells in the same order, same floating-point sums).
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                 TraceScratch& scratch);
+
+/// The plain reference evaluation, kept for checking trace(): every ray of `rays` is walked with
+/// detail::walkRay and a branching visitor. Same contract and result as trace().
+ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                     TraceScratch& scratch);
 
 /// Which rays of a ViewRays to trace.
 enum class RayChoice : std::uint8_t {

@@ -63,6 +63,10 @@ ViewRays::ViewRays(const SensorConfig& sensor, double max_spacing_voxels, int ma
       }
     }
     set.spacing_per_metre = s * std::max(pitch_h, pitch_v);
+    set.cols = static_cast<int>(cols.size());
+    set.rows = static_cast<int>(rows.size());
+    for (int col : cols) set.tan_h.push_back(tangentAt(col, sensor.width, th));
+    for (int row : rows) set.tan_v.push_back(tangentAt(row, sensor.height, tv));
     sets_.push_back(std::move(set));
   }
 }
@@ -89,6 +93,58 @@ const RaySet& ViewRays::adaptive(double distance, double resolution) const {
 
 const RaySet& ViewRays::forView(const map::DenseGrid& grid, const Vec3& sensor_origin, double max_range) const {
   return adaptive(std::min(farthestDistanceToBox(grid.bounds(), sensor_origin), max_range), grid.resolution);
+}
+
+PixelRect raysReaching(const RaySet& rays, const Pose& sensor_pose, const Aabb& box, double max_range) {
+  PixelRect all{0, rays.cols, 0, rays.rows};
+  if (distanceToBox(box, sensor_pose.translation()) >= max_range) return {};
+  // Corners in the sensor frame; every ray point has x > 0 (directions have x > 0).
+  const Eigen::Matrix3d rt = sensor_pose.linear().transpose();
+  const Vec3 o = sensor_pose.translation();
+  // Below this depth (metres) a corner's tangent is ill-conditioned: use the whole image.
+  constexpr double kMinDepth = 1e-3;
+  constexpr double kPad = 1e-6;  // tangent padding against rounding in the walk
+  double a_lo = 1e300, a_hi = -1e300, b_lo = 1e300, b_hi = -1e300;
+  int in_front = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 w((c & 1) ? box.max.x() : box.min.x(), (c & 2) ? box.max.y() : box.min.y(),
+                 (c & 4) ? box.max.z() : box.min.z());
+    const Vec3 q = rt * (w - o);
+    if (q.x() < kMinDepth) continue;
+    ++in_front;
+    const double a = q.y() / q.x(), b = q.z() / q.x();
+    a_lo = std::min(a_lo, a);
+    a_hi = std::max(a_hi, a);
+    b_lo = std::min(b_lo, b);
+    b_hi = std::max(b_hi, b);
+  }
+  if (in_front == 0) {
+    // The whole box lies at depth < kMinDepth: behind the sensor, unless it straddles the plane.
+    bool any_positive = false;
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 w((c & 1) ? box.max.x() : box.min.x(), (c & 2) ? box.max.y() : box.min.y(),
+                   (c & 4) ? box.max.z() : box.min.z());
+      if ((rt * (w - o)).x() > 0.0) any_positive = true;
+    }
+    return any_positive ? all : PixelRect{};
+  }
+  if (in_front < 8) return all;
+  a_lo -= kPad * (1.0 + std::abs(a_lo));
+  a_hi += kPad * (1.0 + std::abs(a_hi));
+  b_lo -= kPad * (1.0 + std::abs(b_lo));
+  b_hi += kPad * (1.0 + std::abs(b_hi));
+  PixelRect r;
+  // tan_h and tan_v decrease with the index.
+  r.col_begin = 0;
+  while (r.col_begin < rays.cols && rays.tan_h[static_cast<std::size_t>(r.col_begin)] > a_hi) ++r.col_begin;
+  r.col_end = rays.cols;
+  while (r.col_end > r.col_begin && rays.tan_h[static_cast<std::size_t>(r.col_end - 1)] < a_lo) --r.col_end;
+  r.row_begin = 0;
+  while (r.row_begin < rays.rows && rays.tan_v[static_cast<std::size_t>(r.row_begin)] > b_hi) ++r.row_begin;
+  r.row_end = rays.rows;
+  while (r.row_end > r.row_begin && rays.tan_v[static_cast<std::size_t>(r.row_end - 1)] < b_lo) --r.row_end;
+  if (r.empty()) return {};
+  return r;
 }
 
 double farthestDistanceToBox(const Aabb& box, const Vec3& p) {

@@ -19,6 +19,12 @@ struct RaySet {
   /// Largest lateral distance between neighbouring rays of this set per metre of range
   /// (metres per metre), reached at the image centre.
   double spacing_per_metre = 0.0;
+  /// The set is a cols x rows image, ray index = row * cols + col. tan_h[col] = y / x and
+  /// tan_v[row] = z / x of the (unnormalised) sensor-frame direction, both decreasing with the
+  /// index, so the rays that can reach a region seen under a tangent rectangle form a
+  /// sub-rectangle of the image (used to skip rays that cannot enter the grid).
+  int cols = 0, rows = 0;
+  std::vector<double> tan_h, tan_v;
 };
 
 /// The ray sets of one sensor: the full set (stride 1) and subsets at strides 2, 3, ...
@@ -61,7 +67,19 @@ double distanceToBox(const Aabb& box, const Vec3& p);
 /// Distance from `p` to the farthest point of `box`, metres.
 double farthestDistanceToBox(const Aabb& box, const Vec3& p);
 
-/// Distance from `p` to the farthest point of `box`, metres.
-double farthestDistanceToBox(const Aabb& box, const Vec3& p);
+/// Half-open column and row ranges of a RaySet image.
+struct PixelRect {
+  int col_begin = 0, col_end = 0, row_begin = 0, row_end = 0;
+  [[nodiscard]] bool empty() const { return col_begin >= col_end || row_begin >= row_end; }
+  [[nodiscard]] long long count() const {
+    return empty() ? 0 : static_cast<long long>(col_end - col_begin) * (row_end - row_begin);
+  }
+};
+
+/// The rays of `rays` that can enter `box` within `max_range` from a sensor at `sensor_pose`
+/// lie in the returned rectangle (a conservative bound: the box corners projected on the sensor's
+/// tangent plane, padded; the whole image when the sensor is beside or inside the box; an empty
+/// rectangle when the box lies behind the sensor, beyond max_range, or outside the field of view).
+PixelRect raysReaching(const RaySet& rays, const Pose& sensor_pose, const Aabb& box, double max_range);
 
 }  // namespace vantage::metrics

@@ -174,5 +174,66 @@ TEST(TraceProperty, TraceEqualsSetBasedEvaluationAndFigAtMostSig) {
   }
 }
 
+// The fast path (pixel-rectangle culling, branch-free visitor) must give exactly what the plain
+// reference gives, for views from everywhere: inside the grid, beside it, far away, looking away.
+TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
+  Rng rng(1234);
+  const map::DenseGrid g = randomGrid(rng, 0.4, 0.02);
+  SensorConfig s;
+  s.width = 40;
+  s.height = 30;
+  const ViewRays rays(s);
+  TraceScratch a, b;
+  const Vec3 centre = g.bounds().center();
+  int culled = 0, traced = 0;
+  for (int view = 0; view < 200; ++view) {
+    const Vec3 o = centre + rng.uniform(0.0, 2.5) * randomUnit(rng);
+    const Vec3 to = (view % 3 == 0 ? randomUnit(rng) : Vec3(centre + 0.2 * randomUnit(rng) - o));
+    const double yaw = std::atan2(to.y(), to.x()), pitch = -std::atan2(to.z(), std::hypot(to.x(), to.y()));
+    const Pose pose = poseFromXyzRpy(o.x(), o.y(), o.z(), rng.uniform(-3.0, 3.0), pitch, yaw);
+    const double max_range = view % 2 == 0 ? 1.8 : 0.7;
+    const RaySet& set = rays.atStride(1 + view % 3);
+    const ViewStats f = trace(g, pose, set, max_range, a);
+    const ViewStats p = tracePlain(g, pose, set, max_range, b);
+    EXPECT_EQ(f.fig, p.fig) << view;
+    EXPECT_EQ(f.sig, p.sig) << view;
+    EXPECT_EQ(f.occlusion_aware, p.occlusion_aware) << view;
+    EXPECT_EQ(f.unobserved_voxel, p.unobserved_voxel) << view;
+    EXPECT_EQ(f.vuv, p.vuv) << view;
+    EXPECT_EQ(f.rsv, p.rsv) << view;
+    EXPECT_EQ(f.occupied, p.occupied) << view;
+    EXPECT_EQ(f.unknown, p.unknown) << view;
+    EXPECT_EQ(f.touched, p.touched) << view;
+    EXPECT_EQ(f.rays, p.rays) << view;
+    EXPECT_EQ(f.rays_in_grid, p.rays_in_grid) << view;
+    EXPECT_EQ(f.steps, p.steps) << view;
+    const PixelRect rect = raysReaching(set, pose, g.bounds(), max_range);
+    EXPECT_GE(rect.count(), p.rays_in_grid) << view;  // never drops a ray that reaches the grid
+    if (rect.count() < set.count) ++culled;
+    if (p.rays_in_grid > 0) ++traced;
+  }
+  EXPECT_GT(culled, 50);  // the culling is exercised
+  EXPECT_GT(traced, 50);  // and so is the walk
+}
+
+TEST(TraceProperty, RaysReachingIsEmptyBehindAndBeyondRange) {
+  SensorConfig s;
+  const ViewRays rays(s);
+  const Aabb box{Vec3(-0.1, -0.1, -0.1), Vec3(0.1, 0.1, 0.1)};
+  // Looking along +x from x = 1: the box is behind.
+  EXPECT_TRUE(raysReaching(rays.full(), poseFromXyzRpy(1, 0, 0, 0, 0, 0), box, 1.8).empty());
+  // Looking at it from 3 m with 1.8 m range: out of range.
+  EXPECT_TRUE(raysReaching(rays.full(), poseFromXyzRpy(-3, 0, 0, 0, 0, 0), box, 1.8).empty());
+  // From 1 m in front: the box spans tangents [-0.1/0.9, 0.1/0.9]; the image spans tan(0.385).
+  const PixelRect r = raysReaching(rays.full(), poseFromXyzRpy(-1, 0, 0, 0, 0, 0), box, 1.8);
+  ASSERT_FALSE(r.empty());
+  const double th = std::tan(0.5 * s.fov_h);
+  const int expect_cols = static_cast<int>(std::floor((0.1 / 0.9) / th * 0.5 * (s.width - 1))) * 2 + 1;
+  EXPECT_NEAR(r.col_end - r.col_begin, expect_cols, 2);
+  EXPECT_LT(r.count(), rays.full().count / 4);
+  // Inside the box: every ray.
+  EXPECT_EQ(raysReaching(rays.full(), Pose::Identity(), box, 1.8).count(), rays.full().count);
+}
+
 }  // namespace
 }  // namespace vantage::metrics

@@ -1,0 +1,548 @@
+#include "experiment/benchmark.h"
+
+#include <octomap/OcTree.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "core/error.h"
+#include "core/paths.h"
+#include "core/rng.h"
+#include "core/timer.h"
+#include "map/detail/octree_access.h"
+#include "metrics/metric.h"
+#include "metrics/trace.h"
+#include "planning/planner.h"
+#include "recon/utility.h"
+#include "recon/world.h"
+#include "registration/icp.h"
+#include "registration/object_cloud.h"
+#include "robot/robot_context.h"
+#include "robot/robot_model.h"
+
+namespace vantage::experiment {
+namespace {
+
+constexpr double kAgreementTarget = 0.98;
+constexpr double kRelevantFraction = 0.01;  // vertices below 1 % of the tree's best are ignored for the error
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) {
+        auto s = line.substr(colon + 1);
+        s.erase(0, s.find_first_not_of(' '));
+        return s;
+      }
+    }
+  }
+  return "unknown";
+}
+
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> idx(v.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < idx.size();) {
+    std::size_t j = i;
+    while (j + 1 < idx.size() && v[idx[j + 1]] == v[idx[i]]) ++j;
+    const double avg = 0.5 * (static_cast<double>(i) + static_cast<double>(j)) + 1.0;
+    for (std::size_t k = i; k <= j; ++k) r[idx[k]] = avg;
+    i = j + 1;
+  }
+  return r;
+}
+
+/// Spearman's rho (Pearson correlation of the average ranks); 1 when either side is constant.
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() < 2) return 1.0;
+  const auto ra = ranks(a), rb = ranks(b);
+  const double n = static_cast<double>(a.size());
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n, mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - ma) * (rb[i] - mb);
+    saa += (ra[i] - ma) * (ra[i] - ma);
+    sbb += (rb[i] - mb) * (rb[i] - mb);
+  }
+  if (saa == 0 || sbb == 0) return 1.0;
+  return sab / std::sqrt(saa * sbb);
+}
+
+/// The paper-style per-view evaluation: per ray OctoMap castRay to the first occupied voxel (or
+/// max range), computeRayKeys of the traversed voxels into one KeySet, then FIG over the set.
+double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::RaySet& rays, double max_range,
+                  double unknown_min, double unknown_max) {
+  const Vec3 o = pose.translation();
+  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+  octomap::KeySet keys;
+  octomap::KeyRay ray;
+  for (int r = 0; r < rays.count; ++r) {
+    const Vec3 d =
+        pose.linear() * Vec3(rays.dirs[3 * r], rays.dirs[3 * r + 1], rays.dirs[3 * r + 2]).cast<double>();
+    const octomap::point3d dir(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z()));
+    octomap::point3d end;
+    const bool hit = tree.castRay(origin, dir, end, true, max_range);
+    if (!hit) end = origin + dir * static_cast<float>(max_range);
+    if (tree.computeRayKeys(origin, end, ray)) keys.insert(ray.begin(), ray.end());
+    if (hit) keys.insert(tree.coordToKey(end));
+  }
+  double fig = 0.0;
+  for (const octomap::OcTreeKey& key : keys) {
+    const octomap::OcTreeNode* node = tree.search(key);
+    const double p = node == nullptr ? 0.5 : node->getOccupancy();
+    if (node == nullptr) continue;  // outside the mapped box
+    if (p >= unknown_min && p <= unknown_max) fig += -p * std::log(p) - (1 - p) * std::log(1 - p);
+  }
+  return fig;
+}
+
+/// Everything the benchmark holds between its stages.
+struct Bench {
+  BenchOptions opt;
+  Config config;
+  std::unique_ptr<recon::World> world;
+  robot::RobotModel model;
+  std::unique_ptr<robot::RobotPlanningContext> context;
+  registration::ObjectCloud object_cloud;
+  std::shared_ptr<const map::DenseGrid> grid;
+  std::unique_ptr<planning::Planner> planner = planning::makeOrtPlanner();
+  std::vector<double> x;
+  std::vector<std::vector<double>> stage_times = std::vector<std::vector<double>>(5);
+
+  void observe(Rng& rng) {
+    Stopwatch w;
+    const Pose pose = context->sensorPose(x.data());
+    const sensor::Scan z = world->simulator->scan(pose, rng);
+    stage_times[0].push_back(w.seconds());
+    w = Stopwatch();
+    PointCloud points(z.points_sensor.size());
+    for (std::size_t i = 0; i < points.size(); ++i) points[i] = (pose * z.points_sensor[i].cast<double>()).cast<float>();
+    const PointCloud object_points = world->objectPoints(points);
+    if (config.registration.enabled && object_cloud.size() > 0 && !object_points.empty())
+      (void)registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), config.registration);
+    object_cloud.append(object_points, pose.translation());
+    stage_times[1].push_back(w.seconds());
+    w = Stopwatch();
+    sensor::Scan registered = z;
+    registered.sensor_pose = pose;
+    registered.points_world = points;
+    world->integrate(registered);
+    stage_times[2].push_back(w.seconds());
+    w = Stopwatch();
+    grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
+    stage_times[3].push_back(w.seconds());
+    w = Stopwatch();
+    context->setMap(*grid);
+    stage_times[4].push_back(w.seconds());
+  }
+
+  planning::PlanResult plan(int vertices, bool full_rays, std::uint64_t seed) const {
+    UtilityConfig u = config.utility;
+    u.full_rays = full_rays;
+    const recon::UtilityEvaluator evaluator(grid, config.sensor, u, config.map.max_range);
+    PlannerConfig pc = config.planner;
+    pc.vertices = vertices;
+    pc.time_budget_s = 0.0;
+    return planner->plan(*context, evaluator, planning::makePlanRequest(pc, x, seed));
+  }
+
+  /// Re-scores every vertex of a fast-path tree with full rays and the fast path.
+  AgreementCall check(const planning::PlanResult& r, const std::string& source) const {
+    const int n = r.vertexCount();
+    const auto metric = metrics::makeMetric(config.utility.metric);
+    const metrics::ViewRays rays(config.sensor);
+    std::vector<double> path(static_cast<std::size_t>(n), 0.0);
+    for (int v = 1; v < n; ++v)
+      path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
+    std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
+    tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
+    tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16), [&](const tbb::blocked_range<int>& range) {
+      auto& s = scratch.local();
+      for (int v = range.begin(); v < range.end(); ++v) {
+        const Pose pose = context->sensorPose(r.state(v));
+        const auto fast = metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kAdaptive);
+        const auto full = metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kFull);
+        i_fast[v] = metric->value(fast);
+        i_full[v] = metric->value(full);
+        // g = r d I in cascade, as the evaluator computes it.
+        if (metrics::overlap(full) >= config.utility.min_overlap)
+          g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
+      }
+    });
+    AgreementCall c;
+    c.source = source;
+    c.vertices = n;
+    const double best_full = n > 1 ? *std::max_element(g_full.begin() + 1, g_full.end()) : 0.0;
+    const double chosen = r.best > 0 ? g_full[r.best] : 0.0;
+    c.ratio = best_full > 0 ? chosen / best_full : (chosen == 0 ? 1.0 : 0.0);
+    c.met = c.ratio >= kAgreementTarget;
+    std::vector<double> a(i_fast.begin() + std::min(1, n), i_fast.end()), b(i_full.begin() + std::min(1, n), i_full.end());
+    c.spearman = spearman(a, b);
+    const double top = b.empty() ? 0.0 : *std::max_element(b.begin(), b.end());
+    double sum = 0;
+    int count = 0;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      if (!(b[i] > 0) || b[i] < kRelevantFraction * top) continue;
+      const double e = std::abs(a[i] - b[i]) / b[i];
+      sum += e;
+      ++count;
+      c.max_error = std::max(c.max_error, e);
+    }
+    c.mean_error = count ? sum / count : 0.0;
+    return c;
+  }
+};
+
+PlanTiming timePlans(const Bench& b, int vertices, int repeats, bool full_rays, std::uint64_t seed,
+                     planning::PlanResult* first) {
+  std::vector<double> total, nn, steer, coll, eval;
+  std::vector<planning::PlanStats> stats;
+  for (int rep = 0; rep < repeats; ++rep) {
+    Stopwatch w;
+    planning::PlanResult r = b.plan(vertices, full_rays, seed + static_cast<std::uint64_t>(rep));
+    total.push_back(w.seconds());
+    nn.push_back(r.stats.seconds_nearest);
+    steer.push_back(r.stats.seconds_steering);
+    coll.push_back(r.stats.seconds_collision);
+    eval.push_back(r.stats.seconds_evaluation);
+    stats.push_back(r.stats);
+    if (rep == 0 && first) *first = std::move(r);
+  }
+  PlanTiming t;
+  t.vertices = vertices;
+  t.repeats = repeats;
+  t.median_s = median(total);
+  t.min_s = *std::min_element(total.begin(), total.end());
+  t.max_s = *std::max_element(total.begin(), total.end());
+  t.nearest_s = median(nn);
+  t.steering_s = median(steer);
+  t.collision_s = median(coll);
+  t.evaluation_s = median(eval);
+  std::vector<std::size_t> order(total.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) { return total[a] < total[c]; });
+  t.attempts = stats[order[order.size() / 2]].attempts;
+  t.evaluated = stats[order[order.size() / 2]].evaluated;
+  return t;
+}
+
+int orDefault(int v, int normal, int quick, bool is_quick, const char* name) {
+  if (v < 0) throw Error(std::string("bench: ") + name + " must be >= 0 (0: default), got " + std::to_string(v));
+  return v > 0 ? v : (is_quick ? quick : normal);
+}
+
+}  // namespace
+
+BenchReport runBenchmark(const BenchOptions& options) {
+  Stopwatch wall;
+  Bench b;
+  b.opt = options;
+  b.config = options.config;
+  validateConfig(b.config, "bench config");
+  const bool q = options.quick;
+  std::vector<int> ks = options.vertices.empty() ? (q ? std::vector<int>{200, 400}
+                                                      : std::vector<int>{2500, 5000, 10000, 20000, 40000})
+                                                 : options.vertices;
+  std::vector<int> ks_full = options.full_rays_vertices.empty()
+                                 ? (q ? std::vector<int>{200} : std::vector<int>{2500, 5000, 10000, 20000})
+                                 : options.full_rays_vertices;
+  for (const auto* list : {&ks, &ks_full})
+    for (int k : *list)
+      if (k < 1) throw Error("bench: every K must be >= 1, got " + std::to_string(k));
+  const int repeats = orDefault(options.repeats, 3, 1, q, "repeats");
+  const int full_repeats = orDefault(options.full_rays_repeats, 3, 1, q, "full_rays_repeats");
+  const int planned = orDefault(options.planned_scans, 3, 1, q, "planned_scans");
+  const int setup_k = orDefault(options.setup_vertices, b.config.planner.vertices, 200, q, "setup_vertices");
+  const int n_views = orDefault(options.views, 100, 10, q, "views");
+  const int n_base = orDefault(options.baseline_views, 5, 1, q, "baseline_views");
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (options.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    static_cast<std::size_t>(options.threads));
+
+  BenchReport rep;
+  rep.nproc = static_cast<int>(std::thread::hardware_concurrency());
+  rep.cpu_model = cpuModel();
+  rep.threads = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  rep.quick = q;
+  rep.metric = b.config.utility.metric;
+  rep.sensor_rays = b.config.sensor.width * b.config.sensor.height;
+
+  // The World and robot as the reconstruction loop builds them.
+  const auto data = options.data_dir.empty() ? dataDir() : options.data_dir;
+  b.model = robot::loadRobot(b.config.robot.urdf, data);
+  b.world = std::make_unique<recon::World>(b.config, data);
+  b.context = std::make_unique<robot::RobotPlanningContext>(b.model, b.config.robot, b.world->scene.knownObstacles(),
+                                                            b.config.scene.floor);
+  b.x = b.config.robot.initial_state.empty() ? b.model.defaultState() : b.config.robot.initial_state;
+  Rng rng(options.seed);
+  Rng sim_rng = rng.split(1);
+
+  // The initial scan and `planned` planned scans; each planning call is checked for agreement.
+  b.observe(sim_rng);
+  for (int s = 0; s < planned; ++s) {
+    planning::PlanResult r = b.plan(setup_k, false, rng.split(100 + s).next());
+    if (r.status != planning::PlanStatus::kSuccess) break;
+    rep.calls.push_back(b.check(r, "scan " + std::to_string(s + 2)));
+    b.x = r.best_state;
+    b.observe(sim_rng);
+  }
+  rep.scans_before = static_cast<int>(b.stage_times[0].size());
+  const char* stage_names[5] = {"scan", "registration", "map_update", "snapshot", "distance_field"};
+  for (int i = 0; i < 5; ++i) {
+    StageTiming st{stage_names[i], median(b.stage_times[i]),
+                   *std::max_element(b.stage_times[i].begin(), b.stage_times[i].end())};
+    rep.per_scan_total_s += st.median_s;
+    rep.per_scan.push_back(st);
+  }
+
+  // Planning sweeps on the map after those scans.
+  const std::uint64_t sweep_seed = rng.split(1000).next();
+  planning::PlanResult views_tree;
+  for (int k : ks) {
+    planning::PlanResult first;
+    rep.planning.push_back(timePlans(b, k, repeats, false, sweep_seed, &first));
+    if (first.status == planning::PlanStatus::kSuccess) rep.calls.push_back(b.check(first, "sweep " + std::to_string(k)));
+    if (views_tree.vertexCount() < first.vertexCount()) views_tree = std::move(first);
+  }
+  for (int k : ks_full) rep.planning_full_rays.push_back(timePlans(b, k, full_repeats, true, sweep_seed, nullptr));
+  double t20 = 0, t40 = 0;
+  for (const auto& p : rep.planning) {
+    if (p.vertices == 20000) t20 = p.median_s;
+    if (p.vertices == 40000) t40 = p.median_s;
+  }
+  rep.cost_ratio_40k_20k = t20 > 0 && t40 > 0 ? t40 / t20 : 0.0;
+
+  // Accuracy summary.
+  if (!rep.calls.empty()) {
+    int met = 0;
+    double err = 0, rho = 0;
+    rep.rank_correlation_min = 1.0;
+    for (const auto& c : rep.calls) {
+      met += c.met;
+      err += c.mean_error;
+      rho += c.spearman;
+      rep.fast_path_max_error = std::max(rep.fast_path_max_error, c.max_error);
+      rep.rank_correlation_min = std::min(rep.rank_correlation_min, c.spearman);
+    }
+    const double n = static_cast<double>(rep.calls.size());
+    rep.nbvs_agreement = met / n;
+    rep.fast_path_mean_error = err / n;
+    rep.rank_correlation = rho / n;
+  }
+
+  // Per-view timing on tree vertices that see the grid (a deterministic sample).
+  const metrics::ViewRays rays(b.config.sensor);
+  const double max_range = b.config.map.max_range;
+  std::vector<Pose> views;
+  {
+    metrics::TraceScratch s;
+    const int n = views_tree.vertexCount();
+    for (int v = 1; v < n && static_cast<int>(views.size()) < n_views; ++v) {
+      const Pose pose = b.context->sensorPose(views_tree.state(v));
+      if (metrics::trace(*b.grid, pose, rays.full(), max_range, s).unknown > 0) views.push_back(pose);
+    }
+  }
+  rep.timed_views = static_cast<int>(views.size());
+  if (!views.empty()) {
+    metrics::TraceScratch s;
+    double rays_sum = 0;
+    for (const std::string& name : metrics::metricNames()) {
+      const auto metric = metrics::makeMetric(name);
+      ViewTiming vt;
+      vt.metric = name;
+      std::vector<double> fast_v(views.size()), full_v(views.size());
+      for (int pass = 0; pass < 2; ++pass) {
+        const auto choice = pass == 0 ? metrics::RayChoice::kAdaptive : metrics::RayChoice::kFull;
+        auto& out = pass == 0 ? fast_v : full_v;
+        std::vector<double> times;
+        for (int round = 0; round < 3; ++round) {
+          Stopwatch w;
+          for (std::size_t i = 0; i < views.size(); ++i) {
+            const auto st = metrics::trace(*b.grid, views[i], rays, max_range, s, choice);
+            out[i] = metric->value(st);
+            if (pass == 0 && round == 0 && name == rep.metric) rays_sum += static_cast<double>(st.rays);
+          }
+          times.push_back(w.seconds() / static_cast<double>(views.size()));
+        }
+        (pass == 0 ? vt.fast_us : vt.full_us) = 1e6 * median(times);
+      }
+      double e = 0;
+      int c = 0;
+      for (std::size_t i = 0; i < views.size(); ++i)
+        if (full_v[i] > 0) {
+          e += std::abs(fast_v[i] - full_v[i]) / full_v[i];
+          ++c;
+        }
+      vt.mean_error = c ? e / c : 0.0;
+      rep.per_view.push_back(vt);
+    }
+    rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
+
+    // Paper-style baseline on the same octree and the first views.
+    const octomap::OcTree& tree = map::detail::octreeOf(*b.world->model);
+    const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
+    std::vector<double> tb, tfull, tfast;
+    double diff = 0;
+    for (int i = 0; i < nb; ++i) {
+      Stopwatch w;
+      const double fig_oct =
+          octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max);
+      tb.push_back(w.seconds());
+      std::vector<double> f1, f2;
+      double fig_dense = 0;
+      for (int round = 0; round < 5; ++round) {
+        w = Stopwatch();
+        fig_dense = metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kFull).fig;
+        f1.push_back(w.seconds());
+        w = Stopwatch();
+        (void)metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kAdaptive);
+        f2.push_back(w.seconds());
+      }
+      tfull.push_back(median(f1));
+      tfast.push_back(median(f2));
+      diff += fig_dense > 0 ? std::abs(fig_oct - fig_dense) / fig_dense : 0.0;
+    }
+    rep.baseline_views = nb;
+    rep.baseline_us = 1e6 * median(tb);
+    rep.dense_full_us = 1e6 * median(tfull);
+    rep.dense_fast_us = 1e6 * median(tfast);
+    rep.speedup_vs_baseline = rep.dense_full_us > 0 ? rep.baseline_us / rep.dense_full_us : 0.0;
+    rep.speedup_fast_vs_baseline = rep.dense_fast_us > 0 ? rep.baseline_us / rep.dense_fast_us : 0.0;
+    rep.baseline_fig_relative_difference = nb ? diff / nb : 0.0;
+  }
+  rep.wall_s = wall.seconds();
+  return rep;
+}
+
+std::string benchReportJson(const BenchReport& r) {
+  using nlohmann::json;
+  const auto plans = [](const std::vector<PlanTiming>& v) {
+    json a = json::array();
+    for (const auto& p : v)
+      a.push_back({{"vertices", p.vertices}, {"median_s", p.median_s}, {"min_s", p.min_s}, {"max_s", p.max_s},
+                   {"repeats", p.repeats}, {"nearest_s", p.nearest_s}, {"steering_s", p.steering_s},
+                   {"collision_s", p.collision_s}, {"evaluation_s", p.evaluation_s}, {"attempts", p.attempts},
+                   {"evaluated", p.evaluated}});
+    return a;
+  };
+  json j;
+  j["machine"] = {{"nproc", r.nproc}, {"cpu_model", r.cpu_model}, {"threads", r.threads}};
+  j["quick"] = r.quick;
+  j["metric"] = r.metric;
+  j["scans_before"] = r.scans_before;
+  j["sensor_rays"] = r.sensor_rays;
+  j["planning"] = plans(r.planning);
+  j["planning_full_rays"] = plans(r.planning_full_rays);
+  j["cost_ratio_40k_20k"] = r.cost_ratio_40k_20k;
+  json pv = json::array();
+  for (const auto& v : r.per_view)
+    pv.push_back({{"metric", v.metric}, {"fast_us", v.fast_us}, {"full_us", v.full_us}, {"mean_error", v.mean_error}});
+  j["per_view"] = pv;
+  j["timed_views"] = r.timed_views;
+  j["fast_rays_per_view"] = r.fast_rays_per_view;
+  j["baseline"] = {{"views", r.baseline_views},
+                   {"octomap_us", r.baseline_us},
+                   {"dense_full_us", r.dense_full_us},
+                   {"dense_fast_us", r.dense_fast_us},
+                   {"fig_relative_difference", r.baseline_fig_relative_difference}};
+  j["speedup_vs_baseline"] = r.speedup_vs_baseline;
+  j["speedup_fast_vs_baseline"] = r.speedup_fast_vs_baseline;
+  json calls = json::array();
+  for (const auto& c : r.calls)
+    calls.push_back({{"source", c.source}, {"vertices", c.vertices}, {"ratio", c.ratio}, {"met", c.met},
+                     {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error}});
+  j["agreement_calls"] = calls;
+  j["nbvs_agreement"] = r.nbvs_agreement;
+  j["fast_path_mean_error"] = r.fast_path_mean_error;
+  j["fast_path_max_error"] = r.fast_path_max_error;
+  j["rank_correlation"] = r.rank_correlation;
+  j["rank_correlation_min"] = r.rank_correlation_min;
+  json ps = json::array();
+  for (const auto& s : r.per_scan) ps.push_back({{"stage", s.stage}, {"median_s", s.median_s}, {"max_s", s.max_s}});
+  j["per_scan"] = ps;
+  j["per_scan_total_s"] = r.per_scan_total_s;
+  j["wall_s"] = r.wall_s;
+  return j.dump(2) + "\n";
+}
+
+std::string benchReportTable(const BenchReport& r) {
+  std::ostringstream o;
+  char buf[256];
+  const auto line = [&](const char* fmt, auto... args) {
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    o << buf << "\n";
+  };
+  line("Vantage planning benchmark%s: %d cores (%s), %d TBB threads, metric %s, after %d scans", r.quick ? " (quick)" : "",
+       r.nproc, r.cpu_model.c_str(), r.threads, r.metric.c_str(), r.scans_before);
+  o << "\nORT planning (median s; nn / steer / collision / eval medians)\n";
+  line("%8s %10s %10s | %8s %8s %8s %8s", "K", "fast", "full rays", "nn", "steer", "coll", "eval");
+  for (const auto& p : r.planning) {
+    double full = 0;
+    for (const auto& f : r.planning_full_rays)
+      if (f.vertices == p.vertices) full = f.median_s;
+    line("%8d %10.3f %10s | %8.3f %8.3f %8.3f %8.3f", p.vertices, p.median_s,
+         full > 0 ? std::to_string(full).substr(0, 7).c_str() : "-", p.nearest_s, p.steering_s, p.collision_s,
+         p.evaluation_s);
+  }
+  for (const auto& f : r.planning_full_rays) {
+    bool listed = false;
+    for (const auto& p : r.planning) listed = listed || p.vertices == f.vertices;
+    if (!listed) line("%8d %10s %10.3f", f.vertices, "-", f.median_s);
+  }
+  if (r.cost_ratio_40k_20k > 0) line("time(40k) / time(20k) = %.2f (target <= 2.2)", r.cost_ratio_40k_20k);
+  for (const auto& p : r.planning)
+    if (p.vertices == 20000) line("K = 20,000 fast path: %.3f s (target <= 1.0 s)", p.median_s);
+  for (const auto& p : r.planning_full_rays)
+    if (p.vertices == 20000) line("K = 20,000 full rays: %.3f s (target <= 8 s)", p.median_s);
+
+  line("\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average)",
+       r.timed_views, r.fast_rays_per_view, r.sensor_rays);
+  line("%18s %10s %10s %12s", "metric", "fast", "full rays", "fast error");
+  for (const auto& v : r.per_view)
+    line("%18s %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, 100 * v.mean_error);
+  line("Paper-style OctoMap baseline (castRay + computeRayKeys + KeySet, full rays, FIG), %d views:", r.baseline_views);
+  line("  octomap %.0f us, dense full rays %.1f us, dense fast path %.1f us", r.baseline_us, r.dense_full_us,
+       r.dense_fast_us);
+  line("  speedup at equal rays %.0fx (target >= 100x), fast path %.0fx; FIG difference %.2f%%", r.speedup_vs_baseline,
+       r.speedup_fast_vs_baseline, 100 * r.baseline_fig_relative_difference);
+
+  line("\nFast path vs full rays over %zu planning calls", r.calls.size());
+  for (const auto& c : r.calls)
+    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.4f, error mean %.2f%% max %.1f%%", c.source.c_str(),
+         c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error, 100 * c.max_error);
+  line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.4f min %.4f",
+       r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
+       r.rank_correlation_min);
+
+  o << "\nPer scan outside planning (median / max ms)\n";
+  for (const auto& s : r.per_scan) line("  %-15s %8.1f %8.1f", s.stage.c_str(), 1e3 * s.median_s, 1e3 * s.max_s);
+  line("  %-15s %8.1f (target < 60 ms)", "total", 1e3 * r.per_scan_total_s);
+  line("\nwall %.1f s", r.wall_s);
+  return o.str();
+}
+
+}  // namespace vantage::experiment
