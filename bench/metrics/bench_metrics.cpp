@@ -235,6 +235,24 @@ void BM_Metric(benchmark::State& state, const std::string& name, vm::RayChoice c
   state.counters["rays"] = static_cast<double>(rays);
 }
 
+// The plain reference walk against the fast one on the same view and rays: ns per cell step.
+void BM_Walk(benchmark::State& state, bool fast, vm::RayChoice choice) {
+  const Fixture& f = fixture();
+  const Pose view = benchView();
+  const vm::RaySet& set =
+      choice == vm::RayChoice::kFull ? f.rays.full() : f.rays.forView(f.grid, view.translation(), kMaxRange);
+  vm::TraceScratch scratch;
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    const vm::ViewStats s = fast ? vm::trace(f.grid, view, set, kMaxRange, scratch)
+                                 : vm::tracePlain(f.grid, view, set, kMaxRange, scratch);
+    steps += s.steps;
+    benchmark::DoNotOptimize(s.fig);
+  }
+  // Divide the time per iteration by this for ns per cell step.
+  state.counters["steps"] = static_cast<double>(steps) / static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+}
+
 void BM_OctomapFig(benchmark::State& state) {
   const Fixture& f = fixture();
   const auto tree = buildOctree(f.grid);
@@ -254,6 +272,15 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("BM_Metric/" + name + "/adaptive").c_str(), BM_Metric, name, vm::RayChoice::kAdaptive)
         ->Unit(benchmark::kMillisecond);
   }
+  for (const bool fast : {false, true})
+    for (const auto choice : {vm::RayChoice::kFull, vm::RayChoice::kAdaptive})
+      benchmark::RegisterBenchmark((std::string("BM_Walk/") + (fast ? "fast" : "plain") + "/" +
+                                    (choice == vm::RayChoice::kFull ? "full" : "adaptive"))
+                                       .c_str(),
+                                   BM_Walk, fast, choice)
+          ->Unit(benchmark::kMillisecond)
+          ->Repetitions(3)
+          ->ReportAggregatesOnly(true);
   benchmark::RegisterBenchmark("BM_OctomapFig/full", BM_OctomapFig)->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

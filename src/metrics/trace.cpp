@@ -1,6 +1,7 @@
 #include "metrics/trace.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -137,7 +138,7 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
   const std::int64_t stride[3] = {1, grid.nx, static_cast<std::int64_t>(grid.nx) * grid.ny};
   double p[3];
   for (int a = 0; a < 3; ++a) p[a] = (origin[a] - grid.origin[a]) * inv_res;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr double kNever = 1e300;
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
   std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0;
@@ -178,50 +179,68 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
           t_max[a] = (ca - p[a]) / d[a];
           t_delta[a] = -1.0 / d[a];
         } else {
+          // Never selected: larger than every finite crossing (finite, so 0 * it is 0 below).
           step[a] = 0;
-          t_max[a] = kInf;
-          t_delta[a] = kInf;
+          t_max[a] = kNever;
+          t_delta[a] = kNever;
         }
         dcell[a] = step[a] * stride[a];
       }
-      // Cells left before the ray leaves the grid along each axis (steps, not cells).
-      int left[3];
-      for (int a = 0; a < 3; ++a) left[a] = step[a] > 0 ? n[a] - 1 - c[a] : step[a] < 0 ? c[a] : 1 << 30;
+      // Steps left along each axis before the ray would leave the grid.
+      std::int64_t lx = step[0] > 0 ? n[0] - 1 - c[0] : step[0] < 0 ? c[0] : 1 << 30;
+      std::int64_t ly = step[1] > 0 ? n[1] - 1 - c[1] : step[1] < 0 ? c[1] : 1 << 30;
+      std::int64_t lz = step[2] > 0 ? n[2] - 1 - c[2] : step[2] < 0 ? c[2] : 1 << 30;
+      // The walk state in scalars (no stack array on the loop-carried chain), axis choice and
+      // updates branch-free: same selection rule and same sums as detail::walkRay.
+      double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+      const double dtx = t_delta[0], dty = t_delta[1], dtz = t_delta[2];
       std::int64_t cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
       double visibility = 1.0;
       std::int64_t ray_steps = 0;
       for (;;) {
-        const int a01 = t_max[0] < t_max[1] ? 0 : 1;
-        const int a = t_max[a01] < t_max[2] ? a01 : 2;
+        const bool x_lt_y = tx < ty;
+        const double txy = std::min(ty, tx);  // the value walkRay compares with tz (equal on a tie)
+        const bool sz = !(txy < tz);
+        const bool sx = x_lt_y & !sz, sy = !x_lt_y & !sz;
+        const double t_cur = std::min(tz, txy) ;
         const std::size_t ci = static_cast<std::size_t>(cell);
         ++ray_steps;
         const map::VoxelClass k = cls[ci];
         const double h = ent[ci];
         sig += h;
         const bool unk = k == map::VoxelClass::kUnknown;
-        const double vis_unk = unk ? visibility : 0.0;
+        const double vis_unk = visibility * static_cast<double>(unk);
         oa += vis_unk * h;
         uv += vis_unk;
         const bool fresh = marks[ci] != gen;
         marks[ci] = gen;
         touched += fresh;
         const bool fresh_unk = fresh & unk;
-        fig += fresh_unk ? h : 0.0;
+        fig += h * static_cast<double>(fresh_unk);
         unknown += fresh_unk;
         vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
+        const std::int64_t dc = sx ? dcell[0] : sy ? dcell[1] : dcell[2];
         if (k == map::VoxelClass::kOccupied) {
-          occupied += fresh;
-          if (step[a] != 0 && left[a] > 0 &&
-              cls[static_cast<std::size_t>(cell + dcell[a])] == map::VoxelClass::kUnknown) {
-            ++rsv;
-          }
+          occupied += fresh;  // a ray stops at its first occupied cell
+          const std::int64_t left = sx ? lx : sy ? ly : lz;
+          const int st = sx ? step[0] : sy ? step[1] : step[2];
+          if (st != 0 && left > 0 && cls[static_cast<std::size_t>(cell + dc)] == map::VoxelClass::kUnknown) ++rsv;
           break;
         }
         visibility *= 1.0 - prob[ci];
-        if (t_max[a] >= max_range) break;
-        if (--left[a] < 0) break;
-        cell += dcell[a];
-        t_max[a] += t_delta[a];
+        if (t_cur >= max_range) break;
+        lx -= sx;
+        ly -= sy;
+        lz -= sz;
+        if ((lx | ly | lz) < 0) break;
+        cell += dc;
+        // Conditional adds as bit masks: no branch, no int-to-double conversion on the chain.
+        tx = std::bit_cast<double>((std::bit_cast<std::uint64_t>(tx + dtx) & -static_cast<std::uint64_t>(sx)) |
+                                    (std::bit_cast<std::uint64_t>(tx) & (static_cast<std::uint64_t>(sx) - 1)));
+        ty = std::bit_cast<double>((std::bit_cast<std::uint64_t>(ty + dty) & -static_cast<std::uint64_t>(sy)) |
+                                    (std::bit_cast<std::uint64_t>(ty) & (static_cast<std::uint64_t>(sy) - 1)));
+        tz = std::bit_cast<double>((std::bit_cast<std::uint64_t>(tz + dtz) & -static_cast<std::uint64_t>(sz)) |
+                                    (std::bit_cast<std::uint64_t>(tz) & (static_cast<std::uint64_t>(sz) - 1)));
       }
       steps += ray_steps;
       ++in_grid;
