@@ -1,7 +1,6 @@
 #include "metrics/trace.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -139,6 +138,9 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
   double p[3];
   for (int a = 0; a < 3; ++a) p[a] = (origin[a] - grid.origin[a]) * inv_res;
   constexpr double kNever = 1e300;
+  static constexpr double kFixedScale = 1099511627776.0;  // 2^40 per metre
+  static constexpr double kFixedCap = 2097152.0;         // 2^21 m: 2^61 in fixed point
+  const std::int64_t range_fixed = static_cast<std::int64_t>(std::min(max_range, kFixedCap) * kFixedScale + 0.5);
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
   std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0;
@@ -192,17 +194,24 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
       std::int64_t lz = step[2] > 0 ? n[2] - 1 - c[2] : step[2] < 0 ? c[2] : 1 << 30;
       // The walk state in scalars (no stack array on the loop-carried chain), axis choice and
       // updates branch-free: same selection rule and same sums as detail::walkRay.
-      double tx = t_max[0], ty = t_max[1], tz = t_max[2];
-      const double dtx = t_delta[0], dty = t_delta[1], dtz = t_delta[2];
+      // Fixed point: ray parameters in units of 2^-40 m (about 1e-12 m), so the axis choice and
+      // the updates are integer compares, conditional moves and adds (a 5-cycle loop-carried
+      // chain instead of a floating-point one). Values are clamped below 2^61 so sums never
+      // overflow; an axis that far away is never chosen.
+      const auto fixed = [&](double t) {
+        return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
+      };
+      std::int64_t tx = fixed(t_max[0]), ty = fixed(t_max[1]), tz = fixed(t_max[2]);
+      const std::int64_t dtx = fixed(t_delta[0]), dty = fixed(t_delta[1]), dtz = fixed(t_delta[2]);
       std::int64_t cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
       double visibility = 1.0;
       std::int64_t ray_steps = 0;
       for (;;) {
         const bool x_lt_y = tx < ty;
-        const double txy = std::min(ty, tx);  // the value walkRay compares with tz (equal on a tie)
+        const std::int64_t txy = x_lt_y ? tx : ty;  // walkRay's tie rule: y before x, z before both
         const bool sz = !(txy < tz);
         const bool sx = x_lt_y & !sz, sy = !x_lt_y & !sz;
-        const double t_cur = std::min(tz, txy) ;
+        const std::int64_t t_cur = sz ? tz : txy;
         const std::size_t ci = static_cast<std::size_t>(cell);
         ++ray_steps;
         const map::VoxelClass k = cls[ci];
@@ -228,19 +237,15 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
           break;
         }
         visibility *= 1.0 - prob[ci];
-        if (t_cur >= max_range) break;
+        if (t_cur >= range_fixed) break;
         lx -= sx;
         ly -= sy;
         lz -= sz;
         if ((lx | ly | lz) < 0) break;
         cell += dc;
-        // Conditional adds as bit masks: no branch, no int-to-double conversion on the chain.
-        tx = std::bit_cast<double>((std::bit_cast<std::uint64_t>(tx + dtx) & -static_cast<std::uint64_t>(sx)) |
-                                    (std::bit_cast<std::uint64_t>(tx) & (static_cast<std::uint64_t>(sx) - 1)));
-        ty = std::bit_cast<double>((std::bit_cast<std::uint64_t>(ty + dty) & -static_cast<std::uint64_t>(sy)) |
-                                    (std::bit_cast<std::uint64_t>(ty) & (static_cast<std::uint64_t>(sy) - 1)));
-        tz = std::bit_cast<double>((std::bit_cast<std::uint64_t>(tz + dtz) & -static_cast<std::uint64_t>(sz)) |
-                                    (std::bit_cast<std::uint64_t>(tz) & (static_cast<std::uint64_t>(sz) - 1)));
+        tx += dtx & -static_cast<std::int64_t>(sx);
+        ty += dty & -static_cast<std::int64_t>(sy);
+        tz += dtz & -static_cast<std::int64_t>(sz);
       }
       steps += ray_steps;
       ++in_grid;
