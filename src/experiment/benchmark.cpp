@@ -93,7 +93,7 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 /// The paper-style per-view evaluation: per ray OctoMap castRay to the first occupied voxel (or
 /// max range), computeRayKeys of the traversed voxels into one KeySet, then FIG over the set.
 double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::RaySet& rays, double max_range,
-                  double unknown_min, double unknown_max) {
+                  double unknown_min, double unknown_max, const Aabb& box) {
   const Vec3 o = pose.translation();
   const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
   octomap::KeySet keys;
@@ -111,8 +111,13 @@ double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::
   double fig = 0.0;
   for (const octomap::OcTreeKey& key : keys) {
     const octomap::OcTreeNode* node = tree.search(key);
-    const double p = node == nullptr ? 0.5 : node->getOccupancy();
-    if (node == nullptr) continue;  // outside the mapped box
+    double p = 0.5;  // never observed: unknown inside W_box
+    if (node != nullptr) {
+      p = node->getOccupancy();
+    } else {
+      const octomap::point3d c = tree.keyToCoord(key);
+      if (!box.contains(Vec3(c.x(), c.y(), c.z()))) continue;  // outside W_box: known
+    }
     if (p >= unknown_min && p <= unknown_max) fig += -p * std::log(p) - (1 - p) * std::log(1 - p);
   }
   return fig;
@@ -276,7 +281,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
   const int planned = orDefault(options.planned_scans, 3, 1, q, "planned_scans");
   const int setup_k = orDefault(options.setup_vertices, b.config.planner.vertices, 200, q, "setup_vertices");
   const int n_views = orDefault(options.views, 100, 10, q, "views");
-  const int n_base = orDefault(options.baseline_views, 5, 1, q, "baseline_views");
+  const int n_base = orDefault(options.baseline_views, 10, 1, q, "baseline_views");
 
   std::unique_ptr<tbb::global_control> threads;
   if (options.threads > 0)
@@ -369,7 +374,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
   rep.timed_views = static_cast<int>(views.size());
   if (!views.empty()) {
     metrics::TraceScratch s;
-    double rays_sum = 0;
+    double rays_sum = 0, steps_fast = 0, steps_full = 0;
     for (const std::string& name : metrics::metricNames()) {
       const auto metric = metrics::makeMetric(name);
       ViewTiming vt;
@@ -384,7 +389,10 @@ BenchReport runBenchmark(const BenchOptions& options) {
           for (std::size_t i = 0; i < views.size(); ++i) {
             const auto st = metrics::trace(*b.grid, views[i], rays, max_range, s, choice);
             out[i] = metric->value(st);
-            if (pass == 0 && round == 0 && name == rep.metric) rays_sum += static_cast<double>(st.rays);
+            if (round == 0 && name == rep.metric) {
+              if (pass == 0) rays_sum += static_cast<double>(st.rays);
+              (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
+            }
           }
           times.push_back(w.seconds() / static_cast<double>(views.size()));
         }
@@ -400,17 +408,46 @@ BenchReport runBenchmark(const BenchOptions& options) {
       vt.mean_error = c ? e / c : 0.0;
       rep.per_view.push_back(vt);
     }
+    // The plain reference walk on the same views and ray sets, side by side (the configured metric).
+    {
+      const auto metric = metrics::makeMetric(rep.metric);
+      std::vector<double> t_fast, t_full;
+      double sink = 0;
+      for (int round = 0; round < 3; ++round) {
+        Stopwatch w;
+        for (const Pose& v : views)
+          sink += metric->value(metrics::tracePlain(*b.grid, v, rays.forView(*b.grid, v.translation(), max_range),
+                                                    max_range, s));
+        t_fast.push_back(w.seconds() / static_cast<double>(views.size()));
+        w = Stopwatch();
+        for (const Pose& v : views) sink += metric->value(metrics::tracePlain(*b.grid, v, rays.full(), max_range, s));
+        t_full.push_back(w.seconds() / static_cast<double>(views.size()));
+      }
+      rep.plain_fast_us = 1e6 * median(t_fast);
+      rep.plain_full_us = 1e6 * median(t_full);
+      if (!(sink >= 0)) rep.plain_fast_us = -1;  // keeps the loop alive; metrics are never negative
+    }
     rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
+    rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
+    rep.full_steps_per_view = steps_full / static_cast<double>(views.size());
+    for (const auto& v : rep.per_view)
+      if (v.metric == rep.metric) {
+        rep.fast_ns_per_step = rep.fast_steps_per_view > 0 ? 1e3 * v.fast_us / rep.fast_steps_per_view : 0.0;
+        rep.full_ns_per_step = rep.full_steps_per_view > 0 ? 1e3 * v.full_us / rep.full_steps_per_view : 0.0;
+      }
 
     // Paper-style baseline on the same octree and the first views.
     const octomap::OcTree& tree = map::detail::octreeOf(*b.world->model);
     const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
     std::vector<double> tb, tfull, tfast;
     double diff = 0;
-    for (int i = 0; i < nb; ++i) {
+    for (int ib = 0; ib < nb; ++ib) {
+      // Views spread evenly over the timed sample.
+      const std::size_t i = static_cast<std::size_t>(ib) * views.size() / static_cast<std::size_t>(nb);
       Stopwatch w;
       const double fig_oct =
-          octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max);
+          octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max,
+                     b.config.map.object_box);
       tb.push_back(w.seconds());
       std::vector<double> f1, f2;
       double fig_dense = 0;
@@ -427,9 +464,13 @@ BenchReport runBenchmark(const BenchOptions& options) {
       diff += fig_dense > 0 ? std::abs(fig_oct - fig_dense) / fig_dense : 0.0;
     }
     rep.baseline_views = nb;
-    rep.baseline_us = 1e6 * median(tb);
-    rep.dense_full_us = 1e6 * median(tfull);
-    rep.dense_fast_us = 1e6 * median(tfast);
+    // Mean per view over the baseline views (each dense time is itself a median of 5 runs).
+    const auto mean = [](const std::vector<double>& v) {
+      return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+    };
+    rep.baseline_us = 1e6 * mean(tb);
+    rep.dense_full_us = 1e6 * mean(tfull);
+    rep.dense_fast_us = 1e6 * mean(tfast);
     rep.speedup_vs_baseline = rep.dense_full_us > 0 ? rep.baseline_us / rep.dense_full_us : 0.0;
     rep.speedup_fast_vs_baseline = rep.dense_fast_us > 0 ? rep.baseline_us / rep.dense_fast_us : 0.0;
     rep.baseline_fig_relative_difference = nb ? diff / nb : 0.0;
@@ -464,6 +505,9 @@ std::string benchReportJson(const BenchReport& r) {
   j["per_view"] = pv;
   j["timed_views"] = r.timed_views;
   j["fast_rays_per_view"] = r.fast_rays_per_view;
+  j["steps_per_view"] = {{"fast", r.fast_steps_per_view}, {"full", r.full_steps_per_view}};
+  j["ns_per_step"] = {{"fast", r.fast_ns_per_step}, {"full", r.full_ns_per_step}};
+  j["plain_walk_us"] = {{"adaptive_rays", r.plain_fast_us}, {"full_rays", r.plain_full_us}};
   j["baseline"] = {{"views", r.baseline_views},
                    {"octomap_us", r.baseline_us},
                    {"dense_full_us", r.dense_full_us},
@@ -524,6 +568,10 @@ std::string benchReportTable(const BenchReport& r) {
   line("%18s %10s %10s %12s", "metric", "fast", "full rays", "fast error");
   for (const auto& v : r.per_view)
     line("%18s %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, 100 * v.mean_error);
+  line("plain reference walk (tracePlain) on the same views: adaptive rays %.1f us, full rays %.1f us",
+       r.plain_fast_us, r.plain_full_us);
+  line("cell steps per view: fast %.0f, full %.0f; ns per step (trace time / steps): fast %.2f, full %.2f",
+       r.fast_steps_per_view, r.full_steps_per_view, r.fast_ns_per_step, r.full_ns_per_step);
   line("Paper-style OctoMap baseline (castRay + computeRayKeys + KeySet, full rays, FIG), %d views:", r.baseline_views);
   line("  octomap %.0f us, dense full rays %.1f us, dense fast path %.1f us", r.baseline_us, r.dense_full_us,
        r.dense_fast_us);
@@ -532,9 +580,9 @@ std::string benchReportTable(const BenchReport& r) {
 
   line("\nFast path vs full rays over %zu planning calls", r.calls.size());
   for (const auto& c : r.calls)
-    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.4f, error mean %.2f%% max %.1f%%", c.source.c_str(),
+    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%", c.source.c_str(),
          c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error, 100 * c.max_error);
-  line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.4f min %.4f",
+  line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f min %.5f",
        r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
        r.rank_correlation_min);
 

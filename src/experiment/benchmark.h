@@ -30,7 +30,7 @@ struct BenchOptions {
   int planned_scans = 0;         ///< scans planned (fast path) after the initial one; default 3, quick 1
   int setup_vertices = 0;        ///< K of those planning calls; default config.planner.vertices, quick 200
   int views = 0;                 ///< views for the per-view timing; default 100, quick 10
-  int baseline_views = 0;        ///< of those, views the OctoMap baseline traces; default 5, quick 1
+  int baseline_views = 0;        ///< of those (spread evenly), views the OctoMap baseline traces; default 10, quick 1
   int threads = 0;               ///< TBB threads; 0: all cores
   std::uint64_t seed = 1;
 };
@@ -89,7 +89,11 @@ struct BenchReport {
   std::vector<ViewTiming> per_view;   ///< each metric
   int timed_views = 0;
   double fast_rays_per_view = 0.0;     ///< mean rays traced per view (adaptive density)
-  double baseline_us = 0.0;            ///< OctoMap castRay + computeRayKeys + KeySet, full rays, FIG
+  double fast_steps_per_view = 0.0, full_steps_per_view = 0.0;  ///< mean cell visits per view
+  double fast_ns_per_step = 0.0, full_ns_per_step = 0.0;        ///< trace time / cell visits
+  /// metrics::tracePlain (no culling, branching walk) on the same views, configured metric, us.
+  double plain_fast_us = 0.0, plain_full_us = 0.0;
+  double baseline_us = 0.0;            ///< mean per view: OctoMap castRay + computeRayKeys + KeySet, full rays, FIG
   double dense_full_us = 0.0;          ///< dense trace, full rays, FIG, the same baseline views
   double dense_fast_us = 0.0;          ///< dense trace, fast path, FIG, the same baseline views
   int baseline_views = 0;

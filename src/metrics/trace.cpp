@@ -153,12 +153,14 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
       for (int a = 0; a < 3; ++a) d[a] = dw[a] * inv_res;
       double t0 = 0.0, t1 = max_range;
       bool miss = false;
+      double invs[3] = {0.0, 0.0, 0.0};
       for (int a = 0; a < 3; ++a) {
         if (d[a] == 0.0) {
           if (p[a] < 0.0 || p[a] >= n[a]) miss = true;
           continue;
         }
         const double inv = 1.0 / d[a];
+        invs[a] = inv;
         double ta = -p[a] * inv, tb = (n[a] - p[a]) * inv;
         if (ta > tb) std::swap(ta, tb);
         t0 = std::max(t0, ta);
@@ -169,17 +171,20 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
       double t_max[3], t_delta[3];
       std::int64_t dcell[3];
       for (int a = 0; a < 3; ++a) {
-        int ca = static_cast<int>(std::floor(p[a] + t0 * d[a]));
+        // floor() without a libm call: exact for the in-grid range (|x| < 2^31), and clamped.
+        const double entry = p[a] + t0 * d[a];
+        int ca = entry > -1e9 && entry < 1e9 ? static_cast<int>(entry) : (entry > 0 ? n[a] : 0);
+        if (static_cast<double>(ca) > entry) --ca;
         ca = std::min(std::max(ca, 0), n[a] - 1);
         c[a] = ca;
         if (d[a] > 0.0) {
           step[a] = 1;
           t_max[a] = (ca + 1 - p[a]) / d[a];
-          t_delta[a] = 1.0 / d[a];
+          t_delta[a] = invs[a];  // 1 / d, as walkRay computes it
         } else if (d[a] < 0.0) {
           step[a] = -1;
           t_max[a] = (ca - p[a]) / d[a];
-          t_delta[a] = -1.0 / d[a];
+          t_delta[a] = -invs[a];
         } else {
           // Never selected: larger than every finite crossing (finite, so 0 * it is 0 below).
           step[a] = 0;
