@@ -182,6 +182,7 @@ struct Bench {
     for (int v = 1; v < n; ++v)
       path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
     std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
+    std::vector<char> flip(n, 0);
     tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
     tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16), [&](const tbb::blocked_range<int>& range) {
       auto& s = scratch.local();
@@ -192,8 +193,9 @@ struct Bench {
         i_fast[v] = metric->value(fast);
         i_full[v] = metric->value(full);
         // g = r d I in cascade, as the evaluator computes it.
-        if (metrics::overlap(full) >= config.utility.min_overlap)
-          g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
+        const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
+        if (r_full) g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
+        flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
       }
     });
     AgreementCall c;
@@ -203,6 +205,12 @@ struct Bench {
     const double chosen = r.best > 0 ? g_full[r.best] : 0.0;
     c.ratio = best_full > 0 ? chosen / best_full : (chosen == 0 ? 1.0 : 0.0);
     c.met = c.ratio >= kAgreementTarget;
+    c.registration_flips = std::count(flip.begin(), flip.end(), 1);
+    if (n > 1) {
+      const int best_full_v = static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
+      c.best_full_fast_score = r.score[best_full_v];
+      c.chosen_fast_score = r.best > 0 ? r.score[r.best] : 0.0;
+    }
     std::vector<double> a(i_fast.begin() + std::min(1, n), i_fast.end()), b(i_full.begin() + std::min(1, n), i_full.end());
     c.spearman = spearman(a, b);
     const double top = b.empty() ? 0.0 : *std::max_element(b.begin(), b.end());
@@ -518,7 +526,9 @@ std::string benchReportJson(const BenchReport& r) {
   json calls = json::array();
   for (const auto& c : r.calls)
     calls.push_back({{"source", c.source}, {"vertices", c.vertices}, {"ratio", c.ratio}, {"met", c.met},
-                     {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error}});
+                     {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error},
+                     {"registration_flips", c.registration_flips}, {"chosen_fast_score", c.chosen_fast_score},
+                     {"best_full_fast_score", c.best_full_fast_score}});
   j["agreement_calls"] = calls;
   j["nbvs_agreement"] = r.nbvs_agreement;
   j["fast_path_mean_error"] = r.fast_path_mean_error;
@@ -580,8 +590,10 @@ std::string benchReportTable(const BenchReport& r) {
 
   line("\nFast path vs full rays over %zu planning calls", r.calls.size());
   for (const auto& c : r.calls)
-    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%", c.source.c_str(),
-         c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error, 100 * c.max_error);
+    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%, r flips %lld, fast score "
+         "of chosen %.1f / of full best %.1f",
+         c.source.c_str(), c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error,
+         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score);
   line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f min %.5f",
        r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
        r.rank_correlation_min);

@@ -62,6 +62,9 @@ struct AgreementCall {
   bool met = false;     ///< ratio >= 0.98
   double spearman = 0.0;  ///< rank correlation of the metric, fast vs full, over the tree's vertices
   double mean_error = 0.0, max_error = 0.0;  ///< relative metric error (see BenchReport)
+  long long registration_flips = 0;  ///< vertices whose r(x) differs between fast path and full rays
+  double chosen_fast_score = 0.0;    ///< fast-path score of the chosen vertex
+  double best_full_fast_score = 0.0; ///< fast-path score of the best full-ray vertex
 };
 
 /// One part of the per-scan work outside planning, seconds over the benchmark's scans.
