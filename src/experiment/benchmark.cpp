@@ -34,7 +34,8 @@ namespace vantage::experiment {
 namespace {
 
 constexpr double kAgreementTarget = 0.98;
-constexpr double kRelevantFraction = 0.01;  // vertices below 1 % of the tree's best are ignored for the error
+constexpr double kRelevantFraction = 0.01;
+constexpr double kOverlapMargin = 0.05;  // |overlap - min_overlap| below this: re-scored with full rays  // vertices below 1 % of the tree's best are ignored for the error
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -182,7 +183,8 @@ struct Bench {
     for (int v = 1; v < n; ++v)
       path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
     std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
-    std::vector<char> flip(n, 0);
+    std::vector<char> flip(n, 0), near(n, 0);
+    std::vector<double> g_refined(n, 0.0);
     tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
     tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16), [&](const tbb::blocked_range<int>& range) {
       auto& s = scratch.local();
@@ -196,6 +198,13 @@ struct Bench {
         const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
         if (r_full) g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
         flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
+        // The remedy proposed for the evaluator: near the threshold, score with full rays.
+        if (std::abs(metrics::overlap(fast) - config.utility.min_overlap) < kOverlapMargin) {
+          near[v] = 1;
+          g_refined[v] = g_full[v];
+        } else {
+          g_refined[v] = r.score[v];
+        }
       }
     });
     AgreementCall c;
@@ -206,6 +215,14 @@ struct Bench {
     c.ratio = best_full > 0 ? chosen / best_full : (chosen == 0 ? 1.0 : 0.0);
     c.met = c.ratio >= kAgreementTarget;
     c.registration_flips = std::count(flip.begin(), flip.end(), 1);
+    c.near_threshold = std::count(near.begin(), near.end(), 1);
+    if (n > 1) {
+      // argmax with ties to the earliest vertex, as the planner chooses
+      int pick = 1;
+      for (int v = 2; v < n; ++v)
+        if (g_refined[v] > g_refined[pick]) pick = v;
+      c.ratio_refined = best_full > 0 ? g_full[pick] / best_full : 1.0;
+    }
     if (n > 1) {
       const int best_full_v = static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
       c.best_full_fast_score = r.score[best_full_v];
@@ -363,6 +380,9 @@ BenchReport runBenchmark(const BenchOptions& options) {
     }
     const double n = static_cast<double>(rep.calls.size());
     rep.nbvs_agreement = met / n;
+    int met_refined = 0;
+    for (const auto& c : rep.calls) met_refined += c.ratio_refined >= kAgreementTarget;
+    rep.nbvs_agreement_refined = met_refined / n;
     rep.fast_path_mean_error = err / n;
     rep.rank_correlation = rho / n;
   }
@@ -527,10 +547,12 @@ std::string benchReportJson(const BenchReport& r) {
   for (const auto& c : r.calls)
     calls.push_back({{"source", c.source}, {"vertices", c.vertices}, {"ratio", c.ratio}, {"met", c.met},
                      {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error},
-                     {"registration_flips", c.registration_flips}, {"chosen_fast_score", c.chosen_fast_score},
+                     {"registration_flips", c.registration_flips}, {"near_threshold", c.near_threshold},
+                     {"ratio_refined", c.ratio_refined}, {"chosen_fast_score", c.chosen_fast_score},
                      {"best_full_fast_score", c.best_full_fast_score}});
   j["agreement_calls"] = calls;
   j["nbvs_agreement"] = r.nbvs_agreement;
+  j["nbvs_agreement_refined"] = r.nbvs_agreement_refined;
   j["fast_path_mean_error"] = r.fast_path_mean_error;
   j["fast_path_max_error"] = r.fast_path_max_error;
   j["rank_correlation"] = r.rank_correlation;
@@ -591,9 +613,12 @@ std::string benchReportTable(const BenchReport& r) {
   line("\nFast path vs full rays over %zu planning calls", r.calls.size());
   for (const auto& c : r.calls)
     line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%, r flips %lld, fast score "
-         "of chosen %.1f / of full best %.1f",
+         "of chosen %.1f / of full best %.1f; near-threshold refine: %lld re-traced, ratio %.4f",
          c.source.c_str(), c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error,
-         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score);
+         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score, c.near_threshold,
+         c.ratio_refined);
+  line("  with full-ray re-scoring of the vertices whose overlap is within %.2f of min_overlap: agreement %.3f",
+       kOverlapMargin, r.nbvs_agreement_refined);
   line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f min %.5f",
        r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
        r.rank_correlation_min);

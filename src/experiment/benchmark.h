@@ -65,6 +65,10 @@ struct AgreementCall {
   long long registration_flips = 0;  ///< vertices whose r(x) differs between fast path and full rays
   double chosen_fast_score = 0.0;    ///< fast-path score of the chosen vertex
   double best_full_fast_score = 0.0; ///< fast-path score of the best full-ray vertex
+  /// The proposed remedy, simulated: vertices whose fast-path overlap is within 0.05 of
+  /// min_overlap re-scored with full rays before the argmax; how many, and the resulting ratio.
+  long long near_threshold = 0;
+  double ratio_refined = 0.0;
 };
 
 /// One part of the per-scan work outside planning, seconds over the benchmark's scans.
@@ -107,6 +111,7 @@ struct BenchReport {
   // Accuracy of the fast path against full rays, over the checked planning calls.
   std::vector<AgreementCall> calls;
   double nbvs_agreement = 0.0;         ///< fraction of calls with ratio >= 0.98
+  double nbvs_agreement_refined = 0.0; ///< the same with AgreementCall::ratio_refined
   /// Mean relative error |I_fast - I_full| / I_full of the metric over every vertex whose full
   /// value is at least 1 % of its tree's largest (views that matter for the choice).
   double fast_path_mean_error = 0.0;
