@@ -31,9 +31,12 @@ demo: build
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
+# The planning benchmark (docs/performance.md), then every module's micro-benchmarks.
 bench: build
-	@$(BUILD_DIR)/apps/vantage/vantage bench --out $(BUILD_DIR)/bench.json || true
-	@for b in $(BUILD_DIR)/bench/*/vantage_bench_*; do [ -x "$$b" ] && "$$b" --benchmark_min_time=0.2; done
+	@$(BUILD_DIR)/apps/vantage/vantage bench --out $(BUILD_DIR)/bench.json
+	@for b in $(BUILD_DIR)/bench/*/vantage_bench_*; do \
+	  case "$$b" in *vantage_bench_experiment) continue;; esac; \
+	  "$$b" --benchmark_min_time=0.2 || exit 1; done
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')

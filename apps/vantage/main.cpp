@@ -7,8 +7,10 @@
 #include <thread>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "experiment/benchmark.h"
 #include "experiment/experiment.h"
 #include "metrics/metric.h"
 #include "planning/planner.h"
@@ -245,6 +247,22 @@ int main(int argc, char** argv) {
   auto* report_cmd = app.add_subcommand("report", "Write DIR/report.html and plots from an experiment folder");
   report_cmd->add_option("dir", report_dir, "Experiment folder")->required()->check(CLI::ExistingDirectory);
 
+  // vantage bench
+  ConfigOptions bench_opts;
+  std::string bench_out;
+  bool bench_quick = false;
+  int bench_threads = 0, bench_repeats = 0;
+  std::vector<int> bench_vertices, bench_full;
+  auto* bench_cmd = app.add_subcommand("bench", "Benchmark NBVS planning on the default scene after the first scans");
+  bench_opts.add(bench_cmd);
+  bench_cmd->add_flag("--quick", bench_quick, "A small run (few K, one repeat, few views)");
+  bench_cmd->add_option("--out", bench_out, "Write the report as JSON to this file");
+  bench_cmd->add_option("--threads", bench_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  bench_cmd->add_option("--repeats", bench_repeats, "Planning calls per K (median)")->check(CLI::PositiveNumber);
+  bench_cmd->add_option("--vertices", bench_vertices, "K values of the fast path (default 2500 ... 40000)")
+      ->delimiter(',');
+  bench_cmd->add_option("--full-rays-vertices", bench_full, "K values with full rays")->delimiter(',');
+
   // vantage view / export-view
   std::string view_run, view_viewer, export_out;
   int view_port = 8080;
@@ -265,6 +283,23 @@ int main(int argc, char** argv) {
   try {
     if (*config_cmd) {
       std::cout << vantage::configToYaml(config_opts.load());
+      return 0;
+    }
+    if (*bench_cmd) {
+      vantage::experiment::BenchOptions opt;
+      opt.config = bench_opts.load();
+      opt.quick = bench_quick;
+      opt.threads = bench_threads;
+      opt.repeats = bench_repeats;
+      opt.vertices = bench_vertices;
+      opt.full_rays_vertices = bench_full;
+      opt.seed = opt.config.recon.seed;
+      const auto report = vantage::experiment::runBenchmark(opt);
+      std::cout << vantage::experiment::benchReportTable(report);
+      if (!bench_out.empty()) {
+        vantage::writeFileAtomic(bench_out, vantage::experiment::benchReportJson(report));
+        std::printf("wrote %s\n", bench_out.c_str());
+      }
       return 0;
     }
     if (*view_cmd) {

@@ -34,6 +34,20 @@ UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::Informati
   return f;
 }
 
+/// Views whose fast-path overlap lies this close to min_overlap are traced again with every ray:
+/// the sparser ray set can put them on the wrong side of the registration threshold, and r(x)
+/// is a step, so a small overlap error would flip the whole score (about 0.5 % of vertices).
+constexpr double kOverlapRefineBand = 0.05;
+
+metrics::ViewStats traceView(const map::DenseGrid& grid, const Pose& pose, const metrics::ViewRays& rays,
+                             double max_range, metrics::TraceScratch& scratch, const UtilityConfig& config) {
+  if (config.full_rays) return metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kFull);
+  metrics::ViewStats stats = metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kAdaptive);
+  if (stats.ray_weight > 1.0 && std::abs(metrics::overlap(stats) - config.min_overlap) < kOverlapRefineBand)
+    stats = metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kFull);
+  return stats;
+}
+
 }  // namespace
 
 UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, const SensorConfig& sensor,
@@ -50,12 +64,11 @@ UtilityEvaluator::~UtilityEvaluator() = default;
 
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
   if (scores.size() != queries.size()) throw Error("UtilityEvaluator::evaluate: scores and queries differ in size");
-  const auto choice = config_.full_rays ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
   tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
     auto& s = scratch.local();
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const auto stats = metrics::trace(*grid_, queries[i].sensor_pose, rays_, max_range_, s, choice);
+      const auto stats = traceView(*grid_, queries[i].sensor_pose, rays_, max_range_, s, config_);
       scores[i] = cascade(stats, *metric_, config_, queries[i].path_length).utility;
     }
   });
@@ -63,8 +76,7 @@ void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<
 
 UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length) const {
   metrics::TraceScratch scratch;
-  const auto choice = config_.full_rays ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
-  const auto stats = metrics::trace(*grid_, sensor_pose, rays_, max_range_, scratch, choice);
+  const auto stats = traceView(*grid_, sensor_pose, rays_, max_range_, scratch, config_);
   UtilityFactors f = cascade(stats, *metric_, config_, path_length);
   f.unknown_cells = stats.unknown;
   if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0
