@@ -64,6 +64,7 @@ std::vector<Field> fields(Config& c) {
       {"eval", "gt_density", &c.eval.gt_density, 0.0, 1e9, true},
       {"eval", "coverage_threshold", &c.eval.coverage_threshold, 0.0, 1.0, true},
       {"eval", "gt_seed", &c.eval.gt_seed},
+      {"eval", "gt_max_incidence", &c.eval.gt_max_incidence, 0.0, 1.5707963267948966},
       {"robot", "urdf", &c.robot.urdf},
       {"robot", "initial_state", &c.robot.initial_state},
       {"robot", "collision_resolution", &c.robot.collision_resolution, 0.0, 1.0, true},

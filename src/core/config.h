@@ -58,6 +58,11 @@ struct EvalConfig {
   double gt_density = 400000.0;      ///< ground-truth points per square metre of object surface
   double coverage_threshold = 0.003; ///< metres
   std::uint64_t gt_seed = 7;         ///< seed of the ground-truth sampling
+  /// Ground truth only on faces a sensor can observe: some ray within this angle of the face
+  /// normal (radians) runs sensor.min_range through free space (eval/observability.h). Excludes
+  /// the bottom resting on the table however uneven it is. 0: keep every face but those lying on
+  /// the table top.
+  double gt_max_incidence = 1.3089969389957472;  // 75 degrees
 };
 
 /// The robot.

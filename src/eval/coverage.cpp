@@ -28,9 +28,12 @@ std::string fmt(double v) {
 }  // namespace
 
 PointCloud sampleSurface(const std::vector<Vec3f>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles,
-                         double density, double exclude_below_z, Rng& rng) {
+                         double density, double exclude_below_z, Rng& rng, const std::vector<std::uint8_t>& face_mask) {
   if (!(density >= 0.0) || !std::isfinite(density))
     throw Error("sampleSurface: 'density' must be a finite number of points per m^2 >= 0, got " + fmt(density));
+  if (!face_mask.empty() && face_mask.size() != triangles.size())
+    throw Error("sampleSurface: 'face_mask' has " + std::to_string(face_mask.size()) + " entries but the mesh has " +
+                std::to_string(triangles.size()) + " triangles (pass one per triangle, or none)");
   const double z_cut = exclude_below_z + 0.001;
   std::vector<std::size_t> kept;
   std::vector<double> cumulative;
@@ -45,6 +48,7 @@ PointCloud sampleSurface(const std::vector<Vec3f>& vertices, const std::vector<s
                     std::to_string(vertices.size()) + " vertices");
     const Vec3 a = vertices[tri[0]].cast<double>(), b = vertices[tri[1]].cast<double>(), c = vertices[tri[2]].cast<double>();
     if (a.z() <= z_cut && b.z() <= z_cut && c.z() <= z_cut) continue;  // bottom face on the table
+    if (!face_mask.empty() && face_mask[t] == 0) continue;
     const double area = 0.5 * (b - a).cross(c - a).norm();
     if (!(area > 0.0)) continue;
     total += area;

@@ -20,10 +20,13 @@ namespace vantage::eval {
 /// probability proportional to its area, then a point uniformly in it (barycentric). The count
 /// is round(density * area) over the kept faces. Faces whose three vertices all lie at or
 /// below exclude_below_z + 1 mm (the bottom standing on the table) are excluded; pass -inf to
-/// keep every face. Deterministic for the state of `rng`. Throws vantage::Error on a negative
-/// or non-finite density or a vertex index out of range.
+/// keep every face. A non-empty `face_mask` (one entry per triangle) also excludes the faces
+/// where it is 0 (e.g. those observableFaces() finds no sensor can see). Deterministic for the
+/// state of `rng`. Throws vantage::Error on a negative or non-finite density, a vertex index out
+/// of range or a mask of the wrong size.
 PointCloud sampleSurface(const std::vector<Vec3f>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles,
-                         double density, double exclude_below_z, Rng& rng);
+                         double density, double exclude_below_z, Rng& rng,
+                         const std::vector<std::uint8_t>& face_mask = {});
 
 /// Surface coverage of reconstructed clouds against fixed ground-truth points.
 ///

@@ -4,6 +4,7 @@
 
 #include "core/rng.h"
 #include "eval/coverage.h"
+#include "eval/observability.h"
 
 namespace vantage::recon {
 namespace {
@@ -18,9 +19,16 @@ World::World(const Config& c, const std::filesystem::path& data_dir) : config(c)
   scene = sim::buildScene(config.scene, data_dir);
   simulator = std::make_unique<sim::Simulator>(scene, config.sensor);
   model = std::make_unique<map::PartialModel>(config.map, scene.knownObstacles());
+  std::vector<std::uint8_t> observable;
+  if (config.eval.gt_max_incidence > 0.0) {
+    eval::ObservabilityRequest request;
+    request.min_free_distance = std::max(config.sensor.min_range, 1e-3);
+    request.max_incidence = config.eval.gt_max_incidence;
+    observable = eval::observableFaces(scene.object, {&scene.table, scene.floor ? &scene.floor_mesh : nullptr}, request);
+  }
   Rng gt_rng(config.eval.gt_seed);
   ground_truth = eval::sampleSurface(scene.object.vertices, scene.object.triangles, config.eval.gt_density,
-                                     scene.table_height, gt_rng);
+                                     scene.table_height, gt_rng, observable);
   coverage = std::make_unique<eval::CoverageEvaluator>(ground_truth, config.eval.coverage_threshold);
 }
 

@@ -23,7 +23,9 @@ struct World {
   sim::Scene scene;
   std::unique_ptr<sim::Simulator> simulator;
   std::unique_ptr<map::PartialModel> model;
-  PointCloud ground_truth;  ///< sampled on the object, its faces on the table excluded
+  /// Sampled on the object's faces a sensor can observe (eval.gt_max_incidence); the faces
+  /// resting on the table are always excluded.
+  PointCloud ground_truth;
   std::unique_ptr<eval::CoverageEvaluator> coverage;
 
   /// The points of `world_points` that belong to the object: inside W_box and above the table

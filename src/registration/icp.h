@@ -10,24 +10,58 @@ namespace vantage::registration {
 
 /// Outcome of one registration.
 struct IcpResult {
-  /// Maps source coordinates into the target frame. Equal to `initial` when not converged,
-  /// so a failed registration never moves a scan.
+  /// Maps source coordinates into the target frame. Equal to `initial` unless `converged`, so a
+  /// rejected registration never moves a scan.
   Pose transform = Pose::Identity();
-  /// The increments fell below the convergence thresholds within max_iterations and the
-  /// fitness reached min_fitness.
+  /// The correction was accepted: the iterations settled within max_iterations, the fitness
+  /// reached min_fitness and the correction lowered the robust cost significantly (see
+  /// registerPointToPlane). False also when the initial pose already fits as well as ICP can
+  /// tell, which is the right answer when the scan was taken where the robot believed.
   bool converged = false;
+  bool settled = false;  ///< the increments fell below the convergence thresholds
   int iterations = 0;    ///< Gauss-Newton iterations run
   /// Fraction of source points with a target point within max_correspondence, at `transform`.
   double fitness = 0.0;
-  /// Root mean square point-to-plane residual over those correspondences, metres (0 if none).
+  /// Root mean square point-to-plane residual over the inlier correspondences, metres (0 if
+  /// none), at `transform`.
   double rmse = 0.0;
+  /// Truncated quadratic cost (mean of min(r^2, c^2) over the source points matched at either
+  /// pose, c = 3 robust sigma of the final residuals; a point unmatched at one pose counts c^2
+  /// there) at the initial pose and at the ICP result, m^2. The correction is accepted only if cost_final <= (1 - kMinImprovement)
+  /// cost_initial.
+  double cost_initial = 0.0;
+  double cost_final = 0.0;
+  /// Ratio of the smallest to the largest eigenvalue of the final 6x6 normal matrix (rotation
+  /// scaled by the scan's radius of gyration): near 0 when the overlap leaves a motion
+  /// unconstrained (a sphere rotating about its centre, a plane sliding). Directions below
+  /// kMinConstraint get no update.
+  double constraint = 0.0;
 };
 
-/// Point-to-plane ICP: repeatedly matches each transformed source point to its nearest target
-/// point within config.max_correspondence (metres) and solves the linearised least squares
-/// min sum (n_q . (R p + t - q))^2 for a small rotation and translation (directions the
-/// target does not constrain, e.g. sliding along a plane, are left unchanged). The initial
-/// misalignment must be below max_correspondence for points to find their partners.
+/// Smallest relative decrease of the robust cost for a correction to be accepted. Fitting noise
+/// alone lowers it by about 6 / N for N correspondences; a real misalignment by far more.
+inline constexpr double kMinImprovement = 0.1;
+/// Eigen-directions of the scaled normal matrix below this fraction of the largest are treated
+/// as unconstrained and left unchanged.
+inline constexpr double kMinConstraint = 1e-3;
+/// Largest angle between a source point's normal and its target point's normal for a match,
+/// radians (rejects matches across edges and onto the other side of thin parts).
+inline constexpr double kMaxNormalAngle = 0.785398163397448;  // 45 degrees
+
+/// Robust point-to-plane ICP. Each iteration matches every transformed source point to its
+/// nearest target point within config.max_correspondence (metres), rejects the match if the
+/// target point has no normal or the normals (PCA over the 10 nearest source points, and the
+/// target's) differ by more than kMaxNormalAngle, weights the point-to-plane residuals
+/// r = n_q . (R p + t - q) by Huber's function with scale 1.345 sigma (sigma = 1.4826 x the
+/// median |r|), and solves the weighted linearised least squares for a small rotation about the
+/// scan's centroid and a translation; directions the target does not constrain (below
+/// kMinConstraint of the largest eigenvalue) are left unchanged; matches whose tangential offset
+/// exceeds 2.5 x the median (a scan point past the border of P_obj paired with the border) are
+/// dropped. Iterates until the increment is below the convergence thresholds or
+/// max_iterations. The result is accepted (`converged`) only when the iterations settled, the
+/// fitness reached config.min_fitness and the truncated quadratic cost fell by at least
+/// kMinImprovement;
+/// otherwise `transform` = `initial`. The initial misalignment must be below max_correspondence.
 /// Throws vantage::Error on a bad config (max_iterations < 1, max_correspondence <= 0).
 IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& target, const Pose& initial,
                                const RegistrationConfig& config);

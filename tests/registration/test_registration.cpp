@@ -139,18 +139,81 @@ TEST(ObjectCloud, MoveKeepsIndexValid) {
   EXPECT_EQ(a.nearest(Vec3f(0.0f, 0.0f, 0.0f)), 0);
 }
 
-TEST(Icp, IdentityWhenAligned) {
+TEST(Icp, DeclinesCorrectionWhenAligned) {
   ObjectCloud target;
   target.append(cornerGrid(0.2, 0.004));
   Rng rng(1);
   const PointCloud scan = cornerRandom(0.2, 3000, 0.0, rng);
   const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
-  EXPECT_TRUE(r.converged);
-  // Exact up to the face edges, where a point's nearest grid point may sit on the next face.
-  EXPECT_LT(r.transform.translation().norm(), 1e-4);
-  EXPECT_LT(rotationError(r.transform, Pose::Identity()), 1e-3);
+  // Already aligned: ICP cannot lower the cost by kMinImprovement, so the scan is not moved.
+  EXPECT_FALSE(r.converged);
+  EXPECT_TRUE(r.transform.isApprox(Pose::Identity()));
   EXPECT_NEAR(r.fitness, 1.0, 1e-12);
   EXPECT_LT(r.rmse, 5e-4);
+  EXPECT_GT(r.cost_initial, 0.0);
+  EXPECT_GT(r.cost_final, (1.0 - kMinImprovement) * r.cost_initial);
+}
+
+// Two noisy views of a bumpy patch that overlap on half their extent, as consecutive scans do:
+// the target over x in [-0.15, 0.05], the scan over [-0.05, 0.15] (metres).
+struct PartialViews {
+  ObjectCloud target;
+  PointCloud scan;  // in the true frame
+};
+PartialViews partialViews(std::uint64_t seed, double target_noise = 0.001) {
+  PartialViews v;
+  Rng rng(seed);
+  PointCloud t, s;
+  for (int k = 0; k < 6000; ++k) {
+    const double x = rng.uniform(-0.15, 0.05), y = rng.uniform(-0.1, 0.1);
+    t.emplace_back(Vec3(x + rng.normal(0, target_noise), y + rng.normal(0, target_noise),
+                        bump(x, y) + rng.normal(0, target_noise)).cast<float>());
+  }
+  for (int k = 0; k < 3000; ++k) {
+    const double x = rng.uniform(-0.05, 0.15), y = rng.uniform(-0.1, 0.1);
+    s.emplace_back(Vec3(x + rng.normal(0, 0.001), y + rng.normal(0, 0.001), bump(x, y) + rng.normal(0, 0.001)).cast<float>());
+  }
+  v.target.append(t, Vec3(0.0, 0.0, 1.0));
+  v.scan = s;
+  return v;
+}
+
+TEST(Icp, NoPositioningErrorLeavesNoisyPartialScanInPlace) {
+  // The scan is where it belongs; the half without a partner and the noise must not drag it.
+  for (std::uint64_t seed = 10; seed < 13; ++seed) {
+    const PartialViews v = partialViews(seed);
+    RegistrationConfig config;  // the defaults the reconstruction uses
+    const IcpResult r = registerPointToPlane(v.scan, v.target, Pose::Identity(), config);
+    EXPECT_LT(r.transform.translation().norm(), 3e-4) << "seed " << seed;
+    EXPECT_LT(rotationError(r.transform, Pose::Identity()), 1e-3) << "seed " << seed;
+  }
+}
+
+TEST(Icp, PositioningErrorIsReduced) {
+  // A noisy scan (1 mm) of a box corner taken 5 mm / 0.5 degrees off where the robot believed:
+  // the registered scan must lie much closer to the truth than the believed one.
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  for (std::uint64_t seed = 20; seed < 23; ++seed) {
+    Rng rng(seed);
+    const PointCloud truth = cornerRandom(0.2, 3000, 0.001, rng);
+    const Vec3 axis = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Vec3 dir = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Pose error = Eigen::Translation3d(0.005 * dir) * Eigen::AngleAxisd(0.5 * kPi / 180.0, axis);
+    const PointCloud believed = transformed(truth, error);  // where the robot puts the scan
+    const IcpResult r = registerPointToPlane(believed, target, Pose::Identity(), RegistrationConfig{});
+    ASSERT_TRUE(r.converged) << "seed " << seed;
+    const Pose residual = r.transform * error;  // identity when the correction undoes the error
+    double before = 0.0, after = 0.0;           // mean point displacement, metres
+    for (const auto& p : truth) {
+      before += (error * p.cast<double>() - p.cast<double>()).norm();
+      after += (residual * p.cast<double>() - p.cast<double>()).norm();
+    }
+    before /= static_cast<double>(truth.size());
+    after /= static_cast<double>(truth.size());
+    EXPECT_GT(before, 0.003) << "seed " << seed;
+    EXPECT_LT(after, 0.1 * before) << "seed " << seed;
+  }
 }
 
 TEST(Icp, RecoversSmallTransformOnCorner) {
