@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "core/config.h"
 #include "core/error.h"
 #include "core/paths.h"
@@ -35,8 +37,10 @@ Config tinyConfig() {
   return c;
 }
 
+// Per process: CTest runs the tests of this file in parallel processes.
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("vantage_test_recon_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("vantage_test_recon_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -100,6 +104,10 @@ struct TinyRun {
     summary = r.run();
     records = r.iterations();
     config = r.config();
+  }
+  ~TinyRun() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
   }
   static const TinyRun& get() {
     static const TinyRun run;
@@ -251,6 +259,7 @@ TEST(Reconstruction, PlannerWithoutInformationEndsRunAndSavesResults) {
   EXPECT_EQ(j.at("summary").at("status"), "no_information");
   EXPECT_EQ(j.at("summary").at("scans"), 1);
   EXPECT_TRUE(fs::exists(dir / "cloud.ply"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
