@@ -1,1 +1,2 @@
-vantage_test(test_utility SOURCES test_utility.cpp DEPS vantage::recon TBB::tbb)
+vantage_test(test_recon SOURCES test_reconstruction.cpp test_utility.cpp
+  DEPS vantage::recon vantage::robot vantage::map nlohmann_json::nlohmann_json TBB::tbb)
