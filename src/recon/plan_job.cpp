@@ -7,6 +7,7 @@
 #include "core/paths.h"
 #include "map/partial_model.h"
 #include "metrics/metric.h"
+#include "recon/state_check.h"
 #include "recon/utility.h"
 #include "robot/robot_context.h"
 #include "robot/robot_model.h"
@@ -23,17 +24,7 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
   const sim::Scene scene = sim::buildScene(config.scene, data);
   const robot::RobotModel model = robot::loadRobot(config.robot.urdf, data);
   robot::RobotPlanningContext context(model, config.robot, scene.knownObstacles(), config.scene.floor);
-  const auto& joints = model.joints();
-  if (static_cast<int>(state.size()) != context.dimension()) {
-    std::string names;
-    for (const auto& j : joints) names += (names.empty() ? "" : " ") + j.name;
-    throw Error("--state: got " + std::to_string(state.size()) + " values, the robot '" + model.name() + "' has " +
-                std::to_string(context.dimension()) + " joints: " + names);
-  }
-  for (std::size_t i = 0; i < joints.size(); ++i)
-    if (!joints[i].wraps() && (state[i] < joints[i].lower - 1e-9 || state[i] > joints[i].upper + 1e-9))
-      throw Error("--state: joint '" + joints[i].name + "' = " + std::to_string(state[i]) + " is outside its limits [" +
-                  std::to_string(joints[i].lower) + ", " + std::to_string(joints[i].upper) + "]");
+  checkStateAgainstLimits(model, state, "--state");
   const map::PartialModel map_model = map::PartialModel::load(map_path, config.map, scene.knownObstacles());
   const auto grid = std::make_shared<const map::DenseGrid>(map_model.snapshot());
   context.setMap(*grid);

@@ -11,6 +11,7 @@
 #include "metrics/metric.h"
 #include "planning/planner.h"
 #include "recon/run_writer.h"
+#include "recon/state_check.h"
 #include "recon/utility.h"
 #include "recon/world.h"
 #include "registration/icp.h"
@@ -80,21 +81,7 @@ struct Reconstruction::Impl {
 
   void checkInitialState() {
     const auto& x = config.robot.initial_state;
-    const auto& joints = robot_model.joints();
-    const int dim = context->dimension();
-    if (static_cast<int>(x.size()) != dim) {
-      std::string names;
-      for (const auto& j : joints) names += (names.empty() ? "" : ", ") + j.name;
-      throw Error("robot.initial_state: got " + std::to_string(x.size()) + " values, the robot '" +
-                  config.robot.urdf + "' has " + std::to_string(dim) + " joints (" + names + ")");
-    }
-    for (int i = 0; i < dim; ++i) {
-      if (joints[i].wraps()) continue;
-      if (x[i] < joints[i].lower - 1e-9 || x[i] > joints[i].upper + 1e-9)
-        throw Error("robot.initial_state: joint '" + joints[i].name + "' = " + std::to_string(x[i]) +
-                    " is out of its limits [" + std::to_string(joints[i].lower) + ", " +
-                    std::to_string(joints[i].upper) + "]");
-    }
+    checkStateAgainstLimits(robot_model, x, "robot.initial_state");
     const auto grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
     context->setMap(*grid);
     if (!context->isStateValid(x.data()))

@@ -235,7 +235,7 @@ TEST(Reconstruction, BadInitialStates) {
   c.robot.initial_state = {-1.7, 0, 0, 0, 1.57, -1.57, 0, 0};
   EXPECT_EQ(errorOf(c), "");
   c.robot.initial_state = {-1.7, 0, 0, 2.0, 1.57, -1.57, 0, 0};  // joint 1 limit is 1.57
-  EXPECT_NE(errorOf(c).find("out of its limits"), std::string::npos) << errorOf(c);
+  EXPECT_NE(errorOf(c).find("outside its limits"), std::string::npos) << errorOf(c);
   c.robot.initial_state = {-1.7, 0, 0, 0, 1.57, -1.57, 0};
   EXPECT_NE(errorOf(c).find("7 values"), std::string::npos) << errorOf(c);
   c.robot.initial_state = {0.0, 0.0, 0, 0, 1.57, -1.57, 0, 0};  // the base inside the table
