@@ -21,20 +21,11 @@ class OrtPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "ort"; }
 
-  [[nodiscard]] PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
-                                const PlanRequest& request) const override {
-    const auto t_start = Clock::now();
-    detail::validateRequest(context, request, name());
+  void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+              Clock::time_point t_start, PlanResult& result) const override {
     const detail::Deadline deadline(t_start, request.time_budget_s);
     const int dim = context.dimension();
-    PlanResult result;
-    result.dimension = dim;
     PlanStats& st = result.stats;
-    if (!context.isStateValid(request.start.data())) {
-      result.status = PlanStatus::kInvalidStart;
-      st.seconds_total = secondsBetween(t_start, Clock::now());
-      return result;
-    }
 
     const long long max_failed =
         request.max_failed_extensions > 0 ? request.max_failed_extensions : 10LL * request.vertices;
@@ -126,8 +117,6 @@ class OrtPlanner final : public Planner {
         detail::measurePath(context, result);
       }
     }
-    st.seconds_total = secondsBetween(t_start, Clock::now());
-    return result;
   }
 };
 

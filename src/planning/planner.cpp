@@ -149,4 +149,20 @@ void measurePath(const PlanningContext& context, PlanResult& result) {
 }
 
 }  // namespace detail
+
+PlanResult Planner::plan(const PlanningContext& context, const VertexEvaluator& evaluator,
+                         const PlanRequest& request) const {
+  const auto t_start = std::chrono::steady_clock::now();
+  detail::validateRequest(context, request, name());
+  PlanResult result;
+  result.dimension = context.dimension();
+  if (!context.isStateValid(request.start.data())) {
+    result.status = PlanStatus::kInvalidStart;
+  } else {
+    doPlan(context, evaluator, request, t_start, result);
+  }
+  result.stats.seconds_total = detail::secondsBetween(t_start, std::chrono::steady_clock::now());
+  return result;
+}
+
 }  // namespace vantage::planning

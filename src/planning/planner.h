@@ -4,6 +4,7 @@
 /// only on PlanningContext (what the robot can do) and VertexEvaluator (the utility g(x),
 /// paper equation 1).
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -94,8 +95,17 @@ class Planner {
   /// Plans from request.start. Throws vantage::Error on a malformed request (start of the wrong
   /// dimension, vertices < 1, step <= 0, batch_size < 1, ...); every expected failure is a
   /// PlanStatus. Always returns: bounded by K, the time budget and max_failed_extensions.
-  [[nodiscard]] virtual PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
-                                        const PlanRequest& request) const = 0;
+  /// Checks the request and the start state (kInvalidStart) once for every planner, then calls
+  /// doPlan(), and measures stats.seconds_total around both.
+  [[nodiscard]] PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
+                                const PlanRequest& request) const;
+
+ protected:
+  /// The planner itself. Called with a valid request and a valid start state; `result` has its
+  /// dimension set and everything else empty. `t_start` is when plan() was called (for the time
+  /// budget).
+  virtual void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+                      std::chrono::steady_clock::time_point t_start, PlanResult& result) const = 0;
 };
 
 /// The object reconstruction tree (paper, Algorithms 2 and 3).

@@ -153,20 +153,11 @@ class RsPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "rs"; }
 
-  [[nodiscard]] PlanResult plan(const PlanningContext& context, const VertexEvaluator& evaluator,
-                                const PlanRequest& request) const override {
-    const auto t_start = Clock::now();
-    detail::validateRequest(context, request, name());
+  void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+              Clock::time_point t_start, PlanResult& result) const override {
     const detail::Deadline deadline(t_start, request.time_budget_s);
     const int dim = context.dimension();
-    PlanResult result;
-    result.dimension = dim;
     PlanStats& st = result.stats;
-    if (!context.isStateValid(request.start.data())) {
-      result.status = PlanStatus::kInvalidStart;
-      st.seconds_total = secondsBetween(t_start, Clock::now());
-      return result;
-    }
     detail::addVertex(result, request.start.data(), -1);
     result.sensor_position[0] = context.sensorPose(request.start.data()).translation().cast<float>();
     // Before connection a sample has no tree path: its straight-line distance stands in.
@@ -199,8 +190,7 @@ class RsPlanner final : public Planner {
 
     if (st.vertices_added == 0) {
       result.status = PlanStatus::kNoValidState;
-      st.seconds_total = secondsBetween(t_start, Clock::now());
-      return result;
+      return;
     }
     std::vector<int> order(result.vertexCount() - 1);
     std::iota(order.begin(), order.end(), 1);
@@ -208,8 +198,7 @@ class RsPlanner final : public Planner {
     result.best_score = result.score[order.front()];
     if (!(result.best_score > 0.0)) {
       result.status = PlanStatus::kNoInformation;
-      st.seconds_total = secondsBetween(t_start, Clock::now());
-      return result;
+      return;
     }
 
     result.status = PlanStatus::kUnreachable;
@@ -229,8 +218,6 @@ class RsPlanner final : public Planner {
         break;
       }
     }
-    st.seconds_total = secondsBetween(t_start, Clock::now());
-    return result;
   }
 };
 
