@@ -251,7 +251,7 @@ int main(int argc, char** argv) {
   ConfigOptions bench_opts;
   std::string bench_out;
   bool bench_quick = false;
-  int bench_threads = 0, bench_repeats = 0;
+  int bench_threads = 0, bench_repeats = 0, bench_planned = 0;
   std::vector<int> bench_vertices, bench_full;
   auto* bench_cmd = app.add_subcommand("bench", "Benchmark NBVS planning on the default scene after the first scans");
   bench_opts.add(bench_cmd);
@@ -262,6 +262,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--vertices", bench_vertices, "K values of the fast path (default 2500 ... 40000)")
       ->delimiter(',');
   bench_cmd->add_option("--full-rays-vertices", bench_full, "K values with full rays")->delimiter(',');
+  bench_cmd->add_option("--planned-scans", bench_planned,
+                        "Planned scans before the sweeps, each planning call checked for agreement (default 3)")
+      ->check(CLI::PositiveNumber);
 
   // vantage view / export-view
   std::string view_run, view_viewer, export_out;
@@ -293,6 +296,7 @@ int main(int argc, char** argv) {
       opt.repeats = bench_repeats;
       opt.vertices = bench_vertices;
       opt.full_rays_vertices = bench_full;
+      opt.planned_scans = bench_planned;
       opt.seed = opt.config.recon.seed;
       const auto report = vantage::experiment::runBenchmark(opt);
       std::cout << vantage::experiment::benchReportTable(report);

@@ -78,11 +78,16 @@ std::vector<Field> fields(Config& c) {
       {"planner", "max_failed_extensions", &c.planner.max_failed_extensions, 0, 1e9},
       {"planner", "rs_connect_tries", &c.planner.rs_connect_tries, 1, 1e6},
       {"planner", "rs_rrt_iterations", &c.planner.rs_rrt_iterations, 1, 1e8},
+      {"planner", "screen", &c.planner.screen},
+      {"planner", "screen_keep", &c.planner.screen_keep, 0.0, 1.0},
+      {"planner", "screen_min", &c.planner.screen_min, 1, 1e7},
+      {"planner", "screen_max", &c.planner.screen_max, 1, 1e7},
       {"utility", "metric", &c.utility.metric},
       {"utility", "min_overlap", &c.utility.min_overlap, 0.0, 1.0},
       {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp"}},
       {"utility", "distance_lambda", &c.utility.distance_lambda, 0.0, 1e6},
       {"utility", "full_rays", &c.utility.full_rays},
+      {"utility", "screen_spacing", &c.utility.screen_spacing, 0.0, 100.0},
       {"registration", "enabled", &c.registration.enabled},
       {"registration", "max_iterations", &c.registration.max_iterations, 1, 10000},
       {"registration", "max_correspondence", &c.registration.max_correspondence, 0.0, 10, true},
@@ -300,6 +305,9 @@ void validateConfig(const Config& config, const std::string& source) {
               (c.map.object_box.max.array() <= c.map.workspace.max.array()).all(),
           "key 'map.object_box' must lie inside 'map.workspace'");
   require(c.sensor.min_range < c.sensor.max_range, "key 'sensor.min_range' must be below 'sensor.max_range'");
+  require(c.planner.screen_min <= c.planner.screen_max, "key 'planner.screen_min' (" +
+          std::to_string(c.planner.screen_min) + ") must not exceed 'planner.screen_max' (" +
+          std::to_string(c.planner.screen_max) + ")");
 }
 
 std::string configToYaml(const Config& config) {

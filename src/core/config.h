@@ -87,6 +87,15 @@ struct PlannerConfig {
   int max_failed_extensions = 0;   ///< stop after this many failed extensions in a row; 0: 10 * K
   int rs_connect_tries = 20;       ///< RS: best samples tried for connection
   int rs_rrt_iterations = 5000;    ///< RS: iterations of each bidirectional RRT
+  /// Two-stage scoring: every vertex is first scored by the evaluator's cheap screening pass
+  /// (UtilityConfig::screen_spacing), then the most promising are scored in full and the best
+  /// is chosen among those. Off: every vertex is scored in full (the paper's procedure).
+  bool screen = true;
+  /// Vertices scored in full: those whose estimate reaches screen_keep times the best estimate,
+  /// at least screen_min of them (the highest estimates) and at most screen_max.
+  double screen_keep = 0.5;
+  int screen_min = 64;
+  int screen_max = 256;
 };
 
 /// The utility g(x) = p(x) r(x) d(x) I(x) (paper, equation 1).
@@ -96,6 +105,9 @@ struct UtilityConfig {
   std::string distance = "none";   ///< "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L)
   double distance_lambda = 1.0;
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
+  /// Ray spacing of the screening pass (PlannerConfig::screen), in voxels at the far side of
+  /// W_box; the full evaluation keeps neighbouring rays 0.75 voxels apart. 0: no screening.
+  double screen_spacing = 2.0;
 };
 
 /// Scan-to-model registration (point-to-plane ICP).

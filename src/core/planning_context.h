@@ -67,6 +67,16 @@ class VertexEvaluator {
   virtual ~VertexEvaluator() = default;
   /// Writes one score per query into `scores` (same size).
   virtual void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const = 0;
+
+  /// Whether screen() is a cheaper estimate than evaluate() (then a planner may score every
+  /// vertex with screen() and evaluate() only the most promising).
+  [[nodiscard]] virtual bool screens() const { return false; }
+  /// Cheap estimates of the scores, same contract as evaluate() (independent of order and
+  /// grouping). Planners use them only to choose which vertices to evaluate(); the best they
+  /// return always carries an evaluate() score. By default the scores themselves.
+  virtual void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const {
+    evaluate(queries, estimates);
+  }
 };
 
 }  // namespace vantage

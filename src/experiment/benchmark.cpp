@@ -34,8 +34,7 @@ namespace vantage::experiment {
 namespace {
 
 constexpr double kAgreementTarget = 0.98;
-constexpr double kRelevantFraction = 0.01;
-constexpr double kOverlapMargin = 0.05;  // |overlap - min_overlap| below this: re-scored with full rays  // vertices below 1 % of the tree's best are ignored for the error
+constexpr double kRelevantFraction = 0.01;  // vertices below 1 % of the tree's best are ignored for the error
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -183,8 +182,7 @@ struct Bench {
     for (int v = 1; v < n; ++v)
       path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
     std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
-    std::vector<char> flip(n, 0), near(n, 0);
-    std::vector<double> g_refined(n, 0.0);
+    std::vector<char> flip(n, 0);
     tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
     tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16), [&](const tbb::blocked_range<int>& range) {
       auto& s = scratch.local();
@@ -198,13 +196,6 @@ struct Bench {
         const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
         if (r_full) g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
         flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
-        // The remedy proposed for the evaluator: near the threshold, score with full rays.
-        if (std::abs(metrics::overlap(fast) - config.utility.min_overlap) < kOverlapMargin) {
-          near[v] = 1;
-          g_refined[v] = g_full[v];
-        } else {
-          g_refined[v] = r.score[v];
-        }
       }
     });
     AgreementCall c;
@@ -215,18 +206,22 @@ struct Bench {
     c.ratio = best_full > 0 ? chosen / best_full : (chosen == 0 ? 1.0 : 0.0);
     c.met = c.ratio >= kAgreementTarget;
     c.registration_flips = std::count(flip.begin(), flip.end(), 1);
-    c.near_threshold = std::count(near.begin(), near.end(), 1);
-    if (n > 1) {
-      // argmax with ties to the earliest vertex, as the planner chooses
-      int pick = 1;
-      for (int v = 2; v < n; ++v)
-        if (g_refined[v] > g_refined[pick]) pick = v;
-      c.ratio_refined = best_full > 0 ? g_full[pick] / best_full : 1.0;
-    }
     if (n > 1) {
       const int best_full_v = static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
       c.best_full_fast_score = r.score[best_full_v];
       c.chosen_fast_score = r.best > 0 ? r.score[r.best] : 0.0;
+      const long long exact = std::count(r.exact.begin() + 1, r.exact.end(), std::uint8_t{1});
+      if (exact < n - 1) {  // the plan screened
+        c.candidates = exact;
+        c.best_full_was_candidate = r.exact[best_full_v] != 0;
+        std::vector<double> est, full;
+        for (int v = 1; v < n; ++v) {
+          if (r.exact[v]) continue;
+          est.push_back(r.score[v]);
+          full.push_back(g_full[v]);
+        }
+        c.screen_spearman = spearman(est, full);
+      }
     }
     std::vector<double> a(i_fast.begin() + std::min(1, n), i_fast.end()), b(i_full.begin() + std::min(1, n), i_full.end());
     c.spearman = spearman(a, b);
@@ -247,7 +242,7 @@ struct Bench {
 
 PlanTiming timePlans(const Bench& b, int vertices, int repeats, bool full_rays, std::uint64_t seed,
                      planning::PlanResult* first) {
-  std::vector<double> total, nn, steer, coll, eval;
+  std::vector<double> total, nn, steer, coll, eval, screen;
   std::vector<planning::PlanStats> stats;
   for (int rep = 0; rep < repeats; ++rep) {
     Stopwatch w;
@@ -257,6 +252,7 @@ PlanTiming timePlans(const Bench& b, int vertices, int repeats, bool full_rays, 
     steer.push_back(r.stats.seconds_steering);
     coll.push_back(r.stats.seconds_collision);
     eval.push_back(r.stats.seconds_evaluation);
+    screen.push_back(r.stats.seconds_screening);
     stats.push_back(r.stats);
     if (rep == 0 && first) *first = std::move(r);
   }
@@ -270,11 +266,13 @@ PlanTiming timePlans(const Bench& b, int vertices, int repeats, bool full_rays, 
   t.steering_s = median(steer);
   t.collision_s = median(coll);
   t.evaluation_s = median(eval);
+  t.screening_s = median(screen);
   std::vector<std::size_t> order(total.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) { return total[a] < total[c]; });
   t.attempts = stats[order[order.size() / 2]].attempts;
   t.evaluated = stats[order[order.size() / 2]].evaluated;
+  t.screened = stats[order[order.size() / 2]].screened;
   return t;
 }
 
@@ -380,9 +378,12 @@ BenchReport runBenchmark(const BenchOptions& options) {
     }
     const double n = static_cast<double>(rep.calls.size());
     rep.nbvs_agreement = met / n;
-    int met_refined = 0;
-    for (const auto& c : rep.calls) met_refined += c.ratio_refined >= kAgreementTarget;
-    rep.nbvs_agreement_refined = met_refined / n;
+    int screened = 0, recalled = 0;
+    for (const auto& c : rep.calls) {
+      screened += c.candidates > 0;
+      recalled += c.candidates > 0 && c.best_full_was_candidate;
+    }
+    rep.screen_recall = screened ? static_cast<double>(recalled) / screened : 0.0;
     rep.fast_path_mean_error = err / n;
     rep.rank_correlation = rho / n;
   }
@@ -402,29 +403,34 @@ BenchReport runBenchmark(const BenchOptions& options) {
   rep.timed_views = static_cast<int>(views.size());
   if (!views.empty()) {
     metrics::TraceScratch s;
-    double rays_sum = 0, steps_fast = 0, steps_full = 0;
+    double rays_sum = 0, screen_rays_sum = 0, steps_fast = 0, steps_full = 0;
+    std::unique_ptr<metrics::ViewRays> screen_rays;
+    if (b.config.utility.screen_spacing > 0)
+      screen_rays = std::make_unique<metrics::ViewRays>(b.config.sensor, b.config.utility.screen_spacing);
     for (const std::string& name : metrics::metricNames()) {
       const auto metric = metrics::makeMetric(name);
       ViewTiming vt;
       vt.metric = name;
-      std::vector<double> fast_v(views.size()), full_v(views.size());
-      for (int pass = 0; pass < 2; ++pass) {
-        const auto choice = pass == 0 ? metrics::RayChoice::kAdaptive : metrics::RayChoice::kFull;
-        auto& out = pass == 0 ? fast_v : full_v;
+      std::vector<double> fast_v(views.size()), full_v(views.size()), screen_v(views.size());
+      for (int pass = 0; pass < (screen_rays ? 3 : 2); ++pass) {
+        const auto choice = pass == 1 ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
+        const metrics::ViewRays& set = pass == 2 ? *screen_rays : rays;
+        auto& out = pass == 0 ? fast_v : pass == 1 ? full_v : screen_v;
         std::vector<double> times;
         for (int round = 0; round < 3; ++round) {
           Stopwatch w;
           for (std::size_t i = 0; i < views.size(); ++i) {
-            const auto st = metrics::trace(*b.grid, views[i], rays, max_range, s, choice);
+            const auto st = metrics::trace(*b.grid, views[i], set, max_range, s, choice);
             out[i] = metric->value(st);
             if (round == 0 && name == rep.metric) {
               if (pass == 0) rays_sum += static_cast<double>(st.rays);
-              (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
+              if (pass == 2) screen_rays_sum += static_cast<double>(st.rays);
+              if (pass < 2) (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
             }
           }
           times.push_back(w.seconds() / static_cast<double>(views.size()));
         }
-        (pass == 0 ? vt.fast_us : vt.full_us) = 1e6 * median(times);
+        (pass == 0 ? vt.fast_us : pass == 1 ? vt.full_us : vt.screen_us) = 1e6 * median(times);
       }
       double e = 0;
       int c = 0;
@@ -456,6 +462,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
       if (!(sink >= 0)) rep.plain_fast_us = -1;  // keeps the loop alive; metrics are never negative
     }
     rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
+    rep.screen_rays_per_view = screen_rays_sum / static_cast<double>(views.size());
     rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
     rep.full_steps_per_view = steps_full / static_cast<double>(views.size());
     for (const auto& v : rep.per_view)
@@ -515,7 +522,7 @@ std::string benchReportJson(const BenchReport& r) {
       a.push_back({{"vertices", p.vertices}, {"median_s", p.median_s}, {"min_s", p.min_s}, {"max_s", p.max_s},
                    {"repeats", p.repeats}, {"nearest_s", p.nearest_s}, {"steering_s", p.steering_s},
                    {"collision_s", p.collision_s}, {"evaluation_s", p.evaluation_s}, {"attempts", p.attempts},
-                   {"evaluated", p.evaluated}});
+                   {"evaluated", p.evaluated}, {"screening_s", p.screening_s}, {"screened", p.screened}});
     return a;
   };
   json j;
@@ -529,10 +536,12 @@ std::string benchReportJson(const BenchReport& r) {
   j["cost_ratio_40k_20k"] = r.cost_ratio_40k_20k;
   json pv = json::array();
   for (const auto& v : r.per_view)
-    pv.push_back({{"metric", v.metric}, {"fast_us", v.fast_us}, {"full_us", v.full_us}, {"mean_error", v.mean_error}});
+    pv.push_back({{"metric", v.metric}, {"fast_us", v.fast_us}, {"full_us", v.full_us}, {"screen_us", v.screen_us},
+                  {"mean_error", v.mean_error}});
   j["per_view"] = pv;
   j["timed_views"] = r.timed_views;
   j["fast_rays_per_view"] = r.fast_rays_per_view;
+  j["screen_rays_per_view"] = r.screen_rays_per_view;
   j["steps_per_view"] = {{"fast", r.fast_steps_per_view}, {"full", r.full_steps_per_view}};
   j["ns_per_step"] = {{"fast", r.fast_ns_per_step}, {"full", r.full_ns_per_step}};
   j["plain_walk_us"] = {{"adaptive_rays", r.plain_fast_us}, {"full_rays", r.plain_full_us}};
@@ -547,12 +556,13 @@ std::string benchReportJson(const BenchReport& r) {
   for (const auto& c : r.calls)
     calls.push_back({{"source", c.source}, {"vertices", c.vertices}, {"ratio", c.ratio}, {"met", c.met},
                      {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error},
-                     {"registration_flips", c.registration_flips}, {"near_threshold", c.near_threshold},
-                     {"ratio_refined", c.ratio_refined}, {"chosen_fast_score", c.chosen_fast_score},
-                     {"best_full_fast_score", c.best_full_fast_score}});
+                     {"registration_flips", c.registration_flips}, {"chosen_fast_score", c.chosen_fast_score},
+                     {"best_full_fast_score", c.best_full_fast_score}, {"candidates", c.candidates},
+                     {"best_full_was_candidate", c.best_full_was_candidate},
+                     {"screen_spearman", c.screen_spearman}});
   j["agreement_calls"] = calls;
   j["nbvs_agreement"] = r.nbvs_agreement;
-  j["nbvs_agreement_refined"] = r.nbvs_agreement_refined;
+  j["screen_recall"] = r.screen_recall;
   j["fast_path_mean_error"] = r.fast_path_mean_error;
   j["fast_path_max_error"] = r.fast_path_max_error;
   j["rank_correlation"] = r.rank_correlation;
@@ -574,15 +584,15 @@ std::string benchReportTable(const BenchReport& r) {
   };
   line("Vantage planning benchmark%s: %d cores (%s), %d TBB threads, metric %s, after %d scans", r.quick ? " (quick)" : "",
        r.nproc, r.cpu_model.c_str(), r.threads, r.metric.c_str(), r.scans_before);
-  o << "\nORT planning (median s; nn / steer / collision / eval medians)\n";
-  line("%8s %10s %10s | %8s %8s %8s %8s", "K", "fast", "full rays", "nn", "steer", "coll", "eval");
+  o << "\nORT planning (median s; nn / steer / collision / eval (of which screening) medians)\n";
+  line("%8s %10s %10s | %8s %8s %8s %8s %8s", "K", "fast", "full rays", "nn", "steer", "coll", "eval", "screen");
   for (const auto& p : r.planning) {
     double full = 0;
     for (const auto& f : r.planning_full_rays)
       if (f.vertices == p.vertices) full = f.median_s;
-    line("%8d %10.3f %10s | %8.3f %8.3f %8.3f %8.3f", p.vertices, p.median_s,
+    line("%8d %10.3f %10s | %8.3f %8.3f %8.3f %8.3f %8.3f", p.vertices, p.median_s,
          full > 0 ? std::to_string(full).substr(0, 7).c_str() : "-", p.nearest_s, p.steering_s, p.collision_s,
-         p.evaluation_s);
+         p.evaluation_s, p.screening_s);
   }
   for (const auto& f : r.planning_full_rays) {
     bool listed = false;
@@ -595,11 +605,11 @@ std::string benchReportTable(const BenchReport& r) {
   for (const auto& p : r.planning_full_rays)
     if (p.vertices == 20000) line("K = 20,000 full rays: %.3f s (target <= 8 s)", p.median_s);
 
-  line("\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average)",
-       r.timed_views, r.fast_rays_per_view, r.sensor_rays);
-  line("%18s %10s %10s %12s", "metric", "fast", "full rays", "fast error");
+  line("\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average, "
+       "screening %.0f)", r.timed_views, r.fast_rays_per_view, r.sensor_rays, r.screen_rays_per_view);
+  line("%18s %10s %10s %10s %12s", "metric", "fast", "full rays", "screening", "fast error");
   for (const auto& v : r.per_view)
-    line("%18s %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, 100 * v.mean_error);
+    line("%18s %10.1f %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, v.screen_us, 100 * v.mean_error);
   line("plain reference walk (tracePlain) on the same views: adaptive rays %.1f us, full rays %.1f us",
        r.plain_fast_us, r.plain_full_us);
   line("cell steps per view: fast %.0f, full %.0f; ns per step (trace time / steps): fast %.2f, full %.2f",
@@ -613,12 +623,11 @@ std::string benchReportTable(const BenchReport& r) {
   line("\nFast path vs full rays over %zu planning calls", r.calls.size());
   for (const auto& c : r.calls)
     line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%, r flips %lld, fast score "
-         "of chosen %.1f / of full best %.1f; near-threshold refine: %lld re-traced, ratio %.4f",
+         "of chosen %.1f / of full best %.1f; screening: %lld scored in full, full best among them %s, rho %.3f",
          c.source.c_str(), c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error,
-         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score, c.near_threshold,
-         c.ratio_refined);
-  line("  with full-ray re-scoring of the vertices whose overlap is within %.2f of min_overlap: agreement %.3f",
-       kOverlapMargin, r.nbvs_agreement_refined);
+         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score, c.candidates,
+         c.candidates ? (c.best_full_was_candidate ? "yes" : "no") : "-", c.screen_spearman);
+  line("  screening recall (full-ray best among the vertices scored in full) %.3f", r.screen_recall);
   line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f min %.5f",
        r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
        r.rank_correlation_min);

@@ -42,6 +42,8 @@ struct PlanTiming {
   double median_s = 0.0; ///< whole ORT call: sampling, NN, steering, collision checks, evaluation
   double min_s = 0.0, max_s = 0.0;
   double nearest_s = 0.0, steering_s = 0.0, collision_s = 0.0, evaluation_s = 0.0;  ///< medians
+  double screening_s = 0.0;  ///< median; the screening part of evaluation_s
+  long long screened = 0;   ///< of the median run
   long long attempts = 0;   ///< of the median run
   long long evaluated = 0;  ///< of the median run
 };
@@ -51,6 +53,7 @@ struct ViewTiming {
   std::string metric;
   double fast_us = 0.0;
   double full_us = 0.0;
+  double screen_us = 0.0;   ///< the screening pass (utility.screen_spacing); 0 when off
   double mean_error = 0.0;  ///< mean |fast - full| / full over the views with full > 0
 };
 
@@ -65,10 +68,11 @@ struct AgreementCall {
   long long registration_flips = 0;  ///< vertices whose r(x) differs between fast path and full rays
   double chosen_fast_score = 0.0;    ///< fast-path score of the chosen vertex
   double best_full_fast_score = 0.0; ///< fast-path score of the best full-ray vertex
-  /// The proposed remedy, simulated: vertices whose fast-path overlap is within 0.05 of
-  /// min_overlap re-scored with full rays before the argmax; how many, and the resulting ratio.
-  long long near_threshold = 0;
-  double ratio_refined = 0.0;
+  /// Two-stage scoring (planner.screen): vertices scored in full (0 when the plan did not
+  /// screen), and whether the vertex with the best full-ray score was among them.
+  long long candidates = 0;
+  bool best_full_was_candidate = false;
+  double screen_spearman = 0.0;  ///< rank correlation of the screening estimates with the full-ray scores g
 };
 
 /// One part of the per-scan work outside planning, seconds over the benchmark's scans.
@@ -95,6 +99,7 @@ struct BenchReport {
 
   std::vector<ViewTiming> per_view;   ///< each metric
   int timed_views = 0;
+  double screen_rays_per_view = 0.0;   ///< mean rays the screening pass traces per view
   double fast_rays_per_view = 0.0;     ///< mean rays traced per view (adaptive density)
   double fast_steps_per_view = 0.0, full_steps_per_view = 0.0;  ///< mean cell visits per view
   double fast_ns_per_step = 0.0, full_ns_per_step = 0.0;        ///< trace time / cell visits
@@ -111,7 +116,8 @@ struct BenchReport {
   // Accuracy of the fast path against full rays, over the checked planning calls.
   std::vector<AgreementCall> calls;
   double nbvs_agreement = 0.0;         ///< fraction of calls with ratio >= 0.98
-  double nbvs_agreement_refined = 0.0; ///< the same with AgreementCall::ratio_refined
+  /// Over the calls that screened: the fraction whose best full-ray vertex was a candidate.
+  double screen_recall = 0.0;
   /// Mean relative error |I_fast - I_full| / I_full of the metric over every vertex whose full
   /// value is at least 1 % of its tree's largest (views that matter for the choice).
   double fast_path_mean_error = 0.0;

@@ -93,17 +93,19 @@ class OrtPlanner final : public Planner {
       // Line 5: g(x_new), batched.
       pending.push_back(v);
       if (static_cast<int>(pending.size()) >= request.batch_size) {
-        detail::evaluatePending(context, evaluator, path_length, pending, result);
+        detail::evaluatePending(context, evaluator, request, path_length, pending, result);
       }
     }
-    detail::evaluatePending(context, evaluator, path_length, pending, result);
+    detail::evaluatePending(context, evaluator, request, path_length, pending, result);
+    // Two-stage scoring: the most promising screened vertices are scored in full.
+    detail::refineCandidates(context, evaluator, request, path_length, 1, result);
 
     // Algorithm 2, lines 5-6: the best is the highest score, ties to the earliest vertex.
     if (st.vertices_added == 0) {
       result.status = PlanStatus::kNoValidState;
     } else {
       const int best = detail::argmaxScore(result);
-      result.best_score = result.score[best];
+      result.best_score = best > 0 ? result.score[best] : 0.0;
       if (!(result.best_score > 0.0)) {
         result.status = PlanStatus::kNoInformation;
       } else {

@@ -29,6 +29,10 @@ PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> sta
   r.seed = seed;
   r.rs_connect_tries = config.rs_connect_tries;
   r.rs_rrt_iterations = config.rs_rrt_iterations;
+  r.screen = config.screen;
+  r.screen_keep = config.screen_keep;
+  r.screen_min = config.screen_min;
+  r.screen_max = config.screen_max;
   return r;
 }
 
@@ -87,6 +91,13 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
   if (request.rs_connect_tries < 1) {
     throw Error(who + "rs_connect_tries is " + std::to_string(request.rs_connect_tries) + "; need >= 1");
   }
+  if (!(request.screen_keep >= 0.0 && request.screen_keep <= 1.0)) {
+    throw Error(who + "screen_keep is " + std::to_string(request.screen_keep) + "; need a value in [0, 1]");
+  }
+  if (request.screen_min < 1 || request.screen_max < request.screen_min) {
+    throw Error(who + "screen_min is " + std::to_string(request.screen_min) + " and screen_max " +
+                std::to_string(request.screen_max) + "; need 1 <= screen_min <= screen_max");
+  }
   if (request.rs_rrt_iterations < 1) {
     throw Error(who + "rs_rrt_iterations is " + std::to_string(request.rs_rrt_iterations) + "; need >= 1");
   }
@@ -101,39 +112,102 @@ int addVertex(PlanResult& result, const double* state, int parent) {
   result.states.insert(result.states.end(), state, state + result.dimension);
   result.parent.push_back(parent);
   result.score.push_back(0.0);
+  result.exact.push_back(0);
   result.sensor_position.emplace_back(Vec3f::Zero());
   return v;
 }
 
-void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator,
-                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result) {
-  if (pending.empty()) return;
-  const auto t0 = Clock::now();
-  std::vector<VertexQuery> queries(pending.size());
-  for (std::size_t i = 0; i < pending.size(); ++i) {
-    const int v = pending[i];
+namespace {
+
+std::vector<VertexQuery> makeQueries(const PlanningContext& context, const std::vector<double>& path_length,
+                                     const std::vector<int>& vertices, PlanResult& result) {
+  std::vector<VertexQuery> queries(vertices.size());
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const int v = vertices[i];
     queries[i].state = result.state(v);
     queries[i].sensor_pose = context.sensorPose(queries[i].state);
     queries[i].path_length = path_length[v];
     result.sensor_position[v] = queries[i].sensor_pose.translation().cast<float>();
   }
-  std::vector<double> scores(pending.size(), 0.0);
-  evaluator.evaluate(queries, scores);
-  for (std::size_t i = 0; i < pending.size(); ++i) {
+  return queries;
+}
+
+void storeScores(const std::vector<int>& vertices, const std::vector<double>& scores, std::uint8_t exact,
+                 const char* who, PlanResult& result) {
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
     if (std::isnan(scores[i])) {
-      throw Error("VertexEvaluator returned NaN for vertex " + std::to_string(pending[i]) +
+      throw Error(std::string("VertexEvaluator::") + who + " returned NaN for vertex " + std::to_string(vertices[i]) +
                   "; scores must be numbers (0 for no information)");
     }
-    result.score[pending[i]] = scores[i];
+    result.score[vertices[i]] = scores[i];
+    result.exact[vertices[i]] = exact;
   }
-  result.stats.evaluated += static_cast<long long>(pending.size());
+}
+
+}  // namespace
+
+bool screening(const VertexEvaluator& evaluator, const PlanRequest& request) {
+  return request.screen && evaluator.screens();
+}
+
+void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result) {
+  if (pending.empty()) return;
+  const auto t0 = Clock::now();
+  const std::vector<VertexQuery> queries = makeQueries(context, path_length, pending, result);
+  std::vector<double> scores(pending.size(), 0.0);
+  const bool screen = screening(evaluator, request);
+  if (screen) {
+    evaluator.screen(queries, scores);
+    storeScores(pending, scores, 0, "screen()", result);
+    result.stats.screened += static_cast<long long>(pending.size());
+  } else {
+    evaluator.evaluate(queries, scores);
+    storeScores(pending, scores, 1, "evaluate()", result);
+    result.stats.evaluated += static_cast<long long>(pending.size());
+  }
   pending.clear();
+  const double dt = secondsBetween(t0, Clock::now());
+  result.stats.seconds_evaluation += dt;
+  if (screen) result.stats.seconds_screening += dt;
+}
+
+std::vector<int> screenCandidates(const PlanRequest& request, int min_count, const PlanResult& result) {
+  std::vector<int> order;
+  order.reserve(result.vertexCount());
+  for (int v = 1; v < result.vertexCount(); ++v)
+    if (result.score[v] > 0.0) order.push_back(v);
+  // Highest estimate first, ties to the earliest vertex.
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
+  if (order.empty()) return order;
+  const std::size_t lo = static_cast<std::size_t>(std::max(request.screen_min, min_count));
+  const std::size_t hi = static_cast<std::size_t>(std::max(request.screen_max, min_count));
+  const double keep = request.screen_keep * result.score[order.front()];
+  std::size_t n = 0;
+  while (n < order.size() && n < hi && (n < lo || result.score[order[n]] >= keep)) ++n;
+  order.resize(n);
+  return order;
+}
+
+void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+                      const std::vector<double>& path_length, int min_count, PlanResult& result) {
+  if (!screening(evaluator, request)) return;
+  const auto t0 = Clock::now();
+  const std::vector<int> candidates = screenCandidates(request, min_count, result);
+  if (!candidates.empty()) {
+    const std::vector<VertexQuery> queries = makeQueries(context, path_length, candidates, result);
+    std::vector<double> scores(candidates.size(), 0.0);
+    evaluator.evaluate(queries, scores);
+    storeScores(candidates, scores, 1, "evaluate()", result);
+    result.stats.evaluated += static_cast<long long>(candidates.size());
+  }
   result.stats.seconds_evaluation += secondsBetween(t0, Clock::now());
 }
 
 int argmaxScore(const PlanResult& result) {
   int best = -1;
   for (int v = 1; v < result.vertexCount(); ++v) {
+    if (!result.exact[v]) continue;
     if (best < 0 || result.score[v] > result.score[best]) best = v;
   }
   return best;

@@ -42,6 +42,15 @@ struct PlanRequest {
   std::uint64_t seed = 1;           ///< all random draws come from Rng(seed)
   int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order
   int rs_rrt_iterations = 5000;     ///< RS: iterations of each bidirectional RRT
+  /// Two-stage scoring when the evaluator screens (VertexEvaluator::screens()): every vertex
+  /// gets a screen() estimate, then the candidates get evaluate() scores and the best is chosen
+  /// among them. Candidates: the vertices with the highest positive estimates, at least
+  /// screen_min of them (RS: at least rs_connect_tries), then every further one whose estimate
+  /// reaches screen_keep times the best estimate, at most screen_max in all.
+  bool screen = true;
+  double screen_keep = 0.5;
+  int screen_min = 64;
+  int screen_max = 256;
 };
 
 /// A request from the planner section of the config.
@@ -53,13 +62,15 @@ struct PlanStats {
   long long vertices_added = 0;       ///< vertices beyond the root (RS: valid samples)
   long long steer_failures = 0;       ///< steer() returned false or made no progress
   long long collisions_rejected = 0;  ///< edges (ORT/RRT) or samples (RS) found invalid
-  long long evaluated = 0;            ///< vertices scored by the evaluator
+  long long evaluated = 0;            ///< vertices scored by VertexEvaluator::evaluate()
+  long long screened = 0;             ///< vertices estimated by VertexEvaluator::screen()
   double seconds_total = 0.0;
   double seconds_sampling = 0.0;
   double seconds_nearest = 0.0;
   double seconds_steering = 0.0;
   double seconds_collision = 0.0;
-  double seconds_evaluation = 0.0;
+  double seconds_evaluation = 0.0;    ///< screening and evaluation together
+  double seconds_screening = 0.0;     ///< of which the screening pass
 };
 
 /// Result of a query. Vertex 0 is always the start (score 0: the sensor is already there, so
@@ -78,7 +89,10 @@ struct PlanResult {
   int dimension = 0;
   std::vector<double> states;           ///< all vertices, flat, `dimension` doubles each
   std::vector<int> parent;              ///< -1 for the root (and for RS samples)
-  std::vector<double> score;            ///< g(x) per vertex
+  std::vector<double> score;            ///< g(x) per vertex (a screening estimate where !exact[v])
+  /// Per vertex: 1 where score[v] comes from VertexEvaluator::evaluate(), 0 where it is a
+  /// screen() estimate (and for the root, which is never scored).
+  std::vector<std::uint8_t> exact;
   std::vector<Vec3f> sensor_position;   ///< sensor frame origin per vertex, world, metres
   PlanStats stats;
 

@@ -183,19 +183,23 @@ class RsPlanner final : public Planner {
       ++st.vertices_added;
       pending.push_back(v);
       if (static_cast<int>(pending.size()) >= request.batch_size) {
-        detail::evaluatePending(context, evaluator, path_length, pending, result);
+        detail::evaluatePending(context, evaluator, request, path_length, pending, result);
       }
     }
-    detail::evaluatePending(context, evaluator, path_length, pending, result);
+    detail::evaluatePending(context, evaluator, request, path_length, pending, result);
 
     if (st.vertices_added == 0) {
       result.status = PlanStatus::kNoValidState;
       return;
     }
-    std::vector<int> order(result.vertexCount() - 1);
-    std::iota(order.begin(), order.end(), 1);
+    // Two-stage scoring: the most promising screened samples (at least as many as connection
+    // tries) are scored in full; only they are candidates for connection.
+    detail::refineCandidates(context, evaluator, request, path_length, request.rs_connect_tries, result);
+    std::vector<int> order;
+    for (int v = 1; v < result.vertexCount(); ++v)
+      if (result.exact[v]) order.push_back(v);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
-    result.best_score = result.score[order.front()];
+    result.best_score = order.empty() ? 0.0 : result.score[order.front()];
     if (!(result.best_score > 0.0)) {
       result.status = PlanStatus::kNoInformation;
       return;

@@ -49,6 +49,7 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
       vertices.push_back({{"state", std::vector<double>(result.state(v), result.state(v) + result.dimension)},
                           {"parent", result.parent[static_cast<std::size_t>(v)]},
                           {"score", result.score[static_cast<std::size_t>(v)]},
+                          {"score_exact", result.exact[static_cast<std::size_t>(v)] != 0},
                           {"sensor_position", {p.x(), p.y(), p.z()}}});
     }
     j["vertices"] = vertices;
@@ -58,12 +59,14 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
                   {"steer_failures", s.steer_failures},
                   {"collisions_rejected", s.collisions_rejected},
                   {"evaluated", s.evaluated},
+                  {"screened", s.screened},
                   {"seconds_total", s.seconds_total},
                   {"seconds_sampling", s.seconds_sampling},
                   {"seconds_nearest", s.seconds_nearest},
                   {"seconds_steering", s.seconds_steering},
                   {"seconds_collision", s.seconds_collision},
-                  {"seconds_evaluation", s.seconds_evaluation}};
+                  {"seconds_evaluation", s.seconds_evaluation},
+                  {"seconds_screening", s.seconds_screening}};
     writeFileAtomic(out_dir / "plan.json", j.dump(1) + "\n");
   }
   return result;

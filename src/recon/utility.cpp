@@ -22,10 +22,10 @@ namespace {
 /// g = p r d I in cascade: r first (a view that cannot be registered is worth nothing), then d,
 /// then I. p = 1 for every vertex a planner asks about.
 UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::InformationMetric& metric,
-                       const UtilityConfig& config, double path_length) {
+                       const UtilityConfig& config, double path_length, double overlap_slack = 0.0) {
   UtilityFactors f;
   f.overlap = metrics::overlap(stats);
-  f.registration = f.overlap >= config.min_overlap ? 1.0 : 0.0;
+  f.registration = f.overlap >= config.min_overlap - overlap_slack ? 1.0 : 0.0;
   if (f.registration == 0.0) return f;
   f.distance = distanceFactor(config, path_length);
   if (f.distance == 0.0) return f;
@@ -38,6 +38,10 @@ UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::Informati
 /// the sparser ray set can put them on the wrong side of the registration threshold, and r(x)
 /// is a step, so a small overlap error would flip the whole score (about 0.5 % of vertices).
 constexpr double kOverlapRefineBand = 0.05;
+/// The screening pass lets views this far below min_overlap through: its sparse rays hit fewer
+/// distinct occupied voxels, so its overlap runs low (on the default scene by 0.17 +- 0.09 for
+/// the views whose full-ray overlap passes; see docs/performance.md).
+constexpr double kScreenOverlapSlack = 0.25;
 
 metrics::ViewStats traceView(const map::DenseGrid& grid, const Pose& pose, const metrics::ViewRays& rays,
                              double max_range, metrics::TraceScratch& scratch, const UtilityConfig& config) {
@@ -58,6 +62,9 @@ UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, c
       max_range_(max_range),
       metric_(metrics::makeMetric(utility.metric)) {
   (void)distanceFactor(config_, 0.0);  // rejects an unknown distance factor now, not mid-plan
+  if (!config_.full_rays && config_.screen_spacing > 0.0) {
+    screen_rays_ = std::make_unique<metrics::ViewRays>(sensor, config_.screen_spacing);
+  }
 }
 
 UtilityEvaluator::~UtilityEvaluator() = default;
@@ -70,6 +77,23 @@ void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const auto stats = traceView(*grid_, queries[i].sensor_pose, rays_, max_range_, s, config_);
       scores[i] = cascade(stats, *metric_, config_, queries[i].path_length).utility;
+    }
+  });
+}
+
+void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<double> estimates) const {
+  if (!screen_rays_) {
+    evaluate(queries, estimates);
+    return;
+  }
+  if (estimates.size() != queries.size()) throw Error("UtilityEvaluator::screen: estimates and queries differ in size");
+  tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    auto& s = scratch.local();
+    for (std::size_t i = r.begin(); i < r.end(); ++i) {
+      const auto stats = metrics::trace(*grid_, queries[i].sensor_pose, *screen_rays_, max_range_, s,
+                                        metrics::RayChoice::kAdaptive);
+      estimates[i] = cascade(stats, *metric_, config_, queries[i].path_length, kScreenOverlapSlack).utility;
     }
   });
 }

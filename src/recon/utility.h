@@ -39,6 +39,12 @@ class UtilityEvaluator final : public VertexEvaluator {
   ~UtilityEvaluator() override;
 
   void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override;
+  /// On unless utility.full_rays or utility.screen_spacing = 0.
+  [[nodiscard]] bool screens() const override { return screen_rays_ != nullptr; }
+  /// g traced with rays utility.screen_spacing voxels apart at the far side of W_box, with an
+  /// optimistic registration factor (r = 1 from min_overlap - 0.25 up, so a view the sparse rays
+  /// put just below the threshold is still a candidate).
+  void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const override;
 
   /// Every factor for one view (slower than evaluate(); for records and tests).
   [[nodiscard]] UtilityFactors factors(const Pose& sensor_pose, double path_length) const;
@@ -47,6 +53,7 @@ class UtilityEvaluator final : public VertexEvaluator {
  private:
   std::shared_ptr<const map::DenseGrid> grid_;
   metrics::ViewRays rays_;
+  std::unique_ptr<metrics::ViewRays> screen_rays_;  ///< null: no screening
   UtilityConfig config_;
   double max_range_;
   std::unique_ptr<metrics::InformationMetric> metric_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 
 #include "core/config.h"
@@ -14,6 +15,7 @@ namespace {
 
 using test::BoxSpace8D;
 using test::FunctionEvaluator;
+using test::ScreeningEvaluator;
 using test::PointRobot2D;
 
 // A maze-like 2-D world: two walls with gaps between the start (left) and the right side.
@@ -85,6 +87,10 @@ TEST(PlanRequest, FromConfig) {
   c.max_failed_extensions = 9;
   c.rs_connect_tries = 4;
   c.rs_rrt_iterations = 77;
+  c.screen = false;
+  c.screen_keep = 0.25;
+  c.screen_min = 3;
+  c.screen_max = 30;
   const PlanRequest r = makePlanRequest(c, {1.0, 2.0}, 99);
   EXPECT_EQ(r.start, (std::vector<double>{1.0, 2.0}));
   EXPECT_EQ(r.vertices, 123);
@@ -93,6 +99,10 @@ TEST(PlanRequest, FromConfig) {
   EXPECT_EQ(r.max_failed_extensions, 9);
   EXPECT_EQ(r.rs_connect_tries, 4);
   EXPECT_EQ(r.rs_rrt_iterations, 77);
+  EXPECT_FALSE(r.screen);
+  EXPECT_EQ(r.screen_keep, 0.25);
+  EXPECT_EQ(r.screen_min, 3);
+  EXPECT_EQ(r.screen_max, 30);
   EXPECT_EQ(r.seed, 99u);
 }
 
@@ -111,6 +121,16 @@ TEST(PlanRequest, MalformedThrows) {
     EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
     r = request2D(10);
     r.batch_size = 0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.screen_keep = 1.5;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.screen_min = 0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.screen_min = 50;
+    r.screen_max = 40;
     EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
   }
 }
@@ -177,6 +197,100 @@ TEST(Ort, SameSeedSameTreeAnyBatchSize) {
   req.seed = 6;
   const PlanResult c = makeOrtPlanner()->plan(ctx, e64, req);
   EXPECT_NE(a.states, c.states);
+}
+
+// The candidates a screening plan must score in full, worked out from the estimates alone:
+// highest estimate first (ties to the earliest vertex), the first `lo`, then while the estimate
+// reaches keep * top, at most `hi`; only positive estimates.
+std::vector<int> expectedCandidates(const PlanResult& res, const std::function<double(const double*)>& g, int lo,
+                                    int hi, double keep) {
+  std::vector<int> order;
+  for (int v = 1; v < res.vertexCount(); ++v)
+    if (g(res.state(v)) > 0) order.push_back(v);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g(res.state(a)) > g(res.state(b)); });
+  std::vector<int> out;
+  for (std::size_t i = 0; i < order.size() && static_cast<int>(i) < hi; ++i) {
+    if (static_cast<int>(i) >= lo && g(res.state(order[i])) < keep * g(res.state(order.front()))) break;
+    out.push_back(order[i]);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Ort, ScreeningScoresTheCandidatesInFull) {
+  const PointRobot2D ctx = mazeWorld();
+  // The estimate is the score rounded down to whole units: right order, many ties.
+  const auto g = [](const double* x) { return std::floor(towardCorner(x)); };
+  const ScreeningEvaluator eval(towardCorner, g);
+  PlanRequest req = request2D(1000, 3);
+  req.screen_min = 10;
+  req.screen_max = 40;
+  req.screen_keep = 0.9;
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  const std::vector<int> cand = expectedCandidates(res, g, 10, 40, 0.9);
+  ASSERT_GE(cand.size(), 10u);
+  std::vector<int> exact;
+  for (int v = 1; v < res.vertexCount(); ++v) {
+    if (res.exact[v]) {
+      exact.push_back(v);
+      EXPECT_EQ(res.score[v], towardCorner(res.state(v))) << v;
+    } else {
+      EXPECT_EQ(res.score[v], g(res.state(v))) << v;
+    }
+  }
+  EXPECT_EQ(exact, cand);
+  EXPECT_EQ(res.stats.screened, 1000);
+  EXPECT_EQ(res.stats.evaluated, static_cast<long long>(cand.size()));
+  EXPECT_EQ(eval.screened, 1000);
+  EXPECT_EQ(eval.evaluated, static_cast<long long>(cand.size()));
+  // The best is the highest full score among the candidates, ties to the earliest.
+  int best = cand.front();
+  for (int v : cand)
+    if (towardCorner(res.state(v)) > towardCorner(res.state(best))) best = v;
+  EXPECT_EQ(res.best, best);
+  EXPECT_EQ(res.best_score, towardCorner(res.state(best)));
+}
+
+TEST(Ort, ScreeningChoosesAmongCandidatesOnlyAndNeverChangesTheTree) {
+  const PointRobot2D ctx = mazeWorld();
+  // A misleading estimate: high left of x = 3, low beyond, while the score grows to the right.
+  const auto decoy = [](const double* x) { return x[0] < 3.0 ? 10.0 : 1.0; };
+  const ScreeningEvaluator eval(towardCorner, decoy);
+  PlanRequest req = request2D(1500, 4);
+  req.screen_min = 20;
+  req.screen_max = 50;
+  const PlanResult screened = makeOrtPlanner()->plan(ctx, eval, req);
+  req.screen = false;
+  const PlanResult full = makeOrtPlanner()->plan(ctx, eval, req);
+  // Growth never depends on scores: the same tree either way.
+  EXPECT_EQ(screened.states, full.states);
+  EXPECT_EQ(screened.parent, full.parent);
+  ASSERT_EQ(screened.status, PlanStatus::kSuccess);
+  ASSERT_EQ(full.status, PlanStatus::kSuccess);
+  // More than 50 vertices lie left of x = 3, so every candidate is there, and so is the best.
+  EXPECT_LT(screened.best_state[0], 3.0);
+  EXPECT_EQ(std::count(screened.exact.begin(), screened.exact.end(), 1), 50);
+  // Without screening every vertex is scored in full and the best is the global argmax.
+  EXPECT_EQ(std::count(full.exact.begin() + 1, full.exact.end(), 1), 1500);
+  EXPECT_EQ(full.stats.screened, 0);
+  EXPECT_GT(full.best_state[0], 6.5);
+  EXPECT_GT(full.best_score, screened.best_score);
+}
+
+TEST(Ort, ScreeningSameResultAnyBatchSize) {
+  const PointRobot2D ctx = mazeWorld();
+  const auto g = [](const double* x) { return std::floor(2.0 * x[1]); };
+  const ScreeningEvaluator e1(towardCorner, g), e64(towardCorner, g);
+  PlanRequest req = request2D(600, 9);
+  req.batch_size = 1;
+  const PlanResult a = makeOrtPlanner()->plan(ctx, e1, req);
+  req.batch_size = 64;
+  const PlanResult b = makeOrtPlanner()->plan(ctx, e64, req);
+  EXPECT_EQ(a.score, b.score);
+  EXPECT_EQ(a.exact, b.exact);
+  EXPECT_EQ(a.best, b.best);
+  EXPECT_EQ(a.path, b.path);
 }
 
 TEST(Ort, WrappingSpace8D) {
@@ -312,6 +426,30 @@ TEST(Rs, StartInsideClosedBoxIsUnreachable) {
   EXPECT_EQ(res.status, PlanStatus::kUnreachable);
   EXPECT_EQ(res.best, -1);
   EXPECT_TRUE(res.path.empty());
+}
+
+TEST(Rs, ScreeningScoresAtLeastTheConnectionTries) {
+  const PointRobot2D ctx = mazeWorld();
+  const auto g = [](const double* x) { return std::floor(towardCorner(x)); };
+  const ScreeningEvaluator eval(towardCorner, g);
+  PlanRequest req = request2D(400, 2);
+  req.rs_connect_tries = 25;
+  req.screen_min = 5;
+  req.screen_max = 10;
+  req.screen_keep = 1.0;
+  const PlanResult res = makeRsPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  // screen_max is raised to the 25 connection tries; keep = 1 adds nothing beyond them.
+  EXPECT_EQ(res.exact, [&] {
+    std::vector<std::uint8_t> e(res.vertexCount(), 0);
+    for (int v : expectedCandidates(res, g, 25, 25, 1.0)) e[v] = 1;
+    return e;
+  }());
+  EXPECT_EQ(res.stats.evaluated, 25);
+  EXPECT_TRUE(res.exact[res.best]);
+  // The connected sample is the best-scored candidate (this world connects the best one).
+  for (int v = 1; v < res.vertexCount(); ++v)
+    if (res.exact[v]) EXPECT_LE(res.score[v], res.best_score) << v;
 }
 
 TEST(Rs, BatchSizeDoesNotChangeResult) {

@@ -200,6 +200,29 @@ class BoxSpace8D : public PlanningContext {
 };
 
 /// Scores each query with a function of its state; records the size of each call.
+/// Scores f(x) with evaluate() and estimates g(x) with screen(); counts the vertices each saw.
+class ScreeningEvaluator : public VertexEvaluator {
+ public:
+  ScreeningEvaluator(std::function<double(const double*)> f, std::function<double(const double*)> g)
+      : f_(std::move(f)), g_(std::move(g)) {}
+  void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    evaluated += static_cast<long long>(queries.size());
+    for (std::size_t i = 0; i < queries.size(); ++i) scores[i] = f_(queries[i].state);
+  }
+  [[nodiscard]] bool screens() const override { return true; }
+  void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    screened += static_cast<long long>(queries.size());
+    for (std::size_t i = 0; i < queries.size(); ++i) estimates[i] = g_(queries[i].state);
+  }
+  mutable long long evaluated = 0, screened = 0;
+
+ private:
+  std::function<double(const double*)> f_, g_;
+  mutable std::mutex mutex_;
+};
+
 class FunctionEvaluator : public VertexEvaluator {
  public:
   explicit FunctionEvaluator(std::function<double(const double*)> f) : f_(std::move(f)) {}

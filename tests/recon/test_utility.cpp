@@ -76,6 +76,59 @@ TEST(Utility, RegistrationFactorCutsTheCascade) {
   EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);  // still reported
 }
 
+TEST(Utility, ScreeningIsOptimisticAboutRegistration) {
+  // One ray: the screening pass traces the same ray (every stride keeps the single ray), so its
+  // I equals the evaluation's; only r differs. Overlap 0.5 against min_overlap 0.7: the
+  // evaluation says r = 0, the screening lets overlaps from 0.7 - 0.25 = 0.45 through.
+  UtilityConfig u;
+  u.min_overlap = 0.7;
+  const UtilityEvaluator eval(handGrid(), oneRay(), u, 1.8);
+  ASSERT_TRUE(eval.screens());
+  const VertexQuery q{nullptr, kView, 0.0};
+  double score = -1, estimate = -1;
+  eval.evaluate(std::span(&q, 1), std::span(&score, 1));
+  eval.screen(std::span(&q, 1), std::span(&estimate, 1));
+  EXPECT_DOUBLE_EQ(score, 0.0);
+  EXPECT_NEAR(estimate, 2 * std::log(2.0), 1e-6);
+  // Beyond the slack (0.5 < 0.8 - 0.25) the estimate is 0 too.
+  u.min_overlap = 0.8;
+  const UtilityEvaluator strict(handGrid(), oneRay(), u, 1.8);
+  strict.screen(std::span(&q, 1), std::span(&estimate, 1));
+  EXPECT_DOUBLE_EQ(estimate, 0.0);
+}
+
+TEST(Utility, ScreeningOffWithFullRaysOrZeroSpacing) {
+  UtilityConfig u;
+  EXPECT_TRUE(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).screens());
+  u.full_rays = true;
+  EXPECT_FALSE(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).screens());
+  u.full_rays = false;
+  u.screen_spacing = 0.0;
+  const UtilityEvaluator off(handGrid(), oneRay(), u, 1.8);
+  EXPECT_FALSE(off.screens());
+  // Without screening, screen() is evaluate().
+  u.min_overlap = 0.7;
+  const UtilityEvaluator off_strict(handGrid(), oneRay(), u, 1.8);
+  const VertexQuery q{nullptr, kView, 0.0};
+  double estimate = -1;
+  off_strict.screen(std::span(&q, 1), std::span(&estimate, 1));
+  EXPECT_DOUBLE_EQ(estimate, 0.0);
+}
+
+TEST(Utility, ScreeningUsesSparserRays) {
+  // The screening pass keeps rays 2 voxels apart instead of 0.75: at the same distance its
+  // stride is larger and it traces fewer rays (640 x 480 sensor, 1 cm voxels, 0.7 m).
+  const SensorConfig s;
+  const metrics::ViewRays fine(s, 0.75), coarse(s, 2.0);
+  const auto& a = fine.adaptive(0.7, 0.01);
+  const auto& b = coarse.adaptive(0.7, 0.01);
+  EXPECT_GT(b.stride, a.stride);
+  EXPECT_LT(b.count, a.count);
+  // The spacing bound holds for both: stride * spacing at 0.7 m within the allowance.
+  EXPECT_LE(b.spacing_per_metre * 0.7, 2.0 * 0.01 + 1e-12);
+  EXPECT_LE(a.spacing_per_metre * 0.7, 0.75 * 0.01 + 1e-12);
+}
+
 TEST(Utility, DistanceFactors) {
   UtilityConfig u;
   EXPECT_DOUBLE_EQ(distanceFactor(u, 7.0), 1.0);

@@ -23,12 +23,25 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
 /// Appends a vertex (score 0, sensor position filled at evaluation) and returns its index.
 int addVertex(PlanResult& result, const double* state, int parent);
 
+/// Whether `request` scores in two stages with this evaluator (request.screen and screens()).
+bool screening(const VertexEvaluator& evaluator, const PlanRequest& request);
+
 /// Scores the vertices `pending` (whose tree path lengths are `path_length[v]`) with one
-/// evaluate() call, fills score and sensor_position, and clears `pending`.
-void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator,
+/// screen() call when screening, else one evaluate() call; fills score, exact and
+/// sensor_position, and clears `pending`.
+void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
                      const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result);
 
-/// Highest score among vertices 1.., ties to the lowest index; -1 when there are none.
+/// The screened vertices to score in full (PlanRequest::screen_*; at least `min_count` when
+/// that many have positive estimates), highest estimate first, ties to the earliest vertex.
+std::vector<int> screenCandidates(const PlanRequest& request, int min_count, const PlanResult& result);
+
+/// When screening: scores screenCandidates() with one evaluate() call (marking them exact).
+/// Otherwise nothing to do.
+void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+                      const std::vector<double>& path_length, int min_count, PlanResult& result);
+
+/// Highest exact score among vertices 1.., ties to the lowest index; -1 when there are none.
 int argmaxScore(const PlanResult& result);
 
 /// Fills path_length and motion_time from `path`.
