@@ -42,35 +42,39 @@ class NearestNeighbors {
   static constexpr int kBufferSize = 64;
 
  private:
+  struct Node {
+    std::int32_t begin, end;   // point range [begin, end) in tree order
+    std::int32_t left, right;  // children; left < 0 for a leaf
+  };
   struct Tree {
-    // Points in tree order, dim_ doubles each, and their global indices.
+    // Points in tree order. Each leaf's block is stored dimension-major (coordinate i of its
+    // j-th point at points[begin * dim + i * (end - begin) + j]) so a leaf scan runs over
+    // contiguous arrays. `ids` holds their global indices.
     std::vector<double> points;
     std::vector<std::int32_t> ids;
-    // Nodes: [begin, end) point range, children (-1 for leaves), bounding box lo/hi (dim_ each).
-    std::vector<std::int32_t> begin, end, left, right;
-    std::vector<double> lo, hi;
+    std::vector<Node> nodes;
+    std::vector<double> boxes;  // per node: lo[dim], hi[dim] (tight bounding box), around[dim]
   };
 
-  void build(Tree& tree, std::vector<double> points, std::vector<std::int32_t> ids) const;
-  int buildNode(Tree& tree, std::vector<double>& pts, std::vector<std::int32_t>& ids,
-                std::vector<std::int32_t>& order, int b, int e) const;
-  void search(const Tree& tree, int node, const double* q, double lower2, double& best2,
-              int& best) const;
-  [[nodiscard]] double boxLowerBound2(const Tree& tree, int node, const double* q) const;
-  [[nodiscard]] double distance2(const double* a, const double* b) const;
-  void scan(const double* pts, const std::int32_t* ids, int n, const double* q, double& best2,
-            int& best) const;
+  void build(Tree& tree, const std::vector<double>& points, const std::vector<std::int32_t>& ids) const;
+  int buildNode(Tree& tree, const std::vector<double>& pts, std::vector<std::int32_t>& order, int b,
+                int e) const;
+  void appendPoints(const Tree& tree, std::vector<double>& pts, std::vector<std::int32_t>& ids) const;
+  void search(const Tree& tree, const double* q, double& best2, int& best) const;
+  [[nodiscard]] double boxLowerBound2(const double* box, const double* q) const;
+  void scan(const double* block, int stride, const std::int32_t* ids, int n, const double* q,
+            double& best2, int& best) const;
   void normalise(const double* in, double* out) const;
 
   int dim_ = 0;
   std::vector<double> weights_;
   std::vector<double> weights2_;
   std::vector<char> wraps_;
-  bool any_wrap_ = false;
   std::int64_t count_ = 0;
-  std::vector<double> buffer_;          // up to kBufferSize points
+  int buffer_count_ = 0;
+  std::vector<double> buffer_;  // dimension-major, kBufferSize per dimension
   std::vector<std::int32_t> buffer_ids_;
-  std::vector<Tree> levels_;            // levels_[k] empty or holds kBufferSize * 2^k points
+  std::vector<Tree> levels_;    // levels_[k] empty or holds kBufferSize * 2^k points
 };
 
 }  // namespace vantage::planning
