@@ -209,7 +209,8 @@ void NearestNeighbors::scan(const double* block, int stride, const std::int32_t*
   double s[kScanChunk];
   for (int j0 = 0; j0 < n; j0 += kScanChunk) {
     const int m = std::min(kScanChunk, n - j0);
-    std::fill_n(s, m, 0.0);
+    // Dimension by dimension over the block; each point's sum runs in dimension order, as
+    // in distance().
     for (int i = 0; i < dim_; ++i) {
       const double* c = block + static_cast<std::size_t>(i) * stride + j0;
       const double qi = q[i];
@@ -218,7 +219,12 @@ void NearestNeighbors::scan(const double* block, int stride, const std::int32_t*
         for (int j = 0; j < m; ++j) {
           double d = std::abs(c[j] - qi);
           d = std::min(d, kTwoPi - d);  // both angles in [-pi, pi): the shorter way round
-          s[j] += w2 * d * d;
+          s[j] = (i == 0 ? 0.0 : s[j]) + w2 * d * d;
+        }
+      } else if (i == 0) {
+        for (int j = 0; j < m; ++j) {
+          const double d = c[j] - qi;
+          s[j] = w2 * d * d;
         }
       } else {
         for (int j = 0; j < m; ++j) {
@@ -227,6 +233,9 @@ void NearestNeighbors::scan(const double* block, int stride, const std::int32_t*
         }
       }
     }
+    double lowest = s[0];
+    for (int j = 1; j < m; ++j) lowest = std::min(lowest, s[j]);
+    if (!(lowest < best2)) continue;
     for (int j = 0; j < m; ++j) {
       if (s[j] < best2) {
         best2 = s[j];
