@@ -13,18 +13,28 @@ namespace vantage::planning {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
-#ifndef VANTAGE_NN_LEAF
-#define VANTAGE_NN_LEAF 32
+constexpr double kInf = std::numeric_limits<double>::infinity();
+#ifndef VANTAGE_NN_BUILD_LEAF
+#define VANTAGE_NN_BUILD_LEAF 24
 #endif
-constexpr int kLeafSize = VANTAGE_NN_LEAF;
-// Leaf scans accumulate at most this many squared distances at once.
-constexpr int kScanChunk = 64;
+#ifndef VANTAGE_NN_GROWTH
+#define VANTAGE_NN_GROWTH 2.0
+#endif
+// A rebuild makes leaves of at most this many points; insertions fill them up to
+// kLeafCapacity before they split.
+constexpr int kBuildLeaf = VANTAGE_NN_BUILD_LEAF;
+// The whole tree is rebuilt (balanced) when the point count reaches this factor times the
+// count at the last rebuild.
+constexpr double kGrowth = VANTAGE_NN_GROWTH;
+constexpr std::int64_t kFirstRebuild = 64;
 // Nodes are pruned when their bound exceeds best2 by more than this relative slack, so a
 // bound that rounds a hair above a point's own rounded distance never loses that point.
 constexpr double kPruneSlack = 1.0 + 1e-12;
-constexpr int kMaxStack = 256;
+constexpr int kMaxStack = 128;
 // Values per dimension in a node's box: lo, hi, and the arc length outside [lo, hi].
 constexpr int kBoxValues = 3;
+constexpr int kCap = NearestNeighbors::kLeafCapacity;
+static_assert(kBuildLeaf <= kCap && kBuildLeaf >= 2);
 }  // namespace
 
 NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool> wraps)
@@ -42,8 +52,6 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     weights2_.push_back(weights_[i] * weights_[i]);
     wraps_.push_back(wraps[i] ? 1 : 0);
   }
-  buffer_.assign(static_cast<std::size_t>(kBufferSize) * dim_, 0.0);
-  buffer_ids_.assign(kBufferSize, -1);
 }
 
 void NearestNeighbors::normalise(const double* in, double* out) const {
@@ -64,129 +72,184 @@ double NearestNeighbors::distance(const double* a, const double* b) const {
 
 void NearestNeighbors::clear() {
   count_ = 0;
-  buffer_count_ = 0;
-  levels_.clear();
+  next_rebuild_ = 0;
+  depth_ = 0;
+  points_.clear();
+  nodes_.clear();
+  boxes_.clear();
+  blocks_.clear();
+  block_ids_.clear();
+  block_size_.clear();
 }
 
 void NearestNeighbors::add(const double* x) {
   if (count_ >= std::numeric_limits<std::int32_t>::max()) {
     throw Error("NearestNeighbors::add: more than 2^31 - 1 points");
   }
-  double p[64];
-  std::vector<double> p_heap;
-  double* pp = p;
-  if (dim_ > 64) {
-    p_heap.resize(dim_);
-    pp = p_heap.data();
-  }
-  normalise(x, pp);
-  for (int i = 0; i < dim_; ++i) buffer_[static_cast<std::size_t>(i) * kBufferSize + buffer_count_] = pp[i];
-  buffer_ids_[buffer_count_] = static_cast<std::int32_t>(count_);
-  ++buffer_count_;
+  const std::size_t off = points_.size();
+  points_.resize(off + dim_);
+  normalise(x, points_.data() + off);
+  const auto id = static_cast<std::int32_t>(count_);
   ++count_;
-  if (buffer_count_ < kBufferSize) return;
-
-  // Binary-counter merge: the buffer plus every full level below the first empty one.
-  std::size_t level = 0;
-  while (level < levels_.size() && !levels_[level].ids.empty()) ++level;
-  const std::size_t total = static_cast<std::size_t>(kBufferSize) << level;
-  std::vector<double> pts;
-  std::vector<std::int32_t> ids;
-  pts.reserve(total * dim_);
-  ids.reserve(total);
-  for (int j = 0; j < kBufferSize; ++j) {
-    for (int i = 0; i < dim_; ++i) pts.push_back(buffer_[static_cast<std::size_t>(i) * kBufferSize + j]);
-    ids.push_back(buffer_ids_[j]);
+  if (count_ >= next_rebuild_) {
+    rebuild();
+    return;
   }
-  for (std::size_t k = 0; k < level; ++k) {
-    appendPoints(levels_[k], pts, ids);
-    levels_[k] = Tree{};
-  }
-  if (level == levels_.size()) levels_.emplace_back();
-  build(levels_[level], pts, ids);
-  buffer_count_ = 0;
-}
-
-void NearestNeighbors::appendPoints(const Tree& tree, std::vector<double>& pts,
-                                    std::vector<std::int32_t>& ids) const {
-  for (const Node& nd : tree.nodes) {
-    if (nd.left >= 0) continue;
-    const int n = nd.end - nd.begin;
-    const double* blk = tree.points.data() + static_cast<std::size_t>(nd.begin) * dim_;
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < dim_; ++i) pts.push_back(blk[static_cast<std::size_t>(i) * n + j]);
-      ids.push_back(tree.ids[nd.begin + j]);
+  // Down the tree along the cuts, widening every box on the way, into a leaf with room.
+  const double* p = point(id);
+  int node = 0, depth = 0;
+  for (;;) {
+    expandBox(node, p);
+    if (nodes_[node].left >= 0) {
+      const Node& nd = nodes_[node];
+      node = p[nd.split] < nd.cut ? nd.left : nd.right;
+      ++depth;
+      continue;
     }
+    if (block_size_[nodes_[node].block] < kCap) break;
+    splitLeaf(node, depth);  // the box already holds p: the children's boxes are set below
   }
+  const int block = nodes_[node].block;
+  const int j = block_size_[block]++;
+  double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = p[i];
+  block_ids_[static_cast<std::size_t>(block) * kCap + j] = id;
 }
 
-void NearestNeighbors::build(Tree& tree, const std::vector<double>& pts,
-                             const std::vector<std::int32_t>& ids) const {
-  const int n = static_cast<int>(ids.size());
+void NearestNeighbors::rebuild() {
+  nodes_.clear();
+  boxes_.clear();
+  blocks_.clear();
+  block_ids_.clear();
+  block_size_.clear();
+  depth_ = 0;
+  const int n = static_cast<int>(count_);
+  const std::size_t expected_nodes = 4 * static_cast<std::size_t>(n / kBuildLeaf + 1);
+  nodes_.reserve(expected_nodes);
+  boxes_.reserve(expected_nodes * kBoxValues * dim_);
   std::vector<std::int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  tree = Tree{};
-  const int expected_nodes = 2 * (n / (kLeafSize / 2) + 1);
-  tree.nodes.reserve(expected_nodes);
-  tree.boxes.reserve(static_cast<std::size_t>(expected_nodes) * kBoxValues * dim_);
-  buildNode(tree, pts, order, 0, n);
-  tree.points.resize(static_cast<std::size_t>(n) * dim_);
-  tree.ids.resize(n);
-  for (const Node& nd : tree.nodes) {
-    if (nd.left >= 0) continue;
-    const int m = nd.end - nd.begin;
-    double* blk = tree.points.data() + static_cast<std::size_t>(nd.begin) * dim_;
-    for (int j = 0; j < m; ++j) {
-      const double* p = pts.data() + static_cast<std::size_t>(order[nd.begin + j]) * dim_;
-      for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * m + j] = p[i];
-      tree.ids[nd.begin + j] = ids[order[nd.begin + j]];
-    }
-  }
+  buildNode(order, 0, n, 0);
+  next_rebuild_ = std::max<std::int64_t>(kFirstRebuild, static_cast<std::int64_t>(kGrowth * count_));
 }
 
-int NearestNeighbors::buildNode(Tree& tree, const std::vector<double>& pts, std::vector<std::int32_t>& order,
-                                int b, int e) const {
-  const int node = static_cast<int>(tree.nodes.size());
-  tree.nodes.push_back({b, e, -1, -1});
-  const std::size_t box = tree.boxes.size();
-  tree.boxes.resize(box + kBoxValues * dim_);
-  double* lo = tree.boxes.data() + box;
+int NearestNeighbors::fillBlock(int block, const std::int32_t* ids, int n) {
+  if (block < 0) {
+    block = static_cast<int>(block_size_.size());
+    block_size_.push_back(0);
+    blocks_.resize(blocks_.size() + static_cast<std::size_t>(kCap) * dim_);
+    block_ids_.resize(block_ids_.size() + kCap, -1);
+  }
+  double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  std::int32_t* bid = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
+  for (int j = 0; j < n; ++j) {
+    const double* p = point(ids[j]);
+    for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = p[i];
+    bid[j] = ids[j];
+  }
+  block_size_[block] = n;
+  return block;
+}
+
+void NearestNeighbors::setBox(int node, const std::int32_t* ids, int n) {
+  double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
   double* hi = lo + dim_;
-  std::fill_n(lo, dim_, std::numeric_limits<double>::infinity());
-  std::fill_n(hi, dim_, -std::numeric_limits<double>::infinity());
-  for (int j = b; j < e; ++j) {
-    const double* p = pts.data() + static_cast<std::size_t>(order[j]) * dim_;
+  double* around = hi + dim_;
+  std::fill_n(lo, dim_, kInf);
+  std::fill_n(hi, dim_, -kInf);
+  for (int j = 0; j < n; ++j) {
+    const double* p = point(ids[j]);
     for (int i = 0; i < dim_; ++i) {
       lo[i] = std::min(lo[i], p[i]);
       hi[i] = std::max(hi[i], p[i]);
     }
   }
+  for (int i = 0; i < dim_; ++i) around[i] = wraps_[i] ? kTwoPi - (hi[i] - lo[i]) : kInf;
+}
+
+void NearestNeighbors::expandBox(int node, const double* p) {
+  double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  double* hi = lo + dim_;
   double* around = hi + dim_;
   for (int i = 0; i < dim_; ++i) {
-    around[i] = wraps_[i] ? kTwoPi - (hi[i] - lo[i]) : std::numeric_limits<double>::infinity();
+    lo[i] = std::min(lo[i], p[i]);
+    hi[i] = std::max(hi[i], p[i]);
+    around[i] = wraps_[i] ? kTwoPi - (hi[i] - lo[i]) : kInf;
   }
-  if (e - b <= kLeafSize) return node;
-  int split = 0;
-  double widest = -1.0;
-  for (int i = 0; i < dim_; ++i) {
-    const double w = (hi[i] - lo[i]) * weights_[i];
+}
+
+namespace {
+// The dimension of widest weighted extent of a box; -1 when every extent is 0.
+int widestDimension(const double* lo, const double* hi, const std::vector<double>& weights) {
+  int split = -1;
+  double widest = 0.0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const double w = (hi[i] - lo[i]) * weights[i];
     if (w > widest) {
       widest = w;
-      split = i;
+      split = static_cast<int>(i);
     }
   }
-  if (widest <= 0.0) return node;  // all points equal: keep as one leaf
+  return split;
+}
+}  // namespace
+
+int NearestNeighbors::buildNode(std::vector<std::int32_t>& order, int b, int e, int depth) {
+  const int node = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  boxes_.resize(boxes_.size() + kBoxValues * static_cast<std::size_t>(dim_));
+  setBox(node, order.data() + b, e - b);
+  const double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  int split = e - b <= kBuildLeaf ? -1 : widestDimension(lo, lo + dim_, weights_);
+  if (split < 0 && e - b <= kCap) {
+    nodes_[node].block = fillBlock(-1, order.data() + b, e - b);
+    depth_ = std::max(depth_, depth);
+    return node;
+  }
+  if (split < 0) split = 0;  // more identical points than a leaf holds: split by count
   const int mid = b + (e - b) / 2;
   std::nth_element(order.begin() + b, order.begin() + mid, order.begin() + e,
-                   [&](std::int32_t x, std::int32_t y) {
-                     return pts[static_cast<std::size_t>(x) * dim_ + split] <
-                            pts[static_cast<std::size_t>(y) * dim_ + split];
-                   });
-  const int l = buildNode(tree, pts, order, b, mid);
-  const int r = buildNode(tree, pts, order, mid, e);
-  tree.nodes[node].left = l;
-  tree.nodes[node].right = r;
+                   [&](std::int32_t x, std::int32_t y) { return point(x)[split] < point(y)[split]; });
+  const double cut = point(order[mid])[split];
+  const int l = buildNode(order, b, mid, depth + 1);
+  const int r = buildNode(order, mid, e, depth + 1);
+  Node& nd = nodes_[node];
+  nd.left = l;
+  nd.right = r;
+  nd.split = split;
+  nd.cut = cut;
   return node;
+}
+
+void NearestNeighbors::splitLeaf(int node, int depth) {
+  const int block = nodes_[node].block;
+  std::int32_t ids[kCap];
+  const int n = block_size_[block];
+  std::copy_n(block_ids_.data() + static_cast<std::size_t>(block) * kCap, n, ids);
+  // The leaf's box is tight (insertions only widen it to the points they add).
+  const double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  int split = widestDimension(lo, lo + dim_, weights_);
+  if (split < 0) split = 0;  // identical points: split by count
+  const int mid = n / 2;
+  std::nth_element(ids, ids + mid, ids + n,
+                   [&](std::int32_t x, std::int32_t y) { return point(x)[split] < point(y)[split]; });
+  const double cut = point(ids[mid])[split];
+  const int l = static_cast<int>(nodes_.size());
+  const int r = l + 1;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  boxes_.resize(boxes_.size() + 2 * kBoxValues * static_cast<std::size_t>(dim_));
+  nodes_[l].block = fillBlock(block, ids, mid);
+  nodes_[r].block = fillBlock(-1, ids + mid, n - mid);
+  setBox(l, ids, mid);
+  setBox(r, ids + mid, n - mid);
+  Node& nd = nodes_[node];
+  nd.block = -1;
+  nd.left = l;
+  nd.right = r;
+  nd.split = split;
+  nd.cut = cut;
+  depth_ = std::max(depth_, depth + 1);
 }
 
 double NearestNeighbors::boxLowerBound2(const double* box, const double* q) const {
@@ -204,82 +267,49 @@ double NearestNeighbors::boxLowerBound2(const double* box, const double* q) cons
   return s;
 }
 
-void NearestNeighbors::scan(const double* block, int stride, const std::int32_t* ids, int n,
-                            const double* q, double& best2, int& best) const {
-  double s[kScanChunk];
-  for (int j0 = 0; j0 < n; j0 += kScanChunk) {
-    const int m = std::min(kScanChunk, n - j0);
-    // Dimension by dimension over the block; each point's sum runs in dimension order, as
-    // in distance().
-    for (int i = 0; i < dim_; ++i) {
-      const double* c = block + static_cast<std::size_t>(i) * stride + j0;
-      const double qi = q[i];
-      const double w2 = weights2_[i];
-      if (wraps_[i]) {
-        for (int j = 0; j < m; ++j) {
-          double d = std::abs(c[j] - qi);
-          d = std::min(d, kTwoPi - d);  // both angles in [-pi, pi): the shorter way round
-          s[j] = (i == 0 ? 0.0 : s[j]) + w2 * d * d;
-        }
-      } else if (i == 0) {
-        for (int j = 0; j < m; ++j) {
-          const double d = c[j] - qi;
-          s[j] = w2 * d * d;
-        }
-      } else {
-        for (int j = 0; j < m; ++j) {
-          const double d = c[j] - qi;
-          s[j] += w2 * d * d;
-        }
+void NearestNeighbors::scan(int block, const double* q, double& best2, int& best) const {
+  const double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  const std::int32_t* ids = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
+  const int m = block_size_[block];
+  double s[kCap];
+  // Dimension by dimension over the block; each point's sum runs in dimension order, as in
+  // distance().
+  for (int i = 0; i < dim_; ++i) {
+    const double* c = blk + static_cast<std::size_t>(i) * kCap;
+    const double qi = q[i];
+    const double w2 = weights2_[i];
+    if (wraps_[i]) {
+      for (int j = 0; j < m; ++j) {
+        double d = std::abs(c[j] - qi);
+        d = std::min(d, kTwoPi - d);  // both angles in [-pi, pi): the shorter way round
+        s[j] = (i == 0 ? 0.0 : s[j]) + w2 * d * d;
       }
-    }
-    double lowest = s[0];
-    for (int j = 1; j < m; ++j) lowest = std::min(lowest, s[j]);
-    if (!(lowest < best2)) continue;
-    for (int j = 0; j < m; ++j) {
-      if (s[j] < best2) {
-        best2 = s[j];
-        best = ids[j0 + j];
+    } else if (i == 0) {
+      for (int j = 0; j < m; ++j) {
+        const double d = c[j] - qi;
+        s[j] = w2 * d * d;
+      }
+    } else {
+      for (int j = 0; j < m; ++j) {
+        const double d = c[j] - qi;
+        s[j] += w2 * d * d;
       }
     }
   }
-}
-
-void NearestNeighbors::search(const Tree& tree, const double* q, double& best2, int& best) const {
-  struct Entry {
-    int node;
-    double bound;
-  };
-  Entry stack[kMaxStack];
-  int top = 0;
-  const std::size_t box_stride = kBoxValues * static_cast<std::size_t>(dim_);
-  stack[top++] = {0, boxLowerBound2(tree.boxes.data(), q)};
-  while (top > 0) {
-    const Entry e = stack[--top];
-    if (e.bound > best2 * kPruneSlack) continue;
-    const Node& nd = tree.nodes[e.node];
-    if (nd.left < 0) {
-      const int n = nd.end - nd.begin;
-      scan(tree.points.data() + static_cast<std::size_t>(nd.begin) * dim_, n, tree.ids.data() + nd.begin, n,
-           q, best2, best);
-      continue;
-    }
-    const double bl = boxLowerBound2(tree.boxes.data() + nd.left * box_stride, q);
-    const double br = boxLowerBound2(tree.boxes.data() + nd.right * box_stride, q);
-    // The nearer child is searched first (pushed last).
-    if (bl <= br) {
-      stack[top++] = {nd.right, br};
-      stack[top++] = {nd.left, bl};
-    } else {
-      stack[top++] = {nd.left, bl};
-      stack[top++] = {nd.right, br};
+  double lowest = kInf;
+  for (int j = 0; j < m; ++j) lowest = std::min(lowest, s[j]);
+  if (!(lowest < best2)) return;
+  for (int j = 0; j < m; ++j) {
+    if (s[j] < best2) {
+      best2 = s[j];
+      best = ids[j];
     }
   }
 }
 
 int NearestNeighbors::nearest(const double* query, double* distance) const {
   if (count_ == 0) {
-    if (distance) *distance = std::numeric_limits<double>::infinity();
+    if (distance) *distance = kInf;
     return -1;
   }
   double q[64];
@@ -290,14 +320,42 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
     qp = q_heap.data();
   }
   normalise(query, qp);
-  double best2 = std::numeric_limits<double>::infinity();
-  int best = -1;
-  // Largest level first: it most likely holds the answer, and its bound prunes the rest.
-  for (auto it = levels_.rbegin(); it != levels_.rend(); ++it) {
-    if (it->ids.empty()) continue;
-    search(*it, qp, best2, best);
+
+  struct Entry {
+    int node;
+    double bound;
+  };
+  // Depth-first, nearer child first: the stack never holds more than depth_ + 1 entries.
+  Entry local[kMaxStack];
+  std::vector<Entry> heap_stack;
+  Entry* stack = local;
+  if (depth_ + 2 > kMaxStack) {
+    heap_stack.resize(static_cast<std::size_t>(depth_) + 2);
+    stack = heap_stack.data();
   }
-  scan(buffer_.data(), kBufferSize, buffer_ids_.data(), buffer_count_, qp, best2, best);
+  const std::size_t box_stride = kBoxValues * static_cast<std::size_t>(dim_);
+  double best2 = kInf;
+  int best = -1;
+  int top = 0;
+  stack[top++] = {0, boxLowerBound2(boxes_.data(), qp)};
+  while (top > 0) {
+    const Entry e = stack[--top];
+    if (e.bound > best2 * kPruneSlack) continue;
+    const Node& nd = nodes_[e.node];
+    if (nd.left < 0) {
+      scan(nd.block, qp, best2, best);
+      continue;
+    }
+    const double bl = boxLowerBound2(boxes_.data() + nd.left * box_stride, qp);
+    const double br = boxLowerBound2(boxes_.data() + nd.right * box_stride, qp);
+    if (bl <= br) {
+      stack[top++] = {nd.right, br};
+      stack[top++] = {nd.left, bl};
+    } else {
+      stack[top++] = {nd.left, bl};
+      stack[top++] = {nd.right, br};
+    }
+  }
   if (distance) *distance = std::sqrt(best2);
   return best;
 }

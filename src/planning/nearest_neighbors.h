@@ -38,43 +38,43 @@ class NearestNeighbors {
   /// The distance used by the structure (same formula as PlanningContext::distance()).
   [[nodiscard]] double distance(const double* a, const double* b) const;
 
-  /// Points in the brute-force buffer before it is merged into a tree.
-  static constexpr int kBufferSize = 64;
+  /// Points a leaf holds before it splits.
+  static constexpr int kLeafCapacity = 32;
 
  private:
   struct Node {
-    std::int32_t begin, end;   // point range [begin, end) in tree order
-    std::int32_t left, right;  // children; left < 0 for a leaf
-  };
-  struct Tree {
-    // Points in tree order. Each leaf's block is stored dimension-major (coordinate i of its
-    // j-th point at points[begin * dim + i * (end - begin) + j]) so a leaf scan runs over
-    // contiguous arrays. `ids` holds their global indices.
-    std::vector<double> points;
-    std::vector<std::int32_t> ids;
-    std::vector<Node> nodes;
-    std::vector<double> boxes;  // per node: lo[dim], hi[dim] (tight bounding box), around[dim]
+    std::int32_t left = -1, right = -1;  // children; -1 for a leaf
+    std::int32_t block = -1;             // leaf: its point block
+    std::int32_t split = 0;              // inner node: insertions go left when x[split] < cut
+    double cut = 0.0;
   };
 
-  void build(Tree& tree, const std::vector<double>& points, const std::vector<std::int32_t>& ids) const;
-  int buildNode(Tree& tree, const std::vector<double>& pts, std::vector<std::int32_t>& order, int b,
-                int e) const;
-  void appendPoints(const Tree& tree, std::vector<double>& pts, std::vector<std::int32_t>& ids) const;
-  void search(const Tree& tree, const double* q, double& best2, int& best) const;
+  void rebuild();
+  int buildNode(std::vector<std::int32_t>& order, int b, int e, int depth);
+  int fillBlock(int block, const std::int32_t* ids, int n);
+  void splitLeaf(int node, int depth);
+  void setBox(int node, const std::int32_t* ids, int n);
+  void expandBox(int node, const double* p);
+  void scan(int block, const double* q, double& best2, int& best) const;
   [[nodiscard]] double boxLowerBound2(const double* box, const double* q) const;
-  void scan(const double* block, int stride, const std::int32_t* ids, int n, const double* q,
-            double& best2, int& best) const;
   void normalise(const double* in, double* out) const;
+  [[nodiscard]] const double* point(std::int32_t id) const {
+    return points_.data() + static_cast<std::size_t>(id) * dim_;
+  }
 
   int dim_ = 0;
   std::vector<double> weights_;
   std::vector<double> weights2_;
   std::vector<char> wraps_;
   std::int64_t count_ = 0;
-  int buffer_count_ = 0;
-  std::vector<double> buffer_;  // dimension-major, kBufferSize per dimension
-  std::vector<std::int32_t> buffer_ids_;
-  std::vector<Tree> levels_;    // levels_[k] empty or holds kBufferSize * 2^k points
+  std::int64_t next_rebuild_ = 0;
+  int depth_ = 0;                     // deepest leaf (root: 0)
+  std::vector<double> points_;        // every point (normalised), in insertion order
+  std::vector<Node> nodes_;           // nodes_[0] is the root
+  std::vector<double> boxes_;         // per node: lo[dim], hi[dim], around[dim]
+  std::vector<double> blocks_;        // per leaf block: kLeafCapacity points, dimension-major
+  std::vector<std::int32_t> block_ids_;
+  std::vector<std::int32_t> block_size_;
 };
 
 }  // namespace vantage::planning
