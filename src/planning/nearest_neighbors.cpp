@@ -27,8 +27,10 @@ constexpr int kBuildLeaf = VANTAGE_NN_BUILD_LEAF;
 // count at the last rebuild.
 constexpr double kGrowth = VANTAGE_NN_GROWTH;
 constexpr std::int64_t kFirstRebuild = 64;
-// Nodes are pruned when their bound exceeds best2 by more than this relative slack, so a
-// bound that rounds a hair above a point's own rounded distance never loses that point.
+// Nodes are pruned only when their bound exceeds best2 by more than a slack (this relative
+// part plus prune_slack_), so a bound that rounds a hair above the rounded distance of a point
+// inside the box (different summation order, or the arc across the seam computed as
+// around - gap) never loses that point.
 constexpr double kPruneSlack = 1.0 + 1e-12;
 constexpr int kMaxStack = 128;
 // Values per dimension in a node's box: lo, hi, and the arc length outside [lo, hi].
@@ -51,6 +53,7 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     }
     weights2_.push_back(weights_[i] * weights_[i]);
     wraps_.push_back(wraps[i] ? 1 : 0);
+    prune_slack_ += 1e-14 * weights2_.back();
   }
 }
 
@@ -256,15 +259,26 @@ double NearestNeighbors::boxLowerBound2(const double* box, const double* q) cons
   const double* lo = box;
   const double* hi = box + dim_;
   const double* around = box + 2 * dim_;
-  double s = 0.0;
-  for (int i = 0; i < dim_; ++i) {
-    // Gap to [lo, hi] on the line; on a circle the arc can also be reached the other way
-    // round, across the seam: around = 2 pi - (hi - lo) there (+inf on other dimensions).
+  // Two partial sums (even and odd dimensions) so the loop runs two dimensions per
+  // instruction; a different summation order only moves the bound by rounding, which the
+  // pruning slack absorbs.
+  double s[2] = {0.0, 0.0};
+  int i = 0;
+  for (; i + 1 < dim_; i += 2) {
+    for (int k = 0; k < 2; ++k) {
+      // Gap to [lo, hi] on the line; on a circle the arc can also be reached the other way
+      // round, across the seam: around = 2 pi - (hi - lo) there (+inf on other dimensions).
+      double g = std::max(std::max(lo[i + k] - q[i + k], q[i + k] - hi[i + k]), 0.0);
+      g = std::min(g, around[i + k] - g);
+      s[k] += weights2_[i + k] * g * g;
+    }
+  }
+  if (i < dim_) {
     double g = std::max(std::max(lo[i] - q[i], q[i] - hi[i]), 0.0);
     g = std::min(g, around[i] - g);
-    s += weights2_[i] * g * g;
+    s[0] += weights2_[i] * g * g;
   }
-  return s;
+  return s[0] + s[1];
 }
 
 void NearestNeighbors::scan(int block, const double* q, double& best2, int& best) const {
@@ -340,7 +354,7 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
   stack[top++] = {0, boxLowerBound2(boxes_.data(), qp)};
   while (top > 0) {
     const Entry e = stack[--top];
-    if (e.bound > best2 * kPruneSlack) continue;
+    if (e.bound > best2 * kPruneSlack + prune_slack_) continue;
     const Node& nd = nodes_[e.node];
     if (nd.left < 0) {
       scan(nd.block, qp, best2, best);

@@ -66,6 +66,7 @@ class NearestNeighbors {
   std::vector<double> weights_;
   std::vector<double> weights2_;
   std::vector<char> wraps_;
+  double prune_slack_ = 0.0;          // absolute pruning slack on squared distances
   std::int64_t count_ = 0;
   std::int64_t next_rebuild_ = 0;
   int depth_ = 0;                     // deepest leaf (root: 0)
