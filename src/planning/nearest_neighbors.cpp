@@ -54,7 +54,9 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     weights2_.push_back(weights_[i] * weights_[i]);
     wraps_.push_back(wraps[i] ? 1 : 0);
     prune_slack_ += 1e-14 * weights2_.back();
+    weights2f_.push_back(static_cast<float>(weights2_.back()));
   }
+  max_abs_.assign(dim_, 0.0);
 }
 
 void NearestNeighbors::normalise(const double* in, double* out) const {
@@ -76,6 +78,7 @@ double NearestNeighbors::distance(const double* a, const double* b) const {
 void NearestNeighbors::clear() {
   count_ = 0;
   next_rebuild_ = 0;
+  max_abs_.assign(dim_, 0.0);
   depth_ = 0;
   points_.clear();
   nodes_.clear();
@@ -92,6 +95,7 @@ void NearestNeighbors::add(const double* x) {
   const std::size_t off = points_.size();
   points_.resize(off + dim_);
   normalise(x, points_.data() + off);
+  for (int i = 0; i < dim_; ++i) max_abs_[i] = std::max(max_abs_[i], std::abs(points_[off + i]));
   const auto id = static_cast<std::int32_t>(count_);
   ++count_;
   if (count_ >= next_rebuild_) {
@@ -114,8 +118,8 @@ void NearestNeighbors::add(const double* x) {
   }
   const int block = nodes_[node].block;
   const int j = block_size_[block]++;
-  double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
-  for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = p[i];
+  float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = static_cast<float>(p[i]);
   block_ids_[static_cast<std::size_t>(block) * kCap + j] = id;
 }
 
@@ -143,11 +147,11 @@ int NearestNeighbors::fillBlock(int block, const std::int32_t* ids, int n) {
     blocks_.resize(blocks_.size() + static_cast<std::size_t>(kCap) * dim_);
     block_ids_.resize(block_ids_.size() + kCap, -1);
   }
-  double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
   std::int32_t* bid = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
   for (int j = 0; j < n; ++j) {
     const double* p = point(ids[j]);
-    for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = p[i];
+    for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = static_cast<float>(p[i]);
     bid[j] = ids[j];
   }
   block_size_[block] = n;
@@ -281,42 +285,75 @@ double NearestNeighbors::boxLowerBound2(const double* box, const double* q) cons
   return s[0] + s[1];
 }
 
-void NearestNeighbors::scan(int block, const double* q, double& best2, int& best) const {
-  const double* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+// One query's state: the normalised query in double and float, the best point so far and
+// the float filter's limit for it.
+struct NearestNeighbors::Search {
+  const double* q;
+  const float* qf;
+  double slack;  // sqrt(sum_i w_i^2 E_i^2): the float rounding bound, E_i per dimension
+  double best2 = kInf;
+  double limit = kInf;  // filterLimit(best2, slack)
+  int best = -1;
+};
+
+// Float leaf scans as a conservative filter. With u = 2^-24, rounding p and q to float and
+// taking their difference (and 2 pi - |d| on wrapped dimensions) errs by at most
+// E_i = 4 u (max|p_i| + |q_i| + 2 pi [wrapped]) per dimension; squaring, weighting and summing
+// dim terms in float multiply by at most (1 + u)^(dim + 3). By Minkowski's inequality a point
+// with exact squared distance s has float sum s_f <= ((1 + (dim + 4) u)(sqrt(s) + slack))^2, so
+// points with s_f above that limit for s = best2 cannot beat best2; the rest are compared with
+// their exact double distances.
+double NearestNeighbors::filterLimit(double best2, double slack) const {
+  if (!(best2 < kInf)) return kInf;
+  const double r = (1.0 + 2.0 * (dim_ + 4) * 0x1.0p-24) * (std::sqrt(best2) + slack);
+  return r * r * (1.0 + 1e-12) + 1e-30;
+}
+
+void NearestNeighbors::scan(int block, Search& st) const {
+  const float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
   const std::int32_t* ids = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
   const int m = block_size_[block];
-  double s[kCap];
-  // Dimension by dimension over the block; each point's sum runs in dimension order, as in
-  // distance().
+  constexpr float kTwoPiF = static_cast<float>(kTwoPi);
+  float s[kCap];
   for (int i = 0; i < dim_; ++i) {
-    const double* c = blk + static_cast<std::size_t>(i) * kCap;
-    const double qi = q[i];
-    const double w2 = weights2_[i];
+    const float* c = blk + static_cast<std::size_t>(i) * kCap;
+    const float qi = st.qf[i];
+    const float w2 = weights2f_[i];
     if (wraps_[i]) {
       for (int j = 0; j < m; ++j) {
-        double d = std::abs(c[j] - qi);
-        d = std::min(d, kTwoPi - d);  // both angles in [-pi, pi): the shorter way round
-        s[j] = (i == 0 ? 0.0 : s[j]) + w2 * d * d;
+        float d = std::abs(c[j] - qi);
+        d = std::min(d, kTwoPiF - d);
+        s[j] = (i == 0 ? 0.0f : s[j]) + w2 * d * d;
       }
     } else if (i == 0) {
       for (int j = 0; j < m; ++j) {
-        const double d = c[j] - qi;
+        const float d = c[j] - qi;
         s[j] = w2 * d * d;
       }
     } else {
       for (int j = 0; j < m; ++j) {
-        const double d = c[j] - qi;
+        const float d = c[j] - qi;
         s[j] += w2 * d * d;
       }
     }
   }
-  double lowest = kInf;
+  float lowest = std::numeric_limits<float>::infinity();
   for (int j = 0; j < m; ++j) lowest = std::min(lowest, s[j]);
-  if (!(lowest < best2)) return;
+  if (static_cast<double>(lowest) > st.limit) return;
   for (int j = 0; j < m; ++j) {
-    if (s[j] < best2) {
-      best2 = s[j];
-      best = ids[j];
+    if (static_cast<double>(s[j]) > st.limit) continue;
+    // The exact squared distance, summed in dimension order as in distance().
+    const double* p = point(ids[j]);
+    double e = 0.0;
+    for (int i = 0; i < dim_; ++i) {
+      double d = std::abs(p[i] - st.q[i]);
+      if (wraps_[i]) d = std::min(d, kTwoPi - d);  // both in [-pi, pi): the shorter way round
+      e += weights2_[i] * d * d;
+    }
+    if (e < st.best2) {
+      st.best2 = e;
+      st.best = ids[j];
+      st.limit = filterLimit(e, st.slack);
     }
   }
 }
@@ -334,6 +371,27 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
     qp = q_heap.data();
   }
   normalise(query, qp);
+  float qf[64];
+  std::vector<float> qf_heap;
+  float* qfp = qf;
+  if (dim_ > 64) {
+    qf_heap.resize(dim_);
+    qfp = qf_heap.data();
+  }
+  // The float filter's rounding bound (see filterLimit). Where float sums could overflow
+  // (huge coordinates or weights) the filter is switched off: every point is then compared
+  // exactly.
+  double slack2 = 0.0, worst = 0.0;
+  bool float_ok = true;
+  for (int i = 0; i < dim_; ++i) {
+    qfp[i] = static_cast<float>(qp[i]);
+    const double span = max_abs_[i] + std::abs(qp[i]) + (wraps_[i] ? kTwoPi : 0.0);
+    const double e = 4.0 * 0x1.0p-24 * span;
+    slack2 += weights2_[i] * e * e;
+    worst += weights2_[i] * 4.0 * span * span;
+    float_ok = float_ok && span < 1e30 && weights2_[i] < 1e30;
+  }
+  Search st{qp, qfp, float_ok && worst < 1e36 ? std::sqrt(slack2) : kInf};
 
   struct Entry {
     int node;
@@ -348,16 +406,14 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
     stack = heap_stack.data();
   }
   const std::size_t box_stride = kBoxValues * static_cast<std::size_t>(dim_);
-  double best2 = kInf;
-  int best = -1;
   int top = 0;
   stack[top++] = {0, boxLowerBound2(boxes_.data(), qp)};
   while (top > 0) {
     const Entry e = stack[--top];
-    if (e.bound > best2 * kPruneSlack + prune_slack_) continue;
+    if (e.bound > st.best2 * kPruneSlack + prune_slack_) continue;
     const Node& nd = nodes_[e.node];
     if (nd.left < 0) {
-      scan(nd.block, qp, best2, best);
+      scan(nd.block, st);
       continue;
     }
     const double bl = boxLowerBound2(boxes_.data() + nd.left * box_stride, qp);
@@ -370,8 +426,8 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
       stack[top++] = {nd.right, br};
     }
   }
-  if (distance) *distance = std::sqrt(best2);
-  return best;
+  if (distance) *distance = std::sqrt(st.best2);
+  return st.best;
 }
 
 }  // namespace vantage::planning

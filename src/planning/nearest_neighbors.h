@@ -55,7 +55,9 @@ class NearestNeighbors {
   void splitLeaf(int node, int depth);
   void setBox(int node, const std::int32_t* ids, int n);
   void expandBox(int node, const double* p);
-  void scan(int block, const double* q, double& best2, int& best) const;
+  struct Search;
+  void scan(int block, Search& s) const;
+  [[nodiscard]] double filterLimit(double best2, double slack) const;
   [[nodiscard]] double boxLowerBound2(const double* box, const double* q) const;
   void normalise(const double* in, double* out) const;
   [[nodiscard]] const double* point(std::int32_t id) const {
@@ -73,7 +75,10 @@ class NearestNeighbors {
   std::vector<double> points_;        // every point (normalised), in insertion order
   std::vector<Node> nodes_;           // nodes_[0] is the root
   std::vector<double> boxes_;         // per node: lo[dim], hi[dim], around[dim]
-  std::vector<double> blocks_;        // per leaf block: kLeafCapacity points, dimension-major
+  std::vector<float> blocks_;         // per leaf block: kLeafCapacity points, dimension-major,
+                                      // rounded to float (a filter; distances are exact doubles)
+  std::vector<float> weights2f_;
+  std::vector<double> max_abs_;       // largest |coordinate| per dimension over all points
   std::vector<std::int32_t> block_ids_;
   std::vector<std::int32_t> block_size_;
 };

@@ -216,6 +216,66 @@ TEST(NearestNeighbors, SortedInsertionAndClearMatchBruteForce) {
   }
 }
 
+// Points closer together than float resolution: the answer is still the exact nearest.
+TEST(NearestNeighbors, FinerThanFloatResolutionIsExact) {
+  NearestNeighbors nn({1.0, 1.0}, {false, true});
+  for (int k = 0; k < 200; ++k) {
+    const double x[2] = {1000.0 + 1e-9 * k, 3.0 + 1e-12 * k};
+    nn.add(x);
+  }
+  for (int k = 0; k < 200; k += 7) {
+    const double q[2] = {1000.0 + 1e-9 * (k + 0.3), 3.0 + 1e-12 * k};
+    EXPECT_EQ(nn.nearest(q), k);
+  }
+  // Float rounding ranks these two the wrong way round (q and b round to the same float, a to
+  // the next one up): b is found first, and the filter must still let a through.
+  NearestNeighbors two({1.0}, {false});
+  const double ulp = 0x1.0p-14;  // float spacing at 1000
+  const double pb[1] = {1000.0 - 0.2 * ulp}, pa[1] = {1000.0 + 0.51 * ulp}, pq[1] = {1000.0 + 0.49 * ulp};
+  two.add(pb);
+  two.add(pa);
+  EXPECT_EQ(two.nearest(pq), 1);
+  // Near +pi on the wrapped axis, across the seam: -pi + 1e-10 is 2e-10 from pi - 1e-10.
+  NearestNeighbors seam({1.0}, {true});
+  const double a[1] = {kPi - 3e-10}, b[1] = {kPi - 1e-10}, c[1] = {-kPi + 4e-10};
+  seam.add(a);
+  seam.add(b);
+  seam.add(c);
+  const double q[1] = {-kPi + 1e-10};
+  double d = 0.0;
+  EXPECT_EQ(seam.nearest(q, &d), 1);
+  EXPECT_NEAR(d, 2e-10, 1e-15);
+}
+
+// Coordinates and weights far beyond float range still give exact answers.
+TEST(NearestNeighbors, HugeCoordinatesAndWeightsMatchBruteForce) {
+  const std::vector<double> w{1e20, 1.0, 1e-20};
+  const std::vector<bool> wraps{false, true, false};
+  NearestNeighbors nn(w, wraps);
+  Rng rng(8);
+  std::vector<double> pts;
+  for (int n = 0; n < 500; ++n) {
+    const double x[3] = {rng.uniform(-1.0, 1.0), rng.uniform(-kPi, kPi), rng.uniform(-1e60, 1e60)};
+    pts.insert(pts.end(), x, x + 3);
+    nn.add(x);
+  }
+  // Beyond float range on one axis with a tiny weight: as floats, f0's difference is +inf,
+  // yet its weighted distance (1e-22 * 1e39 = 1e17) beats f1's (2e17).
+  NearestNeighbors far({1e-22, 1.0}, {false, false});
+  const double f1[2] = {0.0, 2e17}, f0[2] = {1e39, 0.0}, fq[2] = {0.0, 0.0};
+  far.add(f1);
+  far.add(f0);
+  EXPECT_EQ(far.nearest(fq), 1);
+  for (int k = 0; k < 100; ++k) {
+    const double q[3] = {rng.uniform(-1.0, 1.0), rng.uniform(-kPi, kPi), rng.uniform(-1e60, 1e60)};
+    double d = 0.0;
+    const int idx = nn.nearest(q, &d);
+    const double ref = bruteNearest(pts, nn.size(), w, wraps, q);
+    ASSERT_NEAR(d, ref, 1e-12 * ref);
+    ASSERT_NEAR(refDistance(w, wraps, pts.data() + idx * 3, q), ref, 1e-12 * ref);
+  }
+}
+
 TEST(NearestNeighbors, EmptyReturnsMinusOne) {
   NearestNeighbors nn({1.0, 1.0}, {false, true});
   const double q[2] = {0.0, 0.0};
