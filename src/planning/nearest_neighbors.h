@@ -4,12 +4,17 @@
 /// wrap-around dimensions, sqrt(sum_i (w_i d_i)^2), d_i = b_i - a_i wrapped to [-pi, pi) where
 /// wraps[i] (the form PlanningContext::distance() promises).
 ///
-/// Points are inserted one at a time and are never removed. Internally a logarithmic set of
-/// static k-d trees (sizes kBufferSize * 2^k, rebuilt by merging like a binary counter) plus a
-/// small brute-force buffer, so insertion is amortised O(log^2 n) and queries stay exact. Node
-/// lower bounds use the per-subtree bounding box, with the circular gap on wrapped dimensions
-/// (the distance from a query angle to an arc [lo, hi] that does not cross the seam), which is a
-/// valid bound for every query.
+/// Points are inserted one at a time and are never removed. Internally one k-d tree over all
+/// points: an insertion walks down along the cuts, widening each node's bounding box, into a
+/// leaf, and a leaf that reaches kLeafCapacity points splits at the median of its widest
+/// (weighted) dimension; every time the size doubles the whole tree is rebuilt balanced
+/// (median splits), so insertion is amortised O(log n). Queries are exact: a depth-first
+/// search, nearer child first, prunes nodes by the distance to their tight bounding box, with
+/// the circular gap on wrapped dimensions (the distance from a query angle to an arc [lo, hi]
+/// that does not cross the seam), a valid bound for every query. Leaf scans run on float copies
+/// of the points as a filter whose rounding error is bounded (so it never drops a point that
+/// could be nearer); the survivors are compared by their exact double distance, so results are
+/// the same as a brute-force scan in double (ties aside) and deterministic.
 
 #include <cstdint>
 #include <vector>
