@@ -30,11 +30,11 @@ constexpr std::int64_t kFirstRebuild = 64;
 // Nodes are pruned only when their bound exceeds best2 by more than a slack (this relative
 // part plus prune_slack_), so a bound that rounds a hair above the rounded distance of a point
 // inside the box (different summation order, or the arc across the seam computed as
-// around - gap) never loses that point.
+// 2 pi - (hi - lo) - gap) never loses that point.
 constexpr double kPruneSlack = 1.0 + 1e-12;
 constexpr int kMaxStack = 128;
-// Values per dimension in a node's box: lo, hi, and the arc length outside [lo, hi].
-constexpr int kBoxValues = 3;
+// Values per dimension in a node's box: lo, hi.
+constexpr int kBoxValues = 2;
 constexpr int kCap = NearestNeighbors::kLeafCapacity;
 static_assert(kBuildLeaf <= kCap && kBuildLeaf >= 2);
 }  // namespace
@@ -55,6 +55,7 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     wraps_.push_back(wraps[i] ? 1 : 0);
     prune_slack_ += 1e-14 * weights2_.back();
     weights2f_.push_back(static_cast<float>(weights2_.back()));
+    turn_.push_back(wraps[i] ? kTwoPi : kInf);
   }
   max_abs_.assign(dim_, 0.0);
 }
@@ -161,7 +162,6 @@ int NearestNeighbors::fillBlock(int block, const std::int32_t* ids, int n) {
 void NearestNeighbors::setBox(int node, const std::int32_t* ids, int n) {
   double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
   double* hi = lo + dim_;
-  double* around = hi + dim_;
   std::fill_n(lo, dim_, kInf);
   std::fill_n(hi, dim_, -kInf);
   for (int j = 0; j < n; ++j) {
@@ -171,17 +171,14 @@ void NearestNeighbors::setBox(int node, const std::int32_t* ids, int n) {
       hi[i] = std::max(hi[i], p[i]);
     }
   }
-  for (int i = 0; i < dim_; ++i) around[i] = wraps_[i] ? kTwoPi - (hi[i] - lo[i]) : kInf;
 }
 
 void NearestNeighbors::expandBox(int node, const double* p) {
   double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
   double* hi = lo + dim_;
-  double* around = hi + dim_;
   for (int i = 0; i < dim_; ++i) {
     lo[i] = std::min(lo[i], p[i]);
     hi[i] = std::max(hi[i], p[i]);
-    around[i] = wraps_[i] ? kTwoPi - (hi[i] - lo[i]) : kInf;
   }
 }
 
@@ -262,7 +259,7 @@ void NearestNeighbors::splitLeaf(int node, int depth) {
 double NearestNeighbors::boxLowerBound2(const double* box, const double* q) const {
   const double* lo = box;
   const double* hi = box + dim_;
-  const double* around = box + 2 * dim_;
+  const double* turn = turn_.data();
   // Two partial sums (even and odd dimensions) so the loop runs two dimensions per
   // instruction; a different summation order only moves the bound by rounding, which the
   // pruning slack absorbs.
@@ -271,15 +268,16 @@ double NearestNeighbors::boxLowerBound2(const double* box, const double* q) cons
   for (; i + 1 < dim_; i += 2) {
     for (int k = 0; k < 2; ++k) {
       // Gap to [lo, hi] on the line; on a circle the arc can also be reached the other way
-      // round, across the seam: around = 2 pi - (hi - lo) there (+inf on other dimensions).
+      // round, across the seam, a gap of 2 pi - (hi - lo) - g (turn: 2 pi there, +inf on
+      // other dimensions).
       double g = std::max(std::max(lo[i + k] - q[i + k], q[i + k] - hi[i + k]), 0.0);
-      g = std::min(g, around[i + k] - g);
+      g = std::min(g, (turn[i + k] - (hi[i + k] - lo[i + k])) - g);
       s[k] += weights2_[i + k] * g * g;
     }
   }
   if (i < dim_) {
     double g = std::max(std::max(lo[i] - q[i], q[i] - hi[i]), 0.0);
-    g = std::min(g, around[i] - g);
+    g = std::min(g, (turn[i] - (hi[i] - lo[i])) - g);
     s[0] += weights2_[i] * g * g;
   }
   return s[0] + s[1];

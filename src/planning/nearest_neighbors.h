@@ -79,10 +79,11 @@ class NearestNeighbors {
   int depth_ = 0;                     // deepest leaf (root: 0)
   std::vector<double> points_;        // every point (normalised), in insertion order
   std::vector<Node> nodes_;           // nodes_[0] is the root
-  std::vector<double> boxes_;         // per node: lo[dim], hi[dim], around[dim]
+  std::vector<double> boxes_;         // per node: lo[dim], hi[dim] (tight bounding box)
   std::vector<float> blocks_;         // per leaf block: kLeafCapacity points, dimension-major,
                                       // rounded to float (a filter; distances are exact doubles)
   std::vector<float> weights2f_;
+  std::vector<double> turn_;          // 2 pi on wrapped dimensions, +inf elsewhere
   std::vector<double> max_abs_;       // largest |coordinate| per dimension over all points
   std::vector<std::int32_t> block_ids_;
   std::vector<std::int32_t> block_size_;
