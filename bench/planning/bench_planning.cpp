@@ -3,6 +3,8 @@
 // The BM_Replay* benchmarks replay the exact sequence of nearest() and add() calls of an ORT
 // grown with the mobile manipulator (K = 20,000, default step, seed 1, table and floor, no map):
 //   ./build/bench/planning/vantage_bench_planning --benchmark_filter=Replay
+// (us_per_attempt: CPU microseconds per planner attempt, i.e. one nearest() plus, for about
+// 87% of attempts, one add(); parent_mismatch: answers that differ from the planner's parent.)
 
 #include <benchmark/benchmark.h>
 

@@ -14,18 +14,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-#ifndef VANTAGE_NN_BUILD_LEAF
-#define VANTAGE_NN_BUILD_LEAF 24
-#endif
-#ifndef VANTAGE_NN_GROWTH
-#define VANTAGE_NN_GROWTH 2.0
-#endif
 // A rebuild makes leaves of at most this many points; insertions fill them up to
 // kLeafCapacity before they split.
-constexpr int kBuildLeaf = VANTAGE_NN_BUILD_LEAF;
+constexpr int kBuildLeaf = 24;
 // The whole tree is rebuilt (balanced) when the point count reaches this factor times the
 // count at the last rebuild.
-constexpr double kGrowth = VANTAGE_NN_GROWTH;
+constexpr double kGrowth = 2.0;
 constexpr std::int64_t kFirstRebuild = 64;
 // Nodes are pruned only when their bound exceeds best2 by more than a slack (this relative
 // part plus prune_slack_), so a bound that rounds a hair above the rounded distance of a point
