@@ -13,14 +13,24 @@ namespace vantage::planning {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
-constexpr int kLeafSize = 32;
-
-// Wraps a difference of two angles that both lie in [-pi, pi) to [-pi, pi).
-inline double wrapDiff(double d) {
-  if (d >= kPi) return d - kTwoPi;
-  if (d < -kPi) return d + kTwoPi;
-  return d;
-}
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// A rebuild makes leaves of at most this many points; insertions fill them up to
+// kLeafCapacity before they split.
+constexpr int kBuildLeaf = 24;
+// The whole tree is rebuilt (balanced) when the point count reaches this factor times the
+// count at the last rebuild.
+constexpr double kGrowth = 2.0;
+constexpr std::int64_t kFirstRebuild = 64;
+// Nodes are pruned only when their bound exceeds best2 by more than a slack (this relative
+// part plus prune_slack_), so a bound that rounds a hair above the rounded distance of a point
+// inside the box (different summation order, or the arc across the seam computed as
+// 2 pi - (hi - lo) - gap) never loses that point.
+constexpr double kPruneSlack = 1.0 + 1e-12;
+constexpr int kMaxStack = 128;
+// Values per dimension in a node's box: lo, hi.
+constexpr int kBoxValues = 2;
+constexpr int kCap = NearestNeighbors::kLeafCapacity;
+static_assert(kBuildLeaf <= kCap && kBuildLeaf >= 2);
 }  // namespace
 
 NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool> wraps)
@@ -37,10 +47,11 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     }
     weights2_.push_back(weights_[i] * weights_[i]);
     wraps_.push_back(wraps[i] ? 1 : 0);
-    any_wrap_ = any_wrap_ || wraps[i];
+    prune_slack_ += 1e-14 * weights2_.back();
+    weights2f_.push_back(static_cast<float>(weights2_.back()));
+    turn_.push_back(wraps[i] ? kTwoPi : kInf);
   }
-  buffer_.reserve(static_cast<std::size_t>(kBufferSize) * dim_);
-  buffer_ids_.reserve(kBufferSize);
+  max_abs_.assign(dim_, 0.0);
 }
 
 void NearestNeighbors::normalise(const double* in, double* out) const {
@@ -59,178 +70,289 @@ double NearestNeighbors::distance(const double* a, const double* b) const {
   return std::sqrt(s);
 }
 
-double NearestNeighbors::distance2(const double* a, const double* b) const {
-  double s = 0.0;
-  for (int i = 0; i < dim_; ++i) {
-    double d = b[i] - a[i];
-    if (wraps_[i]) d = wrapDiff(d);
-    s += weights2_[i] * d * d;
-  }
-  return s;
-}
-
 void NearestNeighbors::clear() {
   count_ = 0;
-  buffer_.clear();
-  buffer_ids_.clear();
-  levels_.clear();
+  next_rebuild_ = 0;
+  max_abs_.assign(dim_, 0.0);
+  depth_ = 0;
+  points_.clear();
+  nodes_.clear();
+  boxes_.clear();
+  blocks_.clear();
+  block_ids_.clear();
+  block_size_.clear();
 }
 
 void NearestNeighbors::add(const double* x) {
   if (count_ >= std::numeric_limits<std::int32_t>::max()) {
     throw Error("NearestNeighbors::add: more than 2^31 - 1 points");
   }
-  const std::size_t off = buffer_.size();
-  buffer_.resize(off + dim_);
-  normalise(x, buffer_.data() + off);
-  buffer_ids_.push_back(static_cast<std::int32_t>(count_));
+  const std::size_t off = points_.size();
+  points_.resize(off + dim_);
+  normalise(x, points_.data() + off);
+  for (int i = 0; i < dim_; ++i) max_abs_[i] = std::max(max_abs_[i], std::abs(points_[off + i]));
+  const auto id = static_cast<std::int32_t>(count_);
   ++count_;
-  if (static_cast<int>(buffer_ids_.size()) < kBufferSize) return;
-
-  // Binary-counter merge: the buffer plus every full level below the first empty one.
-  std::size_t level = 0;
-  while (level < levels_.size() && !levels_[level].ids.empty()) ++level;
-  std::vector<double> pts = std::move(buffer_);
-  std::vector<std::int32_t> ids = std::move(buffer_ids_);
-  for (std::size_t k = 0; k < level; ++k) {
-    pts.insert(pts.end(), levels_[k].points.begin(), levels_[k].points.end());
-    ids.insert(ids.end(), levels_[k].ids.begin(), levels_[k].ids.end());
-    levels_[k] = Tree{};
+  if (count_ >= next_rebuild_) {
+    rebuild();
+    return;
   }
-  if (level == levels_.size()) levels_.emplace_back();
-  build(levels_[level], std::move(pts), std::move(ids));
-  buffer_ = {};
-  buffer_ids_ = {};
-  buffer_.reserve(static_cast<std::size_t>(kBufferSize) * dim_);
-  buffer_ids_.reserve(kBufferSize);
+  // Down the tree along the cuts, widening every box on the way, into a leaf with room.
+  const double* p = point(id);
+  int node = 0, depth = 0;
+  for (;;) {
+    expandBox(node, p);
+    if (nodes_[node].left >= 0) {
+      const Node& nd = nodes_[node];
+      node = p[nd.split] < nd.cut ? nd.left : nd.right;
+      ++depth;
+      continue;
+    }
+    if (block_size_[nodes_[node].block] < kCap) break;
+    splitLeaf(node, depth);  // the box already holds p: the children's boxes are set below
+  }
+  const int block = nodes_[node].block;
+  const int j = block_size_[block]++;
+  float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = static_cast<float>(p[i]);
+  block_ids_[static_cast<std::size_t>(block) * kCap + j] = id;
 }
 
-void NearestNeighbors::build(Tree& tree, std::vector<double> pts, std::vector<std::int32_t> ids) const {
-  const int n = static_cast<int>(ids.size());
+void NearestNeighbors::rebuild() {
+  nodes_.clear();
+  boxes_.clear();
+  blocks_.clear();
+  block_ids_.clear();
+  block_size_.clear();
+  depth_ = 0;
+  const int n = static_cast<int>(count_);
+  const std::size_t expected_nodes = 4 * static_cast<std::size_t>(n / kBuildLeaf + 1);
+  nodes_.reserve(expected_nodes);
+  boxes_.reserve(expected_nodes * kBoxValues * dim_);
   std::vector<std::int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  tree = Tree{};
-  const int expected_nodes = 2 * (n / kLeafSize + 1);
-  tree.begin.reserve(expected_nodes);
-  buildNode(tree, pts, ids, order, 0, n);
-  tree.points.resize(static_cast<std::size_t>(n) * dim_);
-  tree.ids.resize(n);
+  buildNode(order, 0, n, 0);
+  next_rebuild_ = std::max<std::int64_t>(kFirstRebuild, static_cast<std::int64_t>(kGrowth * count_));
+}
+
+int NearestNeighbors::fillBlock(int block, const std::int32_t* ids, int n) {
+  if (block < 0) {
+    block = static_cast<int>(block_size_.size());
+    block_size_.push_back(0);
+    blocks_.resize(blocks_.size() + static_cast<std::size_t>(kCap) * dim_);
+    block_ids_.resize(block_ids_.size() + kCap, -1);
+  }
+  float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  std::int32_t* bid = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
   for (int j = 0; j < n; ++j) {
-    std::copy_n(pts.data() + static_cast<std::size_t>(order[j]) * dim_, dim_,
-                tree.points.data() + static_cast<std::size_t>(j) * dim_);
-    tree.ids[j] = ids[order[j]];
+    const double* p = point(ids[j]);
+    for (int i = 0; i < dim_; ++i) blk[static_cast<std::size_t>(i) * kCap + j] = static_cast<float>(p[i]);
+    bid[j] = ids[j];
+  }
+  block_size_[block] = n;
+  return block;
+}
+
+void NearestNeighbors::setBox(int node, const std::int32_t* ids, int n) {
+  double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  double* hi = lo + dim_;
+  std::fill_n(lo, dim_, kInf);
+  std::fill_n(hi, dim_, -kInf);
+  for (int j = 0; j < n; ++j) {
+    const double* p = point(ids[j]);
+    for (int i = 0; i < dim_; ++i) {
+      lo[i] = std::min(lo[i], p[i]);
+      hi[i] = std::max(hi[i], p[i]);
+    }
   }
 }
 
-int NearestNeighbors::buildNode(Tree& tree, std::vector<double>& pts, std::vector<std::int32_t>& ids,
-                                std::vector<std::int32_t>& order, int b, int e) const {
-  const int node = static_cast<int>(tree.begin.size());
-  tree.begin.push_back(b);
-  tree.end.push_back(e);
-  tree.left.push_back(-1);
-  tree.right.push_back(-1);
-  const std::size_t box = tree.lo.size();
-  tree.lo.resize(box + dim_, std::numeric_limits<double>::infinity());
-  tree.hi.resize(box + dim_, -std::numeric_limits<double>::infinity());
-  for (int j = b; j < e; ++j) {
-    const double* p = pts.data() + static_cast<std::size_t>(order[j]) * dim_;
-    for (int i = 0; i < dim_; ++i) {
-      tree.lo[box + i] = std::min(tree.lo[box + i], p[i]);
-      tree.hi[box + i] = std::max(tree.hi[box + i], p[i]);
-    }
-  }
-  if (e - b <= kLeafSize) return node;
-  int split = 0;
-  double widest = -1.0;
+void NearestNeighbors::expandBox(int node, const double* p) {
+  double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  double* hi = lo + dim_;
   for (int i = 0; i < dim_; ++i) {
-    const double w = (tree.hi[box + i] - tree.lo[box + i]) * weights_[i];
+    lo[i] = std::min(lo[i], p[i]);
+    hi[i] = std::max(hi[i], p[i]);
+  }
+}
+
+namespace {
+// The dimension of widest weighted extent of a box; -1 when every extent is 0.
+int widestDimension(const double* lo, const double* hi, const std::vector<double>& weights) {
+  int split = -1;
+  double widest = 0.0;
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    const double w = (hi[i] - lo[i]) * weights[i];
     if (w > widest) {
       widest = w;
-      split = i;
+      split = static_cast<int>(i);
     }
   }
-  if (widest <= 0.0) return node;  // all points equal: keep as one leaf
+  return split;
+}
+}  // namespace
+
+int NearestNeighbors::buildNode(std::vector<std::int32_t>& order, int b, int e, int depth) {
+  const int node = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  boxes_.resize(boxes_.size() + kBoxValues * static_cast<std::size_t>(dim_));
+  setBox(node, order.data() + b, e - b);
+  const double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  int split = e - b <= kBuildLeaf ? -1 : widestDimension(lo, lo + dim_, weights_);
+  if (split < 0 && e - b <= kCap) {
+    nodes_[node].block = fillBlock(-1, order.data() + b, e - b);
+    depth_ = std::max(depth_, depth);
+    return node;
+  }
+  if (split < 0) split = 0;  // more identical points than a leaf holds: split by count
   const int mid = b + (e - b) / 2;
   std::nth_element(order.begin() + b, order.begin() + mid, order.begin() + e,
-                   [&](std::int32_t x, std::int32_t y) {
-                     return pts[static_cast<std::size_t>(x) * dim_ + split] <
-                            pts[static_cast<std::size_t>(y) * dim_ + split];
-                   });
-  const int l = buildNode(tree, pts, ids, order, b, mid);
-  const int r = buildNode(tree, pts, ids, order, mid, e);
-  tree.left[node] = l;
-  tree.right[node] = r;
+                   [&](std::int32_t x, std::int32_t y) { return point(x)[split] < point(y)[split]; });
+  const double cut = point(order[mid])[split];
+  const int l = buildNode(order, b, mid, depth + 1);
+  const int r = buildNode(order, mid, e, depth + 1);
+  Node& nd = nodes_[node];
+  nd.left = l;
+  nd.right = r;
+  nd.split = split;
+  nd.cut = cut;
   return node;
 }
 
-double NearestNeighbors::boxLowerBound2(const Tree& tree, int node, const double* q) const {
-  const double* lo = tree.lo.data() + static_cast<std::size_t>(node) * dim_;
-  const double* hi = tree.hi.data() + static_cast<std::size_t>(node) * dim_;
-  double s = 0.0;
-  for (int i = 0; i < dim_; ++i) {
-    double g = 0.0;
-    if (q[i] < lo[i]) {
-      g = lo[i] - q[i];
-      // On a circle the arc [lo, hi] can also be reached from the other side, across the seam.
-      if (wraps_[i]) g = std::min(g, q[i] + kTwoPi - hi[i]);
-    } else if (q[i] > hi[i]) {
-      g = q[i] - hi[i];
-      if (wraps_[i]) g = std::min(g, lo[i] + kTwoPi - q[i]);
-    }
-    s += weights2_[i] * g * g;
-  }
-  return s;
+void NearestNeighbors::splitLeaf(int node, int depth) {
+  const int block = nodes_[node].block;
+  std::int32_t ids[kCap];
+  const int n = block_size_[block];
+  std::copy_n(block_ids_.data() + static_cast<std::size_t>(block) * kCap, n, ids);
+  // The leaf's box is tight (insertions only widen it to the points they add).
+  const double* lo = boxes_.data() + static_cast<std::size_t>(node) * kBoxValues * dim_;
+  int split = widestDimension(lo, lo + dim_, weights_);
+  if (split < 0) split = 0;  // identical points: split by count
+  const int mid = n / 2;
+  std::nth_element(ids, ids + mid, ids + n,
+                   [&](std::int32_t x, std::int32_t y) { return point(x)[split] < point(y)[split]; });
+  const double cut = point(ids[mid])[split];
+  const int l = static_cast<int>(nodes_.size());
+  const int r = l + 1;
+  nodes_.emplace_back();
+  nodes_.emplace_back();
+  boxes_.resize(boxes_.size() + 2 * kBoxValues * static_cast<std::size_t>(dim_));
+  nodes_[l].block = fillBlock(block, ids, mid);
+  nodes_[r].block = fillBlock(-1, ids + mid, n - mid);
+  setBox(l, ids, mid);
+  setBox(r, ids + mid, n - mid);
+  Node& nd = nodes_[node];
+  nd.block = -1;
+  nd.left = l;
+  nd.right = r;
+  nd.split = split;
+  nd.cut = cut;
+  depth_ = std::max(depth_, depth + 1);
 }
 
-void NearestNeighbors::scan(const double* pts, const std::int32_t* ids, int n, const double* q,
-                            double& best2, int& best) const {
-  for (int j = 0; j < n; ++j) {
-    const double* p = pts + static_cast<std::size_t>(j) * dim_;
-    double s = 0.0;
-    if (any_wrap_) {
-      for (int i = 0; i < dim_; ++i) {
-        double d = p[i] - q[i];
-        if (wraps_[i]) d = wrapDiff(d);
-        s += weights2_[i] * d * d;
+double NearestNeighbors::boxLowerBound2(const double* box, const double* q) const {
+  const double* lo = box;
+  const double* hi = box + dim_;
+  const double* turn = turn_.data();
+  // Two partial sums (even and odd dimensions) so the loop runs two dimensions per
+  // instruction; a different summation order only moves the bound by rounding, which the
+  // pruning slack absorbs.
+  double s[2] = {0.0, 0.0};
+  int i = 0;
+  for (; i + 1 < dim_; i += 2) {
+    for (int k = 0; k < 2; ++k) {
+      // Gap to [lo, hi] on the line; on a circle the arc can also be reached the other way
+      // round, across the seam, a gap of 2 pi - (hi - lo) - g (turn: 2 pi there, +inf on
+      // other dimensions).
+      double g = std::max(std::max(lo[i + k] - q[i + k], q[i + k] - hi[i + k]), 0.0);
+      g = std::min(g, (turn[i + k] - (hi[i + k] - lo[i + k])) - g);
+      s[k] += weights2_[i + k] * g * g;
+    }
+  }
+  if (i < dim_) {
+    double g = std::max(std::max(lo[i] - q[i], q[i] - hi[i]), 0.0);
+    g = std::min(g, (turn[i] - (hi[i] - lo[i])) - g);
+    s[0] += weights2_[i] * g * g;
+  }
+  return s[0] + s[1];
+}
+
+// One query's state: the normalised query in double and float, the best point so far and
+// the float filter's limit for it.
+struct NearestNeighbors::Search {
+  const double* q;
+  const float* qf;
+  double slack;  // sqrt(sum_i w_i^2 E_i^2): the float rounding bound, E_i per dimension
+  double best2 = kInf;
+  double limit = kInf;  // filterLimit(best2, slack)
+  int best = -1;
+};
+
+// Float leaf scans as a conservative filter. With u = 2^-24, rounding p and q to float and
+// taking their difference (and 2 pi - |d| on wrapped dimensions) errs by at most
+// E_i = 4 u (max|p_i| + |q_i| + 2 pi [wrapped]) per dimension; squaring, weighting and summing
+// dim terms in float multiply by at most (1 + u)^(dim + 3). By Minkowski's inequality a point
+// with exact squared distance s has float sum s_f <= ((1 + (dim + 4) u)(sqrt(s) + slack))^2, so
+// points with s_f above that limit for s = best2 cannot beat best2; the rest are compared with
+// their exact double distances.
+double NearestNeighbors::filterLimit(double best2, double slack) const {
+  if (!(best2 < kInf)) return kInf;
+  const double r = (1.0 + 2.0 * (dim_ + 4) * 0x1.0p-24) * (std::sqrt(best2) + slack);
+  return r * r * (1.0 + 1e-12) + 1e-30;
+}
+
+void NearestNeighbors::scan(int block, Search& st) const {
+  const float* blk = blocks_.data() + static_cast<std::size_t>(block) * kCap * dim_;
+  const std::int32_t* ids = block_ids_.data() + static_cast<std::size_t>(block) * kCap;
+  const int m = block_size_[block];
+  constexpr float kTwoPiF = static_cast<float>(kTwoPi);
+  float s[kCap];
+  for (int i = 0; i < dim_; ++i) {
+    const float* c = blk + static_cast<std::size_t>(i) * kCap;
+    const float qi = st.qf[i];
+    const float w2 = weights2f_[i];
+    if (wraps_[i]) {
+      for (int j = 0; j < m; ++j) {
+        float d = std::abs(c[j] - qi);
+        d = std::min(d, kTwoPiF - d);
+        s[j] = (i == 0 ? 0.0f : s[j]) + w2 * d * d;
+      }
+    } else if (i == 0) {
+      for (int j = 0; j < m; ++j) {
+        const float d = c[j] - qi;
+        s[j] = w2 * d * d;
       }
     } else {
-      for (int i = 0; i < dim_; ++i) {
-        const double d = p[i] - q[i];
-        s += weights2_[i] * d * d;
+      for (int j = 0; j < m; ++j) {
+        const float d = c[j] - qi;
+        s[j] += w2 * d * d;
       }
     }
-    if (s < best2) {
-      best2 = s;
-      best = ids[j];
+  }
+  float lowest = std::numeric_limits<float>::infinity();
+  for (int j = 0; j < m; ++j) lowest = std::min(lowest, s[j]);
+  if (static_cast<double>(lowest) > st.limit) return;
+  for (int j = 0; j < m; ++j) {
+    if (static_cast<double>(s[j]) > st.limit) continue;
+    // The exact squared distance, summed in dimension order as in distance().
+    const double* p = point(ids[j]);
+    double e = 0.0;
+    for (int i = 0; i < dim_; ++i) {
+      double d = std::abs(p[i] - st.q[i]);
+      if (wraps_[i]) d = std::min(d, kTwoPi - d);  // both in [-pi, pi): the shorter way round
+      e += weights2_[i] * d * d;
     }
-  }
-}
-
-void NearestNeighbors::search(const Tree& tree, int node, const double* q, double lower2,
-                              double& best2, int& best) const {
-  if (lower2 > best2) return;
-  const int l = tree.left[node];
-  if (l < 0) {
-    const int b = tree.begin[node];
-    scan(tree.points.data() + static_cast<std::size_t>(b) * dim_, tree.ids.data() + b,
-         tree.end[node] - b, q, best2, best);
-    return;
-  }
-  const int r = tree.right[node];
-  const double bl = boxLowerBound2(tree, l, q);
-  const double br = boxLowerBound2(tree, r, q);
-  if (bl <= br) {
-    search(tree, l, q, bl, best2, best);
-    search(tree, r, q, br, best2, best);
-  } else {
-    search(tree, r, q, br, best2, best);
-    search(tree, l, q, bl, best2, best);
+    if (e < st.best2) {
+      st.best2 = e;
+      st.best = ids[j];
+      st.limit = filterLimit(e, st.slack);
+    }
   }
 }
 
 int NearestNeighbors::nearest(const double* query, double* distance) const {
   if (count_ == 0) {
-    if (distance) *distance = std::numeric_limits<double>::infinity();
+    if (distance) *distance = kInf;
     return -1;
   }
   double q[64];
@@ -241,15 +363,63 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
     qp = q_heap.data();
   }
   normalise(query, qp);
-  double best2 = std::numeric_limits<double>::infinity();
-  int best = -1;
-  scan(buffer_.data(), buffer_ids_.data(), static_cast<int>(buffer_ids_.size()), qp, best2, best);
-  for (auto it = levels_.rbegin(); it != levels_.rend(); ++it) {
-    if (it->ids.empty()) continue;
-    search(*it, 0, qp, boxLowerBound2(*it, 0, qp), best2, best);
+  float qf[64];
+  std::vector<float> qf_heap;
+  float* qfp = qf;
+  if (dim_ > 64) {
+    qf_heap.resize(dim_);
+    qfp = qf_heap.data();
   }
-  if (distance) *distance = std::sqrt(best2);
-  return best;
+  // The float filter's rounding bound (see filterLimit). Where float sums could overflow
+  // (huge coordinates or weights) the filter is switched off: every point is then compared
+  // exactly.
+  double slack2 = 0.0, worst = 0.0;
+  bool float_ok = true;
+  for (int i = 0; i < dim_; ++i) {
+    qfp[i] = static_cast<float>(qp[i]);
+    const double span = max_abs_[i] + std::abs(qp[i]) + (wraps_[i] ? kTwoPi : 0.0);
+    const double e = 4.0 * 0x1.0p-24 * span;
+    slack2 += weights2_[i] * e * e;
+    worst += weights2_[i] * 4.0 * span * span;
+    float_ok = float_ok && span < 1e30 && weights2_[i] < 1e30;
+  }
+  Search st{qp, qfp, float_ok && worst < 1e36 ? std::sqrt(slack2) : kInf};
+
+  struct Entry {
+    int node;
+    double bound;
+  };
+  // Depth-first, nearer child first: the stack never holds more than depth_ + 1 entries.
+  Entry local[kMaxStack];
+  std::vector<Entry> heap_stack;
+  Entry* stack = local;
+  if (depth_ + 2 > kMaxStack) {
+    heap_stack.resize(static_cast<std::size_t>(depth_) + 2);
+    stack = heap_stack.data();
+  }
+  const std::size_t box_stride = kBoxValues * static_cast<std::size_t>(dim_);
+  int top = 0;
+  stack[top++] = {0, boxLowerBound2(boxes_.data(), qp)};
+  while (top > 0) {
+    const Entry e = stack[--top];
+    if (e.bound > st.best2 * kPruneSlack + prune_slack_) continue;
+    const Node& nd = nodes_[e.node];
+    if (nd.left < 0) {
+      scan(nd.block, st);
+      continue;
+    }
+    const double bl = boxLowerBound2(boxes_.data() + nd.left * box_stride, qp);
+    const double br = boxLowerBound2(boxes_.data() + nd.right * box_stride, qp);
+    if (bl <= br) {
+      stack[top++] = {nd.right, br};
+      stack[top++] = {nd.left, bl};
+    } else {
+      stack[top++] = {nd.left, bl};
+      stack[top++] = {nd.right, br};
+    }
+  }
+  if (distance) *distance = std::sqrt(st.best2);
+  return st.best;
 }
 
 }  // namespace vantage::planning
