@@ -227,7 +227,7 @@ void BM_Metric(benchmark::State& state, const std::string& name, vm::RayChoice c
   double sum = 0.0;
   std::int64_t rays = 0;
   for (auto _ : state) {
-    const vm::ViewStats s = vm::trace(f.grid, view, f.rays, kMaxRange, scratch, choice);
+    const vm::ViewStats s = vm::trace(f.grid, view, f.rays, kMaxRange, scratch, choice, metric->fields());
     sum += metric->value(s);
     rays = s.rays;
   }

@@ -88,8 +88,9 @@ struct PlannerConfig {
   int rs_connect_tries = 20;       ///< RS: best samples tried for connection
   int rs_rrt_iterations = 5000;    ///< RS: iterations of each bidirectional RRT
   /// Two-stage scoring: every vertex is first scored by the evaluator's cheap screening pass
-  /// (UtilityConfig::screen_spacing), then the most promising are scored in full and the best
-  /// is chosen among those. Off: every vertex is scored in full (the paper's procedure).
+  /// (UtilityConfig::screen_spacing), then the most promising are scored in full (every sensor
+  /// ray) and the best is chosen among those. Off: every vertex is scored by the full
+  /// evaluation (the distance-adapted rays, or every ray with utility.full_rays).
   bool screen = true;
   /// Vertices scored in full: those whose estimate reaches screen_keep times the best estimate,
   /// at least screen_min of them (the highest estimates) and at most screen_max.
@@ -106,7 +107,7 @@ struct UtilityConfig {
   double distance_lambda = 1.0;
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
   /// Ray spacing of the screening pass (PlannerConfig::screen), in voxels at the far side of
-  /// W_box; the full evaluation keeps neighbouring rays 0.75 voxels apart. 0: no screening.
+  /// W_box (the distance-adapted evaluation keeps rays 0.75 voxels apart). 0: no screening.
   double screen_spacing = 2.0;
 };
 

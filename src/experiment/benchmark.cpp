@@ -420,7 +420,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
         for (int round = 0; round < 3; ++round) {
           Stopwatch w;
           for (std::size_t i = 0; i < views.size(); ++i) {
-            const auto st = metrics::trace(*b.grid, views[i], set, max_range, s, choice);
+            const auto st = metrics::trace(*b.grid, views[i], set, max_range, s, choice, metric->fields());
             out[i] = metric->value(st);
             if (round == 0 && name == rep.metric) {
               if (pass == 0) rays_sum += static_cast<double>(st.rays);
@@ -488,10 +488,10 @@ BenchReport runBenchmark(const BenchOptions& options) {
       double fig_dense = 0;
       for (int round = 0; round < 5; ++round) {
         w = Stopwatch();
-        fig_dense = metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kFull).fig;
+        fig_dense = metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kFull, metrics::TraceFields::kUniqueCells).fig;
         f1.push_back(w.seconds());
         w = Stopwatch();
-        (void)metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kAdaptive);
+        (void)metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kAdaptive, metrics::TraceFields::kUniqueCells);
         f2.push_back(w.seconds());
       }
       tfull.push_back(median(f1));

@@ -23,6 +23,8 @@ class InformationMetric {
   [[nodiscard]] virtual std::string_view description() const = 0;
   /// I(x) of the view whose trace is `stats` (larger is better).
   [[nodiscard]] virtual double value(const ViewStats& stats) const = 0;
+  /// What the trace must gather for value() (and for r(x), which needs only unique cells).
+  [[nodiscard]] virtual TraceFields fields() const { return TraceFields::kAll; }
 };
 
 /// Frustum information gain, equation 3: entropy of the set of unknown cells touched, each once.
@@ -31,6 +33,7 @@ class Fig final : public InformationMetric {
   [[nodiscard]] std::string_view name() const override { return "fig"; }
   [[nodiscard]] std::string_view description() const override;
   [[nodiscard]] double value(const ViewStats& s) const override { return s.fig; }
+  [[nodiscard]] TraceFields fields() const override { return TraceFields::kUniqueCells; }
 };
 
 /// Scan information gain (Kriegel et al.), equation 5: entropy of every cell of every ray.
@@ -47,6 +50,7 @@ class Vuv final : public InformationMetric {
   [[nodiscard]] std::string_view name() const override { return "vuv"; }
   [[nodiscard]] std::string_view description() const override;
   [[nodiscard]] double value(const ViewStats& s) const override { return static_cast<double>(s.vuv); }
+  [[nodiscard]] TraceFields fields() const override { return TraceFields::kUniqueCells; }
 };
 
 /// Rear side voxels (Isler et al.), equations 8-9: rays whose hit has an unknown cell behind it.
@@ -55,6 +59,7 @@ class Rsv final : public InformationMetric {
   [[nodiscard]] std::string_view name() const override { return "rsv"; }
   [[nodiscard]] std::string_view description() const override;
   [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * static_cast<double>(s.rsv); }
+  [[nodiscard]] TraceFields fields() const override { return TraceFields::kUniqueCells; }
 };
 
 /// Occlusion aware (Isler et al. 2016): visibility-weighted entropy of unknown cells per ray.

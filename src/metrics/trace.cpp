@@ -29,13 +29,13 @@ void checkGrid(const map::DenseGrid& grid, double max_range) {
   }
 }
 
-std::uint32_t nextGeneration(const map::DenseGrid& grid, TraceScratch& scratch) {
+std::uint8_t nextGeneration(const map::DenseGrid& grid, TraceScratch& scratch) {
   if (scratch.marks.size() != grid.size()) {
     scratch.marks.assign(grid.size(), 0);
     scratch.generation = 0;
   }
   if (++scratch.generation == 0) {  // wrapped: old marks could collide
-    std::fill(scratch.marks.begin(), scratch.marks.end(), 0u);
+    std::fill(scratch.marks.begin(), scratch.marks.end(), std::uint8_t{0});
     scratch.generation = 1;
   }
   return scratch.generation;
@@ -46,8 +46,8 @@ std::uint32_t nextGeneration(const map::DenseGrid& grid, TraceScratch& scratch) 
 ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                      TraceScratch& scratch) {
   checkGrid(grid, max_range);
-  const std::uint32_t gen = nextGeneration(grid, scratch);
-  std::uint32_t* marks = scratch.marks.data();
+  const std::uint8_t gen = nextGeneration(grid, scratch);
+  std::uint8_t* marks = scratch.marks.data();
   const map::VoxelClass* cls = grid.cls.data();
   const std::uint8_t* flags = grid.flags.data();
   const float* prob = grid.probability.data();
@@ -111,20 +111,18 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
   return s;
 }
 
-ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
-                TraceScratch& scratch) {
-  checkGrid(grid, max_range);
-  // A hand-made set without its image layout: no culling possible.
-  if (rays.cols * rays.rows != rays.count || rays.tan_h.size() != static_cast<std::size_t>(rays.cols) ||
-      rays.tan_v.size() != static_cast<std::size_t>(rays.rows)) {
-    return tracePlain(grid, sensor_pose, rays, max_range, scratch);
-  }
+namespace {
+
+// The fast walk; kPerRay adds the per-ray sums (SIG, occlusion aware, unobserved voxel).
+template <bool kPerRay>
+ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                    TraceScratch& scratch) {
   ViewStats s;
   s.rays = rays.count;
   const PixelRect rect = raysReaching(rays, sensor_pose, grid.bounds(), max_range);
   if (rect.empty() || grid.size() == 0) return s;
-  const std::uint32_t gen = nextGeneration(grid, scratch);
-  std::uint32_t* marks = scratch.marks.data();
+  const std::uint8_t gen = nextGeneration(grid, scratch);
+  std::uint8_t* marks = scratch.marks.data();
   const map::VoxelClass* cls = grid.cls.data();
   const std::uint8_t* flags = grid.flags.data();
   const float* prob = grid.probability.data();
@@ -221,11 +219,13 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
         ++ray_steps;
         const map::VoxelClass k = cls[ci];
         const double h = ent[ci];
-        sig += h;
         const bool unk = k == map::VoxelClass::kUnknown;
-        const double vis_unk = visibility * static_cast<double>(unk);
-        oa += vis_unk * h;
-        uv += vis_unk;
+        if constexpr (kPerRay) {
+          sig += h;
+          const double vis_unk = visibility * static_cast<double>(unk);
+          oa += vis_unk * h;
+          uv += vis_unk;
+        }
         const bool fresh = marks[ci] != gen;
         marks[ci] = gen;
         touched += fresh;
@@ -241,7 +241,7 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
           if (st != 0 && left > 0 && cls[static_cast<std::size_t>(cell + dc)] == map::VoxelClass::kUnknown) ++rsv;
           break;
         }
-        visibility *= 1.0 - prob[ci];
+        if constexpr (kPerRay) visibility *= 1.0 - prob[ci];
         if (t_cur >= range_fixed) break;
         lx -= sx;
         ly -= sy;
@@ -270,11 +270,25 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
   return s;
 }
 
+}  // namespace
+
+ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
+                TraceScratch& scratch, TraceFields fields) {
+  checkGrid(grid, max_range);
+  // A hand-made set without its image layout: no culling possible.
+  if (rays.cols * rays.rows != rays.count || rays.tan_h.size() != static_cast<std::size_t>(rays.cols) ||
+      rays.tan_v.size() != static_cast<std::size_t>(rays.rows)) {
+    return tracePlain(grid, sensor_pose, rays, max_range, scratch);
+  }
+  return fields == TraceFields::kAll ? traceFast<true>(grid, sensor_pose, rays, max_range, scratch)
+                                     : traceFast<false>(grid, sensor_pose, rays, max_range, scratch);
+}
+
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays, double max_range,
-                TraceScratch& scratch, RayChoice choice) {
+                TraceScratch& scratch, RayChoice choice, TraceFields fields) {
   const RaySet& set =
       choice == RayChoice::kFull ? rays.full() : rays.forView(grid, sensor_pose.translation(), max_range);
-  ViewStats stats = trace(grid, sensor_pose, set, max_range, scratch);
+  ViewStats stats = trace(grid, sensor_pose, set, max_range, scratch, fields);
   stats.ray_weight = static_cast<double>(rays.full().count) / static_cast<double>(set.count);
   return stats;
 }

@@ -55,8 +55,10 @@ struct ViewStats {
 /// is touched in this view when its mark equals the current generation), so no set is built and
 /// nothing is cleared between views. One per thread; not shared.
 struct TraceScratch {
-  std::vector<std::uint32_t> marks;
-  std::uint32_t generation = 0;
+  /// One byte per cell (a quarter of the memory a 32-bit mark takes, so the marks stay in cache
+  /// beside the grid); after 255 views the marks are cleared and the generation restarts.
+  std::vector<std::uint8_t> marks;
+  std::uint8_t generation = 0;
 };
 
 /// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.
@@ -65,8 +67,13 @@ struct TraceScratch {
 /// Fast path: only the rays inside raysReaching() are walked (a view whose frustum misses the
 /// grid costs no walk at all) and the cell visitor is branch-free; the result equals
 /// tracePlain() field for field (same cells in the same order, same floating-point sums).
+/// What a trace gathers. Every trace counts the unique cells (fig, vuv, occupied, unknown,
+/// touched), rsv, rays and steps; the per-ray sums along the rays (sig, occlusion_aware,
+/// unobserved_voxel) only with kAll; with kUniqueCells they stay 0 and the walk is cheaper.
+enum class TraceFields : std::uint8_t { kAll, kUniqueCells };
+
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
-                TraceScratch& scratch);
+                TraceScratch& scratch, TraceFields fields = TraceFields::kAll);
 
 /// The plain reference evaluation, kept for checking trace(): every ray of `rays` is walked with
 /// detail::walkRay and a branching visitor. Same contract and result as trace().
@@ -81,7 +88,8 @@ enum class RayChoice : std::uint8_t {
 
 /// trace() with the ray set chosen from `rays` for this view.
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays, double max_range,
-                TraceScratch& scratch, RayChoice choice = RayChoice::kAdaptive);
+                TraceScratch& scratch, RayChoice choice = RayChoice::kAdaptive,
+                TraceFields fields = TraceFields::kAll);
 
 /// Registration overlap of SPEC section 6: occupied / (occupied + vuv) among the cells the view
 /// touches; 0 when both are 0. The registration factor r(x) is 1 when this reaches

@@ -44,11 +44,13 @@ constexpr double kOverlapRefineBand = 0.05;
 constexpr double kScreenOverlapSlack = 0.25;
 
 metrics::ViewStats traceView(const map::DenseGrid& grid, const Pose& pose, const metrics::ViewRays& rays,
-                             double max_range, metrics::TraceScratch& scratch, const UtilityConfig& config) {
-  if (config.full_rays) return metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kFull);
-  metrics::ViewStats stats = metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kAdaptive);
+                             double max_range, metrics::TraceScratch& scratch, const UtilityConfig& config,
+                             metrics::TraceFields fields) {
+  using metrics::RayChoice;
+  if (config.full_rays) return metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kFull, fields);
+  metrics::ViewStats stats = metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kAdaptive, fields);
   if (stats.ray_weight > 1.0 && std::abs(metrics::overlap(stats) - config.min_overlap) < kOverlapRefineBand)
-    stats = metrics::trace(grid, pose, rays, max_range, scratch, metrics::RayChoice::kFull);
+    stats = metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kFull, fields);
   return stats;
 }
 
@@ -75,7 +77,11 @@ void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
     auto& s = scratch.local();
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const auto stats = traceView(*grid_, queries[i].sensor_pose, rays_, max_range_, s, config_);
+      // With screening only the candidates come here: they get every sensor ray.
+      const auto stats = screen_rays_ ? metrics::trace(*grid_, queries[i].sensor_pose, rays_, max_range_, s,
+                                                       metrics::RayChoice::kFull, metric_->fields())
+                                      : traceView(*grid_, queries[i].sensor_pose, rays_, max_range_, s, config_,
+                                                  metric_->fields());
       scores[i] = cascade(stats, *metric_, config_, queries[i].path_length).utility;
     }
   });
@@ -92,7 +98,7 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
     auto& s = scratch.local();
     for (std::size_t i = r.begin(); i < r.end(); ++i) {
       const auto stats = metrics::trace(*grid_, queries[i].sensor_pose, *screen_rays_, max_range_, s,
-                                        metrics::RayChoice::kAdaptive);
+                                        metrics::RayChoice::kAdaptive, metric_->fields());
       estimates[i] = cascade(stats, *metric_, config_, queries[i].path_length, kScreenOverlapSlack).utility;
     }
   });
@@ -100,7 +106,7 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
 
 UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length) const {
   metrics::TraceScratch scratch;
-  const auto stats = traceView(*grid_, sensor_pose, rays_, max_range_, scratch, config_);
+  const auto stats = traceView(*grid_, sensor_pose, rays_, max_range_, scratch, config_, metrics::TraceFields::kAll);
   UtilityFactors f = cascade(stats, *metric_, config_, path_length);
   f.unknown_cells = stats.unknown;
   if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0

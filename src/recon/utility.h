@@ -38,6 +38,9 @@ class UtilityEvaluator final : public VertexEvaluator {
                    const UtilityConfig& utility, double max_range);
   ~UtilityEvaluator() override;
 
+  /// g of each view. Traced with every sensor ray when utility.full_rays or when screening (the
+  /// planners then evaluate only the candidates the screening pass picked); otherwise with the
+  /// distance-adapted rays, re-traced with every ray near the overlap threshold.
   void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override;
   /// On unless utility.full_rays or utility.screen_spacing = 0.
   [[nodiscard]] bool screens() const override { return screen_rays_ != nullptr; }

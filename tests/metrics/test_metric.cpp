@@ -50,5 +50,24 @@ TEST(MetricRegistry, EachMetricReadsItsOwnField) {
   EXPECT_EQ(makeMetric("unobserved_voxel")->value(s), 0.75);
 }
 
+TEST(MetricRegistry, MetricsOfUniqueCellsAskForTheCheaperTrace) {
+  // FIG, VUV and RSV read only unique-cell counts and rsv; the others need the per-ray sums.
+  for (const char* name : {"fig", "vuv", "rsv"}) EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kUniqueCells) << name;
+  for (const char* name : {"sig", "occlusion_aware", "unobserved_voxel"})
+    EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kAll) << name;
+  // Every registered metric gives the same value from either trace of the same view.
+  ViewStats all, unique = all;
+  all.fig = unique.fig = 3.0;
+  all.vuv = unique.vuv = 4;
+  all.rsv = unique.rsv = 5;
+  all.sig = 6.0;
+  all.occlusion_aware = 0.5;
+  all.unobserved_voxel = 1.5;
+  for (const auto& name : metricNames()) {
+    const auto m = makeMetric(name);
+    if (m->fields() == TraceFields::kUniqueCells) EXPECT_EQ(m->value(unique), m->value(all)) << name;
+  }
+}
+
 }  // namespace
 }  // namespace vantage::metrics

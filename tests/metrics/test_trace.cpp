@@ -195,7 +195,7 @@ TEST(Trace, ScratchIsReusedAcrossViewsAndGenerationsWrap) {
   const ViewStats fresh = run(g, kAtCell0, sensor(3, 0.25));
   TraceScratch scratch;
   scratch.marks.assign(g.size(), 0);
-  scratch.generation = std::numeric_limits<std::uint32_t>::max() - 1;
+  scratch.generation = std::numeric_limits<std::uint8_t>::max() - 1;
   for (int view = 0; view < 4; ++view) {  // crosses the wrap-around
     const ViewStats s = trace(g, kAtCell0, rays.full(), 1.8, scratch);
     EXPECT_EQ(s.touched, fresh.touched) << view;

@@ -195,6 +195,18 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     const RaySet& set = rays.atStride(1 + view % 3);
     const ViewStats f = trace(g, pose, set, max_range, a);
     const ViewStats p = tracePlain(g, pose, set, max_range, b);
+    // The walk without per-ray sums visits the same cells: every unique-cell field equal.
+    const ViewStats u = trace(g, pose, set, max_range, a, TraceFields::kUniqueCells);
+    EXPECT_EQ(u.fig, p.fig) << view;
+    EXPECT_EQ(u.vuv, p.vuv) << view;
+    EXPECT_EQ(u.rsv, p.rsv) << view;
+    EXPECT_EQ(u.occupied, p.occupied) << view;
+    EXPECT_EQ(u.unknown, p.unknown) << view;
+    EXPECT_EQ(u.touched, p.touched) << view;
+    EXPECT_EQ(u.steps, p.steps) << view;
+    EXPECT_EQ(u.sig, 0.0) << view;
+    EXPECT_EQ(u.occlusion_aware, 0.0) << view;
+    EXPECT_EQ(u.unobserved_voxel, 0.0) << view;
     EXPECT_EQ(f.fig, p.fig) << view;
     EXPECT_EQ(f.sig, p.sig) << view;
     EXPECT_EQ(f.occlusion_aware, p.occlusion_aware) << view;
