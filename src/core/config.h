@@ -72,7 +72,20 @@ struct RobotConfig {
   /// Initial state; empty: the robot's default (for the mobile manipulator the paper's
   /// (-1.7, 0, 0, 0, 1.57, -1.57, 0, 0)).
   std::vector<double> initial_state;
-  double collision_resolution = 0.02;  ///< edges are checked at least every this many metres of link motion
+  /// How edges are collision checked:
+  /// - "continuous": conservative advancement. From the start state, repeatedly take the
+  ///   robot's clearance c (a lower bound of its distance to the obstacles and between its
+  ///   links) and advance along the edge by the progress in which no point of the robot can move
+  ///   c. Exact up to collision_tolerance: an accepted edge never touches an obstacle (nor
+  ///   another link); an edge passing within collision_margin + collision_tolerance of one is
+  ///   rejected.
+  /// - "discrete": states along the edge at least every collision_resolution metres of link
+  ///   motion (may step over thin obstacles; kept for independent re-checks).
+  std::string collision_check = "continuous";
+  double collision_resolution = 0.02;  ///< "discrete": edges are checked at least every this many metres of link motion
+  /// "continuous": edges whose clearance drops below this many metres are rejected (beyond
+  /// collision_margin; bounds the number of steps per edge to about link motion / tolerance).
+  double collision_tolerance = 0.001;
   double collision_margin = 0.0;       ///< extra clearance, metres
   double translation_error = 0.0;      ///< positioning error of the simulated robot: sigma, metres
   double rotation_error = 0.0;         ///< sigma, radians

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/rng.h"
@@ -255,6 +256,75 @@ Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers) const {
     }
   }
   return Contact::kNone;
+}
+
+double CollisionChecker::clearance(const double* q, double stop_below) const {
+  thread_local std::vector<Pose> poses;
+  thread_local std::vector<Vec3> centers;
+  if (static_cast<int>(poses.size()) < model_.numLinks()) poses.resize(model_.numLinks());
+  if (centers.size() < spheres_.size()) centers.resize(spheres_.size());
+  model_.linkPoses(q, poses.data());
+  return clearanceAt(poses.data(), centers.data(), stop_below);
+}
+
+double CollisionChecker::clearanceAt(const Pose* poses, Vec3* centers, double stop_below) const {
+  double best = std::numeric_limits<double>::infinity();
+  const bool use_map = field_.hasObstacles();
+  const Aabb grid = use_map ? field_.bounds() : Aabb{};
+  // World part. A distance d only matters when d - r < best, i.e. d^2 < (best + r)^2: the square
+  // root is taken only then.
+  for (const Body& body : bodies_) {
+    if (body.sphere_begin == body.sphere_end) continue;
+    const Pose& pose = poses[body.link];
+    const bool floor = world_.floor && !body.floor_exempt;
+    for (int s = body.sphere_begin; s < body.sphere_end; ++s) {
+      const Vec3 c = pose * spheres_[s].center;
+      centers[s] = c;
+      const double r = spheres_[s].radius + margin_;
+      if (floor) best = std::min(best, c.z() - r);
+      for (const Aabb& box : world_.boxes) {
+        const double d2 = squaredDistanceToBox(c, box);
+        const double reach = best + r;
+        if (reach > 0.0 && d2 < reach * reach) best = std::sqrt(d2) - r;
+      }
+      if (use_map) {
+        // How far the sphere can move before the field's test (clearance() < r) fires; never
+        // below the distance to the grid box minus r: skip it when that cannot lower the minimum.
+        const double d2 = squaredDistanceToBox(c, grid);
+        const double reach = best + r;
+        if (reach > 0.0 && d2 < reach * reach) best = std::min(best, field_.safeDistance(c, r));
+      }
+      if (best <= stop_below) return best;
+    }
+  }
+  // Self part: pair gaps halved. A body pair (or one sphere against the other body) is skipped
+  // when its bounding-sphere gap, a lower bound of its sphere gaps, is already >= 2 best.
+  for (const BodyPair& bp : body_pairs_) {
+    const Body& a = bodies_[bp.a];
+    const Body& b = bodies_[bp.b];
+    const Vec3 b_center = poses[b.link] * b.bound_center;
+    const double rb = 2.0 * best + a.bound_radius + b.bound_radius;
+    if (rb <= 0.0 || (poses[a.link] * a.bound_center - b_center).squaredNorm() >= rb * rb) continue;
+    for (int p = bp.pair_begin; p < bp.pair_end;) {
+      const int i = pairs_[p].first;
+      const int run_end = run_end_[p];
+      const double rr = 2.0 * best + spheres_[i].radius + b.bound_radius;
+      if (rr > 0.0 && (centers[i] - b_center).squaredNorm() < rr * rr) {
+        for (; p < run_end; ++p) {
+          const int k = pairs_[p].second;
+          const double rsum = spheres_[i].radius + spheres_[k].radius;
+          const double r = 2.0 * best + rsum;
+          const double d2 = (centers[i] - centers[k]).squaredNorm();
+          if (r > 0.0 && d2 < r * r) {
+            best = 0.5 * (std::sqrt(d2) - rsum);
+            if (best <= stop_below) return best;
+          }
+        }
+      }
+      p = run_end;
+    }
+  }
+  return best;
 }
 
 }  // namespace vantage::robot

@@ -59,6 +59,20 @@ class CollisionChecker {
   [[nodiscard]] bool isCollisionFree(const double* q) const { return firstContact(q) == Contact::kNone; }
   /// The first contact found at q, or Contact::kNone.
   [[nodiscard]] Contact firstContact(const double* q) const;
+  /// A lower bound c, metres, on how far the robot is from contact at q: if c > 0, q is
+  /// collision free and stays so under any motion in which every sphere centre (so in particular
+  /// every point of the robot) moves less than c. The minimum of
+  /// - per sphere checked against the world (floor-exempt bodies skip the floor): its centre's
+  ///   distance to the floor (z) and to each box minus its radius and the margin, and for the
+  ///   map DistanceField::safeDistance (how far the centre can move before the map test of
+  ///   firstContact fires: that test's bound jumps at cell faces, so the plain
+  ///   DistanceField::clearance would not do);
+  /// - per self pair (i, k): (|c_i - c_k| - r_i - r_k) / 2 (both spheres may move).
+  /// Joint limits are not checked. Stops early once the bound is <= stop_below and returns that
+  /// partial minimum (still <= stop_below), so a caller that only asks "is it above
+  /// stop_below?" gets the right answer sooner; stop_below = 0: stops at the first contact.
+  /// Thread safe, no allocation after a thread's first call.
+  [[nodiscard]] double clearance(const double* q, double stop_below = 0.0) const;
   /// World centres of all spheres at q (out: spheres().size() entries).
   void sphereCenters(const double* q, Vec3* out) const;
 
@@ -91,6 +105,7 @@ class CollisionChecker {
     int pair_begin = 0, pair_end = 0;
   };
   Contact contactAt(const Pose* poses, Vec3* centers) const;
+  double clearanceAt(const Pose* poses, Vec3* centers, double stop_below) const;
 
   RobotModel model_;
   CollisionWorld world_;

@@ -143,4 +143,50 @@ double DistanceField::clearance(const Vec3& p) const {
   return std::max(bound, resolution_ * std::sqrt(ox * ox + oy * oy + oz * oz));
 }
 
+double DistanceField::safeDistance(const Vec3& p, double r) const {
+  if (!has_obstacles_) return std::numeric_limits<double>::infinity();
+  const Vec3 c = (p - origin_) / resolution_;
+  const double fx = std::clamp(c.x(), 0.0, static_cast<double>(nx_));
+  const double fy = std::clamp(c.y(), 0.0, static_cast<double>(ny_));
+  const double fz = std::clamp(c.z(), 0.0, static_cast<double>(nz_));
+  const int i = std::min(static_cast<int>(fx), nx_ - 1);
+  const int j = std::min(static_cast<int>(fy), ny_ - 1);
+  const int k = std::min(static_cast<int>(fz), nz_ - 1);
+  // Outside the box, clearance() is at least the distance to it (1-Lipschitz).
+  const double ox = c.x() - fx, oy = c.y() - fy, oz = c.z() - fz;
+  const double outside = resolution_ * std::sqrt(ox * ox + oy * oy + oz * oz) - r;
+  // Anywhere: with q, q' the points of the box nearest p, p' (|q - q'| <= |p - p'|) and C, C'
+  // the centres of their cells, clearance(p') >= d(C') - (sqrt 3 / 2) h - |p' - C'|,
+  // d(C') >= d(C) - |C - C'|, and |C - C'| <= sqrt(3) h + |p - p'|: inside the box that leaves
+  // d(C) - (3 sqrt(3) / 2) h - |p - p'|; outside, clearance(p') is also >= |p' - q'|, and the
+  // worse case of the two gives the extra r.
+  const double far = cellDistance(i, j, k) - 2.598076211353316 * resolution_ - 2.0 * r;
+  const double best = std::max(outside, far);
+  if (best >= resolution_) return best;
+  // Motions shorter than one cell, cell by cell: q' lies in a cell C' with |q - C'_box| <= |p - p'|,
+  // one of the 27 around q's cell. There clearance(p') >= d(C') - (sqrt 3 / 2) h - |p - C'| -
+  // |p - p'|; and inside the grid box (where |p' - C'| <= (sqrt 3 / 2) h) also >= d(C') - sqrt(3) h,
+  // which for cells on the box's border (p' may be outside it) is only usable when >= 2 r.
+  const double h = resolution_;
+  const double half_diag = 0.8660254037844386 * h;
+  double safe = h;
+  for (int kk = std::max(0, k - 1); kk <= std::min(nz_ - 1, k + 1); ++kk)
+    for (int jj = std::max(0, j - 1); jj <= std::min(ny_ - 1, j + 1); ++jj)
+      for (int ii = std::max(0, i - 1); ii <= std::min(nx_ - 1, i + 1); ++ii) {
+        // Distance, in cells, from q to the cell's box.
+        const double gx = std::max({0.0, ii - fx, fx - (ii + 1)});
+        const double gy = std::max({0.0, jj - fy, fy - (jj + 1)});
+        const double gz = std::max({0.0, kk - fz, fz - (kk + 1)});
+        const double reach = h * std::sqrt(gx * gx + gy * gy + gz * gz);
+        if (reach >= safe) continue;
+        const double d = cellDistance(ii, jj, kk);
+        const bool border = ii == 0 || jj == 0 || kk == 0 || ii == nx_ - 1 || jj == ny_ - 1 || kk == nz_ - 1;
+        if (d - 2.0 * half_diag >= (border ? 2.0 * r : r)) continue;
+        const double dx = c.x() - (ii + 0.5), dy = c.y() - (jj + 0.5), dz = c.z() - (kk + 0.5);
+        const double limit = d - half_diag - r - h * std::sqrt(dx * dx + dy * dy + dz * dz);
+        safe = std::min(safe, reach > 0.0 ? std::max(reach, limit) : limit);
+      }
+  return std::max(best, safe);
+}
+
 }  // namespace vantage::robot

@@ -39,6 +39,15 @@ class DistanceField {
   /// the grid, the larger of the distance to the grid box and that bound at the nearest grid
   /// point. Can be negative. +inf without obstacles.
   [[nodiscard]] double clearance(const Vec3& p) const;
+  /// A lower bound, metres, on how far p can move with clearance() staying >= r: every p' with
+  /// |p' - p| < safeDistance(p, r) has clearance(p') >= r (the collision checker's test). Unlike
+  /// clearance(), which jumps by up to a cell at cell faces, this holds for motion, so
+  /// conservative advancement agrees with dense discrete checks. The largest of: the distance to
+  /// the grid box minus r; cellDistance(cell of p) - (3 sqrt(3)/2) resolution - 2 r (the distance
+  /// transform changes by at most the distance between cell centres); and, for motions within
+  /// one cell, a bound over the 27 cells around p of the cells p' can reach. Can be negative;
+  /// +inf without obstacles.
+  [[nodiscard]] double safeDistance(const Vec3& p, double r) const;
 
  private:
   void transform1d(int n);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 
@@ -15,9 +16,19 @@ Aabb tableBox(const SceneConfig& scene) {
 RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& config,
                                            std::vector<Aabb> known_obstacles, bool floor,
                                            std::vector<double> weights)
-    : resolution_(config.collision_resolution) {
+    : resolution_(config.collision_resolution),
+      tolerance_(config.collision_tolerance),
+      continuous_(config.collision_check == "continuous") {
   if (!(resolution_ > 0.0)) {
     throw Error("robot.collision_resolution is " + std::to_string(resolution_) + "; it must be > 0 metres");
+  }
+  if (config.collision_check != "continuous" && config.collision_check != "discrete") {
+    throw Error("robot.collision_check is '" + config.collision_check +
+                "'; it must be one of: continuous, discrete");
+  }
+  if (!(tolerance_ > 0.0) || !std::isfinite(tolerance_)) {
+    throw Error("robot.collision_tolerance is " + std::to_string(tolerance_) +
+                "; it must be a finite value > 0 metres");
   }
   StateSpace space = StateSpace::fromModel(model, std::move(weights));
   const DifferentialDrive drive = model.differentialDrive();
@@ -32,42 +43,94 @@ RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& 
   steering_ = Steering(std::move(space), drive);
 }
 
-int RobotPlanningContext::motionCheckCount(const double* from, const double* to) const {
+MotionRate RobotPlanningContext::motionRate(const double* from, const double* to) const {
   const StateSpace& space = stateSpace();
   const DifferentialDrive& dd = steering_.drive();
   const std::vector<double>& reach = checker_.jointReach();
-  // Upper bound of how far a robot point moves per unit of t: the sum over joints of their rate
-  // (per unit t) times their reach.
-  double rate = 0.0;
+  // A point's velocity is the sum of each joint's contribution, each at most the joint's rate
+  // (per unit t) times its reach. Joints other than the base move uniformly over the whole edge.
+  double joints = 0.0;
   for (int i = 0; i < space.dimension(); ++i) {
     if (dd.enabled() && (i == dd.x || i == dd.y || i == dd.theta)) continue;
-    rate += std::abs(space.difference(i, from[i], to[i])) * reach[i];
+    joints += std::abs(space.difference(i, from[i], to[i])) * reach[i];
   }
+  MotionRate rate;
+  rate.arc = rate.turn = joints;
   if (dd.enabled()) {
     const BaseMotion bm = steering_.baseMotion(from, to);
     const double ts = bm.arc_fraction;
-    double trans_rate = 0.0, rot_rate = 0.0;
-    if (ts > 0.0) {
-      trans_rate = bm.arc_length / ts;
-      rot_rate = std::abs(bm.arc_turn) / ts;
-    }
-    if (ts < 1.0) rot_rate = std::max(rot_rate, std::abs(bm.turn) / (1.0 - ts));
-    rate += trans_rate + rot_rate * reach[dd.theta];
+    rate.arc_fraction = ts;
+    // The arc is driven at constant speed and turn rate; the turn in place at constant rate.
+    if (ts > 0.0) rate.arc += (bm.arc_length + std::abs(bm.arc_turn) * reach[dd.theta]) / ts;
+    if (ts < 1.0) rate.turn += std::abs(bm.turn) * reach[dd.theta] / (1.0 - ts);
   }
-  const double n = std::ceil(rate / resolution_);
+  return rate;
+}
+
+double MotionRate::max() const {
+  if (arc_fraction >= 1.0) return arc;
+  if (arc_fraction <= 0.0) return turn;
+  return std::max(arc, turn);
+}
+
+double MotionRate::advance(double t, double distance) const {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (t < arc_fraction) {
+    if (arc * (arc_fraction - t) >= distance) return arc > 0.0 ? t + distance / arc : kInf;
+    // The step reaches the turn in place: what the arc leaves of `distance` is spent there.
+    const double rest = distance - arc * (arc_fraction - t);
+    return turn > 0.0 ? arc_fraction + rest / turn : kInf;
+  }
+  return turn > 0.0 ? t + distance / turn : kInf;
+}
+
+int RobotPlanningContext::motionCheckCount(const double* from, const double* to) const {
+  const double n = std::ceil(motionRate(from, to).max() / resolution_);
   return static_cast<int>(std::clamp(n, 1.0, 1e7));
 }
 
+namespace {
+thread_local int last_clearance_evaluations = 0;
+}  // namespace
+
+int RobotPlanningContext::lastClearanceEvaluations() {
+  return last_clearance_evaluations;
+}
+
 bool RobotPlanningContext::isMotionValid(const double* from, const double* to) const {
-  if (!isStateValid(to)) return false;
-  const int n = motionCheckCount(from, to);
   thread_local std::vector<double> x;
   x.resize(dimension());
-  for (int k = 1; k < n; ++k) {
-    steering_.interpolate(from, to, static_cast<double>(k) / n, x.data());
-    if (!isStateValid(x.data())) return false;
+  if (!continuous_) {
+    if (!isStateValid(to)) return false;
+    const int n = motionCheckCount(from, to);
+    for (int k = 1; k < n; ++k) {
+      steering_.interpolate(from, to, static_cast<double>(k) / n, x.data());
+      if (!isStateValid(x.data())) return false;
+    }
+    return true;
   }
-  return true;
+  // Conservative advancement. Between t and rate.advance(t, c) no point of the robot moves c
+  // metres, so no sphere can reach an obstacle or another link it was c away from.
+  const MotionRate rate = motionRate(from, to);
+  int evaluations = 0;
+  bool valid = true;
+  for (double t = 0.0; t < 1.0;) {
+    steering_.interpolate(from, to, t, x.data());
+    const double c = checker_.clearance(x.data(), tolerance_);
+    ++evaluations;
+    if (c <= tolerance_) {
+      valid = false;
+      break;
+    }
+    t = rate.advance(t, c);
+  }
+  // The end state too must keep the tolerance (so that edges can start from it), and its limits.
+  if (valid) {
+    valid = stateSpace().satisfiesBounds(to) && checker_.clearance(to, tolerance_) > tolerance_;
+    ++evaluations;
+  }
+  last_clearance_evaluations = evaluations;
+  return valid;
 }
 
 double RobotPlanningContext::motionTime(const double* from, const double* to) const {

@@ -20,12 +20,28 @@ namespace vantage::robot {
 /// floor to table_height (metres).
 Aabb tableBox(const SceneConfig& scene);
 
+/// Upper bounds on the speed of the robot's points along an edge, in metres per unit of the
+/// edge's progress t (as interpolate() replays it). A differential-drive base first drives its
+/// arc (t < arc_fraction) then turns in place: each part has its own bound; without a drive,
+/// arc_fraction = 1 and `arc` holds for the whole edge.
+struct MotionRate {
+  double arc = 0.0;           ///< metres per unit t while t < arc_fraction
+  double turn = 0.0;          ///< metres per unit t while t >= arc_fraction
+  double arc_fraction = 1.0;  ///< in [0, 1]
+  /// The larger of the two bounds (over the whole edge).
+  [[nodiscard]] double max() const;
+  /// The largest t' >= t (possibly > 1 or +inf) such that no point moves `distance` metres or
+  /// more from progress t to t' under these bounds.
+  [[nodiscard]] double advance(double t, double distance) const;
+};
+
 class RobotPlanningContext final : public PlanningContext {
  public:
   /// known_obstacles: boxes such as tableBox(scene); floor: a floor plane at z = 0; weights: one
   /// distance weight per state coordinate (empty: 1 for every metre and radian). Uses
-  /// config.collision_resolution and config.collision_margin; config.initial_state (if not empty)
-  /// must have model.dof() values.
+  /// config.collision_check, collision_resolution, collision_tolerance and collision_margin;
+  /// config.initial_state (if not empty) must have model.dof() values. Throws vantage::Error on
+  /// bad values.
   RobotPlanningContext(RobotModel model, const RobotConfig& config, std::vector<Aabb> known_obstacles,
                        bool floor, std::vector<double> weights = {});
 
@@ -39,9 +55,19 @@ class RobotPlanningContext final : public PlanningContext {
   [[nodiscard]] const CollisionChecker& collisionChecker() const { return checker_; }
   /// config.initial_state, or the robot's default state.
   [[nodiscard]] const std::vector<double>& initialState() const { return initial_; }
-  /// Number of states isMotionValid checks along the edge (besides `from`): enough that no point
-  /// of any link moves more than collision_resolution between two checked states.
+  /// Speed bounds of the robot's points along the edge from -> to: per moving joint its rate
+  /// |d_i| (per unit t) times CollisionChecker::jointReach(); a differential base adds, on its
+  /// arc, its speed L / arc_fraction plus its turn rate |2 phi| / arc_fraction times theta's
+  /// reach, and in the turn in place |turn| / (1 - arc_fraction) times theta's reach.
+  [[nodiscard]] MotionRate motionRate(const double* from, const double* to) const;
+  /// Number of states the "discrete" check tests along the edge (besides `from`): enough that no
+  /// point of any link moves more than collision_resolution between two checked states.
   [[nodiscard]] int motionCheckCount(const double* from, const double* to) const;
+  /// True when edges are checked by conservative advancement (collision_check "continuous").
+  [[nodiscard]] bool continuousChecking() const { return continuous_; }
+  /// "continuous" only: the number of clearance evaluations of the last isMotionValid() call on
+  /// this thread (for benchmarks).
+  [[nodiscard]] static int lastClearanceEvaluations();
 
   // PlanningContext.
   [[nodiscard]] int dimension() const override { return stateSpace().dimension(); }
@@ -60,6 +86,12 @@ class RobotPlanningContext final : public PlanningContext {
   [[nodiscard]] bool isStateValid(const double* x) const override {
     return stateSpace().satisfiesBounds(x) && checker_.isCollisionFree(x);
   }
+  /// "continuous": conservative advancement from t = 0 (`from` assumed valid): at the state x(t),
+  /// c = clearance(x(t)); c <= collision_tolerance rejects the edge; else t = the progress at
+  /// which a point could first have moved c (motionRate().advance(t, c)); after t >= 1 `to` must
+  /// be within the limits and have clearance > collision_tolerance too (so every state an
+  /// accepted edge reaches can start edges of its own). "discrete": isStateValid at every state
+  /// k / motionCheckCount() and at `to`.
   [[nodiscard]] bool isMotionValid(const double* from, const double* to) const override;
   [[nodiscard]] Pose sensorPose(const double* x) const override { return model().sensorPose(x); }
   /// The time of the slowest joint: |d_i| / v_i per joint; a differential base takes
@@ -71,6 +103,8 @@ class RobotPlanningContext final : public PlanningContext {
   CollisionChecker checker_;
   Steering steering_;
   double resolution_;
+  double tolerance_;
+  bool continuous_;
   std::vector<double> initial_;
 };
 

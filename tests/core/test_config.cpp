@@ -92,6 +92,23 @@ TEST(Config, ChoicesAreListed) {
   EXPECT_NE(msg.find("none, inverse, exp"), std::string::npos) << msg;
 }
 
+TEST(Config, CollisionCheckKeys) {
+  const Config d;
+  EXPECT_EQ(d.robot.collision_check, "continuous");
+  EXPECT_DOUBLE_EQ(d.robot.collision_tolerance, 0.001);
+  const Config c = parseConfig("robot:\n  collision_check: discrete\n  collision_tolerance: 0.002\n", "t");
+  EXPECT_EQ(c.robot.collision_check, "discrete");
+  EXPECT_DOUBLE_EQ(c.robot.collision_tolerance, 0.002);
+  const std::string choice = errorOf("robot:\n  collision_check: exact\n");
+  EXPECT_NE(choice.find("robot.collision_check"), std::string::npos) << choice;
+  EXPECT_NE(choice.find("exact"), std::string::npos) << choice;
+  EXPECT_NE(choice.find("continuous, discrete"), std::string::npos) << choice;
+  const std::string range = errorOf("robot:\n  collision_tolerance: 0\n");
+  EXPECT_NE(range.find("robot.collision_tolerance"), std::string::npos) << range;
+  EXPECT_NE(range.find("(0, 0.1]"), std::string::npos) << range;
+  EXPECT_NE(vantage::configToJson(d).find("\"collision_check\":\"continuous\""), std::string::npos);
+}
+
 TEST(Config, CrossFieldRules) {
   EXPECT_NE(errorOf("map:\n  unknown_min: 0.6\n  unknown_max: 0.7\n").find("contain 0.5"), std::string::npos);
   EXPECT_NE(errorOf("map:\n  object_box: {min: [-3, 0, 0], max: [0, 1, 1]}\n").find("inside"), std::string::npos);

@@ -1,3 +1,3 @@
 vantage_test(test_robot
-  SOURCES test_robot_model.cpp test_steering.cpp test_collision.cpp test_context.cpp
+  SOURCES test_robot_model.cpp test_steering.cpp test_collision.cpp test_context.cpp test_continuous.cpp
   DEPS vantage::robot)

@@ -107,34 +107,12 @@ TEST(RobotContext, FloorAppliesToTheArmNotToTheBase) {
   EXPECT_TRUE(flyer.isStateValid(high));
 }
 
-map::DenseGrid objectGrid() {
-  // W_box at 0.04 m with an occupied block in it and unknown cells above (as after a first scan).
-  map::DenseGrid g;
-  g.resolution = 0.04;
-  const Aabb box = MapConfig{}.object_box;
-  g.origin = box.min - Vec3::Constant(g.resolution);
-  g.nx = 22, g.ny = 22, g.nz = 15;
-  g.cls.assign(g.size(), map::VoxelClass::kFree);
-  g.flags.assign(g.size(), 0);
-  g.probability.assign(g.size(), 0.2f);
-  g.entropy.assign(g.size(), 0.5f);
-  for (int k = 1; k < g.nz - 1; ++k)
-    for (int j = 1; j < g.ny - 1; ++j)
-      for (int i = 1; i < g.nx - 1; ++i) {
-        g.flags[g.index(i, j, k)] = map::kFlagInBox;
-        if (i >= 8 && i < 14 && j >= 8 && j < 14 && k < 9)
-          g.cls[g.index(i, j, k)] = map::VoxelClass::kOccupied;
-        if (i >= 6 && i < 16 && j >= 6 && j < 16 && k >= 9 && k < 12)
-          g.cls[g.index(i, j, k)] = map::VoxelClass::kUnknown;
-      }
-  return g;
-}
-
-TEST(RobotContext, AcceptedEdgesAreValidAtTenTimesFinerResolution) {
+TEST(RobotContext, DiscreteAcceptedEdgesAreValidAtTenTimesFinerResolution) {
   RobotConfig config;
+  config.collision_check = "discrete";
   config.collision_resolution = 0.02;
   RobotPlanningContext ctx = defaultContext(config);
-  ctx.setMap(objectGrid());
+  ctx.setMap(test::objectGrid());
   Rng rng(21);
   std::vector<double> from(8), toward(8), to(8), x(8);
   int accepted = 0, rejected = 0;
@@ -203,7 +181,7 @@ TEST(RobotContext, MotionTimeFromVelocityLimits) {
 
 TEST(RobotContext, ConstMethodsAgreeAcrossThreads) {
   RobotPlanningContext ctx = defaultContext();
-  ctx.setMap(objectGrid());
+  ctx.setMap(test::objectGrid());
   std::vector<std::vector<double>> states(2000, std::vector<double>(8));
   Rng rng(4);
   for (auto& s : states) ctx.sampleUniform(rng, s.data());
