@@ -34,6 +34,10 @@ Config tinyConfig() {
   applyOverride(c, "planner.vertices=300");
   applyOverride(c, "recon.max_scans=3");
   applyOverride(c, "eval.gt_density=20000");
+  // The first scan of so small a sensor sees about 70 points: with the registration factor
+  // (overlap >= 0.5) nearly every vertex scores 0 and, depending on the tree, the run may stop
+  // after one scan. These tests check the run's invariants, so the factor is switched off.
+  applyOverride(c, "utility.min_overlap=0");
   return c;
 }
 
@@ -133,14 +137,17 @@ TEST(Reconstruction, CoverageInUnitIntervalAndNonDecreasing) {
   EXPECT_DOUBLE_EQ(run.summary.final_coverage, run.records.back().coverage);
 }
 
-// Re-checks every edge of every planned path with a fresh robot context at `resolution`.
+// Re-checks every edge of every planned path with a fresh robot context checking discrete
+// states every `resolution` metres of link motion (independent of the planner's continuous check).
 void revalidatePaths(double resolution) {
   const auto& run = TinyRun::get();
   const World world(run.config, dataDir());
   RobotConfig fine = run.config.robot;
+  fine.collision_check = "discrete";
   fine.collision_resolution = resolution;
   const robot::RobotModel model = robot::loadRobot(run.config.robot.urdf, dataDir());
   robot::RobotPlanningContext context(model, fine, world.scene.knownObstacles(), run.config.scene.floor);
+  ASSERT_EQ(run.records.size(), 3u);  // two planned paths to re-check
   for (std::size_t s = 2; s <= run.records.size(); ++s) {
     char name[16];
     std::snprintf(name, sizeof name, "%03zu", s);
@@ -160,20 +167,25 @@ void revalidatePaths(double resolution) {
     for (std::size_t k = 0; k < path.size(); ++k) {
       EXPECT_TRUE(context.stateSpace().satisfiesBounds(path[k].data())) << "scan " << s << " vertex " << k;
       EXPECT_TRUE(context.isStateValid(path[k].data())) << "scan " << s << " vertex " << k;
-      if (k > 0) EXPECT_TRUE(context.isMotionValid(path[k - 1].data(), path[k].data())) << "scan " << s << " edge " << k;
+      if (k > 0) {
+        EXPECT_TRUE(context.isMotionValid(path[k - 1].data(), path[k].data())) << "scan " << s << " edge " << k;
+      }
     }
   }
 }
 
 TEST(Reconstruction, PlannedPathsRevalidatedEdgeByEdge) {
-  // With an independent context at the planner's own resolution, and twice as fine.
+  // Discrete re-checks at the default resolution (2 cm) and twice as fine.
   revalidatePaths(tinyConfig().robot.collision_resolution);
   revalidatePaths(tinyConfig().robot.collision_resolution / 2);
 }
 
-// Known limitation: at 5 mm an edge of the tiny run clips an obstacle that the 2 cm check
-// (the default robot.collision_resolution, equal to the voxel size) steps over.
-TEST(Reconstruction, DISABLED_PlannedPathsValidAtFiveMillimetres) { revalidatePaths(0.005); }
+// The planner's continuous check keeps its edges clear, so even a fine discrete re-check (which
+// a 2 cm discrete planner check failed) accepts them.
+TEST(Reconstruction, PlannedPathsValidAtFiveMillimetres) {
+  revalidatePaths(0.005);
+  revalidatePaths(0.0005);  // and at half a millimetre
+}
 
 TEST(Reconstruction, RunFolderComplete) {
   const auto& run = TinyRun::get();

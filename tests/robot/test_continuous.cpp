@@ -142,7 +142,9 @@ TEST(Clearance, MapPartKeepsTheFieldTestUnderMotion) {
     const Vec3 p(rng.uniform(-0.3, 0.7), rng.uniform(-0.3, 0.7), rng.uniform(-0.3, 0.7));
     const double c = checker.clearance(p.data());
     EXPECT_NEAR(c, field.safeDistance(p, r + margin), 1e-12);
-    if (c > 0.0) EXPECT_GE(field.clearance(p), r + margin);  // the state passes the map test
+    if (c > 0.0) {
+      EXPECT_GE(field.clearance(p), r + margin);  // the state passes the map test
+    }
     EXPECT_LE(c, boxDistance(p, cube) - r - margin + 1e-12);  // a lower bound of the true gap
     if (c <= 0.0) continue;
     ++positive;
@@ -200,7 +202,9 @@ TEST(Clearance, AgreesWithFirstContactAndHoldsUnderSmallMotions) {
     q[0] *= 0.5, q[1] *= 0.5;
     const double c = checker.clearance(q.data());
     const bool collision_free = checker.isCollisionFree(q.data());
-    if (c > 0.0) ASSERT_TRUE(collision_free) << "sample " << s << " clearance " << c;
+    if (c > 0.0) {
+      ASSERT_TRUE(collision_free) << "sample " << s << " clearance " << c;
+    }
     if (!collision_free) {
       ++hit;
       continue;
