@@ -175,7 +175,7 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
   }
   std::size_t p = 0;
   for (const auto& [a, b] : body_candidates) {
-    BodyPair bp{a, b, static_cast<int>(pairs_.size()), 0};
+    BodyPair bp{a, b, static_cast<int>(pairs_.size()), 0, {}};
     const std::size_t count = static_cast<std::size_t>(bodies_[a].sphere_end - bodies_[a].sphere_begin) *
                               (bodies_[b].sphere_end - bodies_[b].sphere_begin);
     for (std::size_t e = p + count; p < e; ++p) {
@@ -185,6 +185,16 @@ CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, doubl
       }
     }
     bp.pair_end = static_cast<int>(pairs_.size());
+    // Joints above one body and not the other: the symmetric difference of their chains.
+    std::vector<int> above_a, above_b;
+    for (int l = bodies_[a].link; l > 0; l = links[l].parent)
+      if (links[l].joint >= 0) above_a.push_back(links[l].joint);
+    for (int l = bodies_[b].link; l > 0; l = links[l].parent)
+      if (links[l].joint >= 0) above_b.push_back(links[l].joint);
+    for (int j : above_a)
+      if (std::find(above_b.begin(), above_b.end(), j) == above_b.end()) bp.joints.push_back(j);
+    for (int j : above_b)
+      if (std::find(above_a.begin(), above_a.end(), j) == above_a.end()) bp.joints.push_back(j);
     if (bp.pair_end > bp.pair_begin) body_pairs_.push_back(bp);
   }
   run_end_.resize(pairs_.size());
@@ -268,6 +278,39 @@ double CollisionChecker::clearance(const double* q, double stop_below) const {
 }
 
 double CollisionChecker::clearanceAt(const Pose* poses, Vec3* centers, double stop_below) const {
+  double best = worldClearance(poses, centers, stop_below);
+  if (best <= stop_below) return best;
+  // Self part: pair gaps halved. A body pair (or one sphere against the other body) is skipped
+  // when its bounding-sphere gap, a lower bound of its sphere gaps, is already >= 2 best.
+  for (const BodyPair& bp : body_pairs_) {
+    const Body& a = bodies_[bp.a];
+    const Body& b = bodies_[bp.b];
+    const Vec3 b_center = poses[b.link] * b.bound_center;
+    const double rb = 2.0 * best + a.bound_radius + b.bound_radius;
+    if (rb <= 0.0 || (poses[a.link] * a.bound_center - b_center).squaredNorm() >= rb * rb) continue;
+    for (int p = bp.pair_begin; p < bp.pair_end;) {
+      const int i = pairs_[p].first;
+      const int run_end = run_end_[p];
+      const double rr = 2.0 * best + spheres_[i].radius + b.bound_radius;
+      if (rr > 0.0 && (centers[i] - b_center).squaredNorm() < rr * rr) {
+        for (; p < run_end; ++p) {
+          const int k = pairs_[p].second;
+          const double rsum = spheres_[i].radius + spheres_[k].radius;
+          const double r = 2.0 * best + rsum;
+          const double d2 = (centers[i] - centers[k]).squaredNorm();
+          if (r > 0.0 && d2 < r * r) {
+            best = 0.5 * (std::sqrt(d2) - rsum);
+            if (best <= stop_below) return best;
+          }
+        }
+      }
+      p = run_end;
+    }
+  }
+  return best;
+}
+
+double CollisionChecker::worldClearance(const Pose* poses, Vec3* centers, double stop_below) const {
   double best = std::numeric_limits<double>::infinity();
   const bool use_map = field_.hasObstacles();
   const Aabb grid = use_map ? field_.bounds() : Aabb{};
@@ -297,34 +340,71 @@ double CollisionChecker::clearanceAt(const Pose* poses, Vec3* centers, double st
       if (best <= stop_below) return best;
     }
   }
-  // Self part: pair gaps halved. A body pair (or one sphere against the other body) is skipped
-  // when its bounding-sphere gap, a lower bound of its sphere gaps, is already >= 2 best.
-  for (const BodyPair& bp : body_pairs_) {
+  return best;
+}
+
+void CollisionChecker::selfPairRates(const double* joint_rates, double drive_rate, double* out) const {
+  const DifferentialDrive& dd = model_.differentialDrive();
+  for (std::size_t p = 0; p < body_pairs_.size(); ++p) {
+    double rate = 0.0;
+    bool drive = false;
+    for (int j : body_pairs_[p].joints) {
+      if (dd.enabled() && (j == dd.x || j == dd.y || j == dd.theta)) {
+        drive = true;
+      } else {
+        rate += joint_rates[j];
+      }
+    }
+    out[p] = rate + (drive ? drive_rate : 0.0);
+  }
+}
+
+CollisionChecker::StepBound CollisionChecker::stepBound(const double* q, const double* pair_rates,
+                                                        double world_stop, double gap_stop) const {
+  thread_local std::vector<Pose> poses;
+  thread_local std::vector<Vec3> centers;
+  if (static_cast<int>(poses.size()) < model_.numLinks()) poses.resize(model_.numLinks());
+  if (centers.size() < spheres_.size()) centers.resize(spheres_.size());
+  model_.linkPoses(q, poses.data());
+  StepBound out;
+  out.world = worldClearance(poses.data(), centers.data(), world_stop);
+  out.self_gap = out.self_time = std::numeric_limits<double>::infinity();
+  if (out.world <= world_stop) return out;
+  // A pair matters when its gap is below self_time * rate (it could close within the step) or
+  // below gap_stop; its gap is at least the body bounds' gap.
+  for (std::size_t bi = 0; bi < body_pairs_.size(); ++bi) {
+    const double rate = pair_rates[bi];
+    if (!(rate > 0.0)) continue;
+    const BodyPair& bp = body_pairs_[bi];
     const Body& a = bodies_[bp.a];
     const Body& b = bodies_[bp.b];
     const Vec3 b_center = poses[b.link] * b.bound_center;
-    const double rb = 2.0 * best + a.bound_radius + b.bound_radius;
-    if (rb <= 0.0 || (poses[a.link] * a.bound_center - b_center).squaredNorm() >= rb * rb) continue;
+    const double limit = std::max(out.self_time * rate, gap_stop);  // gaps >= limit change nothing
+    const double rb = limit + a.bound_radius + b.bound_radius;
+    if ((poses[a.link] * a.bound_center - b_center).squaredNorm() >= rb * rb) continue;
     for (int p = bp.pair_begin; p < bp.pair_end;) {
       const int i = pairs_[p].first;
       const int run_end = run_end_[p];
-      const double rr = 2.0 * best + spheres_[i].radius + b.bound_radius;
-      if (rr > 0.0 && (centers[i] - b_center).squaredNorm() < rr * rr) {
+      const double lim = std::max(out.self_time * rate, gap_stop);
+      const double rr = lim + spheres_[i].radius + b.bound_radius;
+      if ((centers[i] - b_center).squaredNorm() < rr * rr) {
         for (; p < run_end; ++p) {
           const int k = pairs_[p].second;
           const double rsum = spheres_[i].radius + spheres_[k].radius;
-          const double r = 2.0 * best + rsum;
+          const double r = std::max(out.self_time * rate, gap_stop) + rsum;
           const double d2 = (centers[i] - centers[k]).squaredNorm();
-          if (r > 0.0 && d2 < r * r) {
-            best = 0.5 * (std::sqrt(d2) - rsum);
-            if (best <= stop_below) return best;
+          if (d2 < r * r) {
+            const double gap = std::sqrt(d2) - rsum;
+            out.self_gap = std::min(out.self_gap, gap);
+            out.self_time = std::min(out.self_time, gap / rate);
+            if (out.self_gap <= gap_stop) return out;
           }
         }
       }
       p = run_end;
     }
   }
-  return best;
+  return out;
 }
 
 }  // namespace vantage::robot

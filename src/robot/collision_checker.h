@@ -84,6 +84,29 @@ class CollisionChecker {
   [[nodiscard]] const std::vector<std::pair<std::uint16_t, std::uint16_t>>& selfPairs() const {
     return pairs_;
   }
+  /// Conservative advancement with relative motion between links: the distance between two
+  /// links changes only through the joints on the kinematic path between them (motion they share
+  /// moves both rigidly).
+  struct StepBound {
+    double world = 0.0;      ///< world part of clearance(), metres (floor, boxes, map)
+    double self_gap = 0.0;   ///< smallest gap |c_i - c_k| - r_i - r_k over moving self pairs, metres
+    double self_time = 0.0;  ///< smallest gap / pair rate over moving self pairs (units of the rates)
+  };
+  /// Number of self body pairs (entries of pair_rates below).
+  [[nodiscard]] int numSelfBodyPairs() const { return static_cast<int>(body_pairs_.size()); }
+  /// The two bodies (indices into bodies()) of self body pair p.
+  [[nodiscard]] std::pair<int, int> selfBodyPair(int p) const { return {body_pairs_[p].a, body_pairs_[p].b}; }
+  /// Per self body pair, an upper bound on how fast its sphere gaps change: the sum of
+  /// joint_rates[j] over the joints j on the path between its two bodies, with the three joints
+  /// of a differential drive counted once as drive_rate. joint_rates: per state index (drive
+  /// entries ignored); out: numSelfBodyPairs() values.
+  void selfPairRates(const double* joint_rates, double drive_rate, double* out) const;
+  /// At q: the world clearance and, over self pairs with a positive rate, the smallest gap and
+  /// gap / rate. Pairs with rate 0 keep their gap along the edge and are skipped. Stops early
+  /// (with world <= world_stop or self_gap <= gap_stop) once a bound falls that low.
+  [[nodiscard]] StepBound stepBound(const double* q, const double* pair_rates, double world_stop,
+                                    double gap_stop) const;
+
   /// Per joint (state index), an upper bound, metres, on how far any point of the robot moves per
   /// unit of that joint (1 for prismatic joints; for a revolute joint the largest distance of a
   /// point downstream from its axis). Used to space edge checks.
@@ -103,7 +126,9 @@ class CollisionChecker {
   struct BodyPair {
     int a = 0, b = 0;
     int pair_begin = 0, pair_end = 0;
+    std::vector<int> joints;  ///< state indices on the kinematic path between the two bodies
   };
+  double worldClearance(const Pose* poses, Vec3* centers, double stop_below) const;
   Contact contactAt(const Pose* poses, Vec3* centers) const;
   double clearanceAt(const Pose* poses, Vec3* centers, double stop_below) const;
 

@@ -84,6 +84,23 @@ double MotionRate::advance(double t, double distance) const {
   return turn > 0.0 ? t + distance / turn : kInf;
 }
 
+void RobotPlanningContext::selfPairRates(const double* from, const double* to, double* out) const {
+  thread_local std::vector<double> joint_rates;
+  const StateSpace& space = stateSpace();
+  const std::vector<double>& reach = checker_.jointReach();
+  joint_rates.resize(dimension());
+  for (int i = 0; i < dimension(); ++i) joint_rates[i] = std::abs(space.difference(i, from[i], to[i])) * reach[i];
+  const DifferentialDrive& dd = steering_.drive();
+  double drive_rate = 0.0;
+  if (dd.enabled()) {
+    const BaseMotion bm = steering_.baseMotion(from, to);
+    const double ts = bm.arc_fraction;
+    if (ts > 0.0) drive_rate = (bm.arc_length + std::abs(bm.arc_turn) * reach[dd.theta]) / ts;
+    if (ts < 1.0) drive_rate = std::max(drive_rate, std::abs(bm.turn) * reach[dd.theta] / (1.0 - ts));
+  }
+  checker_.selfPairRates(joint_rates.data(), drive_rate, out);
+}
+
 int RobotPlanningContext::motionCheckCount(const double* from, const double* to) const {
   const double n = std::ceil(motionRate(from, to).max() / resolution_);
   return static_cast<int>(std::clamp(n, 1.0, 1e7));
@@ -110,19 +127,25 @@ bool RobotPlanningContext::isMotionValid(const double* from, const double* to) c
     return true;
   }
   // Conservative advancement. Between t and rate.advance(t, c) no point of the robot moves c
-  // metres, so no sphere can reach an obstacle or another link it was c away from.
+  // metres, so no sphere reaches an obstacle it was c away from. Between links only the joints
+  // between them change their distance: a gap g closing at most at the pair's rate stays open
+  // for g / rate.
   const MotionRate rate = motionRate(from, to);
+  thread_local std::vector<double> pair_rates;
+  pair_rates.resize(checker_.numSelfBodyPairs());
+  selfPairRates(from, to, pair_rates.data());
   int evaluations = 0;
   bool valid = true;
   for (double t = 0.0; t < 1.0;) {
     steering_.interpolate(from, to, t, x.data());
-    const double c = checker_.clearance(x.data(), tolerance_);
+    // The same rejection rule as clearance(x) <= tolerance: world <= tolerance or gap / 2 <= it.
+    const CollisionChecker::StepBound b = checker_.stepBound(x.data(), pair_rates.data(), tolerance_, 2.0 * tolerance_);
     ++evaluations;
-    if (c <= tolerance_) {
+    if (b.world <= tolerance_ || b.self_gap <= 2.0 * tolerance_) {
       valid = false;
       break;
     }
-    t = rate.advance(t, c);
+    t = std::min(rate.advance(t, b.world), t + b.self_time);
   }
   // The end state too must keep the tolerance (so that edges can start from it), and its limits.
   if (valid) {

@@ -60,6 +60,11 @@ class RobotPlanningContext final : public PlanningContext {
   /// arc, its speed L / arc_fraction plus its turn rate |2 phi| / arc_fraction times theta's
   /// reach, and in the turn in place |turn| / (1 - arc_fraction) times theta's reach.
   [[nodiscard]] MotionRate motionRate(const double* from, const double* to) const;
+  /// Per self body pair of the collision checker (numSelfBodyPairs() values), an upper bound, metres
+  /// per unit t, on how fast the gaps between its spheres change along the edge: joint rates as in
+  /// motionRate() summed over the joints between the two bodies (a differential base, if among
+  /// them, at the larger of its arc and turn rates).
+  void selfPairRates(const double* from, const double* to, double* out) const;
   /// Number of states the "discrete" check tests along the edge (besides `from`): enough that no
   /// point of any link moves more than collision_resolution between two checked states.
   [[nodiscard]] int motionCheckCount(const double* from, const double* to) const;
@@ -87,8 +92,12 @@ class RobotPlanningContext final : public PlanningContext {
     return stateSpace().satisfiesBounds(x) && checker_.isCollisionFree(x);
   }
   /// "continuous": conservative advancement from t = 0 (`from` assumed valid): at the state x(t),
-  /// c = clearance(x(t)); c <= collision_tolerance rejects the edge; else t = the progress at
-  /// which a point could first have moved c (motionRate().advance(t, c)); after t >= 1 `to` must
+  /// the world clearance c and the self gaps g (CollisionChecker::stepBound); c <= tolerance or
+  /// g / 2 <= tolerance (i.e. clearance(x(t)) <= collision_tolerance) rejects the edge; else t =
+  /// the smaller of the progress at which a point could first have moved c
+  /// (motionRate().advance(t, c)) and t + g / (rate of the joints between the pair's links,
+  /// CollisionChecker::selfPairRates; for a differential base the larger of its two parts'
+  /// rates), over the moving self pairs; after t >= 1 `to` must
   /// be within the limits and have clearance > collision_tolerance too (so every state an
   /// accepted edge reaches can start edges of its own). "discrete": isStateValid at every state
   /// k / motionCheckCount() and at `to`.

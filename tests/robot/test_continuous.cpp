@@ -245,7 +245,8 @@ double allowedMotion(const MotionRate& rate, double t0, double t1) {
 }
 
 // motionRate is a true bound: over random edges from steer(), sampled at 4,000 steps each, no
-// sphere centre moves more than the bound allows; and advance() spends exactly the distance.
+// sphere centre moves more than the bound allows, no self-pair gap changes faster than
+// selfPairRates allows; and advance() spends exactly the distance.
 TEST(MotionRate, BoundsEverySphereCentreAlongRandomEdges) {
   for (const bool flyer : {false, true}) {
     const RobotPlanningContext ctx =
@@ -257,6 +258,7 @@ TEST(MotionRate, BoundsEverySphereCentreAlongRandomEdges) {
     std::vector<double> from(dim), toward(dim), to(dim), a(dim), b(dim);
     std::vector<Vec3> ca(checker.spheres().size()), cb(ca.size());
     double tightest = 0.0;  // the largest observed speed / bound
+    double self_tightest = 0.0;
     for (int trial = 0; trial < 40; ++trial) {
       ctx.sampleUniform(rng, from.data());
       ctx.sampleUniform(rng, toward.data());
@@ -265,6 +267,8 @@ TEST(MotionRate, BoundsEverySphereCentreAlongRandomEdges) {
       ASSERT_GE(rate.arc_fraction, 0.0);
       ASSERT_LE(rate.arc_fraction, 1.0);
       const int n = 4000;
+      std::vector<double> pair_rates(checker.numSelfBodyPairs());
+      ctx.selfPairRates(from.data(), to.data(), pair_rates.data());
       ctx.interpolate(from.data(), to.data(), 0.0, a.data());
       checker.sphereCenters(a.data(), ca.data());
       for (int k = 1; k <= n; ++k) {
@@ -276,6 +280,18 @@ TEST(MotionRate, BoundsEverySphereCentreAlongRandomEdges) {
           const double d = (ca[s] - cb[s]).norm();
           ASSERT_LE(d, allowed + 1e-9) << "trial " << trial << " t " << t0 << " sphere " << s;
           if (allowed > 1e-9) tightest = std::max(tightest, d / allowed);
+        }
+        // Gaps between the spheres of a self body pair change at most at the pair's rate (every
+        // other edge, for time).
+        for (int p = 0; trial % 2 == 0 && p < checker.numSelfBodyPairs(); ++p) {
+          const auto [ba, bb] = checker.selfBodyPair(p);
+          const auto& bodies = checker.bodies();
+          for (int i = bodies[ba].sphere_begin; i < bodies[ba].sphere_end; ++i)
+            for (int k = bodies[bb].sphere_begin; k < bodies[bb].sphere_end; ++k) {
+              const double change = std::abs((ca[i] - ca[k]).norm() - (cb[i] - cb[k]).norm());
+              ASSERT_LE(change, pair_rates[p] * (t1 - t0) + 1e-9) << "trial " << trial << " t " << t0 << " pair " << p;
+              if (pair_rates[p] > 0.0) self_tightest = std::max(self_tightest, change / (pair_rates[p] * (t1 - t0)));
+            }
         }
         std::swap(ca, cb);
       }
@@ -291,6 +307,9 @@ TEST(MotionRate, BoundsEverySphereCentreAlongRandomEdges) {
     }
     // Not uselessly loose either: some sphere centre comes within a factor 2 of it.
     EXPECT_GT(tightest, 0.5) << (flyer ? "free flyer" : "mobile manipulator");
+    if (checker.numSelfBodyPairs() > 0) {
+      EXPECT_GT(self_tightest, 0.2);
+    }
   }
 }
 
