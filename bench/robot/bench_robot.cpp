@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "core/config.h"
@@ -40,12 +41,23 @@ map::DenseGrid objectGrid() {
   return g;
 }
 
+RobotPlanningContext makeContext(const std::string& check) {
+  RobotConfig config;
+  config.collision_check = check;
+  RobotPlanningContext c(model(), config, {tableBox(SceneConfig{})}, true);
+  c.setMap(objectGrid());
+  return c;
+}
+
+// The default context: edges by conservative advancement (robot.collision_check "continuous").
 RobotPlanningContext& context() {
-  static RobotPlanningContext ctx = [] {
-    RobotPlanningContext c(model(), RobotConfig{}, {tableBox(SceneConfig{})}, true);
-    c.setMap(objectGrid());
-    return c;
-  }();
+  static RobotPlanningContext ctx = makeContext("continuous");
+  return ctx;
+}
+
+// Edges checked at discrete states every 2 cm of link motion (robot.collision_check "discrete").
+RobotPlanningContext& discreteContext() {
+  static RobotPlanningContext ctx = makeContext("discrete");
   return ctx;
 }
 
@@ -93,25 +105,73 @@ void BM_IsStateValidFreeStates(benchmark::State& state) {
 }
 BENCHMARK(BM_IsStateValidFreeStates);
 
-// Edges of a step of 0.3 (the default planner step) from valid states, checked at 2 cm.
+// Edges of a step of 0.3 (the default planner step) from valid states.
+using Edge = std::pair<std::vector<double>, std::vector<double>>;
+const std::vector<Edge>& edges() {
+  static const std::vector<Edge> out = [] {
+    const auto from = states(4096, 5);
+    const auto toward = states(4096, 6);
+    std::vector<Edge> e;
+    for (std::size_t k = 0; k < from.size() && e.size() < 512; ++k) {
+      if (!context().isStateValid(from[k].data())) continue;
+      std::vector<double> to(8);
+      if (context().steer(from[k].data(), toward[k].data(), 0.3, to.data())) e.emplace_back(from[k], to);
+    }
+    return e;
+  }();
+  return out;
+}
+
+double acceptedFraction(const RobotPlanningContext& ctx) {
+  std::size_t accepted = 0;
+  for (const auto& e : edges()) accepted += ctx.isMotionValid(e.first.data(), e.second.data());
+  return static_cast<double>(accepted) / edges().size();
+}
+
+// The edges checked at discrete states every 2 cm of link motion.
 void BM_IsMotionValid(benchmark::State& state) {
-  const auto from = states(4096, 5);
-  const auto toward = states(4096, 6);
-  std::vector<std::pair<std::vector<double>, std::vector<double>>> edges;
-  for (std::size_t k = 0; k < from.size() && edges.size() < 512; ++k) {
-    if (!context().isStateValid(from[k].data())) continue;
-    std::vector<double> to(8);
-    if (context().steer(from[k].data(), toward[k].data(), 0.3, to.data())) edges.emplace_back(from[k], to);
-  }
+  const auto& es = edges();
+  const RobotPlanningContext& ctx = discreteContext();
   std::size_t i = 0, checks = 0;
   for (auto _ : state) {
-    const auto& e = edges[i++ % edges.size()];
-    benchmark::DoNotOptimize(context().isMotionValid(e.first.data(), e.second.data()));
+    const auto& e = es[i++ % es.size()];
+    benchmark::DoNotOptimize(ctx.isMotionValid(e.first.data(), e.second.data()));
   }
-  for (const auto& e : edges) checks += context().motionCheckCount(e.first.data(), e.second.data());
-  state.counters["states_per_edge"] = static_cast<double>(checks) / edges.size();
+  for (const auto& e : es) checks += ctx.motionCheckCount(e.first.data(), e.second.data());
+  state.counters["states_per_edge"] = static_cast<double>(checks) / es.size();
+  state.counters["accepted"] = acceptedFraction(ctx);
 }
 BENCHMARK(BM_IsMotionValid);
+
+// The same edges by conservative advancement (tolerance 1 mm).
+void BM_IsMotionValidContinuous(benchmark::State& state) {
+  const auto& es = edges();
+  const RobotPlanningContext& ctx = context();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& e = es[i++ % es.size()];
+    benchmark::DoNotOptimize(ctx.isMotionValid(e.first.data(), e.second.data()));
+  }
+  std::size_t evaluations = 0;
+  for (const auto& e : es) {
+    (void)ctx.isMotionValid(e.first.data(), e.second.data());
+    evaluations += RobotPlanningContext::lastClearanceEvaluations();
+  }
+  state.counters["clearances_per_edge"] = static_cast<double>(evaluations) / es.size();
+  state.counters["accepted"] = acceptedFraction(ctx);
+}
+BENCHMARK(BM_IsMotionValidContinuous);
+
+// One clearance evaluation of a collision-free state (every sphere and self pair that may set
+// the minimum is visited).
+void BM_ClearanceFreeStates(benchmark::State& state) {
+  auto qs = states(4096, 4);
+  std::erase_if(qs, [](const auto& q) { return !context().isStateValid(q.data()); });
+  const std::size_t n = qs.size();
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(context().collisionChecker().clearance(qs[i++ % n].data()));
+}
+BENCHMARK(BM_ClearanceFreeStates);
 
 void BM_Steer(benchmark::State& state) {
   const auto from = states(1024, 7);
