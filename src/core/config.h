@@ -73,18 +73,21 @@ struct RobotConfig {
   /// (-1.7, 0, 0, 0, 1.57, -1.57, 0, 0)).
   std::vector<double> initial_state;
   /// How edges are collision checked:
-  /// - "continuous": conservative advancement. From the start state, repeatedly take the
-  ///   robot's clearance c (a lower bound of its distance to the obstacles and between its
-  ///   links) and advance along the edge by the progress in which no point of the robot can move
-  ///   c. Exact up to collision_tolerance: an accepted edge never touches an obstacle (nor
-  ///   another link); an edge passing within collision_margin + collision_tolerance of one is
-  ///   rejected.
+  /// - "continuous" (default): conservative advancement. From the start state, repeatedly take
+  ///   the robot's clearance (lower bounds of its distance to the obstacles and between its
+  ///   links) and advance along the edge by the progress in which no point of the robot can
+  ///   cover it (between links: no gap can close). Exact up to collision_tolerance: an accepted
+  ///   edge never touches an obstacle (as the map's conservative distance bound sees it) nor
+  ///   another link; an edge passing within collision_margin + collision_tolerance of an
+  ///   obstacle, or within 2 collision_tolerance between links, is rejected, and so is an edge
+  ///   ending there.
   /// - "discrete": states along the edge at least every collision_resolution metres of link
   ///   motion (may step over thin obstacles; kept for independent re-checks).
   std::string collision_check = "continuous";
   double collision_resolution = 0.02;  ///< "discrete": edges are checked at least every this many metres of link motion
-  /// "continuous": edges whose clearance drops below this many metres are rejected (beyond
-  /// collision_margin; bounds the number of steps per edge to about link motion / tolerance).
+  /// "continuous": edges whose clearance drops to this many metres are rejected (beyond
+  /// collision_margin); > 0, it bounds the number of steps per edge (about the link motion
+  /// divided by it, in the worst case).
   double collision_tolerance = 0.001;
   double collision_margin = 0.0;       ///< extra clearance, metres
   double translation_error = 0.0;      ///< positioning error of the simulated robot: sigma, metres

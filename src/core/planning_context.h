@@ -41,8 +41,9 @@ class PlanningContext {
 
   /// Within limits and collision free.
   [[nodiscard]] virtual bool isStateValid(const double* x) const = 0;
-  /// Every state along the edge from -> to (as interpolate() replays it) is valid, checked at
-  /// the robot's collision resolution; `from` is assumed valid.
+  /// Every state along the edge from -> to (as interpolate() replays it) is valid, checked as
+  /// the robot's collision settings say (continuously or at a resolution); `from` is assumed
+  /// valid.
   [[nodiscard]] virtual bool isMotionValid(const double* from, const double* to) const = 0;
 
   /// Pose of the sensor frame in the world (looks along its +x axis).
