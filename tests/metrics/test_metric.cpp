@@ -65,7 +65,9 @@ TEST(MetricRegistry, MetricsOfUniqueCellsAskForTheCheaperTrace) {
   all.unobserved_voxel = 1.5;
   for (const auto& name : metricNames()) {
     const auto m = makeMetric(name);
-    if (m->fields() == TraceFields::kUniqueCells) EXPECT_EQ(m->value(unique), m->value(all)) << name;
+    if (m->fields() == TraceFields::kUniqueCells) {
+      EXPECT_EQ(m->value(unique), m->value(all)) << name;
+    }
   }
 }
 

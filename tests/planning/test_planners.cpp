@@ -449,7 +449,9 @@ TEST(Rs, ScreeningScoresAtLeastTheConnectionTries) {
   EXPECT_TRUE(res.exact[res.best]);
   // The connected sample is the best-scored candidate (this world connects the best one).
   for (int v = 1; v < res.vertexCount(); ++v)
-    if (res.exact[v]) EXPECT_LE(res.score[v], res.best_score) << v;
+    if (res.exact[v]) {
+      EXPECT_LE(res.score[v], res.best_score) << v;
+    }
 }
 
 TEST(Rs, BatchSizeDoesNotChangeResult) {
