@@ -112,7 +112,7 @@ struct PlannerConfig {
   /// at least screen_min of them (the highest estimates) and at most screen_max.
   double screen_keep = 0.5;
   int screen_min = 64;
-  int screen_max = 256;
+  int screen_max = 128;
 };
 
 /// The utility g(x) = p(x) r(x) d(x) I(x) (paper, equation 1).

@@ -50,7 +50,7 @@ struct PlanRequest {
   bool screen = true;
   double screen_keep = 0.5;
   int screen_min = 64;
-  int screen_max = 256;
+  int screen_max = 128;
 };
 
 /// A request from the planner section of the config.
