@@ -110,14 +110,10 @@ double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::
   }
   double fig = 0.0;
   for (const octomap::OcTreeKey& key : keys) {
+    const octomap::point3d c = tree.keyToCoord(key);
+    if (!box.contains(Vec3(c.x(), c.y(), c.z()))) continue;  // outside W_box: known a priori
     const octomap::OcTreeNode* node = tree.search(key);
-    double p = 0.5;  // never observed: unknown inside W_box
-    if (node != nullptr) {
-      p = node->getOccupancy();
-    } else {
-      const octomap::point3d c = tree.keyToCoord(key);
-      if (!box.contains(Vec3(c.x(), c.y(), c.z()))) continue;  // outside W_box: known
-    }
+    const double p = node != nullptr ? node->getOccupancy() : 0.5;  // never observed: unknown
     if (p >= unknown_min && p <= unknown_max) fig += -p * std::log(p) - (1 - p) * std::log(1 - p);
   }
   return fig;
@@ -471,8 +467,11 @@ BenchReport runBenchmark(const BenchOptions& options) {
         rep.full_ns_per_step = rep.full_steps_per_view > 0 ? 1e3 * v.full_us / rep.full_steps_per_view : 0.0;
       }
 
-    // Paper-style baseline on the same octree and the first views.
-    const octomap::OcTree& tree = map::detail::octreeOf(*b.world->model);
+    // Paper-style baseline on the same octree and the first views. castRay stops at nodes the
+    // tree calls occupied; with the threshold at map.unknown_max that is exactly Vantage's
+    // occupied class (p > unknown_max), so both evaluate the same FIG.
+    octomap::OcTree tree(map::detail::octreeOf(*b.world->model));
+    tree.setOccupancyThres(b.config.map.unknown_max);
     const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
     std::vector<double> tb, tfull, tfast;
     double diff = 0;

@@ -207,6 +207,10 @@ struct Reconstruction::Impl {
         t_plan = plan_clock.seconds();
         have_plan = true;
         if (last_plan.status != planning::PlanStatus::kSuccess) {
+          const auto& st = last_plan.stats;
+          summary.failed_plan = {std::string(planning::toString(last_plan.status)),
+                                 st.vertices_added, st.attempts, st.evaluated, st.screened,
+                                 st.collisions_rejected, last_plan.best_score, t_plan};
           summary.reason = last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
                            : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
                                                                                     : StopReason::kNoValidState;

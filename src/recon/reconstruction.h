@@ -60,6 +60,13 @@ struct RunSummary {
   double total_move_s = 0.0;
   double total_update_s = 0.0;
   double wall_s = 0.0;
+  /// When the run stopped because planning failed: that planning call (no scan records it).
+  struct FailedPlan {
+    std::string status;  ///< empty: planning did not fail
+    long long vertices = 0, attempts = 0, evaluated = 0, screened = 0, collisions_rejected = 0;
+    double best_score = 0.0;  ///< the highest score seen
+    double seconds = 0.0;
+  } failed_plan;
 };
 
 /// Observes the loop as it runs (the CLI prints progress from it).

@@ -182,6 +182,13 @@ void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunS
                   {"total_move_s", summary.total_move_s},
                   {"total_update_s", summary.total_update_s},
                   {"wall_s", summary.wall_s}};
+  if (!summary.failed_plan.status.empty()) {
+    const auto& f = summary.failed_plan;
+    j["summary"]["failed_plan"] = {{"status", f.status},       {"vertices", f.vertices},
+                                   {"attempts", f.attempts},   {"evaluated", f.evaluated},
+                                   {"screened", f.screened},   {"collisions_rejected", f.collisions_rejected},
+                                   {"best_score", f.best_score}, {"seconds", f.seconds}};
+  }
   writeFileAtomic(dir_ / "run.json", j.dump(1) + "\n");
 }
 

@@ -270,6 +270,14 @@ TEST(Reconstruction, PlannerWithoutInformationEndsRunAndSavesResults) {
   EXPECT_EQ(j.at("state"), "finished");
   EXPECT_EQ(j.at("summary").at("status"), "no_information");
   EXPECT_EQ(j.at("summary").at("scans"), 1);
+  // The failed planning call is recorded: it grew the whole tree and found nothing positive.
+  const auto& f = j.at("summary").at("failed_plan");
+  EXPECT_EQ(f.at("status"), "no_information");
+  EXPECT_EQ(f.at("vertices"), c.planner.vertices);
+  EXPECT_GE(f.at("attempts").get<long long>(), c.planner.vertices);
+  EXPECT_EQ(f.at("best_score").get<double>(), 0.0);
+  EXPECT_GT(f.at("seconds").get<double>(), 0.0);
+  EXPECT_EQ(s.failed_plan.status, "no_information");
   EXPECT_TRUE(fs::exists(dir / "cloud.ply"));
   fs::remove_all(dir);
 }
