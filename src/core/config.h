@@ -134,7 +134,11 @@ struct RegistrationConfig {
   double max_correspondence = 0.02;  ///< metres
   double convergence_translation = 1e-5;  ///< metres per iteration
   double convergence_rotation = 1e-5;     ///< radians per iteration
-  double min_fitness = 0.3;          ///< fraction of scan points with a correspondence to accept
+  /// A correction is accepted only when at least this fraction of the scan's points has a
+  /// correspondence after it. 0.5 mirrors the registration factor (a view needs 50 % overlap to
+  /// register): at 0.3, one run of the ORT-vs-RS study (seed 7) accepted a correction at 47 %
+  /// overlap on perfectly placed scans and ended at 85 % coverage instead of 98 %.
+  double min_fitness = 0.5;
 };
 
 /// The reconstruction loop (paper, Algorithm 1).

@@ -277,6 +277,30 @@ TEST(Icp, TinyOverlapIsNotConverged) {
   EXPECT_LT(r.fitness, testConfig().min_fitness);
 }
 
+TEST(Icp, CorrectionWithLessThanHalfOverlapIsRejectedByDefault) {
+  // 40 % of the scan lies on the target corner (seen from a pose off by 3 mm), 60 % on a far
+  // plane with no counterpart: ICP recovers the offset from the overlap, but a correction
+  // resting on 40 % of the points is accepted only when min_fitness allows it.
+  ObjectCloud target;
+  target.append(cornerGrid(0.2, 0.004));
+  Rng rng(5);
+  const Pose truth = Eigen::Translation3d(0.003, -0.002, 0.002) * Pose::Identity();
+  PointCloud scan = transformed(cornerRandom(0.2, 2000, 0.0, rng), truth.inverse());
+  for (int i = 0; i < 50; ++i)
+    for (int j = 0; j < 60; ++j) scan.emplace_back(0.6f + 0.004f * i, 0.6f + 0.004f * j, 0.5f);
+  RegistrationConfig c = testConfig();
+  ASSERT_EQ(c.min_fitness, 0.5);  // the default
+  const IcpResult strict = registerPointToPlane(scan, target, Pose::Identity(), c);
+  EXPECT_FALSE(strict.converged);
+  EXPECT_TRUE(strict.transform.isApprox(Pose::Identity()));
+  EXPECT_NEAR(strict.fitness, 0.4, 0.03);
+  c.min_fitness = 0.3;
+  const IcpResult loose = registerPointToPlane(scan, target, Pose::Identity(), c);
+  ASSERT_TRUE(loose.converged);
+  EXPECT_NEAR(loose.fitness, 0.4, 0.03);
+  EXPECT_LT((loose.transform.translation() - truth.translation()).norm(), 5e-4);
+}
+
 TEST(Icp, EmptyInputsAndBadConfig) {
   ObjectCloud target;
   const PointCloud scan = cornerGrid(0.05, 0.01);
