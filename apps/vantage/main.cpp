@@ -35,6 +35,7 @@ struct ConfigOptions {
   [[nodiscard]] Config load() const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
     for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
+    vantage::validateConfig(config, overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)");
     return config;
   }
 };

@@ -228,7 +228,13 @@ std::string knownSections(const std::vector<Field>& table) {
 
 }  // namespace
 
-Config parseConfig(const std::string& yaml_text, const std::string& source, Config base) {
+namespace {
+void validateRanges(const Config& config, const std::string& source);
+void validateRelations(const Config& c, const std::string& source);
+
+// Reads the keys of `yaml_text` over `base` and checks each value's range; the rules between
+// keys are left to the caller (an override may be one of several that only together agree).
+Config parseKeys(const std::string& yaml_text, const std::string& source, Config base) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -254,8 +260,15 @@ Config parseConfig(const std::string& yaml_text, const std::string& source, Conf
       readField(item.second, *field, source);
     }
   }
-  validateConfig(base, source);
+  validateRanges(base, source);
   return base;
+}
+}  // namespace
+
+Config parseConfig(const std::string& yaml_text, const std::string& source, Config base) {
+  Config c = parseKeys(yaml_text, source, std::move(base));
+  validateRelations(c, source);
+  return c;
 }
 
 Config loadConfig(const std::filesystem::path& path) {
@@ -267,6 +280,12 @@ Config loadConfig(const std::filesystem::path& path) {
 }
 
 void validateConfig(const Config& config, const std::string& source) {
+  validateRanges(config, source);
+  validateRelations(config, source);
+}
+
+namespace {
+void validateRanges(const Config& config, const std::string& source) {
   Config c = config;
   const auto table = fields(c);
   for (const auto& f : table) {
@@ -295,6 +314,9 @@ void validateConfig(const Config& config, const std::string& source) {
         },
         f.ref);
   }
+}
+
+void validateRelations(const Config& c, const std::string& source) {
   auto require = [&](bool ok, const std::string& message) {
     if (!ok) throw Error(source + ": " + message);
   };
@@ -311,6 +333,7 @@ void validateConfig(const Config& config, const std::string& source) {
           std::to_string(c.planner.screen_min) + ") must not exceed 'planner.screen_max' (" +
           std::to_string(c.planner.screen_max) + ")");
 }
+}  // namespace
 
 std::string configToYaml(const Config& config) {
   Config c = config;
@@ -358,7 +381,7 @@ void applyOverride(Config& config, const std::string& assignment) {
   const std::string section = assignment.substr(0, dot);
   const std::string key = assignment.substr(dot + 1, eq - dot - 1);
   const std::string value = assignment.substr(eq + 1);
-  config = parseConfig(section + ":\n  " + key + ": " + value + "\n", "--set '" + assignment + "'", config);
+  config = parseKeys(section + ":\n  " + key + ": " + value + "\n", "--set '" + assignment + "'", config);
 }
 
 }  // namespace vantage

@@ -177,7 +177,10 @@ std::string configToYaml(const Config& config);
 /// The full effective config as a JSON object (the same keys as the YAML), e.g. for run.json.
 std::string configToJson(const Config& config);
 
-/// Sets one value from a "section.key=value" override (as the CLI's --set); throws on unknown keys.
+/// Sets one value from a "section.key=value" override (as the CLI's --set); throws on unknown
+/// keys and values out of range. Rules between keys (e.g. screen_min <= screen_max) are not
+/// checked here, since several overrides may only together agree: call validateConfig() after
+/// the last one.
 void applyOverride(Config& config, const std::string& assignment);
 
 }  // namespace vantage

@@ -142,6 +142,21 @@ TEST(Config, Overrides) {
   EXPECT_EQ(c.planner.vertices, 5000);
   EXPECT_THROW(vantage::applyOverride(c, "planner.verts=5"), Error);
   EXPECT_THROW(vantage::applyOverride(c, "vertices"), Error);
+  EXPECT_THROW(vantage::applyOverride(c, "planner.vertices=0"), Error);  // out of range at once
+}
+
+TEST(Config, OverridesAgreeTogetherNotOneByOne) {
+  // screen_min 300 exceeds the default screen_max 128 until the second override raises it.
+  Config c;
+  vantage::applyOverride(c, "planner.screen_min=300");
+  EXPECT_THROW(vantage::validateConfig(c, "command line"), Error);
+  vantage::applyOverride(c, "planner.screen_max=400");
+  EXPECT_NO_THROW(vantage::validateConfig(c, "command line"));
+  EXPECT_EQ(c.planner.screen_min, 300);
+  EXPECT_EQ(c.planner.screen_max, 400);
+  // The same pair in one YAML text is checked as a whole.
+  EXPECT_THROW((void)vantage::parseConfig("planner: {screen_min: 300}\n", "t.yaml"), Error);
+  EXPECT_NO_THROW((void)vantage::parseConfig("planner: {screen_min: 300, screen_max: 400}\n", "t.yaml"));
 }
 
 TEST(Config, MissingFileIsAnError) {
