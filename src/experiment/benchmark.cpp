@@ -474,7 +474,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
     tree.setOccupancyThres(b.config.map.unknown_max);
     const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
     std::vector<double> tb, tfull, tfast;
-    double diff = 0;
+    double diff = 0, fig_sum = 0;
     for (int ib = 0; ib < nb; ++ib) {
       // Views spread evenly over the timed sample.
       const std::size_t i = static_cast<std::size_t>(ib) * views.size() / static_cast<std::size_t>(nb);
@@ -495,7 +495,8 @@ BenchReport runBenchmark(const BenchOptions& options) {
       }
       tfull.push_back(median(f1));
       tfast.push_back(median(f2));
-      diff += fig_dense > 0 ? std::abs(fig_oct - fig_dense) / fig_dense : 0.0;
+      diff += std::abs(fig_oct - fig_dense);
+      fig_sum += fig_dense;
     }
     rep.baseline_views = nb;
     // Mean per view over the baseline views (each dense time is itself a median of 5 runs).
@@ -507,7 +508,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
     rep.dense_fast_us = 1e6 * mean(tfast);
     rep.speedup_vs_baseline = rep.dense_full_us > 0 ? rep.baseline_us / rep.dense_full_us : 0.0;
     rep.speedup_fast_vs_baseline = rep.dense_fast_us > 0 ? rep.baseline_us / rep.dense_fast_us : 0.0;
-    rep.baseline_fig_relative_difference = nb ? diff / nb : 0.0;
+    rep.baseline_fig_relative_difference = fig_sum > 0 ? diff / fig_sum : 0.0;
   }
   rep.wall_s = wall.seconds();
   return rep;

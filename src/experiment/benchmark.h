@@ -111,7 +111,9 @@ struct BenchReport {
   int baseline_views = 0;
   double speedup_vs_baseline = 0.0;    ///< baseline_us / dense_full_us (equal rays)
   double speedup_fast_vs_baseline = 0.0;  ///< baseline_us / dense_fast_us
-  double baseline_fig_relative_difference = 0.0;  ///< |FIG_octomap - FIG_dense| / FIG_dense, mean
+  /// sum |FIG_octomap - FIG_dense| / sum FIG_dense over the baseline views (a per-view mean would
+  /// be dominated by views that see one or two unknown voxels).
+  double baseline_fig_relative_difference = 0.0;
 
   // Accuracy of the fast path against full rays, over the checked planning calls.
   std::vector<AgreementCall> calls;
