@@ -43,15 +43,17 @@ constexpr double kOverlapRefineBand = 0.05;
 /// the views whose full-ray overlap passes; see docs/performance.md).
 constexpr double kScreenOverlapSlack = 0.25;
 
-metrics::ViewStats traceView(const map::DenseGrid& grid, const Pose& pose, const metrics::ViewRays& rays,
-                             double max_range, metrics::TraceScratch& scratch, const UtilityConfig& config,
-                             metrics::TraceFields fields) {
-  using metrics::RayChoice;
-  if (config.full_rays) return metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kFull, fields);
-  metrics::ViewStats stats = metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kAdaptive, fields);
-  if (stats.ray_weight > 1.0 && std::abs(metrics::overlap(stats) - config.min_overlap) < kOverlapRefineBand)
-    stats = metrics::trace(grid, pose, rays, max_range, scratch, RayChoice::kFull, fields);
-  return stats;
+/// Runs `score(query, scratch)` for every query in parallel (one trace scratch per thread) into
+/// `out`; results do not depend on the thread count.
+template <class Score>
+void scoreAll(std::span<const VertexQuery> queries, std::span<double> out, const char* who, Score&& score) {
+  if (out.size() != queries.size())
+    throw Error(std::string("UtilityEvaluator::") + who + ": output and queries differ in size");
+  tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
+    auto& s = scratch.local();
+    for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = score(queries[i], s);
+  });
 }
 
 }  // namespace
@@ -71,19 +73,20 @@ UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, c
 
 UtilityEvaluator::~UtilityEvaluator() = default;
 
+metrics::ViewStats UtilityEvaluator::traceFull(const Pose& pose, metrics::TraceScratch& scratch,
+                                               metrics::TraceFields fields) const {
+  using metrics::RayChoice;
+  // With screening only the candidates are evaluated: they get every sensor ray, as with full_rays.
+  if (config_.full_rays || screen_rays_) return metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kFull, fields);
+  metrics::ViewStats stats = metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kAdaptive, fields);
+  if (stats.ray_weight > 1.0 && std::abs(metrics::overlap(stats) - config_.min_overlap) < kOverlapRefineBand)
+    stats = metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kFull, fields);
+  return stats;
+}
+
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
-  if (scores.size() != queries.size()) throw Error("UtilityEvaluator::evaluate: scores and queries differ in size");
-  tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
-    auto& s = scratch.local();
-    for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      // With screening only the candidates come here: they get every sensor ray.
-      const auto stats = screen_rays_ ? metrics::trace(*grid_, queries[i].sensor_pose, rays_, max_range_, s,
-                                                       metrics::RayChoice::kFull, metric_->fields())
-                                      : traceView(*grid_, queries[i].sensor_pose, rays_, max_range_, s, config_,
-                                                  metric_->fields());
-      scores[i] = cascade(stats, *metric_, config_, queries[i].path_length).utility;
-    }
+  scoreAll(queries, scores, "evaluate", [&](const VertexQuery& q, metrics::TraceScratch& s) {
+    return cascade(traceFull(q.sensor_pose, s, metric_->fields()), *metric_, config_, q.path_length).utility;
   });
 }
 
@@ -92,21 +95,16 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
     evaluate(queries, estimates);
     return;
   }
-  if (estimates.size() != queries.size()) throw Error("UtilityEvaluator::screen: estimates and queries differ in size");
-  tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
-    auto& s = scratch.local();
-    for (std::size_t i = r.begin(); i < r.end(); ++i) {
-      const auto stats = metrics::trace(*grid_, queries[i].sensor_pose, *screen_rays_, max_range_, s,
-                                        metrics::RayChoice::kAdaptive, metric_->fields());
-      estimates[i] = cascade(stats, *metric_, config_, queries[i].path_length, kScreenOverlapSlack).utility;
-    }
+  scoreAll(queries, estimates, "screen", [&](const VertexQuery& q, metrics::TraceScratch& s) {
+    const auto stats =
+        metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s, metrics::RayChoice::kAdaptive, metric_->fields());
+    return cascade(stats, *metric_, config_, q.path_length, kScreenOverlapSlack).utility;
   });
 }
 
 UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length) const {
   metrics::TraceScratch scratch;
-  const auto stats = traceView(*grid_, sensor_pose, rays_, max_range_, scratch, config_, metrics::TraceFields::kAll);
+  const auto stats = traceFull(sensor_pose, scratch, metrics::TraceFields::kAll);
   UtilityFactors f = cascade(stats, *metric_, config_, path_length);
   f.unknown_cells = stats.unknown;
   if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0

@@ -49,11 +49,15 @@ class UtilityEvaluator final : public VertexEvaluator {
   /// put just below the threshold is still a candidate).
   void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const override;
 
-  /// Every factor for one view (slower than evaluate(); for records and tests).
+  /// Every factor for one view, traced as evaluate() traces it (for records and tests).
   [[nodiscard]] UtilityFactors factors(const Pose& sensor_pose, double path_length) const;
   [[nodiscard]] const metrics::InformationMetric& metric() const { return *metric_; }
 
  private:
+  /// The trace evaluate() scores: every ray when full_rays or screening, else the
+  /// distance-adapted rays, re-traced with every ray near the overlap threshold.
+  metrics::ViewStats traceFull(const Pose& pose, metrics::TraceScratch& scratch, metrics::TraceFields fields) const;
+
   std::shared_ptr<const map::DenseGrid> grid_;
   metrics::ViewRays rays_;
   std::unique_ptr<metrics::ViewRays> screen_rays_;  ///< null: no screening
