@@ -206,9 +206,8 @@ struct Bench {
       const int best_full_v = static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
       c.best_full_fast_score = r.score[best_full_v];
       c.chosen_fast_score = r.best > 0 ? r.score[r.best] : 0.0;
-      const long long exact = std::count(r.exact.begin() + 1, r.exact.end(), std::uint8_t{1});
-      if (exact < n - 1) {  // the plan screened
-        c.candidates = exact;
+      if (r.stats.screened > 0) {  // two-stage scoring: the exact scores are the candidates'
+        c.candidates = std::count(r.exact.begin() + 1, r.exact.end(), std::uint8_t{1});
         c.best_full_was_candidate = r.exact[best_full_v] != 0;
         std::vector<double> est, full;
         for (int v = 1; v < n; ++v) {

@@ -37,7 +37,14 @@ TEST(Benchmark, QuickRunReportHoldsItsInvariants) {
     EXPECT_GE(c.ratio, 0.0);
     EXPECT_LE(c.ratio, 1.0 + 1e-12);  // the best full-ray score bounds the chosen one
     EXPECT_EQ(c.met, c.ratio >= 0.98);
+    // Screening is on by default: some vertices, at most screen_max, were scored in full.
+    EXPECT_GE(c.candidates, 1);
+    EXPECT_LE(c.candidates, opt.config.planner.screen_max);
+    EXPECT_LT(c.candidates, c.vertices);
   }
+  EXPECT_GT(r.planning[0].screened, 0);
+  EXPECT_GE(r.screen_recall, 0.0);
+  EXPECT_LE(r.screen_recall, 1.0);
   EXPECT_EQ(r.per_scan.size(), 5u);
   for (const auto& s : r.per_scan) {
     EXPECT_GT(s.median_s, 0.0) << s.stage;
@@ -61,6 +68,23 @@ TEST(Benchmark, QuickRunReportHoldsItsInvariants) {
   const std::string table = benchReportTable(r);
   EXPECT_NE(table.find("nbvs_agreement"), std::string::npos);
   EXPECT_NE(table.find("speedup"), std::string::npos);
+}
+
+TEST(Benchmark, WithoutScreeningNoCallReportsCandidates) {
+  BenchOptions opt;
+  opt.quick = true;
+  opt.vertices = {40};
+  opt.full_rays_vertices = {40};
+  opt.setup_vertices = 40;
+  opt.views = 1;
+  opt.baseline_views = 1;
+  opt.config.planner.screen = false;
+  const BenchReport r = runBenchmark(opt);
+  ASSERT_FALSE(r.calls.empty());
+  for (const auto& c : r.calls) EXPECT_EQ(c.candidates, 0) << c.source;
+  EXPECT_EQ(r.planning[0].screened, 0);
+  EXPECT_EQ(r.planning[0].evaluated, 40);  // every vertex scored by evaluate()
+  EXPECT_EQ(r.screen_recall, 0.0);
 }
 
 TEST(Benchmark, RejectsNonPositiveCounts) {
