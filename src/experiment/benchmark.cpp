@@ -398,7 +398,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
   rep.timed_views = static_cast<int>(views.size());
   if (!views.empty()) {
     metrics::TraceScratch s;
-    double rays_sum = 0, screen_rays_sum = 0, steps_fast = 0, steps_full = 0;
+    double rays_sum = 0, screen_rays_sum = 0, steps_fast = 0, steps_full = 0, visits_fast = 0, visits_full = 0;
     std::unique_ptr<metrics::ViewRays> screen_rays;
     if (b.config.utility.screen_spacing > 0)
       screen_rays = std::make_unique<metrics::ViewRays>(b.config.sensor, b.config.utility.screen_spacing);
@@ -421,6 +421,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
               if (pass == 0) rays_sum += static_cast<double>(st.rays);
               if (pass == 2) screen_rays_sum += static_cast<double>(st.rays);
               if (pass < 2) (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
+              if (pass < 2) (pass == 0 ? visits_fast : visits_full) += static_cast<double>(st.visits);
             }
           }
           times.push_back(w.seconds() / static_cast<double>(views.size()));
@@ -460,6 +461,8 @@ BenchReport runBenchmark(const BenchOptions& options) {
     rep.screen_rays_per_view = screen_rays_sum / static_cast<double>(views.size());
     rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
     rep.full_steps_per_view = steps_full / static_cast<double>(views.size());
+    rep.fast_visits_per_view = visits_fast / static_cast<double>(views.size());
+    rep.full_visits_per_view = visits_full / static_cast<double>(views.size());
     for (const auto& v : rep.per_view)
       if (v.metric == rep.metric) {
         rep.fast_ns_per_step = rep.fast_steps_per_view > 0 ? 1e3 * v.fast_us / rep.fast_steps_per_view : 0.0;
@@ -542,6 +545,7 @@ std::string benchReportJson(const BenchReport& r) {
   j["fast_rays_per_view"] = r.fast_rays_per_view;
   j["screen_rays_per_view"] = r.screen_rays_per_view;
   j["steps_per_view"] = {{"fast", r.fast_steps_per_view}, {"full", r.full_steps_per_view}};
+  j["visits_per_view"] = {{"fast", r.fast_visits_per_view}, {"full", r.full_visits_per_view}};
   j["ns_per_step"] = {{"fast", r.fast_ns_per_step}, {"full", r.full_ns_per_step}};
   j["plain_walk_us"] = {{"adaptive_rays", r.plain_fast_us}, {"full_rays", r.plain_full_us}};
   j["baseline"] = {{"views", r.baseline_views},
@@ -613,6 +617,8 @@ std::string benchReportTable(const BenchReport& r) {
        r.plain_fast_us, r.plain_full_us);
   line("cell steps per view: fast %.0f, full %.0f; ns per step (trace time / steps): fast %.2f, full %.2f",
        r.fast_steps_per_view, r.full_steps_per_view, r.fast_ns_per_step, r.full_ns_per_step);
+  line("cells the walk visited per view (the rest skipped as free space): fast %.0f, full %.0f",
+       r.fast_visits_per_view, r.full_visits_per_view);
   line("Paper-style OctoMap baseline (castRay + computeRayKeys + KeySet, full rays, FIG), %d views:", r.baseline_views);
   line("  octomap %.0f us, dense full rays %.1f us, dense fast path %.1f us", r.baseline_us, r.dense_full_us,
        r.dense_fast_us);

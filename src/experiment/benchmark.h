@@ -101,7 +101,8 @@ struct BenchReport {
   int timed_views = 0;
   double screen_rays_per_view = 0.0;   ///< mean rays the screening pass traces per view
   double fast_rays_per_view = 0.0;     ///< mean rays traced per view (adaptive density)
-  double fast_steps_per_view = 0.0, full_steps_per_view = 0.0;  ///< mean cell visits per view
+  double fast_steps_per_view = 0.0, full_steps_per_view = 0.0;  ///< mean |M_r| sums per view (configured metric)
+  double fast_visits_per_view = 0.0, full_visits_per_view = 0.0;  ///< mean cells the walk visited per view
   double fast_ns_per_step = 0.0, full_ns_per_step = 0.0;        ///< trace time / cell visits
   /// metrics::tracePlain (no culling, branching walk) on the same views, configured metric, us.
   double plain_fast_us = 0.0, plain_full_us = 0.0;

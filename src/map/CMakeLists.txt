@@ -1,5 +1,5 @@
 vantage_module(map
-  SOURCES partial_model.cpp
+  SOURCES dense_grid.cpp partial_model.cpp
   PUBLIC_DEPS vantage::core
   PRIVATE_DEPS TBB::tbb)
 # OctoMap stays inside the module; map/detail/octree_access.h users add the include path.

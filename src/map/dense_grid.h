@@ -33,6 +33,13 @@ struct DenseGrid {
   std::vector<std::uint8_t> flags;  ///< CellFlag bits per cell
   std::vector<float> probability;   ///< occupancy probability per cell
   std::vector<float> entropy;       ///< H(p) = -p ln p - (1-p) ln(1-p) per cell, nats
+  /// Optional (empty: none). Per cell, the Chebyshev distance in cells from the cell to the nearest
+  /// cell of the grid that is not free, capped at kMaxFreeRadius: 0 for a cell that is not free, 1
+  /// for a free cell beside one (26-neighbourhood). Every grid cell within distance
+  /// free_radius - 1 of a cell is free, so unique-cell traces skip through such cubes
+  /// (metrics::trace). Built by buildFreeRadius(); it describes `cls` when it was built, so
+  /// rebuild it after changing `cls`.
+  std::vector<std::uint8_t> free_radius;
 
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
@@ -55,5 +62,12 @@ struct DenseGrid {
     return {origin, origin + resolution * Vec3(nx, ny, nz)};
   }
 };
+
+/// Largest value stored in DenseGrid::free_radius.
+inline constexpr int kMaxFreeRadius = 255;
+
+/// Fills grid.free_radius from grid.cls (exact Chebyshev distances, two raster passes over the
+/// 26-neighbourhood). Throws vantage::Error when cls does not hold nx * ny * nz cells.
+void buildFreeRadius(DenseGrid& grid);
 
 }  // namespace vantage::map

@@ -108,25 +108,56 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
   s.touched = touched;
   s.rays_in_grid = in_grid;
   s.steps = steps;
+  s.visits = steps;
   return s;
 }
 
 namespace {
 
+// Per-axis step counters of the fast walk, packed in one 64-bit word: 20 bits and a guard bit.
+constexpr int kFieldBits = 21;
+constexpr std::int64_t kFieldFull = (std::int64_t{1} << (kFieldBits - 1)) - 1;
+constexpr std::int64_t kFieldMask = (std::int64_t{1} << kFieldBits) - 1;
+constexpr std::int64_t kGuards =
+    (kFieldFull + 1) | ((kFieldFull + 1) << kFieldBits) | ((kFieldFull + 1) << (2 * kFieldBits));
+
+// Free space is skipped only through cubes at least this many cells from the cube's centre to its
+// faces: a shorter skip costs more than the steps it saves.
+constexpr int kMinSkipCells = 2;
+
+// The number of crossings t + m dt (m = 0, 1, ...) before `limit`, exactly (fixed point): the
+// floating-point estimate is within one of it (the corrections rarely run).
+inline std::int64_t crossingsBefore(std::int64_t t, std::int64_t dt, double inv_dt, std::int64_t limit) {
+  const std::int64_t diff = limit - t;
+  if (diff <= 0) return 0;
+  auto m = static_cast<std::int64_t>(static_cast<double>(diff) * inv_dt);
+  while (t + m * dt < limit) ++m;
+  while (m > 0 && t + (m - 1) * dt >= limit) --m;
+  return m;
+}
+
 // The fast walk; kPerRay adds the per-ray sums (SIG, occlusion aware, unobserved voxel).
-template <bool kPerRay>
+// kSkip (unique-cell walks on a grid with free_radius): through a free cell whose cube of free
+// cells reaches kMinSkipCells or more, the walk jumps to the last cell it would visit inside the
+// cube, with the state stepping would have reached (fixed-point crossings are exact sums), so
+// every non-free cell is visited as without skipping; the skipped cells are free.
+template <bool kPerRay, bool kSkip>
 ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                     TraceScratch& scratch) {
   ViewStats s;
   s.rays = rays.count;
   const PixelRect rect = raysReaching(rays, sensor_pose, grid.bounds(), max_range);
   if (rect.empty() || grid.size() == 0) return s;
+  if (grid.nx > kFieldFull || grid.ny > kFieldFull || grid.nz > kFieldFull) {
+    return tracePlain(grid, sensor_pose, rays, max_range, scratch);  // beyond the packed counters
+  }
   const std::uint8_t gen = nextGeneration(grid, scratch);
   std::uint8_t* marks = scratch.marks.data();
   const map::VoxelClass* cls = grid.cls.data();
   const std::uint8_t* flags = grid.flags.data();
   const float* prob = grid.probability.data();
   const float* ent = grid.entropy.data();
+  const std::uint8_t* radius = kSkip ? grid.free_radius.data() : nullptr;
 
   const Eigen::Matrix3d rot = sensor_pose.linear();
   const Vec3 origin = sensor_pose.translation();
@@ -141,9 +172,19 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const std::int64_t range_fixed = static_cast<std::int64_t>(std::min(max_range, kFixedCap) * kFixedScale + 0.5);
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
-  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0;
+  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0, visits = 0;
+  // The walks' set-up is done a row of rays at a time into a buffer, then the row is walked: the
+  // set-up (divisions, clipping) of neighbouring rays is independent, so it overlaps in the CPU
+  // instead of waiting behind each walk's final, unpredictable branch.
+  const auto fixed = [&](double t) {
+    return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
+  };
+  const int row_len = rect.col_end - rect.col_begin;
+  scratch.ray_starts.resize(static_cast<std::size_t>(row_len));
+  detail::RayStart* starts = scratch.ray_starts.data();
   for (int row = rect.row_begin; row < rect.row_end; ++row) {
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
+    int walks = 0;
     for (int col = rect.col_begin; col < rect.col_end; ++col, dir += 3) {
       const Vec3 dw = rot * Vec3(dir[0], dir[1], dir[2]);
       // The same arithmetic as detail::walkRay, so the same cells in the same order.
@@ -165,9 +206,9 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         t1 = std::min(t1, tb);
       }
       if (miss || !(t0 < t1)) continue;
-      int c[3], step[3];
-      double t_max[3], t_delta[3];
-      std::int64_t dcell[3];
+      detail::RayStart& w = starts[walks++];
+      int c[3];
+      w.packed = 0;
       for (int a = 0; a < 3; ++a) {
         // floor() without a libm call: exact for the in-grid range (|x| < 2^31), and clamped.
         const double entry = p[a] + t0 * d[a];
@@ -175,52 +216,65 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         if (static_cast<double>(ca) > entry) --ca;
         ca = std::min(std::max(ca, 0), n[a] - 1);
         c[a] = ca;
+        double t_max, t_delta;
+        int step;
         if (d[a] > 0.0) {
-          step[a] = 1;
-          t_max[a] = (ca + 1 - p[a]) / d[a];
-          t_delta[a] = invs[a];  // 1 / d, as walkRay computes it
+          step = 1;
+          t_max = (ca + 1 - p[a]) / d[a];
+          t_delta = invs[a];  // 1 / d, as walkRay computes it
         } else if (d[a] < 0.0) {
-          step[a] = -1;
-          t_max[a] = (ca - p[a]) / d[a];
-          t_delta[a] = -invs[a];
+          step = -1;
+          t_max = (ca - p[a]) / d[a];
+          t_delta = -invs[a];
         } else {
           // Never selected: larger than every finite crossing (finite, so 0 * it is 0 below).
-          step[a] = 0;
-          t_max[a] = kNever;
-          t_delta[a] = kNever;
+          step = 0;
+          t_max = kNever;
+          t_delta = kNever;
         }
-        dcell[a] = step[a] * stride[a];
+        w.dcell[a] = step * stride[a];
+        // Fixed point: ray parameters in units of 2^-40 m (about 1e-12 m), so the axis choice
+        // and the updates are integer compares, conditional moves and adds. Values are clamped
+        // below 2^61 so sums never overflow; an axis that far away is never chosen.
+        w.t[a] = fixed(t_max);
+        w.dt[a] = fixed(t_delta);
+        if constexpr (kSkip) w.inv_dt[a] = 1.0 / static_cast<double>(w.dt[a]);
+        // Steps left along this axis before the ray would leave the grid, packed into one word:
+        // field a (kFieldBits wide) starts at kFieldFull - left and the chosen axis's field is
+        // incremented per step; the ray leaves the grid when a field reaches kFieldFull + 1, i.e.
+        // sets its guard bit (the field's top bit). An axis that never steps starts full
+        // (choosing it would end the walk; it is never chosen).
+        const std::int64_t left = step > 0 ? n[a] - 1 - ca : step < 0 ? ca : 0;
+        w.packed |= (kFieldFull - left) << (kFieldBits * a);
       }
-      // Steps left along each axis before the ray would leave the grid.
-      std::int64_t lx = step[0] > 0 ? n[0] - 1 - c[0] : step[0] < 0 ? c[0] : 1 << 30;
-      std::int64_t ly = step[1] > 0 ? n[1] - 1 - c[1] : step[1] < 0 ? c[1] : 1 << 30;
-      std::int64_t lz = step[2] > 0 ? n[2] - 1 - c[2] : step[2] < 0 ? c[2] : 1 << 30;
+      w.cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
+    }
+    static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
+    for (int r = 0; r < walks; ++r) {
+      const detail::RayStart& w = starts[r];
       // The walk state in scalars (no stack array on the loop-carried chain), axis choice and
       // updates branch-free: same selection rule and same sums as detail::walkRay.
-      // Fixed point: ray parameters in units of 2^-40 m (about 1e-12 m), so the axis choice and
-      // the updates are integer compares, conditional moves and adds (a 5-cycle loop-carried
-      // chain instead of a floating-point one). Values are clamped below 2^61 so sums never
-      // overflow; an axis that far away is never chosen.
-      const auto fixed = [&](double t) {
-        return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
-      };
-      std::int64_t tx = fixed(t_max[0]), ty = fixed(t_max[1]), tz = fixed(t_max[2]);
-      const std::int64_t dtx = fixed(t_delta[0]), dty = fixed(t_delta[1]), dtz = fixed(t_delta[2]);
-      std::int64_t cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
+      std::int64_t tx = w.t[0], ty = w.t[1], tz = w.t[2];
+      const std::int64_t dtx = w.dt[0], dty = w.dt[1], dtz = w.dt[2];
+      [[maybe_unused]] const double inv_dtx = w.inv_dt[0], inv_dty = w.inv_dt[1], inv_dtz = w.inv_dt[2];
+      const std::int64_t* dcell = w.dcell;
+      std::int64_t cell = w.cell;
+      std::int64_t packed = w.packed;
+      const std::int64_t packed_start = w.packed;
       double visibility = 1.0;
-      std::int64_t ray_steps = 0;
       for (;;) {
+        ++visits;
         const bool x_lt_y = tx < ty;
         const std::int64_t txy = x_lt_y ? tx : ty;  // walkRay's tie rule: y before x, z before both
         const bool sz = !(txy < tz);
         const bool sx = x_lt_y & !sz, sy = !x_lt_y & !sz;
         const std::int64_t t_cur = sz ? tz : txy;
+        const int axis = sz ? 2 : (x_lt_y ? 0 : 1);
         const std::size_t ci = static_cast<std::size_t>(cell);
-        ++ray_steps;
         const map::VoxelClass k = cls[ci];
-        const double h = ent[ci];
         const bool unk = k == map::VoxelClass::kUnknown;
         if constexpr (kPerRay) {
+          const double h = ent[ci];
           sig += h;
           const double vis_unk = visibility * static_cast<double>(unk);
           oa += vis_unk * h;
@@ -228,33 +282,65 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         }
         const bool fresh = marks[ci] != gen;
         marks[ci] = gen;
-        touched += fresh;
+        if constexpr (kPerRay) touched += fresh;  // free cells may be skipped otherwise
         const bool fresh_unk = fresh & unk;
-        fig += h * static_cast<double>(fresh_unk);
+        fig += static_cast<double>(ent[ci]) * static_cast<double>(fresh_unk);
         unknown += fresh_unk;
         vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
-        const std::int64_t dc = sx ? dcell[0] : sy ? dcell[1] : dcell[2];
         if (k == map::VoxelClass::kOccupied) {
           occupied += fresh;  // a ray stops at its first occupied cell
-          const std::int64_t left = sx ? lx : sy ? ly : lz;
-          const int st = sx ? step[0] : sy ? step[1] : step[2];
-          if (st != 0 && left > 0 && cls[static_cast<std::size_t>(cell + dc)] == map::VoxelClass::kUnknown) ++rsv;
+          if (((packed + inc[axis]) & kGuards) == 0 &&
+              cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
+            ++rsv;
+          }
           break;
         }
         if constexpr (kPerRay) visibility *= 1.0 - prob[ci];
         if (t_cur >= range_fixed) break;
-        lx -= sx;
-        ly -= sy;
-        lz -= sz;
-        if ((lx | ly | lz) < 0) break;
-        cell += dc;
+        if constexpr (kSkip) {
+          const int r = radius[ci] - 1;  // every grid cell within r of this one is free
+          if (r >= kMinSkipCells) {
+            // Process at once every crossing before the ray leaves the cube, reaches max_range or
+            // would leave the grid (then the next visit is the last cell inside).
+            std::int64_t limit = range_fixed;
+            const std::int64_t rx = std::min<std::int64_t>(r, kFieldFull - (packed & kFieldMask));
+            const std::int64_t ry = std::min<std::int64_t>(r, kFieldFull - ((packed >> kFieldBits) & kFieldMask));
+            const std::int64_t rz = std::min<std::int64_t>(r, kFieldFull - ((packed >> (2 * kFieldBits)) & kFieldMask));
+            // (An axis whose crossings lie more than max_range apart binds only when it has no
+            // step left; otherwise r dt might overflow and lies beyond max_range anyway.)
+            if (dtx < range_fixed || rx == 0) limit = std::min(limit, tx + rx * dtx);
+            if (dty < range_fixed || ry == 0) limit = std::min(limit, ty + ry * dty);
+            if (dtz < range_fixed || rz == 0) limit = std::min(limit, tz + rz * dtz);
+            if (limit > t_cur) {  // else the next crossing leaves the grid: step as usual
+              const std::int64_t mx = crossingsBefore(tx, dtx, inv_dtx, limit);
+              const std::int64_t my = crossingsBefore(ty, dty, inv_dty, limit);
+              const std::int64_t mz = crossingsBefore(tz, dtz, inv_dtz, limit);
+              tx += mx * dtx;
+              ty += my * dty;
+              tz += mz * dtz;
+              cell += mx * dcell[0] + my * dcell[1] + mz * dcell[2];
+              packed += mx * inc[0] + my * inc[1] + mz * inc[2];
+              continue;
+            }
+          }
+        }
+        packed += inc[axis];
+        if (packed & kGuards) break;
+        cell += dcell[axis];
         tx += dtx & -static_cast<std::int64_t>(sx);
         ty += dty & -static_cast<std::int64_t>(sy);
         tz += dtz & -static_cast<std::int64_t>(sz);
       }
-      steps += ray_steps;
-      ++in_grid;
+      // Every step but the last advanced exactly one field by one; a walk that left the grid
+      // advanced once more without a visit.
+      std::int64_t advanced = 0;
+      for (int a = 0; a < 3; ++a) {
+        advanced += ((packed >> (kFieldBits * a)) & kFieldMask) - ((packed_start >> (kFieldBits * a)) & kFieldMask);
+      }
+      const bool left_grid = (packed & kGuards) != 0;
+      steps += left_grid ? advanced : advanced + 1;
     }
+    in_grid += walks;
   }
   s.fig = fig;
   s.sig = sig;
@@ -267,6 +353,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   s.touched = touched;
   s.rays_in_grid = in_grid;
   s.steps = steps;
+  s.visits = visits;
   return s;
 }
 
@@ -280,8 +367,9 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
       rays.tan_v.size() != static_cast<std::size_t>(rays.rows)) {
     return tracePlain(grid, sensor_pose, rays, max_range, scratch);
   }
-  return fields == TraceFields::kAll ? traceFast<true>(grid, sensor_pose, rays, max_range, scratch)
-                                     : traceFast<false>(grid, sensor_pose, rays, max_range, scratch);
+  if (fields == TraceFields::kAll) return traceFast<true, false>(grid, sensor_pose, rays, max_range, scratch);
+  if (grid.free_radius.size() == grid.size()) return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
+  return traceFast<false, false>(grid, sensor_pose, rays, max_range, scratch);
 }
 
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays, double max_range,

@@ -41,15 +41,31 @@ struct ViewStats {
   double unobserved_voxel = 0.0;
   std::int64_t occupied = 0;  ///< unique occupied cells in f(x) (each ray hits at most one)
   std::int64_t unknown = 0;   ///< unique unknown cells in f(x)
-  std::int64_t touched = 0;   ///< unique cells in f(x)
+  /// Unique cells in f(x). Gathered by TraceFields::kAll only (0 with kUniqueCells, whose walk
+  /// may skip free cells).
+  std::int64_t touched = 0;
   std::int64_t rays = 0;      ///< rays cast (including those that miss the grid)
   std::int64_t rays_in_grid = 0;  ///< rays that touch at least one cell
   std::int64_t steps = 0;     ///< cell visits over all rays (the sum of |M_r|)
+  /// Cells the walk looked at: `steps` less the free cells skipped (see map::DenseGrid::free_radius).
+  std::int64_t visits = 0;
   /// Sensor rays each traced ray stands for (full count / traced count; 1 with full rays).
   /// Per-ray sums (SIG, RSV, occlusion aware, unobserved voxel) are scaled by it in the metrics,
   /// so views traced at different ray densities compare on the scale of the full sensor.
   double ray_weight = 1.0;
 };
+
+namespace detail {
+/// Where one ray's walk starts (trace() sets up a row of rays, then walks them).
+struct RayStart {
+  std::int64_t cell;      ///< flat index of the first cell
+  std::int64_t t[3];      ///< next crossing per axis, fixed point
+  std::int64_t dt[3];     ///< crossing spacing per axis, fixed point
+  std::int64_t dcell[3];  ///< flat index step per axis (0 for an axis that never steps)
+  std::int64_t packed;    ///< packed steps-left counters
+  double inv_dt[3];       ///< 1 / dt (free-space skipping)
+};
+}  // namespace detail
 
 /// Per-thread scratch reused across views: per-cell visit marks as a generation counter (a cell
 /// is touched in this view when its mark equals the current generation), so no set is built and
@@ -59,6 +75,8 @@ struct TraceScratch {
   /// beside the grid); after 255 views the marks are cleared and the generation restarts.
   std::vector<std::uint8_t> marks;
   std::uint8_t generation = 0;
+  /// The walks' set-up for one image row (internal to trace()).
+  std::vector<detail::RayStart> ray_starts;
 };
 
 /// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.
@@ -67,9 +85,10 @@ struct TraceScratch {
 /// Fast path: only the rays inside raysReaching() are walked (a view whose frustum misses the
 /// grid costs no walk at all) and the cell visitor is branch-free; the result equals
 /// tracePlain() field for field (same cells in the same order, same floating-point sums).
-/// What a trace gathers. Every trace counts the unique cells (fig, vuv, occupied, unknown,
-/// touched), rsv, rays and steps; the per-ray sums along the rays (sig, occlusion_aware,
-/// unobserved_voxel) only with kAll; with kUniqueCells they stay 0 and the walk is cheaper.
+/// What a trace gathers. Every trace counts fig, vuv, occupied, unknown, rsv, rays and steps; the
+/// per-ray sums along the rays (sig, occlusion_aware, unobserved_voxel) and `touched` only with
+/// kAll. With kUniqueCells they stay 0 and the walk is cheaper: it only needs the cells that are
+/// not free, so on a grid with free_radius it jumps through cubes of free cells.
 enum class TraceFields : std::uint8_t { kAll, kUniqueCells };
 
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,

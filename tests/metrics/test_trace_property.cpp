@@ -61,6 +61,31 @@ double chord(const map::DenseGrid& g, const Cell& c, const Vec3& o, const Vec3& 
   return std::max(0.0, t1 - t0);
 }
 
+// A 40 x 30 sensor: enough rays for every code path, few enough for 200 views per test.
+SensorConfig smallSensor() {
+  SensorConfig s;
+  s.width = 40;
+  s.height = 30;
+  return s;
+}
+
+// A unique-cell trace `u` against the plain trace `p` of the same view: every field it gathers is
+// exactly equal; the per-ray sums and `touched` are not gathered.
+void expectSameUniqueCellFields(const ViewStats& u, const ViewStats& p, int view) {
+  EXPECT_EQ(u.fig, p.fig) << view;
+  EXPECT_EQ(u.vuv, p.vuv) << view;
+  EXPECT_EQ(u.rsv, p.rsv) << view;
+  EXPECT_EQ(u.occupied, p.occupied) << view;
+  EXPECT_EQ(u.unknown, p.unknown) << view;
+  EXPECT_EQ(u.steps, p.steps) << view;
+  EXPECT_EQ(u.rays, p.rays) << view;
+  EXPECT_EQ(u.rays_in_grid, p.rays_in_grid) << view;
+  EXPECT_EQ(u.touched, 0) << view;
+  EXPECT_EQ(u.sig, 0.0) << view;
+  EXPECT_EQ(u.occlusion_aware, 0.0) << view;
+  EXPECT_EQ(u.unobserved_voxel, 0.0) << view;
+}
+
 TEST(TraceProperty, CellSequenceMatchesFineStepReference) {
   Rng rng(20240611);
   const map::DenseGrid g = randomGrid(rng, 0.3, 0.03);
@@ -179,10 +204,7 @@ TEST(TraceProperty, TraceEqualsSetBasedEvaluationAndFigAtMostSig) {
 TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
   Rng rng(1234);
   const map::DenseGrid g = randomGrid(rng, 0.4, 0.02);
-  SensorConfig s;
-  s.width = 40;
-  s.height = 30;
-  const ViewRays rays(s);
+  const ViewRays rays(smallSensor());
   TraceScratch a, b;
   const Vec3 centre = g.bounds().center();
   int culled = 0, traced = 0;
@@ -197,16 +219,8 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     const ViewStats p = tracePlain(g, pose, set, max_range, b);
     // The walk without per-ray sums visits the same cells: every unique-cell field equal.
     const ViewStats u = trace(g, pose, set, max_range, a, TraceFields::kUniqueCells);
-    EXPECT_EQ(u.fig, p.fig) << view;
-    EXPECT_EQ(u.vuv, p.vuv) << view;
-    EXPECT_EQ(u.rsv, p.rsv) << view;
-    EXPECT_EQ(u.occupied, p.occupied) << view;
-    EXPECT_EQ(u.unknown, p.unknown) << view;
-    EXPECT_EQ(u.touched, p.touched) << view;
-    EXPECT_EQ(u.steps, p.steps) << view;
-    EXPECT_EQ(u.sig, 0.0) << view;
-    EXPECT_EQ(u.occlusion_aware, 0.0) << view;
-    EXPECT_EQ(u.unobserved_voxel, 0.0) << view;
+    expectSameUniqueCellFields(u, p, view);
+    EXPECT_EQ(u.visits, u.steps) << view;  // no free_radius: nothing skipped
     EXPECT_EQ(f.fig, p.fig) << view;
     EXPECT_EQ(f.sig, p.sig) << view;
     EXPECT_EQ(f.occlusion_aware, p.occlusion_aware) << view;
@@ -226,6 +240,59 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
   }
   EXPECT_GT(culled, 50);  // the culling is exercised
   EXPECT_GT(traced, 50);  // and so is the walk
+}
+
+// A grid that is mostly free space with a few blobs of occupied and unknown cells, as the partial
+// model is around an object: the unique-cell walk with free_radius jumps through free cubes and
+// must still give exactly the plain walk's unique-cell fields and |M_r| counts.
+TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
+  Rng rng(777);
+  map::DenseGrid g = testing::makeGrid(36, 30, 24, 0.05, Vec3(-0.9, -0.7, 0.0));
+  std::vector<Vec3> blobs;
+  for (int b = 0; b < 6; ++b) blobs.push_back(g.bounds().min + Vec3(rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.2), rng.uniform(0.2, 1.0)));
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const Vec3 q = g.cellCenter(i, j, k);
+        float p = static_cast<float>(rng.uniform(0.12, 0.3));  // free
+        for (const Vec3& b : blobs) {
+          const double r = (q - b).norm();
+          if (r < 0.12) p = static_cast<float>(rng.uniform(0.6, 0.95));                    // occupied core
+          else if (r < 0.2 && p < 0.45f) p = static_cast<float>(rng.uniform(0.45, 0.55));  // unknown shell
+        }
+        if (rng.uniform() < 0.002) p = 0.5f;  // a few isolated unknown cells in free space
+        g.probability[g.index(i, j, k)] = p;
+      }
+  testing::finalize(g, true);
+  map::DenseGrid skipping = g;
+  map::buildFreeRadius(skipping);
+  const ViewRays rays(smallSensor());
+  TraceScratch a, b;
+  const Vec3 centre = g.bounds().center();
+  std::int64_t steps = 0, visits = 0;
+  for (int view = 0; view < 200; ++view) {
+    // Views from inside the grid, beside it and far away; some look away; ranges that end the
+    // rays inside the grid.
+    const Vec3 o = centre + rng.uniform(0.0, 2.5) * randomUnit(rng);
+    const Vec3 to = (view % 4 == 0 ? randomUnit(rng) : Vec3(centre + 0.4 * randomUnit(rng) - o));
+    const double yaw = std::atan2(to.y(), to.x()), pitch = -std::atan2(to.z(), std::hypot(to.x(), to.y()));
+    const Pose pose = poseFromXyzRpy(o.x(), o.y(), o.z(), rng.uniform(-3.0, 3.0), pitch, yaw);
+    const double max_range = view % 2 == 0 ? 1.8 : rng.uniform(0.2, 1.2);
+    const RaySet& set = rays.atStride(1 + view % 3);
+    const ViewStats p = tracePlain(g, pose, set, max_range, b);
+    const ViewStats u = trace(skipping, pose, set, max_range, a, TraceFields::kUniqueCells);
+    expectSameUniqueCellFields(u, p, view);
+    EXPECT_LE(u.visits, u.steps) << view;
+    // The per-ray sums need every cell: a kAll trace on the same grid does not skip.
+    const ViewStats f = trace(skipping, pose, set, max_range, a);
+    EXPECT_EQ(f.sig, p.sig) << view;
+    EXPECT_EQ(f.touched, p.touched) << view;
+    EXPECT_EQ(f.visits, p.steps) << view;
+    steps += u.steps;
+    visits += u.visits;
+  }
+  EXPECT_GT(steps, 100000);                   // the views see the grid
+  EXPECT_LT(visits, steps * 2 / 3) << steps;  // and many free cells are skipped
 }
 
 TEST(TraceProperty, RaysReachingIsEmptyBehindAndBeyondRange) {
