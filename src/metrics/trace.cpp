@@ -172,7 +172,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const std::int64_t range_fixed = static_cast<std::int64_t>(std::min(max_range, kFixedCap) * kFixedScale + 0.5);
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
-  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0, visits = 0;
+  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0, skipped = 0;
   // The walks' set-up is done a row of rays at a time into a buffer, then the row is walked: the
   // set-up (divisions, clipping) of neighbouring rays is independent, so it overlaps in the CPU
   // instead of waiting behind each walk's final, unpredictable branch.
@@ -263,7 +263,6 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       const std::int64_t packed_start = w.packed;
       double visibility = 1.0;
       for (;;) {
-        ++visits;
         const bool x_lt_y = tx < ty;
         const std::int64_t txy = x_lt_y ? tx : ty;  // walkRay's tie rule: y before x, z before both
         const bool sz = !(txy < tz);
@@ -272,28 +271,48 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         const int axis = sz ? 2 : (x_lt_y ? 0 : 1);
         const std::size_t ci = static_cast<std::size_t>(cell);
         const map::VoxelClass k = cls[ci];
-        const bool unk = k == map::VoxelClass::kUnknown;
         if constexpr (kPerRay) {
+          // Every cell counts: branch-free bookkeeping.
+          const bool unk = k == map::VoxelClass::kUnknown;
           const double h = ent[ci];
           sig += h;
           const double vis_unk = visibility * static_cast<double>(unk);
           oa += vis_unk * h;
           uv += vis_unk;
-        }
-        const bool fresh = marks[ci] != gen;
-        marks[ci] = gen;
-        if constexpr (kPerRay) touched += fresh;  // free cells may be skipped otherwise
-        const bool fresh_unk = fresh & unk;
-        fig += static_cast<double>(ent[ci]) * static_cast<double>(fresh_unk);
-        unknown += fresh_unk;
-        vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
-        if (k == map::VoxelClass::kOccupied) {
-          occupied += fresh;  // a ray stops at its first occupied cell
-          if (((packed + inc[axis]) & kGuards) == 0 &&
-              cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
-            ++rsv;
+          const bool fresh = marks[ci] != gen;
+          marks[ci] = gen;
+          touched += fresh;
+          const bool fresh_unk = fresh & unk;
+          fig += static_cast<double>(h) * static_cast<double>(fresh_unk);
+          unknown += fresh_unk;
+          vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
+          if (k == map::VoxelClass::kOccupied) {
+            occupied += fresh;  // a ray stops at its first occupied cell
+            if (((packed + inc[axis]) & kGuards) == 0 &&
+                cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
+              ++rsv;
+            }
+            break;
           }
-          break;
+        } else if (k != map::VoxelClass::kFree) {
+          // Only unknown and occupied cells count (free cells carry no unique-cell field, and
+          // most visits are to free cells): marks and sums behind a well-predicted branch.
+          const bool fresh = marks[ci] != gen;
+          marks[ci] = gen;
+          if (k == map::VoxelClass::kUnknown) {
+            if (fresh) {
+              fig += ent[ci];
+              ++unknown;
+              vuv += (flags[ci] & map::kFlagVisibleUnknown) != 0;  // set on unknown cells only
+            }
+          } else {
+            occupied += fresh;  // a ray stops at its first occupied cell
+            if (((packed + inc[axis]) & kGuards) == 0 &&
+                cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
+              ++rsv;
+            }
+            break;
+          }
         }
         if constexpr (kPerRay) visibility *= 1.0 - prob[ci];
         if (t_cur >= range_fixed) break;
@@ -320,6 +339,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
               tz += mz * dtz;
               cell += mx * dcell[0] + my * dcell[1] + mz * dcell[2];
               packed += mx * inc[0] + my * inc[1] + mz * inc[2];
+              skipped += mx + my + mz - 1;  // the cells between this one and the next visited
               continue;
             }
           }
@@ -353,7 +373,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   s.touched = touched;
   s.rays_in_grid = in_grid;
   s.steps = steps;
-  s.visits = visits;
+  s.visits = steps - skipped;
   return s;
 }
 
