@@ -1,6 +1,6 @@
 // Per-view evaluation of the information metrics on a grid that looks like the partial model
 // after the first scan: W_box [-0.4, 0.4]^2 x [0.43, 0.95] at 0.02 m plus a one-cell border
-// (42 x 42 x 29 cells, with free_radius as the snapshot has it), a sphere of radius 0.15 m at the centre whose front half was seen
+// (42 x 42 x 29 cells, with free_cube as the snapshot has it), a sphere of radius 0.15 m at the centre whose front half was seen
 // (occupied shell), free space in front of it on the scanned side, unknown behind it.
 //
 // Before the Google Benchmark runs, main() prints: the paper-style OctoMap baseline (castRay +
@@ -69,7 +69,7 @@ vantage::map::DenseGrid sceneGrid() {
     }
   }
   vm::testing::finalize(g, true);
-  vantage::map::buildFreeRadius(g);  // as PartialModel::snapshot() does: unique-cell walks skip free space
+  vantage::map::buildFreeCubes(g);  // as PartialModel::snapshot() does: unique-cell walks skip free space
   return g;
 }
 

@@ -7,52 +7,45 @@
 
 namespace vantage::map {
 
-void buildFreeRadius(DenseGrid& grid) {
+void buildFreeCubes(DenseGrid& grid) {
   const std::size_t n = grid.size();
   if (grid.nx < 0 || grid.ny < 0 || grid.nz < 0 || grid.cls.size() != n) {
-    throw Error("map::buildFreeRadius: cls holds " + std::to_string(grid.cls.size()) + " cells, the grid " +
+    throw Error("map::buildFreeCubes: cls holds " + std::to_string(grid.cls.size()) + " cells, the grid " +
                 std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " x " + std::to_string(grid.nz) +
                 " needs " + std::to_string(n));
   }
-  // Work on a copy padded by one cell on every side, so the passes need no bounds checks; the
-  // padding holds the largest value, as if free space went on beyond the grid's faces.
+  // One octant at a time on a copy padded by one cell on every side (no bounds checks); the
+  // padding holds the cap, as if free space went on beyond the grid's faces.
   const int px = grid.nx + 2, py = grid.ny + 2, pz = grid.nz + 2;
   const std::ptrdiff_t sy = px, sz = static_cast<std::ptrdiff_t>(px) * py;
-  std::vector<std::uint8_t> d(static_cast<std::size_t>(px) * py * pz, kMaxFreeRadius);
-  for (int k = 0; k < grid.nz; ++k)
-    for (int j = 0; j < grid.ny; ++j)
-      for (int i = 0; i < grid.nx; ++i) {
-        d[static_cast<std::size_t>((i + 1) + sy * (j + 1) + sz * (k + 1))] =
-            grid.cls[grid.index(i, j, k)] == VoxelClass::kFree ? kMaxFreeRadius : 0;
+  std::vector<std::uint8_t> side(static_cast<std::size_t>(px) * py * pz);
+  grid.free_cube.assign(8 * n, 0);
+  for (int octant = 0; octant < 8; ++octant) {
+    const int dx = (octant & 1) ? -1 : 1, dy = (octant & 2) ? -1 : 1, dz = (octant & 4) ? -1 : 1;
+    std::ptrdiff_t ahead[7];
+    int m = 0;
+    for (int e = 1; e < 8; ++e) ahead[m++] = ((e & 1) ? dx : 0) + sy * ((e & 2) ? dy : 0) + sz * ((e & 4) ? dz : 0);
+    std::fill(side.begin(), side.end(), static_cast<std::uint8_t>(kMaxFreeCube));
+    // Visit cells so that the 7 neighbours ahead come first: from the far corner of the octant.
+    for (int kk = 0; kk < grid.nz; ++kk) {
+      const int k = dz > 0 ? grid.nz - 1 - kk : kk;
+      for (int jj = 0; jj < grid.ny; ++jj) {
+        const int j = dy > 0 ? grid.ny - 1 - jj : jj;
+        for (int ii = 0; ii < grid.nx; ++ii) {
+          const int i = dx > 0 ? grid.nx - 1 - ii : ii;
+          const std::size_t c = static_cast<std::size_t>((i + 1) + sy * (j + 1) + sz * (k + 1));
+          std::uint8_t v = 0;
+          if (grid.cls[grid.index(i, j, k)] == VoxelClass::kFree) {
+            int best = kMaxFreeCube;
+            for (const std::ptrdiff_t off : ahead) best = std::min<int>(best, side[static_cast<std::size_t>(c + off)]);
+            v = static_cast<std::uint8_t>(std::min(best + 1, kMaxFreeCube));
+          }
+          side[c] = v;
+          grid.free_cube[8 * grid.index(i, j, k) + static_cast<std::size_t>(octant)] = v;
+        }
       }
-  // The 13 neighbours that precede a cell in raster order (z, then y, then x slowest to fastest);
-  // the backward pass uses their negatives. Two passes give the exact chessboard distance.
-  std::ptrdiff_t before[13];
-  int m = 0;
-  for (int dk = -1; dk <= 0; ++dk)
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
-        const std::ptrdiff_t off = di + sy * dj + sz * dk;
-        if (off < 0) before[m++] = off;
-      }
-  const auto relax = [&](std::size_t c, int sign) {
-    if (d[c] == 0) return;
-    int best = d[c];
-    for (const std::ptrdiff_t off : before) best = std::min(best, d[static_cast<std::size_t>(c + sign * off)] + 1);
-    d[c] = static_cast<std::uint8_t>(best);
-  };
-  for (int k = 1; k <= grid.nz; ++k)
-    for (int j = 1; j <= grid.ny; ++j)
-      for (int i = 1; i <= grid.nx; ++i) relax(static_cast<std::size_t>(i + sy * j + sz * k), 1);
-  for (int k = grid.nz; k >= 1; --k)
-    for (int j = grid.ny; j >= 1; --j)
-      for (int i = grid.nx; i >= 1; --i) relax(static_cast<std::size_t>(i + sy * j + sz * k), -1);
-  grid.free_radius.resize(n);
-  for (int k = 0; k < grid.nz; ++k)
-    for (int j = 0; j < grid.ny; ++j)
-      for (int i = 0; i < grid.nx; ++i) {
-        grid.free_radius[grid.index(i, j, k)] = d[static_cast<std::size_t>((i + 1) + sy * (j + 1) + sz * (k + 1))];
-      }
+    }
+  }
 }
 
 }  // namespace vantage::map

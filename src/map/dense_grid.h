@@ -33,13 +33,14 @@ struct DenseGrid {
   std::vector<std::uint8_t> flags;  ///< CellFlag bits per cell
   std::vector<float> probability;   ///< occupancy probability per cell
   std::vector<float> entropy;       ///< H(p) = -p ln p - (1-p) ln(1-p) per cell, nats
-  /// Optional (empty: none). Per cell, the Chebyshev distance in cells from the cell to the nearest
-  /// cell of the grid that is not free, capped at kMaxFreeRadius: 0 for a cell that is not free, 1
-  /// for a free cell beside one (26-neighbourhood). Every grid cell within distance
-  /// free_radius - 1 of a cell is free, so unique-cell traces skip through such cubes
-  /// (metrics::trace). Built by buildFreeRadius(); it describes `cls` when it was built, so
-  /// rebuild it after changing `cls`.
-  std::vector<std::uint8_t> free_radius;
+  /// Optional (empty: none). Eight values per cell, free_cube[8 * cell + octant], octant =
+  /// (x decreasing) | (y decreasing) << 1 | (z decreasing) << 2: the side, in cells, of the largest
+  /// cube of free cells that has this cell as its corner and extends into that octant (cells
+  /// beyond the grid's faces count as free), capped at kMaxFreeCube; 0 for a cell that is not
+  /// free. A ray heading into that octant passes only free cells until it has moved side - 1
+  /// cells along some axis, so unique-cell traces jump that far (metrics::trace). Built by
+  /// buildFreeCubes(); it describes `cls` when it was built, so rebuild it after changing `cls`.
+  std::vector<std::uint8_t> free_cube;
 
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
@@ -63,11 +64,12 @@ struct DenseGrid {
   }
 };
 
-/// Largest value stored in DenseGrid::free_radius.
-inline constexpr int kMaxFreeRadius = 255;
+/// Largest value stored in DenseGrid::free_cube.
+inline constexpr int kMaxFreeCube = 255;
 
-/// Fills grid.free_radius from grid.cls (exact Chebyshev distances, two raster passes over the
-/// 26-neighbourhood). Throws vantage::Error when cls does not hold nx * ny * nz cells.
-void buildFreeRadius(DenseGrid& grid);
+/// Fills grid.free_cube from grid.cls: per octant one raster pass from the far corner, with
+/// side(c) = 1 + min(side of the 7 neighbours c + e, e in the octant's {0, 1}^3 \ {0}) for a free
+/// cell (exact). Throws vantage::Error when cls does not hold nx * ny * nz cells.
+void buildFreeCubes(DenseGrid& grid);
 
 }  // namespace vantage::map

@@ -421,7 +421,7 @@ DenseGrid PartialModel::snapshot() const {
             q[-sy] == VoxelClass::kFree || q[sz] == VoxelClass::kFree || q[-sz] == VoxelClass::kFree)
           g.flags[c] |= kFlagVisibleUnknown;
       }
-  buildFreeRadius(g);
+  buildFreeCubes(g);
   return g;
 }
 

@@ -121,9 +121,9 @@ constexpr std::int64_t kFieldMask = (std::int64_t{1} << kFieldBits) - 1;
 constexpr std::int64_t kGuards =
     (kFieldFull + 1) | ((kFieldFull + 1) << kFieldBits) | ((kFieldFull + 1) << (2 * kFieldBits));
 
-// Free space is skipped only through cubes at least this many cells from the cube's centre to its
-// faces: a shorter skip costs more than the steps it saves.
-constexpr int kMinSkipCells = 2;
+// Free space is skipped only where the cube ahead lets the ray move at least this many cells along
+// each axis: a shorter skip costs more than the steps it saves.
+constexpr int kMinSkipCells = 3;
 
 // The number of crossings t + m dt (m = 0, 1, ...) before `limit`, exactly (fixed point): the
 // floating-point estimate is within one of it (the corrections rarely run).
@@ -137,10 +137,11 @@ inline std::int64_t crossingsBefore(std::int64_t t, std::int64_t dt, double inv_
 }
 
 // The fast walk; kPerRay adds the per-ray sums (SIG, occlusion aware, unobserved voxel).
-// kSkip (unique-cell walks on a grid with free_radius): through a free cell whose cube of free
-// cells reaches kMinSkipCells or more, the walk jumps to the last cell it would visit inside the
-// cube, with the state stepping would have reached (fixed-point crossings are exact sums), so
-// every non-free cell is visited as without skipping; the skipped cells are free.
+// kSkip (unique-cell walks on a grid with free_cube): from a free cell whose cube of free cells
+// ahead of the ray (map::DenseGrid::free_cube) lets it move kMinSkipCells or more cells along
+// every axis, the walk jumps to the last cell it would visit inside the cube, with the state
+// stepping would have reached (fixed-point crossings are exact sums), so every non-free cell is
+// visited as without skipping; the skipped cells are free.
 template <bool kPerRay, bool kSkip>
 ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                     TraceScratch& scratch) {
@@ -157,7 +158,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const std::uint8_t* flags = grid.flags.data();
   const float* prob = grid.probability.data();
   const float* ent = grid.entropy.data();
-  const std::uint8_t* radius = kSkip ? grid.free_radius.data() : nullptr;
+  const std::uint8_t* cubes = kSkip ? grid.free_cube.data() : nullptr;
 
   const Eigen::Matrix3d rot = sensor_pose.linear();
   const Vec3 origin = sensor_pose.translation();
@@ -248,6 +249,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         w.packed |= (kFieldFull - left) << (kFieldBits * a);
       }
       w.cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
+      w.octant = (w.dcell[0] < 0 ? 1 : 0) | (w.dcell[1] < 0 ? 2 : 0) | (w.dcell[2] < 0 ? 4 : 0);
     }
     static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
     for (int r = 0; r < walks; ++r) {
@@ -317,7 +319,8 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         if constexpr (kPerRay) visibility *= 1.0 - prob[ci];
         if (t_cur >= range_fixed) break;
         if constexpr (kSkip) {
-          const int r = radius[ci] - 1;  // every grid cell within r of this one is free
+          // Every grid cell within r cells ahead of this one along each axis is free.
+          const int r = cubes[8 * ci + static_cast<std::size_t>(w.octant)] - 1;
           if (r >= kMinSkipCells) {
             // Process at once every crossing before the ray leaves the cube, reaches max_range or
             // would leave the grid (then the next visit is the last cell inside).
@@ -388,7 +391,7 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
     return tracePlain(grid, sensor_pose, rays, max_range, scratch);
   }
   if (fields == TraceFields::kAll) return traceFast<true, false>(grid, sensor_pose, rays, max_range, scratch);
-  if (grid.free_radius.size() == grid.size()) return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
+  if (grid.free_cube.size() == 8 * grid.size()) return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
   return traceFast<false, false>(grid, sensor_pose, rays, max_range, scratch);
 }
 

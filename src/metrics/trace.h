@@ -47,7 +47,7 @@ struct ViewStats {
   std::int64_t rays = 0;      ///< rays cast (including those that miss the grid)
   std::int64_t rays_in_grid = 0;  ///< rays that touch at least one cell
   std::int64_t steps = 0;     ///< cell visits over all rays (the sum of |M_r|)
-  /// Cells the walk looked at: `steps` less the free cells skipped (see map::DenseGrid::free_radius).
+  /// Cells the walk looked at: `steps` less the free cells skipped (see map::DenseGrid::free_cube).
   std::int64_t visits = 0;
   /// Sensor rays each traced ray stands for (full count / traced count; 1 with full rays).
   /// Per-ray sums (SIG, RSV, occlusion aware, unobserved voxel) are scaled by it in the metrics,
@@ -64,6 +64,7 @@ struct RayStart {
   std::int64_t dcell[3];  ///< flat index step per axis (0 for an axis that never steps)
   std::int64_t packed;    ///< packed steps-left counters
   double inv_dt[3];       ///< 1 / dt (free-space skipping)
+  int octant;             ///< the direction's octant, as map::DenseGrid::free_cube indexes it
 };
 }  // namespace detail
 
@@ -88,7 +89,7 @@ struct TraceScratch {
 /// What a trace gathers. Every trace counts fig, vuv, occupied, unknown, rsv, rays and steps; the
 /// per-ray sums along the rays (sig, occlusion_aware, unobserved_voxel) and `touched` only with
 /// kAll. With kUniqueCells they stay 0 and the walk is cheaper: it only needs the cells that are
-/// not free, so on a grid with free_radius it jumps through cubes of free cells.
+/// not free, so on a grid with free_cube it jumps through cubes of free cells.
 enum class TraceFields : std::uint8_t { kAll, kUniqueCells };
 
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,

@@ -220,7 +220,7 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     // The walk without per-ray sums visits the same cells: every unique-cell field equal.
     const ViewStats u = trace(g, pose, set, max_range, a, TraceFields::kUniqueCells);
     expectSameUniqueCellFields(u, p, view);
-    EXPECT_EQ(u.visits, u.steps) << view;  // no free_radius: nothing skipped
+    EXPECT_EQ(u.visits, u.steps) << view;  // no free_cube: nothing skipped
     EXPECT_EQ(f.fig, p.fig) << view;
     EXPECT_EQ(f.sig, p.sig) << view;
     EXPECT_EQ(f.occlusion_aware, p.occlusion_aware) << view;
@@ -243,7 +243,7 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
 }
 
 // A grid that is mostly free space with a few blobs of occupied and unknown cells, as the partial
-// model is around an object: the unique-cell walk with free_radius jumps through free cubes and
+// model is around an object: the unique-cell walk with free_cube jumps through free cubes and
 // must still give exactly the plain walk's unique-cell fields and |M_r| counts.
 TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
   Rng rng(777);
@@ -265,7 +265,7 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
       }
   testing::finalize(g, true);
   map::DenseGrid skipping = g;
-  map::buildFreeRadius(skipping);
+  map::buildFreeCubes(skipping);
   const ViewRays rays(smallSensor());
   TraceScratch a, b;
   const Vec3 centre = g.bounds().center();
