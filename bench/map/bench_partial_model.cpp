@@ -89,6 +89,20 @@ void BM_Snapshot(benchmark::State& state) {
 }
 BENCHMARK(BM_Snapshot)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// The free-space cubes the snapshot builds (part of BM_Snapshot), alone.
+void BM_FreeCubes(benchmark::State& state) {
+  const Scan scan = sphereScan();
+  map::PartialModel model(MapConfig{}, {kTable});
+  model.integrate(scan.origin, scan.endpoints, scan.hit);
+  map::DenseGrid g = model.snapshot();
+  for (auto _ : state) {
+    map::buildFreeCubes(g);
+    benchmark::DoNotOptimize(g.free_cube.data());
+  }
+  state.counters["cells"] = static_cast<double>(g.size());
+}
+BENCHMARK(BM_FreeCubes)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
 }  // namespace
 
 BENCHMARK_MAIN();

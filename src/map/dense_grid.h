@@ -33,7 +33,7 @@ struct DenseGrid {
   std::vector<std::uint8_t> flags;  ///< CellFlag bits per cell
   std::vector<float> probability;   ///< occupancy probability per cell
   std::vector<float> entropy;       ///< H(p) = -p ln p - (1-p) ln(1-p) per cell, nats
-  /// Optional (empty: none). Eight values per cell, free_cube[8 * cell + octant], octant =
+  /// Optional (empty: none). Eight values per cell, free_cube[octant * size() + cell], octant =
   /// (x decreasing) | (y decreasing) << 1 | (z decreasing) << 2: the side, in cells, of the largest
   /// cube of free cells that has this cell as its corner and extends into that octant (cells
   /// beyond the grid's faces count as free), capped at kMaxFreeCube; 0 for a cell that is not

@@ -221,11 +221,11 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         int step;
         if (d[a] > 0.0) {
           step = 1;
-          t_max = (ca + 1 - p[a]) / d[a];
-          t_delta = invs[a];  // 1 / d, as walkRay computes it
+          t_max = (ca + 1 - p[a]) * invs[a];  // as walkRay computes them
+          t_delta = invs[a];
         } else if (d[a] < 0.0) {
           step = -1;
-          t_max = (ca - p[a]) / d[a];
+          t_max = (ca - p[a]) * invs[a];
           t_delta = -invs[a];
         } else {
           // Never selected: larger than every finite crossing (finite, so 0 * it is 0 below).
@@ -239,7 +239,8 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         // below 2^61 so sums never overflow; an axis that far away is never chosen.
         w.t[a] = fixed(t_max);
         w.dt[a] = fixed(t_delta);
-        if constexpr (kSkip) w.inv_dt[a] = 1.0 / static_cast<double>(w.dt[a]);
+        // 1 / dt for the skip's crossing counts: an estimate is enough (they are corrected).
+        if constexpr (kSkip) w.inv_dt[a] = std::abs(d[a]) * (1.0 / kFixedScale);
         // Steps left along this axis before the ray would leave the grid, packed into one word:
         // field a (kFieldBits wide) starts at kFieldFull - left and the chosen axis's field is
         // incremented per step; the ray leaves the grid when a field reaches kFieldFull + 1, i.e.
@@ -263,6 +264,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       std::int64_t cell = w.cell;
       std::int64_t packed = w.packed;
       const std::int64_t packed_start = w.packed;
+      [[maybe_unused]] const std::uint8_t* cube = kSkip ? cubes + static_cast<std::size_t>(w.octant) * grid.size() : nullptr;
       double visibility = 1.0;
       for (;;) {
         const bool x_lt_y = tx < ty;
@@ -320,7 +322,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         if (t_cur >= range_fixed) break;
         if constexpr (kSkip) {
           // Every grid cell within r cells ahead of this one along each axis is free.
-          const int r = cubes[8 * ci + static_cast<std::size_t>(w.octant)] - 1;
+          const int r = cube[ci] - 1;
           if (r >= kMinSkipCells) {
             // Process at once every crossing before the ray leaves the cube, reaches max_range or
             // would leave the grid (then the next visit is the last cell inside).

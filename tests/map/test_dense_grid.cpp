@@ -38,7 +38,7 @@ int bruteForce(const DenseGrid& g, int i, int j, int k, int octant) {
 }
 
 int side(const DenseGrid& g, int i, int j, int k, int octant) {
-  return g.free_cube[8 * g.index(i, j, k) + static_cast<std::size_t>(octant)];
+  return g.free_cube[static_cast<std::size_t>(octant) * g.size() + g.index(i, j, k)];
 }
 
 TEST(FreeCubes, OneOccupiedCellBoundsTheCubesThatReachIt) {

@@ -46,13 +46,14 @@ inline WalkResult walkRay(const map::DenseGrid& grid, const Vec3& origin, const 
   }
   // Slab clip of [0, max_range] against the grid box.
   double t0 = 0.0, t1 = max_range;
+  double inv[3] = {0.0, 0.0, 0.0};
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0.0) {
       if (p[a] < 0.0 || p[a] >= n[a]) return {};
       continue;
     }
-    const double inv = 1.0 / d[a];
-    double ta = -p[a] * inv, tb = (n[a] - p[a]) * inv;
+    inv[a] = 1.0 / d[a];
+    double ta = -p[a] * inv[a], tb = (n[a] - p[a]) * inv[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -66,14 +67,15 @@ inline WalkResult walkRay(const map::DenseGrid& grid, const Vec3& origin, const 
     int ca = static_cast<int>(std::floor(p[a] + t0 * d[a]));
     ca = std::min(std::max(ca, 0), n[a] - 1);
     c[a] = ca;
+    // Crossings by multiplying with 1 / d (one division per axis per ray).
     if (d[a] > 0.0) {
       step[a] = 1;
-      t_max[a] = (ca + 1 - p[a]) / d[a];
-      t_delta[a] = 1.0 / d[a];
+      t_max[a] = (ca + 1 - p[a]) * inv[a];
+      t_delta[a] = inv[a];
     } else if (d[a] < 0.0) {
       step[a] = -1;
-      t_max[a] = (ca - p[a]) / d[a];
-      t_delta[a] = -1.0 / d[a];
+      t_max[a] = (ca - p[a]) * inv[a];
+      t_delta[a] = -inv[a];
     } else {
       step[a] = 0;
       t_max[a] = kInf;
