@@ -63,6 +63,8 @@ struct VertexQuery {
 
 /// Scores vertices with the utility g(x) (paper, equation 1). Scores must not depend on the
 /// order or grouping of the queries, so planners may batch them and evaluate in parallel.
+/// Planners may call evaluate() and screen() from a thread other than their caller's while they
+/// go on growing the tree (calls to one evaluator never overlap each other).
 class VertexEvaluator {
  public:
   virtual ~VertexEvaluator() = default;

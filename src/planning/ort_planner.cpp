@@ -48,6 +48,8 @@ class OrtPlanner final : public Planner {
     std::vector<double> x_rand(dim), x_near(dim), x_new(dim);
     std::vector<int> pending;
     pending.reserve(request.batch_size);
+    // Batches are scored in the background while the tree grows on.
+    detail::BackgroundEvaluation background;
     long long failed_in_row = 0;
     // Line 2: K counts vertices added (the tree size), bounded also by failures and time.
     while (st.vertices_added < request.vertices && failed_in_row < max_failed && !deadline.reached()) {
@@ -93,10 +95,11 @@ class OrtPlanner final : public Planner {
       // Line 5: g(x_new), batched.
       pending.push_back(v);
       if (static_cast<int>(pending.size()) >= request.batch_size) {
-        detail::evaluatePending(context, evaluator, request, path_length, pending, result);
+        background.start(context, evaluator, request, path_length, pending, result);
       }
     }
-    detail::evaluatePending(context, evaluator, request, path_length, pending, result);
+    background.start(context, evaluator, request, path_length, pending, result);
+    background.finish(result);
     // Two-stage scoring: the most promising screened vertices are scored in full.
     detail::refineCandidates(context, evaluator, request, path_length, 1, result);
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include <tbb/task_group.h>
+
 #include "core/error.h"
 #include "planning/detail/plan_common.h"
 
@@ -150,26 +152,66 @@ bool screening(const VertexEvaluator& evaluator, const PlanRequest& request) {
   return request.screen && evaluator.screens();
 }
 
-void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result) {
-  if (pending.empty()) return;
-  const auto t0 = Clock::now();
-  const std::vector<VertexQuery> queries = makeQueries(context, path_length, pending, result);
-  std::vector<double> scores(pending.size(), 0.0);
-  const bool screen = screening(evaluator, request);
-  if (screen) {
-    evaluator.screen(queries, scores);
-    storeScores(pending, scores, 0, "screen()", result);
-    result.stats.screened += static_cast<long long>(pending.size());
-  } else {
-    evaluator.evaluate(queries, scores);
-    storeScores(pending, scores, 1, "evaluate()", result);
-    result.stats.evaluated += static_cast<long long>(pending.size());
+struct BackgroundEvaluation::Batch {
+  tbb::task_group group;
+  bool running = false;
+  bool screen = false;
+  std::vector<int> vertices;
+  std::vector<double> states;  // copies: the tree's arrays grow meanwhile
+  std::vector<VertexQuery> queries;
+  std::vector<double> scores;
+  double seconds = 0.0;
+};
+
+BackgroundEvaluation::BackgroundEvaluation() : batch_(std::make_unique<Batch>()) {}
+
+BackgroundEvaluation::~BackgroundEvaluation() {
+  if (batch_->running) {
+    try {
+      batch_->group.wait();
+    } catch (...) {  // the planner is unwinding from another error already
+    }
   }
+}
+
+void BackgroundEvaluation::start(const PlanningContext& context, const VertexEvaluator& evaluator,
+                                 const PlanRequest& request, const std::vector<double>& path_length,
+                                 std::vector<int>& pending, PlanResult& result) {
+  finish(result);
+  if (pending.empty()) return;
+  Batch& b = *batch_;
+  const std::size_t dim = static_cast<std::size_t>(context.dimension());
+  b.vertices.swap(pending);
   pending.clear();
-  const double dt = secondsBetween(t0, Clock::now());
-  result.stats.seconds_evaluation += dt;
-  if (screen) result.stats.seconds_screening += dt;
+  b.states.resize(b.vertices.size() * dim);
+  for (std::size_t i = 0; i < b.vertices.size(); ++i) {
+    std::copy_n(result.state(b.vertices[i]), dim, b.states.data() + i * dim);
+  }
+  b.queries = makeQueries(context, path_length, b.vertices, result);
+  for (std::size_t i = 0; i < b.queries.size(); ++i) b.queries[i].state = b.states.data() + i * dim;
+  b.scores.assign(b.vertices.size(), 0.0);
+  b.screen = screening(evaluator, request);
+  b.running = true;
+  b.group.run([&b, &evaluator] {
+    const auto t0 = Clock::now();
+    if (b.screen) {
+      evaluator.screen(b.queries, b.scores);
+    } else {
+      evaluator.evaluate(b.queries, b.scores);
+    }
+    b.seconds = secondsBetween(t0, Clock::now());
+  });
+}
+
+void BackgroundEvaluation::finish(PlanResult& result) {
+  Batch& b = *batch_;
+  if (!b.running) return;
+  b.running = false;
+  b.group.wait();
+  storeScores(b.vertices, b.scores, b.screen ? 0 : 1, b.screen ? "screen()" : "evaluate()", result);
+  (b.screen ? result.stats.screened : result.stats.evaluated) += static_cast<long long>(b.vertices.size());
+  result.stats.seconds_evaluation += b.seconds;
+  if (b.screen) result.stats.seconds_screening += b.seconds;
 }
 
 std::vector<int> screenCandidates(const PlanRequest& request, int min_count, const PlanResult& result) {

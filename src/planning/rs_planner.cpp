@@ -166,6 +166,8 @@ class RsPlanner final : public Planner {
     Rng rng(request.seed);
     std::vector<double> x(dim);
     std::vector<int> pending;
+    // Batches are scored in the background while the samples are drawn on.
+    detail::BackgroundEvaluation background;
     for (int k = 0; k < request.vertices && !deadline.reached(); ++k) {
       ++st.attempts;
       auto t0 = Clock::now();
@@ -183,10 +185,11 @@ class RsPlanner final : public Planner {
       ++st.vertices_added;
       pending.push_back(v);
       if (static_cast<int>(pending.size()) >= request.batch_size) {
-        detail::evaluatePending(context, evaluator, request, path_length, pending, result);
+        background.start(context, evaluator, request, path_length, pending, result);
       }
     }
-    detail::evaluatePending(context, evaluator, request, path_length, pending, result);
+    background.start(context, evaluator, request, path_length, pending, result);
+    background.finish(result);
 
     if (st.vertices_added == 0) {
       result.status = PlanStatus::kNoValidState;

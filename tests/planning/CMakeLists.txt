@@ -1,3 +1,3 @@
 vantage_test(test_planning
   SOURCES test_nearest_neighbors.cpp test_planners.cpp
-  DEPS vantage::planning)
+  DEPS vantage::planning TBB::tbb)

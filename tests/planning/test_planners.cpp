@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <string>
+#include <thread>
+
+#include <tbb/global_control.h>
 
 #include "core/config.h"
 #include "core/error.h"
@@ -197,6 +202,73 @@ TEST(Ort, SameSeedSameTreeAnyBatchSize) {
   req.seed = 6;
   const PlanResult c = makeOrtPlanner()->plan(ctx, e64, req);
   EXPECT_NE(a.states, c.states);
+}
+
+// Batches are scored in the background while the tree grows: an evaluator that takes long (so
+// growth runs far ahead), a single thread (so every batch runs at finish()), and the plain run
+// all give the same tree and scores, and every vertex is scored exactly once.
+class SlowEvaluator : public VertexEvaluator {
+ public:
+  void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    for (std::size_t i = 0; i < queries.size(); ++i) scores[i] = towardCorner(queries[i].state);
+    calls.fetch_add(1);
+    scored.fetch_add(static_cast<long long>(queries.size()));
+  }
+  mutable std::atomic<int> calls{0};
+  mutable std::atomic<long long> scored{0};
+};
+
+TEST(Ort, BackgroundScoringSameResultWhateverTheTiming) {
+  const PointRobot2D ctx = mazeWorld();
+  PlanRequest req = request2D(700, 5);
+  req.batch_size = 16;
+  const FunctionEvaluator fast(towardCorner);
+  const PlanResult a = makeOrtPlanner()->plan(ctx, fast, req);
+  const SlowEvaluator slow;
+  const PlanResult b = makeOrtPlanner()->plan(ctx, slow, req);
+  PlanResult c;
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    c = makeOrtPlanner()->plan(ctx, fast, req);
+  }
+  for (const PlanResult* r : {&b, static_cast<const PlanResult*>(&c)}) {
+    EXPECT_EQ(a.states, r->states);
+    EXPECT_EQ(a.parent, r->parent);
+    EXPECT_EQ(a.score, r->score);
+    EXPECT_EQ(a.best, r->best);
+    EXPECT_EQ(a.stats.evaluated, r->stats.evaluated);
+  }
+  EXPECT_EQ(slow.calls.load(), 44);  // 43 x 16 + 12
+  EXPECT_EQ(slow.scored.load(), 700);
+  EXPECT_EQ(b.stats.evaluated, 700);
+  for (int v = 1; v < b.vertexCount(); ++v) ASSERT_EQ(b.score[v], towardCorner(b.state(v))) << v;
+}
+
+// An evaluator that fails in the middle of a plan: the planner rethrows its error (the batch
+// scored in the background does not get lost or crash the process).
+class FailingEvaluator : public VertexEvaluator {
+ public:
+  void evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const override {
+    if (calls.fetch_add(1) == 3) throw Error("evaluator failed on its fourth batch");
+    for (std::size_t i = 0; i < queries.size(); ++i) scores[i] = 1.0;
+  }
+  mutable std::atomic<int> calls{0};
+};
+
+TEST(Ort, EvaluatorErrorInBackgroundReachesTheCaller) {
+  const PointRobot2D ctx = mazeWorld();
+  PlanRequest req = request2D(300, 2);
+  req.batch_size = 16;
+  const FailingEvaluator failing;
+  try {
+    (void)makeOrtPlanner()->plan(ctx, failing, req);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fourth batch"), std::string::npos) << e.what();
+  }
+  EXPECT_GE(failing.calls.load(), 4);
+  EXPECT_LE(failing.calls.load(), 5);  // the batch after the failing one at most
 }
 
 // The candidates a screening plan must score in full, worked out from the estimates alone:

@@ -3,6 +3,7 @@
 /// Internals shared by the planners: request checks, batched evaluation, best selection, paths.
 
 #include <chrono>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -26,11 +27,30 @@ int addVertex(PlanResult& result, const double* state, int parent);
 /// Whether `request` scores in two stages with this evaluator (request.screen and screens()).
 bool screening(const VertexEvaluator& evaluator, const PlanRequest& request);
 
-/// Scores the vertices `pending` (whose tree path lengths are `path_length[v]`) with one
-/// screen() call when screening, else one evaluate() call; fills score, exact and
-/// sensor_position, and clears `pending`.
-void evaluatePending(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-                     const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result);
+/// Batched scoring in the background. start() scores the vertices `pending` (whose tree path
+/// lengths are `path_length[v]`) with one screen() call when screening, else one evaluate() call,
+/// on a worker thread while the caller grows the tree on; finish() waits and fills score and
+/// exact (on the caller's thread). One batch at a time: start() finishes the previous batch
+/// first. The scores do not depend on the timing (growth never reads them). With one thread
+/// (tbb::global_control) the batch runs inside finish().
+class BackgroundEvaluation {
+ public:
+  BackgroundEvaluation();
+  ~BackgroundEvaluation();  // waits for a running batch (its result is dropped)
+  BackgroundEvaluation(const BackgroundEvaluation&) = delete;
+  BackgroundEvaluation& operator=(const BackgroundEvaluation&) = delete;
+
+  /// Starts scoring `pending` (then cleared); fills sensor_position now.
+  void start(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+             const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result);
+  /// Waits for the running batch, if any, and stores its scores, exact flags and stats; rethrows
+  /// what the evaluator threw.
+  void finish(PlanResult& result);
+
+ private:
+  struct Batch;
+  std::unique_ptr<Batch> batch_;
+};
 
 /// The screened vertices to score in full (PlanRequest::screen_*; at least `min_count` when
 /// that many have positive estimates), highest estimate first, ties to the earliest vertex.
