@@ -89,6 +89,7 @@ std::vector<Field> fields(Config& c) {
       {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp"}},
       {"utility", "distance_lambda", &c.utility.distance_lambda, 0.0, 1e6},
       {"utility", "full_rays", &c.utility.full_rays},
+      {"utility", "ray_spacing", &c.utility.ray_spacing, 0.0, 100.0, true},
       {"utility", "screen_spacing", &c.utility.screen_spacing, 0.0, 100.0},
       {"registration", "enabled", &c.registration.enabled},
       {"registration", "max_iterations", &c.registration.max_iterations, 1, 10000},

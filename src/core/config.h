@@ -122,8 +122,11 @@ struct UtilityConfig {
   std::string distance = "none";   ///< "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L)
   double distance_lambda = 1.0;
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
+  /// Largest spacing of neighbouring rays of the distance-adapted evaluation, in voxels at the
+  /// far side of W_box (metrics::ViewRays::forView).
+  double ray_spacing = 0.6;
   /// Ray spacing of the screening pass (PlannerConfig::screen), in voxels at the far side of
-  /// W_box (the distance-adapted evaluation keeps rays 0.75 voxels apart). 0: no screening.
+  /// W_box, as ray_spacing. 0: no screening.
   double screen_spacing = 2.0;
 };
 

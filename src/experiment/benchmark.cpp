@@ -173,7 +173,7 @@ struct Bench {
   AgreementCall check(const planning::PlanResult& r, const std::string& source) const {
     const int n = r.vertexCount();
     const auto metric = metrics::makeMetric(config.utility.metric);
-    const metrics::ViewRays rays(config.sensor);
+    const metrics::ViewRays rays(config.sensor, config.utility.ray_spacing);
     std::vector<double> path(static_cast<std::size_t>(n), 0.0);
     for (int v = 1; v < n; ++v)
       path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
@@ -384,7 +384,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
   }
 
   // Per-view timing on tree vertices that see the grid (a deterministic sample).
-  const metrics::ViewRays rays(b.config.sensor);
+  const metrics::ViewRays rays(b.config.sensor, b.config.utility.ray_spacing);
   const double max_range = b.config.map.max_range;
   std::vector<Pose> views;
   {

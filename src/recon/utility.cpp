@@ -61,7 +61,7 @@ void scoreAll(std::span<const VertexQuery> queries, std::span<double> out, const
 UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, const SensorConfig& sensor,
                                    const UtilityConfig& utility, double max_range)
     : grid_(std::move(grid)),
-      rays_(sensor),
+      rays_(sensor, utility.ray_spacing),
       config_(utility),
       max_range_(max_range),
       metric_(metrics::makeMetric(utility.metric)) {

@@ -115,6 +115,43 @@ TEST(Utility, ScreeningOffWithFullRaysOrZeroSpacing) {
   EXPECT_DOUBLE_EQ(estimate, 0.0);
 }
 
+TEST(Utility, RaySpacingSetsTheDistanceAdaptedRays) {
+  // Without screening, evaluate() traces the distance-adapted rays: with ray_spacing far below
+  // the sensor's own spacing they are every ray (the score equals full_rays'); with a huge one the
+  // sparsest subset misses unknown cells the dense rays see.
+  SensorConfig s;
+  s.width = 64;
+  s.height = 48;
+  UtilityConfig u;
+  u.min_overlap = 0.3;  // away from 0, so an adaptive trace that sees no occupied cell is not re-traced
+  u.screen_spacing = 0.0;
+  // The hand grid with every free cell unknown: each ray adds the unknown cells it crosses.
+  auto g = std::make_shared<DenseGrid>(*handGrid());
+  for (std::size_t c = 0; c < g->size(); ++c) {
+    if (g->cls[c] != VoxelClass::kFree) continue;
+    g->cls[c] = VoxelClass::kUnknown;
+    g->probability[c] = 0.5f;
+    g->entropy[c] = static_cast<float>(h(0.5));
+  }
+  const std::shared_ptr<const DenseGrid> grid = g;
+  // 1.2 m before the grid: the sparsest subset's rays lie ~0.3 m apart there.
+  const VertexQuery q{nullptr, poseFromXyzRpy(-1.2, 0.15, 0.15, 0, 0, 0), 0.0};
+  const auto score = [&](const UtilityConfig& c) {
+    double v = -1;
+    UtilityEvaluator(grid, s, c, 1.8).evaluate(std::span(&q, 1), std::span(&v, 1));
+    return v;
+  };
+  UtilityConfig full = u;
+  full.full_rays = true;
+  u.ray_spacing = 1e-3;
+  const double dense = score(u);
+  EXPECT_EQ(dense, score(full));
+  u.ray_spacing = 100.0;
+  const double sparse = score(u);
+  EXPECT_GT(dense, 0.0);
+  EXPECT_LT(sparse, dense);
+}
+
 TEST(Utility, ScreeningUsesSparserRays) {
   // The screening pass keeps rays 2 voxels apart instead of 0.75: at the same distance its
   // stride is larger and it traces fewer rays (640 x 480 sensor, 1 cm voxels, 0.7 m).
