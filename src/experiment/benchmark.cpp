@@ -480,11 +480,16 @@ BenchReport runBenchmark(const BenchOptions& options) {
     for (int ib = 0; ib < nb; ++ib) {
       // Views spread evenly over the timed sample.
       const std::size_t i = static_cast<std::size_t>(ib) * views.size() / static_cast<std::size_t>(nb);
+      std::vector<double> f0;
+      double fig_oct = 0;
+      for (int round = 0; round < 3; ++round) {
+        Stopwatch w;
+        fig_oct = octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max,
+                             b.config.map.object_box);
+        f0.push_back(w.seconds());
+      }
+      tb.push_back(median(f0));
       Stopwatch w;
-      const double fig_oct =
-          octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max,
-                     b.config.map.object_box);
-      tb.push_back(w.seconds());
       std::vector<double> f1, f2;
       double fig_dense = 0;
       for (int round = 0; round < 5; ++round) {
@@ -501,7 +506,8 @@ BenchReport runBenchmark(const BenchOptions& options) {
       fig_sum += fig_dense;
     }
     rep.baseline_views = nb;
-    // Mean per view over the baseline views (each dense time is itself a median of 5 runs).
+    // Mean per view over the baseline views (each time itself a median: 3 runs of the baseline,
+    // 5 of the dense traces).
     const auto mean = [](const std::vector<double>& v) {
       return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
     };

@@ -125,14 +125,17 @@ constexpr std::int64_t kGuards =
 // each axis: a shorter skip costs more than the steps it saves.
 constexpr int kMinSkipCells = 3;
 
-// The number of crossings t + m dt (m = 0, 1, ...) before `limit`, exactly (fixed point): the
-// floating-point estimate is within one of it (the corrections rarely run).
+// The number of crossings t + m dt (m = 0, 1, ...) before `limit`, exactly (fixed point). The
+// floating-point ceiling is off by at most one (inv_dt is within 1e-10 of 1 / dt and a skip
+// counts at most 255 crossings), and one predictable correction makes it exact.
 inline std::int64_t crossingsBefore(std::int64_t t, std::int64_t dt, double inv_dt, std::int64_t limit) {
   const std::int64_t diff = limit - t;
-  if (diff <= 0) return 0;
-  auto m = static_cast<std::int64_t>(static_cast<double>(diff) * inv_dt);
-  while (t + m * dt < limit) ++m;
-  while (m > 0 && t + (m - 1) * dt >= limit) --m;
+  std::int64_t m = diff > 0 ? static_cast<std::int64_t>(static_cast<double>(diff) * inv_dt) + 1 : 0;
+  if (m > 0 && t + (m - 1) * dt >= limit) {
+    --m;
+  } else if (t + m * dt < limit) {
+    ++m;
+  }
   return m;
 }
 
