@@ -127,7 +127,7 @@ struct UtilityConfig {
   double ray_spacing = 0.6;
   /// Ray spacing of the screening pass (PlannerConfig::screen), in voxels at the far side of
   /// W_box, as ray_spacing. 0: no screening.
-  double screen_spacing = 2.0;
+  double screen_spacing = 1.25;
 };
 
 /// Scan-to-model registration (point-to-plane ICP).

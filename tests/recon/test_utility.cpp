@@ -153,7 +153,7 @@ TEST(Utility, RaySpacingSetsTheDistanceAdaptedRays) {
 }
 
 TEST(Utility, ScreeningUsesSparserRays) {
-  // The screening pass keeps rays 2 voxels apart instead of 0.75: at the same distance its
+  // A screening pass with rays 2 voxels apart instead of 0.75: at the same distance its
   // stride is larger and it traces fewer rays (640 x 480 sensor, 1 cm voxels, 0.7 m).
   const SensorConfig s;
   const metrics::ViewRays fine(s, 0.75), coarse(s, 2.0);
