@@ -1,5 +1,6 @@
 #include "planning/planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -218,7 +219,7 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
   std::vector<int> order;
   order.reserve(result.vertexCount());
   for (int v = 1; v < result.vertexCount(); ++v)
-    if (result.score[v] > 0.0) order.push_back(v);
+    if (result.score[v] > 0.0 && !result.exact[v]) order.push_back(v);
   // Highest estimate first, ties to the earliest vertex.
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
   if (order.empty()) return order;
@@ -231,17 +232,27 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
   return order;
 }
 
+constexpr int kMaxScreenRounds = 16;
+
 void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
                       const std::vector<double>& path_length, int min_count, PlanResult& result) {
   if (!screening(evaluator, request)) return;
   const auto t0 = Clock::now();
-  const std::vector<int> candidates = screenCandidates(request, min_count, result);
-  if (!candidates.empty()) {
+  // Round after round of candidates until one scores above 0 in full: screening is optimistic
+  // about the registration factor, so every candidate of a round may fail it while vertices with
+  // lower estimates pass (a plan must not report "no information" while they are left).
+  // At most kMaxScreenRounds rounds: a map with nothing left to see must not cost a full-ray
+  // evaluation of every vertex whose estimate is positive.
+  for (int round = 0; round < kMaxScreenRounds; ++round) {
+    const std::vector<int> candidates = screenCandidates(request, min_count, result);
+    if (candidates.empty()) break;
     const std::vector<VertexQuery> queries = makeQueries(context, path_length, candidates, result);
     std::vector<double> scores(candidates.size(), 0.0);
     evaluator.evaluate(queries, scores);
     storeScores(candidates, scores, 1, "evaluate()", result);
     result.stats.evaluated += static_cast<long long>(candidates.size());
+    ++result.stats.screen_rounds;
+    if (std::any_of(scores.begin(), scores.end(), [](double v) { return v > 0.0; })) break;
   }
   result.stats.seconds_evaluation += secondsBetween(t0, Clock::now());
 }

@@ -64,6 +64,9 @@ struct PlanStats {
   long long collisions_rejected = 0;  ///< edges (ORT/RRT) or samples (RS) found invalid
   long long evaluated = 0;            ///< vertices scored by VertexEvaluator::evaluate()
   long long screened = 0;             ///< vertices estimated by VertexEvaluator::screen()
+  /// Rounds of candidates scored in full (two-stage scoring): more than 1 when every candidate
+  /// of a round scored 0 and the next-best estimates were tried.
+  long long screen_rounds = 0;
   double seconds_total = 0.0;
   double seconds_sampling = 0.0;
   double seconds_nearest = 0.0;

@@ -289,6 +289,40 @@ std::vector<int> expectedCandidates(const PlanResult& res, const std::function<d
   return out;
 }
 
+// Screening is optimistic: when every candidate scores 0 in full (here the 30 best estimates lie
+// where the full score is 0), the planner tries the next-best estimates, round after round,
+// instead of reporting no information.
+TEST(Ort, ScreeningTriesFurtherCandidatesWhileAllScoreZero) {
+  const PointRobot2D ctx = mazeWorld();
+  PlanRequest req = request2D(600, 3);
+  req.screen_min = 10;
+  req.screen_max = 10;
+  req.screen_keep = 1.0;
+  const FunctionEvaluator probe(towardCorner);
+  const PlanResult tree = makeOrtPlanner()->plan(ctx, probe, req);  // the same tree, to set the cut
+  std::vector<double> estimates;
+  for (int v = 1; v < tree.vertexCount(); ++v) estimates.push_back(towardCorner(tree.state(v)));
+  std::sort(estimates.begin(), estimates.end(), std::greater<>());
+  const double cut = estimates[29];  // the 30 highest estimates score 0 in full
+  const auto full = [cut](const double* x) { return towardCorner(x) >= cut ? 0.0 : 1.0 + towardCorner(x); };
+  const ScreeningEvaluator eval(full, towardCorner);
+  const PlanResult res = makeOrtPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, res);
+  EXPECT_EQ(res.stats.screen_rounds, 4);  // rounds of 10: three with only zeros, the fourth finds one
+  EXPECT_EQ(res.stats.evaluated, 40);
+  // The best is the highest full score among the 40 scored, all below the cut.
+  EXPECT_LT(towardCorner(res.best_state.data()), cut);
+  EXPECT_EQ(res.best_score, full(res.best_state.data()));
+  EXPECT_GT(res.best_score, 1.0);
+  // With full scores that are all 0 the planner gives up after 16 rounds (not after scoring all
+  // 600 vertices in full).
+  const ScreeningEvaluator none([](const double*) { return 0.0; }, towardCorner);
+  const PlanResult empty = makeOrtPlanner()->plan(ctx, none, req);
+  EXPECT_EQ(empty.status, PlanStatus::kNoInformation);
+  EXPECT_EQ(empty.stats.screen_rounds, 16);
+  EXPECT_EQ(empty.stats.evaluated, 160);
+}
+
 TEST(Ort, ScreeningScoresTheCandidatesInFull) {
   const PointRobot2D ctx = mazeWorld();
   // The estimate is the score rounded down to whole units: right order, many ties.

@@ -54,10 +54,12 @@ class BackgroundEvaluation {
 
 /// The screened vertices to score in full (PlanRequest::screen_*; at least `min_count` when
 /// that many have positive estimates), highest estimate first, ties to the earliest vertex.
+/// Vertices already scored in full are not candidates again.
 std::vector<int> screenCandidates(const PlanRequest& request, int min_count, const PlanResult& result);
 
-/// When screening: scores screenCandidates() with one evaluate() call (marking them exact).
-/// Otherwise nothing to do.
+/// When screening: scores screenCandidates() with one evaluate() call (marking them exact), and
+/// again with the next candidates while every full score so far is 0 and positive estimates
+/// are left, for at most 16 rounds. Otherwise nothing to do.
 void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
                       const std::vector<double>& path_length, int min_count, PlanResult& result);
 
