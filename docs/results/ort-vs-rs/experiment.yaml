@@ -63,7 +63,8 @@ base:
     distance: none
     distance_lambda: 1
     full_rays: false
-    screen_spacing: 2
+    ray_spacing: 0.59999999999999998
+    screen_spacing: 1.25
   registration:
     enabled: true
     max_iterations: 30
