@@ -121,6 +121,11 @@ constexpr std::int64_t kFieldMask = (std::int64_t{1} << kFieldBits) - 1;
 constexpr std::int64_t kGuards =
     (kFieldFull + 1) | ((kFieldFull + 1) << kFieldBits) | ((kFieldFull + 1) << (2 * kFieldBits));
 
+// Field `axis` of the packed counters.
+inline std::int64_t packedField(std::int64_t packed, int axis) {
+  return (packed >> (kFieldBits * axis)) & kFieldMask;
+}
+
 // Free space is skipped only where the cube ahead lets the ray move at least this many cells along
 // each axis: a shorter skip costs more than the steps it saves.
 constexpr int kMinSkipCells = 3;
@@ -269,6 +274,15 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       const std::int64_t packed_start = w.packed;
       [[maybe_unused]] const std::uint8_t* cube = kSkip ? cubes + static_cast<std::size_t>(w.octant) * grid.size() : nullptr;
       double visibility = 1.0;
+      // The ray stops at its first occupied cell; RSV counts the stop when the next cell along the
+      // ray lies inside the grid and is unknown.
+      const auto stopAtOccupied = [&](bool fresh, int axis) {
+        occupied += fresh;
+        if (((packed + inc[axis]) & kGuards) == 0 &&
+            cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
+          ++rsv;
+        }
+      };
       for (;;) {
         const bool x_lt_y = tx < ty;
         const std::int64_t txy = x_lt_y ? tx : ty;  // walkRay's tie rule: y before x, z before both
@@ -294,11 +308,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
           unknown += fresh_unk;
           vuv += fresh & ((flags[ci] & map::kFlagVisibleUnknown) != 0);
           if (k == map::VoxelClass::kOccupied) {
-            occupied += fresh;  // a ray stops at its first occupied cell
-            if (((packed + inc[axis]) & kGuards) == 0 &&
-                cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
-              ++rsv;
-            }
+            stopAtOccupied(fresh, axis);
             break;
           }
         } else if (k != map::VoxelClass::kFree) {
@@ -313,11 +323,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
               vuv += (flags[ci] & map::kFlagVisibleUnknown) != 0;  // set on unknown cells only
             }
           } else {
-            occupied += fresh;  // a ray stops at its first occupied cell
-            if (((packed + inc[axis]) & kGuards) == 0 &&
-                cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
-              ++rsv;
-            }
+            stopAtOccupied(fresh, axis);
             break;
           }
         }
@@ -330,9 +336,9 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
             // Process at once every crossing before the ray leaves the cube, reaches max_range or
             // would leave the grid (then the next visit is the last cell inside).
             std::int64_t limit = range_fixed;
-            const std::int64_t rx = std::min<std::int64_t>(r, kFieldFull - (packed & kFieldMask));
-            const std::int64_t ry = std::min<std::int64_t>(r, kFieldFull - ((packed >> kFieldBits) & kFieldMask));
-            const std::int64_t rz = std::min<std::int64_t>(r, kFieldFull - ((packed >> (2 * kFieldBits)) & kFieldMask));
+            const std::int64_t rx = std::min<std::int64_t>(r, kFieldFull - packedField(packed, 0));
+            const std::int64_t ry = std::min<std::int64_t>(r, kFieldFull - packedField(packed, 1));
+            const std::int64_t rz = std::min<std::int64_t>(r, kFieldFull - packedField(packed, 2));
             // (An axis whose crossings lie more than max_range apart binds only when it has no
             // step left; otherwise r dt might overflow and lies beyond max_range anyway.)
             if (dtx < range_fixed || rx == 0) limit = std::min(limit, tx + rx * dtx);
@@ -363,7 +369,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       // advanced once more without a visit.
       std::int64_t advanced = 0;
       for (int a = 0; a < 3; ++a) {
-        advanced += ((packed >> (kFieldBits * a)) & kFieldMask) - ((packed_start >> (kFieldBits * a)) & kFieldMask);
+        advanced += packedField(packed, a) - packedField(packed_start, a);
       }
       const bool left_grid = (packed & kGuards) != 0;
       steps += left_grid ? advanced : advanced + 1;
