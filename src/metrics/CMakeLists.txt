@@ -3,3 +3,6 @@
 vantage_module(metrics
   SOURCES view_rays.cpp trace.cpp metric.cpp
   PUBLIC_DEPS vantage::core)
+# The walks' set-up must give the same bits scalar and vectorised (and as metrics::detail::walkRay):
+# no fused multiply-adds.
+set_source_files_properties(trace.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -8,7 +8,21 @@
 #include "core/error.h"
 #include "metrics/detail/ray_walk.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace vantage::metrics {
+
+void detail::RayStarts::reserve(std::size_t n) {
+  const std::size_t size = (n + 15) / 8 * 8;  // whole registers, and one to spare
+  if (cell.size() >= size) return;
+  for (auto* v : {&cell, &packed, &octant, &t[0], &t[1], &t[2], &dt[0], &dt[1], &dt[2], &dcell[0], &dcell[1], &dcell[2]}) {
+    v->resize(size);
+  }
+  for (auto& v : inv_dt) v.resize(size);
+}
+
 namespace {
 
 void checkGrid(const map::DenseGrid& grid, double max_range) {
@@ -63,7 +77,7 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
   std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0;
   for (int r = 0; r < rays.count; ++r, dir += 3) {
-    const Vec3 d = rot * Vec3(dir[0], dir[1], dir[2]);
+    const Vec3 d = detail::rotateDirection(rot, dir[0], dir[1], dir[2]);
     double visibility = 1.0;
     std::int64_t ray_steps = 0;
     const detail::WalkResult w = detail::walkRay(grid, origin, d, max_range, [&](std::size_t c) {
@@ -144,6 +158,211 @@ inline std::int64_t crossingsBefore(std::int64_t t, std::int64_t dt, double inv_
   return m;
 }
 
+// Fixed point of the fast walk: ray parameters in units of 2^-40 m (about 1e-12 m), so the axis
+// choice and the updates are integer compares, conditional moves and adds. Values are clamped
+// below 2^61 so sums never overflow; an axis that far away is never chosen.
+constexpr double kFixedScale = 1099511627776.0;  // 2^40 per metre
+constexpr double kFixedCap = 2097152.0;         // 2^21 m: 2^61 in fixed point
+// Crossing parameter of an axis that never steps: larger than every finite crossing (finite, so
+// 0 * it is 0).
+constexpr double kNever = 1e300;
+
+// What the set-up of one view's walks needs.
+struct SetupView {
+  Eigen::Matrix3d rot;     // sensor to world
+  double p[3];             // sensor origin in cell units
+  int n[3];                // cells per axis
+  std::int64_t stride[3];  // flat index step per axis
+  double inv_res;
+  double max_range;
+};
+
+std::int64_t toFixed(double t) { return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5); }
+
+// Sets up the walks of `count` rays (sensor-frame directions, x y z per ray): the rays whose
+// segment [0, max_range] enters the grid are written to `out` from index 0 in order; returns
+// how many. The same arithmetic as detail::walkRay, so the same cells in the same order.
+int setupRowScalar(const SetupView& v, const float* dir, int count, detail::RayStarts& out) {
+  int walks = 0;
+  for (int i = 0; i < count; ++i, dir += 3) {
+    const Vec3 dw = detail::rotateDirection(v.rot, dir[0], dir[1], dir[2]);
+    double d[3];
+    for (int a = 0; a < 3; ++a) d[a] = dw[a] * v.inv_res;
+    double t0 = 0.0, t1 = v.max_range;
+    bool miss = false;
+    double invs[3] = {0.0, 0.0, 0.0};
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] == 0.0) {
+        if (v.p[a] < 0.0 || v.p[a] >= v.n[a]) miss = true;
+        continue;
+      }
+      const double inv = 1.0 / d[a];
+      invs[a] = inv;
+      double ta = -v.p[a] * inv, tb = (v.n[a] - v.p[a]) * inv;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    if (miss || !(t0 < t1)) continue;
+    const std::size_t w = static_cast<std::size_t>(walks++);
+    std::int64_t cell = 0, packed = 0, octant = 0;
+    for (int a = 0; a < 3; ++a) {
+      // floor() without a libm call: exact for the in-grid range (|x| < 2^31), and clamped.
+      const double entry = v.p[a] + t0 * d[a];
+      int ca = entry > -1e9 && entry < 1e9 ? static_cast<int>(entry) : (entry > 0 ? v.n[a] : 0);
+      if (static_cast<double>(ca) > entry) --ca;
+      ca = std::min(std::max(ca, 0), v.n[a] - 1);
+      cell += v.stride[a] * ca;
+      double t_max = kNever, t_delta = kNever;
+      std::int64_t left = 0, dcell = 0;
+      if (d[a] > 0.0) {
+        t_max = (ca + 1 - v.p[a]) * invs[a];  // as walkRay computes them
+        t_delta = invs[a];
+        left = v.n[a] - 1 - ca;
+        dcell = v.stride[a];
+      } else if (d[a] < 0.0) {
+        t_max = (ca - v.p[a]) * invs[a];
+        t_delta = -invs[a];
+        left = ca;
+        dcell = -v.stride[a];
+        octant |= std::int64_t{1} << a;
+      }
+      out.t[a][w] = toFixed(t_max);
+      out.dt[a][w] = toFixed(t_delta);
+      out.dcell[a][w] = dcell;
+      // 1 / dt for the skip's crossing counts: an estimate is enough (they are corrected).
+      out.inv_dt[a][w] = std::abs(d[a]) * (1.0 / kFixedScale);
+      // Steps left along this axis before the ray would leave the grid, packed into one word:
+      // field a (kFieldBits wide) starts at kFieldFull - left and the chosen axis's field is
+      // incremented per step; the ray leaves the grid when a field reaches kFieldFull + 1, i.e.
+      // sets its guard bit (the field's top bit). An axis that never steps starts full
+      // (choosing it would end the walk; it is never chosen).
+      packed |= (kFieldFull - left) << (kFieldBits * a);
+    }
+    out.cell[w] = cell;
+    out.packed[w] = packed;
+    out.octant[w] = octant;
+  }
+  return walks;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VANTAGE_AVX512_SETUP 1
+
+bool cpuHasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                          __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
+// GCC 12's AVX-512 intrinsics start some results from an undefined register, which
+// -Wmaybe-uninitialized reports as a use (a known false positive).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// setupRowScalar() eight rays at a time, operation for operation (IEEE arithmetic gives the same
+// bits; trace.cpp is built without floating-point contraction), with the rays that enter the
+// grid compressed to the front of each register.
+__attribute__((target("avx512f,avx512dq,avx512vl"))) int setupRowAvx512(const SetupView& v, const float* dir,
+                                                                        int count, detail::RayStarts& out) {
+  const __m512i pick_x = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i pick_y = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i pick_z = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d never = _mm512_set1_pd(kNever), cap = _mm512_set1_pd(kFixedCap);
+  const __m512d scale = _mm512_set1_pd(kFixedScale), half = _mm512_set1_pd(0.5);
+  const __m512d inv_scale = _mm512_set1_pd(1.0 / kFixedScale), inv_res = _mm512_set1_pd(v.inv_res);
+  __m512d r[9];
+  for (int k = 0; k < 9; ++k) r[k] = _mm512_set1_pd(v.rot(k / 3, k % 3));
+  int walks = 0;
+  for (int i = 0; i < count; i += 8) {
+    const int lanes = count - i < 8 ? count - i : 8;
+    const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1);
+    const int floats = 3 * lanes;
+    const __mmask16 m_lo = static_cast<__mmask16>(floats >= 16 ? 0xFFFFu : (1u << floats) - 1);
+    const __mmask16 m_hi = static_cast<__mmask16>(floats > 16 ? (1u << (floats - 16)) - 1 : 0u);
+    const __m512 lo = _mm512_maskz_loadu_ps(m_lo, dir + 3 * i);
+    const __m512 hi = _mm512_maskz_loadu_ps(m_hi, dir + 3 * i + 16);
+    const __m512d x = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(lo, pick_x, hi)));
+    const __m512d y = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(lo, pick_y, hi)));
+    const __m512d z = _mm512_cvtps_pd(_mm512_castps512_ps256(_mm512_permutex2var_ps(lo, pick_z, hi)));
+    __m512d d[3], inv[3];
+    __mmask8 pos[3], neg[3];
+    for (int a = 0; a < 3; ++a) {
+      const __m512d dw = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[3 * a], x), _mm512_mul_pd(r[3 * a + 1], y)),
+                                       _mm512_mul_pd(r[3 * a + 2], z));
+      d[a] = _mm512_mul_pd(dw, inv_res);
+    }
+    __m512d t0 = zero, t1 = _mm512_set1_pd(v.max_range);
+    __mmask8 hit = valid;
+    for (int a = 0; a < 3; ++a) {
+      pos[a] = _mm512_cmp_pd_mask(d[a], zero, _CMP_GT_OQ);
+      neg[a] = _mm512_cmp_pd_mask(d[a], zero, _CMP_LT_OQ);
+      const __mmask8 moves = pos[a] | neg[a];
+      if (v.p[a] < 0.0 || v.p[a] >= v.n[a]) hit &= moves;  // a ray parallel to the slab, outside it
+      inv[a] = _mm512_maskz_div_pd(moves, one, d[a]);
+      const __m512d ta = _mm512_mul_pd(_mm512_set1_pd(-v.p[a]), inv[a]);
+      const __m512d tb = _mm512_mul_pd(_mm512_set1_pd(v.n[a] - v.p[a]), inv[a]);
+      const __mmask8 swap = _mm512_cmp_pd_mask(ta, tb, _CMP_GT_OQ);
+      const __m512d near = _mm512_mask_blend_pd(swap, ta, tb), far = _mm512_mask_blend_pd(swap, tb, ta);
+      t0 = _mm512_mask_mov_pd(t0, moves & _mm512_cmp_pd_mask(t0, near, _CMP_LT_OQ), near);
+      t1 = _mm512_mask_mov_pd(t1, moves & _mm512_cmp_pd_mask(far, t1, _CMP_LT_OQ), far);
+    }
+    hit &= _mm512_cmp_pd_mask(t0, t1, _CMP_LT_OQ);
+    if (hit == 0) continue;
+    __m512i cell = _mm512_setzero_si512(), packed = _mm512_setzero_si512(), octant = _mm512_setzero_si512();
+    const std::size_t w = static_cast<std::size_t>(walks);
+    for (int a = 0; a < 3; ++a) {
+      const __m512d pa = _mm512_set1_pd(v.p[a]);
+      __m512d entry = _mm512_add_pd(pa, _mm512_mul_pd(t0, d[a]));
+      // Clamping to [-1, n] first keeps the conversion in range and changes no clamped result.
+      entry = _mm512_min_pd(_mm512_max_pd(entry, _mm512_set1_pd(-1.0)), _mm512_set1_pd(v.n[a]));
+      __m512i ca = _mm512_cvttpd_epi64(_mm512_roundscale_pd(entry, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+      ca = _mm512_min_epi64(_mm512_max_epi64(ca, _mm512_setzero_si512()), _mm512_set1_epi64(v.n[a] - 1));
+      const __m512d cd = _mm512_cvtepi64_pd(ca);
+      cell = _mm512_add_epi64(cell, _mm512_mullo_epi64(ca, _mm512_set1_epi64(v.stride[a])));
+      __m512d t_max = never, t_delta = never;
+      t_max = _mm512_mask_mul_pd(t_max, pos[a], _mm512_sub_pd(_mm512_add_pd(cd, one), pa), inv[a]);
+      t_max = _mm512_mask_mul_pd(t_max, neg[a], _mm512_sub_pd(cd, pa), inv[a]);
+      t_delta = _mm512_mask_mov_pd(t_delta, pos[a], inv[a]);
+      t_delta = _mm512_mask_sub_pd(t_delta, neg[a], zero, inv[a]);  // -inv: a sign flip, exact
+      const __m512i tf = _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_max, cap), scale), half));
+      const __m512i dtf = _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_delta, cap), scale), half));
+      const __m512i stride = _mm512_set1_epi64(v.stride[a]);
+      __m512i dcell = _mm512_maskz_mov_epi64(pos[a], stride);
+      dcell = _mm512_mask_sub_epi64(dcell, neg[a], _mm512_setzero_si512(), stride);
+      __m512i left = _mm512_maskz_sub_epi64(pos[a], _mm512_set1_epi64(v.n[a] - 1), ca);
+      left = _mm512_mask_mov_epi64(left, neg[a], ca);
+      packed = _mm512_or_si512(packed,
+                               _mm512_slli_epi64(_mm512_sub_epi64(_mm512_set1_epi64(kFieldFull), left), kFieldBits * a));
+      octant = _mm512_mask_or_epi64(octant, neg[a], octant, _mm512_set1_epi64(std::int64_t{1} << a));
+      const __m512d inv_dt = _mm512_mul_pd(_mm512_abs_pd(d[a]), inv_scale);
+      _mm512_storeu_si512(out.t[a].data() + w, _mm512_maskz_compress_epi64(hit, tf));
+      _mm512_storeu_si512(out.dt[a].data() + w, _mm512_maskz_compress_epi64(hit, dtf));
+      _mm512_storeu_si512(out.dcell[a].data() + w, _mm512_maskz_compress_epi64(hit, dcell));
+      _mm512_storeu_pd(out.inv_dt[a].data() + w, _mm512_maskz_compress_pd(hit, inv_dt));
+    }
+    _mm512_storeu_si512(out.cell.data() + w, _mm512_maskz_compress_epi64(hit, cell));
+    _mm512_storeu_si512(out.packed.data() + w, _mm512_maskz_compress_epi64(hit, packed));
+    _mm512_storeu_si512(out.octant.data() + w, _mm512_maskz_compress_epi64(hit, octant));
+    walks += __builtin_popcount(static_cast<unsigned>(hit));
+  }
+  return walks;
+}
+#pragma GCC diagnostic pop
+#endif
+
+}  // namespace
+
+bool detail::vectorSetupAvailable() {
+#ifdef VANTAGE_AVX512_SETUP
+  return cpuHasAvx512();
+#else
+  return false;
+#endif
+}
+
+namespace {
+
 // The fast walk; kPerRay adds the per-ray sums (SIG, occlusion aware, unobserved voxel).
 // kSkip (unique-cell walks on a grid with free_cube): from a free cell whose cube of free cells
 // ahead of the ray (map::DenseGrid::free_cube) lets it move kMinSkipCells or more cells along
@@ -168,111 +387,52 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const float* ent = grid.entropy.data();
   const std::uint8_t* cubes = kSkip ? grid.free_cube.data() : nullptr;
 
-  const Eigen::Matrix3d rot = sensor_pose.linear();
+  SetupView view;
+  view.rot = sensor_pose.linear();
   const Vec3 origin = sensor_pose.translation();
-  const double inv_res = 1.0 / grid.resolution;
-  const int n[3] = {grid.nx, grid.ny, grid.nz};
-  const std::int64_t stride[3] = {1, grid.nx, static_cast<std::int64_t>(grid.nx) * grid.ny};
-  double p[3];
-  for (int a = 0; a < 3; ++a) p[a] = (origin[a] - grid.origin[a]) * inv_res;
-  constexpr double kNever = 1e300;
-  static constexpr double kFixedScale = 1099511627776.0;  // 2^40 per metre
-  static constexpr double kFixedCap = 2097152.0;         // 2^21 m: 2^61 in fixed point
-  const std::int64_t range_fixed = static_cast<std::int64_t>(std::min(max_range, kFixedCap) * kFixedScale + 0.5);
+  view.inv_res = 1.0 / grid.resolution;
+  view.max_range = max_range;
+  view.n[0] = grid.nx;
+  view.n[1] = grid.ny;
+  view.n[2] = grid.nz;
+  view.stride[0] = 1;
+  view.stride[1] = grid.nx;
+  view.stride[2] = static_cast<std::int64_t>(grid.nx) * grid.ny;
+  for (int a = 0; a < 3; ++a) view.p[a] = (origin[a] - grid.origin[a]) * view.inv_res;
+  const std::int64_t range_fixed = toFixed(max_range);
+#ifdef VANTAGE_AVX512_SETUP
+  const bool vector_setup = scratch.vector_setup && cpuHasAvx512();
+#endif
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
   std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, touched = 0, in_grid = 0, steps = 0, skipped = 0;
-  // The walks' set-up is done a row of rays at a time into a buffer, then the row is walked: the
-  // set-up (divisions, clipping) of neighbouring rays is independent, so it overlaps in the CPU
-  // instead of waiting behind each walk's final, unpredictable branch.
-  const auto fixed = [&](double t) {
-    return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
-  };
+  // The walks' set-up is done a row of rays at a time into arrays, then the row is walked: the
+  // set-up (divisions, clipping) of neighbouring rays is independent, so it vectorises and
+  // overlaps instead of waiting behind each walk's final, unpredictable branch.
   const int row_len = rect.col_end - rect.col_begin;
-  scratch.ray_starts.resize(static_cast<std::size_t>(row_len));
-  detail::RayStart* starts = scratch.ray_starts.data();
+  detail::RayStarts& starts = scratch.ray_starts;
+  starts.reserve(static_cast<std::size_t>(row_len));
+  static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
   for (int row = rect.row_begin; row < rect.row_end; ++row) {
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
-    int walks = 0;
-    for (int col = rect.col_begin; col < rect.col_end; ++col, dir += 3) {
-      const Vec3 dw = rot * Vec3(dir[0], dir[1], dir[2]);
-      // The same arithmetic as detail::walkRay, so the same cells in the same order.
-      double d[3];
-      for (int a = 0; a < 3; ++a) d[a] = dw[a] * inv_res;
-      double t0 = 0.0, t1 = max_range;
-      bool miss = false;
-      double invs[3] = {0.0, 0.0, 0.0};
-      for (int a = 0; a < 3; ++a) {
-        if (d[a] == 0.0) {
-          if (p[a] < 0.0 || p[a] >= n[a]) miss = true;
-          continue;
-        }
-        const double inv = 1.0 / d[a];
-        invs[a] = inv;
-        double ta = -p[a] * inv, tb = (n[a] - p[a]) * inv;
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-      }
-      if (miss || !(t0 < t1)) continue;
-      detail::RayStart& w = starts[walks++];
-      int c[3];
-      w.packed = 0;
-      for (int a = 0; a < 3; ++a) {
-        // floor() without a libm call: exact for the in-grid range (|x| < 2^31), and clamped.
-        const double entry = p[a] + t0 * d[a];
-        int ca = entry > -1e9 && entry < 1e9 ? static_cast<int>(entry) : (entry > 0 ? n[a] : 0);
-        if (static_cast<double>(ca) > entry) --ca;
-        ca = std::min(std::max(ca, 0), n[a] - 1);
-        c[a] = ca;
-        double t_max, t_delta;
-        int step;
-        if (d[a] > 0.0) {
-          step = 1;
-          t_max = (ca + 1 - p[a]) * invs[a];  // as walkRay computes them
-          t_delta = invs[a];
-        } else if (d[a] < 0.0) {
-          step = -1;
-          t_max = (ca - p[a]) * invs[a];
-          t_delta = -invs[a];
-        } else {
-          // Never selected: larger than every finite crossing (finite, so 0 * it is 0 below).
-          step = 0;
-          t_max = kNever;
-          t_delta = kNever;
-        }
-        w.dcell[a] = step * stride[a];
-        // Fixed point: ray parameters in units of 2^-40 m (about 1e-12 m), so the axis choice
-        // and the updates are integer compares, conditional moves and adds. Values are clamped
-        // below 2^61 so sums never overflow; an axis that far away is never chosen.
-        w.t[a] = fixed(t_max);
-        w.dt[a] = fixed(t_delta);
-        // 1 / dt for the skip's crossing counts: an estimate is enough (they are corrected).
-        if constexpr (kSkip) w.inv_dt[a] = std::abs(d[a]) * (1.0 / kFixedScale);
-        // Steps left along this axis before the ray would leave the grid, packed into one word:
-        // field a (kFieldBits wide) starts at kFieldFull - left and the chosen axis's field is
-        // incremented per step; the ray leaves the grid when a field reaches kFieldFull + 1, i.e.
-        // sets its guard bit (the field's top bit). An axis that never steps starts full
-        // (choosing it would end the walk; it is never chosen).
-        const std::int64_t left = step > 0 ? n[a] - 1 - ca : step < 0 ? ca : 0;
-        w.packed |= (kFieldFull - left) << (kFieldBits * a);
-      }
-      w.cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
-      w.octant = (w.dcell[0] < 0 ? 1 : 0) | (w.dcell[1] < 0 ? 2 : 0) | (w.dcell[2] < 0 ? 4 : 0);
-    }
-    static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
+#ifdef VANTAGE_AVX512_SETUP
+    const int walks = vector_setup ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
+#else
+    const int walks = setupRowScalar(view, dir, row_len, starts);
+#endif
     for (int r = 0; r < walks; ++r) {
-      const detail::RayStart& w = starts[r];
       // The walk state in scalars (no stack array on the loop-carried chain), axis choice and
       // updates branch-free: same selection rule and same sums as detail::walkRay.
-      std::int64_t tx = w.t[0], ty = w.t[1], tz = w.t[2];
-      const std::int64_t dtx = w.dt[0], dty = w.dt[1], dtz = w.dt[2];
-      [[maybe_unused]] const double inv_dtx = w.inv_dt[0], inv_dty = w.inv_dt[1], inv_dtz = w.inv_dt[2];
-      const std::int64_t* dcell = w.dcell;
-      std::int64_t cell = w.cell;
-      std::int64_t packed = w.packed;
-      const std::int64_t packed_start = w.packed;
-      [[maybe_unused]] const std::uint8_t* cube = kSkip ? cubes + static_cast<std::size_t>(w.octant) * grid.size() : nullptr;
+      std::int64_t tx = starts.t[0][r], ty = starts.t[1][r], tz = starts.t[2][r];
+      const std::int64_t dtx = starts.dt[0][r], dty = starts.dt[1][r], dtz = starts.dt[2][r];
+      [[maybe_unused]] const double inv_dtx = starts.inv_dt[0][r], inv_dty = starts.inv_dt[1][r],
+                                    inv_dtz = starts.inv_dt[2][r];
+      const std::int64_t dcell[3] = {starts.dcell[0][r], starts.dcell[1][r], starts.dcell[2][r]};
+      std::int64_t cell = starts.cell[r];
+      std::int64_t packed = starts.packed[r];
+      const std::int64_t packed_start = packed;
+      [[maybe_unused]] const std::uint8_t* cube =
+          kSkip ? cubes + static_cast<std::size_t>(starts.octant[r]) * grid.size() : nullptr;
       double visibility = 1.0;
       // The ray stops at its first occupied cell; RSV counts the stop when the next cell along the
       // ray lies inside the grid and is unknown.

@@ -56,16 +56,24 @@ struct ViewStats {
 };
 
 namespace detail {
-/// Where one ray's walk starts (trace() sets up a row of rays, then walks them).
-struct RayStart {
-  std::int64_t cell;      ///< flat index of the first cell
-  std::int64_t t[3];      ///< next crossing per axis, fixed point
-  std::int64_t dt[3];     ///< crossing spacing per axis, fixed point
-  std::int64_t dcell[3];  ///< flat index step per axis (0 for an axis that never steps)
-  std::int64_t packed;    ///< packed steps-left counters
-  double inv_dt[3];       ///< 1 / dt (free-space skipping)
-  int octant;             ///< the direction's octant, as map::DenseGrid::free_cube indexes it
+/// Where the walks of one image row start, one array per field (trace() sets up a row of rays,
+/// then walks them). Arrays hold capacity() entries, a multiple of 8 (the vectorised set-up
+/// stores whole registers).
+struct RayStarts {
+  std::vector<std::int64_t> cell;      ///< flat index of the first cell
+  std::vector<std::int64_t> t[3];      ///< next crossing per axis, fixed point
+  std::vector<std::int64_t> dt[3];     ///< crossing spacing per axis, fixed point
+  std::vector<std::int64_t> dcell[3];  ///< flat index step per axis (0 for an axis that never steps)
+  std::vector<std::int64_t> packed;    ///< packed steps-left counters
+  std::vector<double> inv_dt[3];       ///< 1 / dt (free-space skipping)
+  std::vector<std::int64_t> octant;    ///< the direction's octant, as map::DenseGrid::free_cube indexes it
+  /// Room for at least n walks (plus a register's worth).
+  void reserve(std::size_t n);
 };
+
+/// Whether trace() can set up walks with AVX-512 on this CPU (x86-64 with AVX-512 F, DQ and VL;
+/// elsewhere the scalar set-up runs).
+bool vectorSetupAvailable();
 }  // namespace detail
 
 /// Per-thread scratch reused across views: per-cell visit marks as a generation counter (a cell
@@ -77,7 +85,10 @@ struct TraceScratch {
   std::vector<std::uint8_t> marks;
   std::uint8_t generation = 0;
   /// The walks' set-up for one image row (internal to trace()).
-  std::vector<detail::RayStart> ray_starts;
+  detail::RayStarts ray_starts;
+  /// Set up the walks with AVX-512 where the CPU has it (the default). The scalar set-up gives
+  /// the same bits; tests turn this off to check that.
+  bool vector_setup = true;
 };
 
 /// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.
@@ -85,7 +96,11 @@ struct TraceScratch {
 /// grid's arrays do not match its dimensions or max_range is not positive.
 /// Fast path: only the rays inside raysReaching() are walked (a view whose frustum misses the
 /// grid costs no walk at all) and the cell visitor is branch-free; the result equals
-/// tracePlain() field for field (same cells in the same order, same floating-point sums).
+/// tracePlain() field for field (same cells in the same order, same floating-point sums), except
+/// where a ray crosses two cell faces less than 2^-40 m (about 1e-12 m) apart: the fast walk's
+/// fixed-point crossings tie there and it takes them in its tie order (z, then y, then x), which
+/// is also a correct traversal. (Random views never meet this; rays from an origin exactly on a
+/// cell face can.)
 /// What a trace gathers. Every trace counts fig, vuv, occupied, unknown, rsv, rays and steps; the
 /// per-ray sums along the rays (sig, occlusion_aware, unobserved_voxel) and `touched` only with
 /// kAll. With kUniqueCells they stay 0 and the walk is cheaper: it only needs the cells that are

@@ -295,6 +295,73 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
   EXPECT_LT(visits, steps * 2 / 3) << steps;  // and many free cells are skipped
 }
 
+// The vectorised set-up of the walks (AVX-512, eight rays at a time) must give the scalar
+// set-up's bits: every field of every trace equal, for views from inside, beside and far from the
+// grid, including axis-aligned rays (direction components exactly 0) from origins on cell faces.
+TEST(TraceProperty, VectorSetupGivesTheScalarSetupsResults) {
+  if (!detail::vectorSetupAvailable()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar set-up runs";
+  Rng rng(4242);
+  map::DenseGrid g = randomGrid(rng, 0.5, 0.03);
+  map::DenseGrid skipping = g;
+  map::buildFreeCubes(skipping);
+  SensorConfig s = smallSensor();
+  s.width = 41;  // odd: the centre column and row look straight ahead (components exactly 0)
+  s.height = 31;
+  const ViewRays rays(s);
+  TraceScratch vec, sca;
+  sca.vector_setup = false;
+  const Vec3 centre = g.bounds().center();
+  int axis_aligned = 0;
+  for (int view = 0; view < 240; ++view) {
+    Pose pose;
+    if (view % 4 == 0) {
+      // Axis-aligned: the sensor's x along a grid axis, from an origin on a cell face (or corner).
+      const Vec3 o = g.origin + g.resolution * Vec3(std::floor(rng.uniform(-4, g.nx + 4)),
+                                                    std::floor(rng.uniform(-4, g.ny + 4)), rng.uniform(-4, g.nz + 4));
+      const double yaw = (view / 4 % 4) * M_PI / 2, pitch = view % 8 == 0 ? 0.0 : M_PI / 2;
+      pose = poseFromXyzRpy(o.x(), o.y(), o.z(), 0.0, pitch, yaw);
+      ++axis_aligned;
+    } else {
+      const Vec3 o = centre + rng.uniform(0.0, 2.5) * randomUnit(rng);
+      const Vec3 to = (view % 3 == 0 ? randomUnit(rng) : Vec3(centre + 0.3 * randomUnit(rng) - o));
+      const double yaw = std::atan2(to.y(), to.x()), pitch = -std::atan2(to.z(), std::hypot(to.x(), to.y()));
+      pose = poseFromXyzRpy(o.x(), o.y(), o.z(), rng.uniform(-3.0, 3.0), pitch, yaw);
+    }
+    const double max_range = view % 2 == 0 ? 1.8 : rng.uniform(0.2, 1.2);
+    // Odd strides give rows whose length is not a multiple of 8 (the vectorised tail).
+    const RaySet& set = rays.atStride(1 + view % 5);
+    for (const map::DenseGrid* grid : {&g, &skipping}) {
+      for (TraceFields fields : {TraceFields::kAll, TraceFields::kUniqueCells}) {
+        const ViewStats v = trace(*grid, pose, set, max_range, vec, fields);
+        const ViewStats c = trace(*grid, pose, set, max_range, sca, fields);
+        EXPECT_EQ(v.fig, c.fig) << view;
+        EXPECT_EQ(v.sig, c.sig) << view;
+        EXPECT_EQ(v.occlusion_aware, c.occlusion_aware) << view;
+        EXPECT_EQ(v.unobserved_voxel, c.unobserved_voxel) << view;
+        EXPECT_EQ(v.vuv, c.vuv) << view;
+        EXPECT_EQ(v.rsv, c.rsv) << view;
+        EXPECT_EQ(v.occupied, c.occupied) << view;
+        EXPECT_EQ(v.unknown, c.unknown) << view;
+        EXPECT_EQ(v.touched, c.touched) << view;
+        EXPECT_EQ(v.rays_in_grid, c.rays_in_grid) << view;
+        EXPECT_EQ(v.steps, c.steps) << view;
+        EXPECT_EQ(v.visits, c.visits) << view;
+      }
+    }
+    // And both equal the plain reference walk, except on the axis-aligned views: a ray from an
+    // origin on a cell face can cross two faces less than the fixed-point unit (2^-40 m) apart,
+    // and then the fast walk takes them in its tie order (either order is a correct traversal).
+    if (view % 4 == 0) continue;
+    const ViewStats p = tracePlain(g, pose, set, max_range, sca);
+    const ViewStats v = trace(g, pose, set, max_range, vec);
+    EXPECT_EQ(v.fig, p.fig) << view;
+    EXPECT_EQ(v.sig, p.sig) << view;
+    EXPECT_EQ(v.steps, p.steps) << view;
+    EXPECT_EQ(v.rsv, p.rsv) << view;
+  }
+  EXPECT_EQ(axis_aligned, 60);
+}
+
 TEST(TraceProperty, RaysReachingIsEmptyBehindAndBeyondRange) {
   SensorConfig s;
   const ViewRays rays(s);

@@ -28,6 +28,13 @@ struct WalkResult {
   std::int64_t next_cell = -1;
 };
 
+/// `rot` applied to the sensor-frame direction (x, y, z), each component summed in this fixed
+/// order, so every trace (plain, scalar or vectorised set-up) turns a ray into the same bits.
+inline Vec3 rotateDirection(const Eigen::Matrix3d& rot, double x, double y, double z) {
+  return Vec3((rot(0, 0) * x + rot(0, 1) * y) + rot(0, 2) * z, (rot(1, 0) * x + rot(1, 1) * y) + rot(1, 2) * z,
+              (rot(2, 0) * x + rot(2, 1) * y) + rot(2, 2) * z);
+}
+
 /// Visits, in order, every cell that the open segment from `origin` (world, metres) along the
 /// unit direction `dir` up to `max_range` metres passes through, starting at the first cell inside
 /// the grid. `visit(std::size_t flat_index)` returns false to stop the walk at that cell.
