@@ -348,6 +348,195 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) int setupRowAvx512(const Se
   }
   return walks;
 }
+
+// What the vectorised unique-cell walk reads and where it adds its sums.
+struct UniqueWalk {
+  const map::VoxelClass* cls;
+  const std::uint8_t* flags;
+  const float* ent;
+  const std::uint8_t* cubes;  // free_cube, 8 * cells bytes
+  std::int64_t cells;         // nx * ny * nz
+  std::int64_t range_fixed;
+  std::uint8_t* marks;
+  std::uint8_t gen;
+  std::int64_t* events;       // 8 lanes x capacity
+  std::int64_t capacity;      // events per lane: more than the cells of any ray
+  // Sums, added to.
+  double fig = 0.0;
+  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, steps = 0, visits = 0;
+};
+
+// crossingsBefore() per lane.
+__attribute__((target("avx512f,avx512dq,avx512vl"))) inline __m512i crossingsBefore8(__m512i t, __m512i dt,
+                                                                                   __m512d inv_dt, __m512i limit) {
+  const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
+  const __m512i diff = _mm512_sub_epi64(limit, t);
+  const __mmask8 pos = _mm512_cmpgt_epi64_mask(diff, zero);
+  __m512i m = _mm512_cvttpd_epi64(_mm512_mul_pd(_mm512_cvtepi64_pd(diff), inv_dt));
+  m = _mm512_maskz_add_epi64(pos, m, one);
+  const __m512i before = _mm512_add_epi64(t, _mm512_mullo_epi64(_mm512_sub_epi64(m, one), dt));  // t + (m - 1) dt
+  const __mmask8 dec = _mm512_cmpgt_epi64_mask(m, zero) & _mm512_cmpge_epi64_mask(before, limit);
+  const __mmask8 up = static_cast<__mmask8>(~dec) & _mm512_cmplt_epi64_mask(_mm512_add_epi64(before, dt), limit);
+  m = _mm512_mask_sub_epi64(m, dec, m, one);
+  return _mm512_mask_add_epi64(m, up, m, one);
+}
+
+// The unique-cell walk with free-space skipping (traceFast<false, true>), eight rays at a time,
+// one ray per lane: every lane takes exactly the scalar walk's decisions (the same fixed-point
+// crossings, skips and steps), under masks instead of branches. The lanes note the non-free
+// cells they visit (events, in visit order) and, once all eight rays have ended, the events are
+// applied ray after ray, so the marks and the FIG sum see the cells in the scalar walk's order
+// and give its bits.
+__attribute__((target("avx512f,avx512dq,avx512vl"))) void walkRowUniqueAvx512(UniqueWalk& u,
+                                                                             const detail::RayStarts& st,
+                                                                             int walks) {
+  const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
+  const __m512i range = _mm512_set1_epi64(u.range_fixed);
+  const __m512i field_full = _mm512_set1_epi64(kFieldFull), field_mask = _mm512_set1_epi64(kFieldMask);
+  const __m512i guards = _mm512_set1_epi64(kGuards), min_skip = _mm512_set1_epi64(kMinSkipCells);
+  const __m512i inc_x = one, inc_y = _mm512_set1_epi64(std::int64_t{1} << kFieldBits);
+  const __m512i inc_z = _mm512_set1_epi64(std::int64_t{1} << (2 * kFieldBits));
+  const __m512i cells = _mm512_set1_epi64(u.cells);
+  alignas(64) std::int64_t cell_l[8], packed_l[8], next_l[8];
+  std::int64_t count[8];
+  for (int base = 0; base < walks; base += 8) {
+    const int lanes = walks - base < 8 ? walks - base : 8;
+    const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1);
+    __m512i tx = _mm512_maskz_loadu_epi64(valid, st.t[0].data() + base);
+    __m512i ty = _mm512_maskz_loadu_epi64(valid, st.t[1].data() + base);
+    __m512i tz = _mm512_maskz_loadu_epi64(valid, st.t[2].data() + base);
+    const __m512i dtx = _mm512_maskz_loadu_epi64(valid, st.dt[0].data() + base);
+    const __m512i dty = _mm512_maskz_loadu_epi64(valid, st.dt[1].data() + base);
+    const __m512i dtz = _mm512_maskz_loadu_epi64(valid, st.dt[2].data() + base);
+    const __m512d ix = _mm512_maskz_loadu_pd(valid, st.inv_dt[0].data() + base);
+    const __m512d iy = _mm512_maskz_loadu_pd(valid, st.inv_dt[1].data() + base);
+    const __m512d iz = _mm512_maskz_loadu_pd(valid, st.inv_dt[2].data() + base);
+    const __m512i dcx = _mm512_maskz_loadu_epi64(valid, st.dcell[0].data() + base);
+    const __m512i dcy = _mm512_maskz_loadu_epi64(valid, st.dcell[1].data() + base);
+    const __m512i dcz = _mm512_maskz_loadu_epi64(valid, st.dcell[2].data() + base);
+    __m512i cell = _mm512_maskz_loadu_epi64(valid, st.cell.data() + base);
+    __m512i packed = _mm512_maskz_loadu_epi64(valid, st.packed.data() + base);
+    const __m512i packed_start = packed;
+    const __m512i cube_base = _mm512_mullo_epi64(_mm512_maskz_loadu_epi64(valid, st.octant.data() + base), cells);
+    __m512i visits = zero;
+    __mmask8 act = valid, left = 0;
+    for (int l = 0; l < 8; ++l) count[l] = 0;
+    while (act) {
+      visits = _mm512_mask_add_epi64(visits, act, visits, one);
+      // walkRay's axis rule: y before x, z before both.
+      const __mmask8 x_lt_y = _mm512_cmplt_epi64_mask(tx, ty);
+      const __m512i txy = _mm512_mask_blend_epi64(x_lt_y, ty, tx);
+      const __mmask8 sz = _mm512_cmpge_epi64_mask(txy, tz);
+      const __mmask8 sx = x_lt_y & static_cast<__mmask8>(~sz), sy = static_cast<__mmask8>(~x_lt_y & ~sz);
+      const __m512i t_cur = _mm512_mask_blend_epi64(sz, txy, tz);
+      // The cube side of this cell: the aligned 32-bit word holding its byte (never past the
+      // array's end: 8 * cells is a multiple of 4), then the byte.
+      const __m512i idx = _mm512_add_epi64(cube_base, cell);
+      const __m256i words =
+          _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
+      const __m512i side = _mm512_and_si512(
+          _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
+          _mm512_set1_epi64(0xFF));
+      const __m512i inc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, inc_x, inc_y), inc_z);
+      const __m512i dc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, dcx, dcy), dcz);
+      const __mmask8 nonfree = act & _mm512_cmpeq_epi64_mask(side, zero);
+      if (nonfree) {
+        // Unknown cells are noted; the first occupied cell ends the ray (RSV when the next cell
+        // along it lies inside the grid and is unknown).
+        _mm512_store_si512(cell_l, cell);
+        _mm512_store_si512(packed_l, _mm512_add_epi64(packed, inc));
+        _mm512_store_si512(next_l, _mm512_add_epi64(cell, dc));
+        __mmask8 stop = 0;
+        for (unsigned m = nonfree; m != 0; m &= m - 1) {
+          const int l = __builtin_ctz(m);
+          const std::int64_t c = cell_l[l];
+          std::int64_t& n = count[l];
+          if (u.cls[c] == map::VoxelClass::kUnknown) {
+            u.events[l * u.capacity + n++] = 4 * c + 1;
+          } else {
+            const bool rear = (packed_l[l] & kGuards) == 0 && u.cls[next_l[l]] == map::VoxelClass::kUnknown;
+            u.events[l * u.capacity + n++] = 4 * c + 2 + (rear ? 1 : 0);
+            stop |= static_cast<__mmask8>(1u << l);
+          }
+        }
+        act &= static_cast<__mmask8>(~stop);
+      }
+      act &= static_cast<__mmask8>(~_mm512_cmpge_epi64_mask(t_cur, range));
+      // Skip through the free cube ahead where it lets the ray move kMinSkipCells or more.
+      const __m512i r = _mm512_sub_epi64(side, one);
+      __mmask8 skip = act & _mm512_cmpge_epi64_mask(r, min_skip);
+      if (skip) {
+        const __m512i rx = _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(packed, field_mask)));
+        const __m512i ry = _mm512_min_epi64(
+            r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(packed, kFieldBits), field_mask)));
+        const __m512i rz = _mm512_min_epi64(
+            r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(packed, 2 * kFieldBits), field_mask)));
+        __m512i limit = range;
+        const __mmask8 bx = _mm512_cmplt_epi64_mask(dtx, range) | _mm512_cmpeq_epi64_mask(rx, zero);
+        const __mmask8 by = _mm512_cmplt_epi64_mask(dty, range) | _mm512_cmpeq_epi64_mask(ry, zero);
+        const __mmask8 bz = _mm512_cmplt_epi64_mask(dtz, range) | _mm512_cmpeq_epi64_mask(rz, zero);
+        limit = _mm512_mask_min_epi64(limit, bx, limit, _mm512_add_epi64(tx, _mm512_mullo_epi64(rx, dtx)));
+        limit = _mm512_mask_min_epi64(limit, by, limit, _mm512_add_epi64(ty, _mm512_mullo_epi64(ry, dty)));
+        limit = _mm512_mask_min_epi64(limit, bz, limit, _mm512_add_epi64(tz, _mm512_mullo_epi64(rz, dtz)));
+        skip &= _mm512_cmpgt_epi64_mask(limit, t_cur);  // else the next crossing leaves the grid: step
+        const __m512i mx = crossingsBefore8(tx, dtx, ix, limit);
+        const __m512i my = crossingsBefore8(ty, dty, iy, limit);
+        const __m512i mz = crossingsBefore8(tz, dtz, iz, limit);
+        tx = _mm512_mask_add_epi64(tx, skip, tx, _mm512_mullo_epi64(mx, dtx));
+        ty = _mm512_mask_add_epi64(ty, skip, ty, _mm512_mullo_epi64(my, dty));
+        tz = _mm512_mask_add_epi64(tz, skip, tz, _mm512_mullo_epi64(mz, dtz));
+        const __m512i moved = _mm512_add_epi64(
+            _mm512_add_epi64(_mm512_mullo_epi64(mx, dcx), _mm512_mullo_epi64(my, dcy)), _mm512_mullo_epi64(mz, dcz));
+        cell = _mm512_mask_add_epi64(cell, skip, cell, moved);
+        const __m512i fields = _mm512_add_epi64(
+            _mm512_add_epi64(mx, _mm512_slli_epi64(my, kFieldBits)), _mm512_slli_epi64(mz, 2 * kFieldBits));
+        packed = _mm512_mask_add_epi64(packed, skip, packed, fields);
+      }
+      // One step along the chosen axis; a walk whose step would leave the grid ends.
+      __mmask8 step = act & static_cast<__mmask8>(~skip);
+      const __m512i stepped = _mm512_add_epi64(packed, inc);
+      packed = _mm512_mask_mov_epi64(packed, step, stepped);
+      const __mmask8 out = step & _mm512_test_epi64_mask(stepped, guards);
+      left |= out;
+      act &= static_cast<__mmask8>(~out);
+      step &= static_cast<__mmask8>(~out);
+      cell = _mm512_mask_add_epi64(cell, step, cell, dc);
+      tx = _mm512_mask_add_epi64(tx, step & sx, tx, dtx);
+      ty = _mm512_mask_add_epi64(ty, step & sy, ty, dty);
+      tz = _mm512_mask_add_epi64(tz, step & sz, tz, dtz);
+    }
+    // |M_r|: every field advanced by one per cell; a walk that left the grid advanced once more.
+    __m512i advanced = zero;
+    for (int a = 0; a < 3; ++a) {
+      const __m512i now = _mm512_and_si512(_mm512_srli_epi64(packed, kFieldBits * a), field_mask);
+      const __m512i then = _mm512_and_si512(_mm512_srli_epi64(packed_start, kFieldBits * a), field_mask);
+      advanced = _mm512_add_epi64(advanced, _mm512_sub_epi64(now, then));
+    }
+    advanced = _mm512_mask_add_epi64(advanced, valid & static_cast<__mmask8>(~left), advanced, one);
+    u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(valid, advanced));
+    u.visits += _mm512_reduce_add_epi64(visits);
+    // The rays' non-free cells, ray after ray, in visit order.
+    for (int l = 0; l < lanes; ++l) {
+      const std::int64_t* ev = u.events + l * u.capacity;
+      for (std::int64_t e = 0; e < count[l]; ++e) {
+        const std::size_t c = static_cast<std::size_t>(ev[e] >> 2);
+        const int kind = static_cast<int>(ev[e] & 3);
+        const bool fresh = u.marks[c] != u.gen;
+        u.marks[c] = u.gen;
+        if (kind == 1) {
+          if (fresh) {
+            u.fig += u.ent[c];
+            ++u.unknown;
+            u.vuv += (u.flags[c] & map::kFlagVisibleUnknown) != 0;
+          }
+        } else {
+          u.occupied += fresh;
+          u.rsv += kind == 3;
+        }
+      }
+    }
+  }
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -413,10 +602,28 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   detail::RayStarts& starts = scratch.ray_starts;
   starts.reserve(static_cast<std::size_t>(row_len));
   static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
+#ifdef VANTAGE_AVX512_SETUP
+  // The vectorised unique-cell walk notes each lane's non-free cells: at most one per cell of a ray.
+  UniqueWalk unique{cls, flags, ent, cubes, static_cast<std::int64_t>(grid.size()), range_fixed, marks, gen, nullptr,
+                    static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
+  if constexpr (kSkip && !kPerRay) {
+    if (vector_setup) {
+      starts.events.resize(static_cast<std::size_t>(8 * unique.capacity));
+      unique.events = starts.events.data();
+    }
+  }
+#endif
   for (int row = rect.row_begin; row < rect.row_end; ++row) {
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
 #ifdef VANTAGE_AVX512_SETUP
     const int walks = vector_setup ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
+    if constexpr (kSkip && !kPerRay) {
+      if (vector_setup) {
+        walkRowUniqueAvx512(unique, starts, walks);
+        in_grid += walks;
+        continue;
+      }
+    }
 #else
     const int walks = setupRowScalar(view, dir, row_len, starts);
 #endif
@@ -536,6 +743,17 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
     }
     in_grid += walks;
   }
+#ifdef VANTAGE_AVX512_SETUP
+  // The vectorised walk's sums (all zero when it did not run). It saw the rays in the same order
+  // as the scalar walk would have, and one of the two ran for the whole view.
+  fig += unique.fig;
+  vuv += unique.vuv;
+  rsv += unique.rsv;
+  occupied += unique.occupied;
+  unknown += unique.unknown;
+  steps += unique.steps;
+  skipped += unique.steps - unique.visits;
+#endif
   s.fig = fig;
   s.sig = sig;
   s.occlusion_aware = oa;

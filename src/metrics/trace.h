@@ -67,6 +67,8 @@ struct RayStarts {
   std::vector<std::int64_t> packed;    ///< packed steps-left counters
   std::vector<double> inv_dt[3];       ///< 1 / dt (free-space skipping)
   std::vector<std::int64_t> octant;    ///< the direction's octant, as map::DenseGrid::free_cube indexes it
+  /// The vectorised walk's notes of the non-free cells its lanes visit.
+  std::vector<std::int64_t> events;
   /// Room for at least n walks (plus a register's worth).
   void reserve(std::size_t n);
 };
