@@ -542,7 +542,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) void walkRowUniqueAvx512(Un
 
 }  // namespace
 
-bool detail::vectorSetupAvailable() {
+bool detail::avx512Available() {
 #ifdef VANTAGE_AVX512_SETUP
   return cpuHasAvx512();
 #else
@@ -590,7 +590,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   for (int a = 0; a < 3; ++a) view.p[a] = (origin[a] - grid.origin[a]) * view.inv_res;
   const std::int64_t range_fixed = toFixed(max_range);
 #ifdef VANTAGE_AVX512_SETUP
-  const bool vector_setup = scratch.vector_setup && cpuHasAvx512();
+  const bool use_avx512 = scratch.use_avx512 && cpuHasAvx512();
 #endif
 
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
@@ -607,7 +607,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   UniqueWalk unique{cls, flags, ent, cubes, static_cast<std::int64_t>(grid.size()), range_fixed, marks, gen, nullptr,
                     static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
   if constexpr (kSkip && !kPerRay) {
-    if (vector_setup) {
+    if (use_avx512) {
       starts.events.resize(static_cast<std::size_t>(8 * unique.capacity));
       unique.events = starts.events.data();
     }
@@ -616,9 +616,9 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   for (int row = rect.row_begin; row < rect.row_end; ++row) {
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
 #ifdef VANTAGE_AVX512_SETUP
-    const int walks = vector_setup ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
+    const int walks = use_avx512 ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
     if constexpr (kSkip && !kPerRay) {
-      if (vector_setup) {
+      if (use_avx512) {
         walkRowUniqueAvx512(unique, starts, walks);
         in_grid += walks;
         continue;

@@ -73,9 +73,10 @@ struct RayStarts {
   void reserve(std::size_t n);
 };
 
-/// Whether trace() can set up walks with AVX-512 on this CPU (x86-64 with AVX-512 F, DQ and VL;
-/// elsewhere the scalar set-up runs).
-bool vectorSetupAvailable();
+/// Whether trace() can use AVX-512 on this CPU (x86-64 with AVX-512 F, DQ and VL): the walks'
+/// set-up, and the unique-cell walk with free-space skipping, eight rays at a time. Elsewhere the
+/// scalar code runs; it gives the same results.
+bool avx512Available();
 }  // namespace detail
 
 /// Per-thread scratch reused across views: per-cell visit marks as a generation counter (a cell
@@ -88,9 +89,9 @@ struct TraceScratch {
   std::uint8_t generation = 0;
   /// The walks' set-up for one image row (internal to trace()).
   detail::RayStarts ray_starts;
-  /// Set up the walks with AVX-512 where the CPU has it (the default). The scalar set-up gives
-  /// the same bits; tests turn this off to check that.
-  bool vector_setup = true;
+  /// Use AVX-512 where the CPU has it (the default; see detail::avx512Available()). The scalar
+  /// code gives the same bits; tests turn this off to check that.
+  bool use_avx512 = true;
 };
 
 /// Traces `rays` (sensor frame) from `sensor_pose` through `grid` and returns the view's stats.

@@ -267,7 +267,8 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
   map::DenseGrid skipping = g;
   map::buildFreeCubes(skipping);
   const ViewRays rays(smallSensor());
-  TraceScratch a, b;
+  TraceScratch a, b, scalar_scratch;
+  scalar_scratch.use_avx512 = false;
   const Vec3 centre = g.bounds().center();
   std::int64_t steps = 0, visits = 0;
   for (int view = 0; view < 200; ++view) {
@@ -283,6 +284,10 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
     const ViewStats u = trace(skipping, pose, set, max_range, a, TraceFields::kUniqueCells);
     expectSameUniqueCellFields(u, p, view);
     EXPECT_LE(u.visits, u.steps) << view;
+    // The scalar walk (where AVX-512 ran above) takes the same skips: the same cells looked at.
+    const ViewStats scalar = trace(skipping, pose, set, max_range, scalar_scratch, TraceFields::kUniqueCells);
+    expectSameUniqueCellFields(scalar, p, view);
+    EXPECT_EQ(scalar.visits, u.visits) << view;
     // The per-ray sums need every cell: a kAll trace on the same grid does not skip.
     const ViewStats f = trace(skipping, pose, set, max_range, a);
     EXPECT_EQ(f.sig, p.sig) << view;
@@ -295,11 +300,11 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
   EXPECT_LT(visits, steps * 2 / 3) << steps;  // and many free cells are skipped
 }
 
-// The vectorised set-up of the walks (AVX-512, eight rays at a time) must give the scalar
-// set-up's bits: every field of every trace equal, for views from inside, beside and far from the
+// The vectorised set-up and unique-cell walk (AVX-512, eight rays at a time) must give the scalar
+// code's bits: every field of every trace equal, for views from inside, beside and far from the
 // grid, including axis-aligned rays (direction components exactly 0) from origins on cell faces.
-TEST(TraceProperty, VectorSetupGivesTheScalarSetupsResults) {
-  if (!detail::vectorSetupAvailable()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar set-up runs";
+TEST(TraceProperty, Avx512GivesTheScalarResults) {
+  if (!detail::avx512Available()) GTEST_SKIP() << "this CPU has no AVX-512: only the scalar code runs";
   Rng rng(4242);
   map::DenseGrid g = randomGrid(rng, 0.5, 0.03);
   map::DenseGrid skipping = g;
@@ -309,7 +314,7 @@ TEST(TraceProperty, VectorSetupGivesTheScalarSetupsResults) {
   s.height = 31;
   const ViewRays rays(s);
   TraceScratch vec, sca;
-  sca.vector_setup = false;
+  sca.use_avx512 = false;
   const Vec3 centre = g.bounds().center();
   int axis_aligned = 0;
   for (int view = 0; view < 240; ++view) {
