@@ -259,6 +259,7 @@ bool cpuHasAvx512() {
 // -Wmaybe-uninitialized reports as a use (a known false positive).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 // setupRowScalar() eight rays at a time, operation for operation (IEEE arithmetic gives the same
 // bits; trace.cpp is built without floating-point contraction), with the rays that enter the
 // grid compressed to the front of each register.
@@ -359,7 +360,7 @@ struct UniqueWalk {
   std::int64_t range_fixed;
   std::uint8_t* marks;
   std::uint8_t gen;
-  std::int64_t* events;       // 8 lanes x capacity
+  std::int64_t* events;       // 16 lanes x capacity
   std::int64_t capacity;      // events per lane: more than the cells of any ray
   // Sums, added to.
   double fig = 0.0;
@@ -381,160 +382,193 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) inline __m512i crossingsBef
   return _mm512_mask_add_epi64(m, up, m, one);
 }
 
-// The unique-cell walk with free-space skipping (traceFast<false, true>), eight rays at a time,
-// one ray per lane: every lane takes exactly the scalar walk's decisions (the same fixed-point
-// crossings, skips and steps), under masks instead of branches. The lanes note the non-free
-// cells they visit (events, in visit order) and, once all eight rays have ended, the events are
-// applied ray after ray, so the marks and the FIG sum see the cells in the scalar walk's order
-// and give its bits.
-__attribute__((target("avx512f,avx512dq,avx512vl"))) void walkRowUniqueAvx512(UniqueWalk& u,
-                                                                             const detail::RayStarts& st,
-                                                                             int walks) {
+#define VANTAGE_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
+
+// Eight rays of the vectorised unique-cell walk, one per lane.
+struct Lanes {
+  __m512i tx, ty, tz, dtx, dty, dtz, dcx, dcy, dcz, cell, packed, packed_start, cube_base;
+  __m512d ix, iy, iz;
+  __mmask8 valid = 0, act = 0, left = 0;
+  int lanes = 0;
+  std::int64_t* events = nullptr;  // lane l's notes at events[l * capacity]
+  std::int64_t count[8] = {};
+};
+
+// Loads rays [base, base + lanes) of `st` into `g`.
+VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int base, int lanes, std::int64_t cells) {
+  const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1);
+  g.tx = _mm512_maskz_loadu_epi64(valid, st.t[0].data() + base);
+  g.ty = _mm512_maskz_loadu_epi64(valid, st.t[1].data() + base);
+  g.tz = _mm512_maskz_loadu_epi64(valid, st.t[2].data() + base);
+  g.dtx = _mm512_maskz_loadu_epi64(valid, st.dt[0].data() + base);
+  g.dty = _mm512_maskz_loadu_epi64(valid, st.dt[1].data() + base);
+  g.dtz = _mm512_maskz_loadu_epi64(valid, st.dt[2].data() + base);
+  g.ix = _mm512_maskz_loadu_pd(valid, st.inv_dt[0].data() + base);
+  g.iy = _mm512_maskz_loadu_pd(valid, st.inv_dt[1].data() + base);
+  g.iz = _mm512_maskz_loadu_pd(valid, st.inv_dt[2].data() + base);
+  g.dcx = _mm512_maskz_loadu_epi64(valid, st.dcell[0].data() + base);
+  g.dcy = _mm512_maskz_loadu_epi64(valid, st.dcell[1].data() + base);
+  g.dcz = _mm512_maskz_loadu_epi64(valid, st.dcell[2].data() + base);
+  g.cell = _mm512_maskz_loadu_epi64(valid, st.cell.data() + base);
+  g.packed = _mm512_maskz_loadu_epi64(valid, st.packed.data() + base);
+  g.packed_start = g.packed;
+  g.cube_base = _mm512_mullo_epi64(_mm512_maskz_loadu_epi64(valid, st.octant.data() + base), _mm512_set1_epi64(cells));
+  g.valid = g.act = valid;
+  g.left = 0;
+  g.lanes = lanes;
+  for (std::int64_t& c : g.count) c = 0;
+}
+
+// One visit of every active lane of `g`: exactly the scalar walk's loop body (traceFast<false,
+// true>), under masks instead of branches.
+VANTAGE_AVX512 inline void visitLanes(Lanes& g, const UniqueWalk& u) {
   const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
   const __m512i range = _mm512_set1_epi64(u.range_fixed);
   const __m512i field_full = _mm512_set1_epi64(kFieldFull), field_mask = _mm512_set1_epi64(kFieldMask);
-  const __m512i guards = _mm512_set1_epi64(kGuards), min_skip = _mm512_set1_epi64(kMinSkipCells);
-  const __m512i inc_x = one, inc_y = _mm512_set1_epi64(std::int64_t{1} << kFieldBits);
-  const __m512i inc_z = _mm512_set1_epi64(std::int64_t{1} << (2 * kFieldBits));
-  const __m512i cells = _mm512_set1_epi64(u.cells);
-  alignas(64) std::int64_t cell_l[8], packed_l[8], next_l[8];
-  std::int64_t count[8];
-  for (int base = 0; base < walks; base += 8) {
-    const int lanes = walks - base < 8 ? walks - base : 8;
-    const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1);
-    __m512i tx = _mm512_maskz_loadu_epi64(valid, st.t[0].data() + base);
-    __m512i ty = _mm512_maskz_loadu_epi64(valid, st.t[1].data() + base);
-    __m512i tz = _mm512_maskz_loadu_epi64(valid, st.t[2].data() + base);
-    const __m512i dtx = _mm512_maskz_loadu_epi64(valid, st.dt[0].data() + base);
-    const __m512i dty = _mm512_maskz_loadu_epi64(valid, st.dt[1].data() + base);
-    const __m512i dtz = _mm512_maskz_loadu_epi64(valid, st.dt[2].data() + base);
-    const __m512d ix = _mm512_maskz_loadu_pd(valid, st.inv_dt[0].data() + base);
-    const __m512d iy = _mm512_maskz_loadu_pd(valid, st.inv_dt[1].data() + base);
-    const __m512d iz = _mm512_maskz_loadu_pd(valid, st.inv_dt[2].data() + base);
-    const __m512i dcx = _mm512_maskz_loadu_epi64(valid, st.dcell[0].data() + base);
-    const __m512i dcy = _mm512_maskz_loadu_epi64(valid, st.dcell[1].data() + base);
-    const __m512i dcz = _mm512_maskz_loadu_epi64(valid, st.dcell[2].data() + base);
-    __m512i cell = _mm512_maskz_loadu_epi64(valid, st.cell.data() + base);
-    __m512i packed = _mm512_maskz_loadu_epi64(valid, st.packed.data() + base);
-    const __m512i packed_start = packed;
-    const __m512i cube_base = _mm512_mullo_epi64(_mm512_maskz_loadu_epi64(valid, st.octant.data() + base), cells);
-    __m512i visits = zero;
-    __mmask8 act = valid, left = 0;
-    for (int l = 0; l < 8; ++l) count[l] = 0;
-    while (act) {
-      visits = _mm512_mask_add_epi64(visits, act, visits, one);
-      // walkRay's axis rule: y before x, z before both.
-      const __mmask8 x_lt_y = _mm512_cmplt_epi64_mask(tx, ty);
-      const __m512i txy = _mm512_mask_blend_epi64(x_lt_y, ty, tx);
-      const __mmask8 sz = _mm512_cmpge_epi64_mask(txy, tz);
-      const __mmask8 sx = x_lt_y & static_cast<__mmask8>(~sz), sy = static_cast<__mmask8>(~x_lt_y & ~sz);
-      const __m512i t_cur = _mm512_mask_blend_epi64(sz, txy, tz);
-      // The cube side of this cell: the aligned 32-bit word holding its byte (never past the
-      // array's end: 8 * cells is a multiple of 4), then the byte.
-      const __m512i idx = _mm512_add_epi64(cube_base, cell);
-      const __m256i words =
-          _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
-      const __m512i side = _mm512_and_si512(
-          _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
-          _mm512_set1_epi64(0xFF));
-      const __m512i inc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, inc_x, inc_y), inc_z);
-      const __m512i dc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, dcx, dcy), dcz);
-      const __mmask8 nonfree = act & _mm512_cmpeq_epi64_mask(side, zero);
-      if (nonfree) {
-        // Unknown cells are noted; the first occupied cell ends the ray (RSV when the next cell
-        // along it lies inside the grid and is unknown).
-        _mm512_store_si512(cell_l, cell);
-        _mm512_store_si512(packed_l, _mm512_add_epi64(packed, inc));
-        _mm512_store_si512(next_l, _mm512_add_epi64(cell, dc));
-        __mmask8 stop = 0;
-        for (unsigned m = nonfree; m != 0; m &= m - 1) {
-          const int l = __builtin_ctz(m);
-          const std::int64_t c = cell_l[l];
-          std::int64_t& n = count[l];
-          if (u.cls[c] == map::VoxelClass::kUnknown) {
-            u.events[l * u.capacity + n++] = 4 * c + 1;
-          } else {
-            const bool rear = (packed_l[l] & kGuards) == 0 && u.cls[next_l[l]] == map::VoxelClass::kUnknown;
-            u.events[l * u.capacity + n++] = 4 * c + 2 + (rear ? 1 : 0);
-            stop |= static_cast<__mmask8>(1u << l);
-          }
+  __mmask8 act = g.act;
+  // walkRay's axis rule: y before x, z before both.
+  const __mmask8 x_lt_y = _mm512_cmplt_epi64_mask(g.tx, g.ty);
+  const __m512i txy = _mm512_mask_blend_epi64(x_lt_y, g.ty, g.tx);
+  const __mmask8 sz = _mm512_cmpge_epi64_mask(txy, g.tz);
+  const __mmask8 sx = x_lt_y & static_cast<__mmask8>(~sz), sy = static_cast<__mmask8>(~x_lt_y & ~sz);
+  const __m512i t_cur = _mm512_mask_blend_epi64(sz, txy, g.tz);
+  // The cube side of this cell: the aligned 32-bit word holding its byte (never past the array's
+  // end: 8 * cells is a multiple of 4), then the byte.
+  const __m512i idx = _mm512_add_epi64(g.cube_base, g.cell);
+  const __m256i words = _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
+  const __m512i side = _mm512_and_si512(
+      _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
+      _mm512_set1_epi64(0xFF));
+  const __m512i inc = _mm512_mask_blend_epi64(
+      sz, _mm512_mask_blend_epi64(sy, one, _mm512_set1_epi64(std::int64_t{1} << kFieldBits)),
+      _mm512_set1_epi64(std::int64_t{1} << (2 * kFieldBits)));
+  const __m512i dc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, g.dcx, g.dcy), g.dcz);
+  const __mmask8 nonfree = act & _mm512_cmpeq_epi64_mask(side, zero);
+  if (nonfree) {
+    // Unknown cells are noted; the first occupied cell ends the ray (RSV when the next cell along
+    // it lies inside the grid and is unknown).
+    alignas(64) std::int64_t cell_l[8], packed_l[8], next_l[8];
+    _mm512_store_si512(cell_l, g.cell);
+    _mm512_store_si512(packed_l, _mm512_add_epi64(g.packed, inc));
+    _mm512_store_si512(next_l, _mm512_add_epi64(g.cell, dc));
+    __mmask8 stop = 0;
+    for (unsigned m = nonfree; m != 0; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      const std::int64_t c = cell_l[l];
+      std::int64_t* ev = g.events + l * u.capacity;
+      if (u.cls[c] == map::VoxelClass::kUnknown) {
+        ev[g.count[l]++] = 4 * c + 1;
+      } else {
+        const bool rear = (packed_l[l] & kGuards) == 0 && u.cls[next_l[l]] == map::VoxelClass::kUnknown;
+        ev[g.count[l]++] = 4 * c + 2 + (rear ? 1 : 0);
+        stop |= static_cast<__mmask8>(1u << l);
+      }
+    }
+    act &= static_cast<__mmask8>(~stop);
+  }
+  act &= static_cast<__mmask8>(~_mm512_cmpge_epi64_mask(t_cur, range));
+  // Skip through the free cube ahead where it lets the ray move kMinSkipCells or more.
+  const __m512i r = _mm512_sub_epi64(side, one);
+  __mmask8 skip = act & _mm512_cmpge_epi64_mask(r, _mm512_set1_epi64(kMinSkipCells));
+  if (skip) {
+    const __m512i rx = _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(g.packed, field_mask)));
+    const __m512i ry = _mm512_min_epi64(
+        r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(g.packed, kFieldBits), field_mask)));
+    const __m512i rz = _mm512_min_epi64(
+        r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(g.packed, 2 * kFieldBits), field_mask)));
+    __m512i limit = range;
+    const __mmask8 bx = _mm512_cmplt_epi64_mask(g.dtx, range) | _mm512_cmpeq_epi64_mask(rx, zero);
+    const __mmask8 by = _mm512_cmplt_epi64_mask(g.dty, range) | _mm512_cmpeq_epi64_mask(ry, zero);
+    const __mmask8 bz = _mm512_cmplt_epi64_mask(g.dtz, range) | _mm512_cmpeq_epi64_mask(rz, zero);
+    limit = _mm512_mask_min_epi64(limit, bx, limit, _mm512_add_epi64(g.tx, _mm512_mullo_epi64(rx, g.dtx)));
+    limit = _mm512_mask_min_epi64(limit, by, limit, _mm512_add_epi64(g.ty, _mm512_mullo_epi64(ry, g.dty)));
+    limit = _mm512_mask_min_epi64(limit, bz, limit, _mm512_add_epi64(g.tz, _mm512_mullo_epi64(rz, g.dtz)));
+    skip &= _mm512_cmpgt_epi64_mask(limit, t_cur);  // else the next crossing leaves the grid: step
+    const __m512i mx = crossingsBefore8(g.tx, g.dtx, g.ix, limit);
+    const __m512i my = crossingsBefore8(g.ty, g.dty, g.iy, limit);
+    const __m512i mz = crossingsBefore8(g.tz, g.dtz, g.iz, limit);
+    g.tx = _mm512_mask_add_epi64(g.tx, skip, g.tx, _mm512_mullo_epi64(mx, g.dtx));
+    g.ty = _mm512_mask_add_epi64(g.ty, skip, g.ty, _mm512_mullo_epi64(my, g.dty));
+    g.tz = _mm512_mask_add_epi64(g.tz, skip, g.tz, _mm512_mullo_epi64(mz, g.dtz));
+    const __m512i moved = _mm512_add_epi64(
+        _mm512_add_epi64(_mm512_mullo_epi64(mx, g.dcx), _mm512_mullo_epi64(my, g.dcy)), _mm512_mullo_epi64(mz, g.dcz));
+    g.cell = _mm512_mask_add_epi64(g.cell, skip, g.cell, moved);
+    const __m512i fields = _mm512_add_epi64(_mm512_add_epi64(mx, _mm512_slli_epi64(my, kFieldBits)),
+                                            _mm512_slli_epi64(mz, 2 * kFieldBits));
+    g.packed = _mm512_mask_add_epi64(g.packed, skip, g.packed, fields);
+  }
+  // One step along the chosen axis; a walk whose step would leave the grid ends.
+  __mmask8 step = act & static_cast<__mmask8>(~skip);
+  const __m512i stepped = _mm512_add_epi64(g.packed, inc);
+  g.packed = _mm512_mask_mov_epi64(g.packed, step, stepped);
+  const __mmask8 out = step & _mm512_test_epi64_mask(stepped, _mm512_set1_epi64(kGuards));
+  g.left |= out;
+  act &= static_cast<__mmask8>(~out);
+  step &= static_cast<__mmask8>(~out);
+  g.cell = _mm512_mask_add_epi64(g.cell, step, g.cell, dc);
+  g.tx = _mm512_mask_add_epi64(g.tx, step & sx, g.tx, g.dtx);
+  g.ty = _mm512_mask_add_epi64(g.ty, step & sy, g.ty, g.dty);
+  g.tz = _mm512_mask_add_epi64(g.tz, step & sz, g.tz, g.dtz);
+  g.act = act;
+}
+
+// After every lane of `g` ended: |M_r| of its rays, and their notes applied ray after ray, in
+// visit order.
+VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
+  const __m512i field_mask = _mm512_set1_epi64(kFieldMask);
+  // Every field advanced by one per cell; a walk that left the grid advanced once more.
+  __m512i advanced = _mm512_setzero_si512();
+  for (int a = 0; a < 3; ++a) {
+    const __m512i now = _mm512_and_si512(_mm512_srli_epi64(g.packed, kFieldBits * a), field_mask);
+    const __m512i then = _mm512_and_si512(_mm512_srli_epi64(g.packed_start, kFieldBits * a), field_mask);
+    advanced = _mm512_add_epi64(advanced, _mm512_sub_epi64(now, then));
+  }
+  advanced = _mm512_mask_add_epi64(advanced, g.valid & static_cast<__mmask8>(~g.left), advanced, _mm512_set1_epi64(1));
+  u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(g.valid, advanced));
+  for (int l = 0; l < g.lanes; ++l) {
+    const std::int64_t* ev = g.events + l * u.capacity;
+    for (std::int64_t e = 0; e < g.count[l]; ++e) {
+      const std::size_t c = static_cast<std::size_t>(ev[e] >> 2);
+      const int kind = static_cast<int>(ev[e] & 3);
+      const bool fresh = u.marks[c] != u.gen;
+      u.marks[c] = u.gen;
+      if (kind == 1) {
+        if (fresh) {
+          u.fig += u.ent[c];
+          ++u.unknown;
+          u.vuv += (u.flags[c] & map::kFlagVisibleUnknown) != 0;
         }
-        act &= static_cast<__mmask8>(~stop);
-      }
-      act &= static_cast<__mmask8>(~_mm512_cmpge_epi64_mask(t_cur, range));
-      // Skip through the free cube ahead where it lets the ray move kMinSkipCells or more.
-      const __m512i r = _mm512_sub_epi64(side, one);
-      __mmask8 skip = act & _mm512_cmpge_epi64_mask(r, min_skip);
-      if (skip) {
-        const __m512i rx = _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(packed, field_mask)));
-        const __m512i ry = _mm512_min_epi64(
-            r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(packed, kFieldBits), field_mask)));
-        const __m512i rz = _mm512_min_epi64(
-            r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(packed, 2 * kFieldBits), field_mask)));
-        __m512i limit = range;
-        const __mmask8 bx = _mm512_cmplt_epi64_mask(dtx, range) | _mm512_cmpeq_epi64_mask(rx, zero);
-        const __mmask8 by = _mm512_cmplt_epi64_mask(dty, range) | _mm512_cmpeq_epi64_mask(ry, zero);
-        const __mmask8 bz = _mm512_cmplt_epi64_mask(dtz, range) | _mm512_cmpeq_epi64_mask(rz, zero);
-        limit = _mm512_mask_min_epi64(limit, bx, limit, _mm512_add_epi64(tx, _mm512_mullo_epi64(rx, dtx)));
-        limit = _mm512_mask_min_epi64(limit, by, limit, _mm512_add_epi64(ty, _mm512_mullo_epi64(ry, dty)));
-        limit = _mm512_mask_min_epi64(limit, bz, limit, _mm512_add_epi64(tz, _mm512_mullo_epi64(rz, dtz)));
-        skip &= _mm512_cmpgt_epi64_mask(limit, t_cur);  // else the next crossing leaves the grid: step
-        const __m512i mx = crossingsBefore8(tx, dtx, ix, limit);
-        const __m512i my = crossingsBefore8(ty, dty, iy, limit);
-        const __m512i mz = crossingsBefore8(tz, dtz, iz, limit);
-        tx = _mm512_mask_add_epi64(tx, skip, tx, _mm512_mullo_epi64(mx, dtx));
-        ty = _mm512_mask_add_epi64(ty, skip, ty, _mm512_mullo_epi64(my, dty));
-        tz = _mm512_mask_add_epi64(tz, skip, tz, _mm512_mullo_epi64(mz, dtz));
-        const __m512i moved = _mm512_add_epi64(
-            _mm512_add_epi64(_mm512_mullo_epi64(mx, dcx), _mm512_mullo_epi64(my, dcy)), _mm512_mullo_epi64(mz, dcz));
-        cell = _mm512_mask_add_epi64(cell, skip, cell, moved);
-        const __m512i fields = _mm512_add_epi64(
-            _mm512_add_epi64(mx, _mm512_slli_epi64(my, kFieldBits)), _mm512_slli_epi64(mz, 2 * kFieldBits));
-        packed = _mm512_mask_add_epi64(packed, skip, packed, fields);
-      }
-      // One step along the chosen axis; a walk whose step would leave the grid ends.
-      __mmask8 step = act & static_cast<__mmask8>(~skip);
-      const __m512i stepped = _mm512_add_epi64(packed, inc);
-      packed = _mm512_mask_mov_epi64(packed, step, stepped);
-      const __mmask8 out = step & _mm512_test_epi64_mask(stepped, guards);
-      left |= out;
-      act &= static_cast<__mmask8>(~out);
-      step &= static_cast<__mmask8>(~out);
-      cell = _mm512_mask_add_epi64(cell, step, cell, dc);
-      tx = _mm512_mask_add_epi64(tx, step & sx, tx, dtx);
-      ty = _mm512_mask_add_epi64(ty, step & sy, ty, dty);
-      tz = _mm512_mask_add_epi64(tz, step & sz, tz, dtz);
-    }
-    // |M_r|: every field advanced by one per cell; a walk that left the grid advanced once more.
-    __m512i advanced = zero;
-    for (int a = 0; a < 3; ++a) {
-      const __m512i now = _mm512_and_si512(_mm512_srli_epi64(packed, kFieldBits * a), field_mask);
-      const __m512i then = _mm512_and_si512(_mm512_srli_epi64(packed_start, kFieldBits * a), field_mask);
-      advanced = _mm512_add_epi64(advanced, _mm512_sub_epi64(now, then));
-    }
-    advanced = _mm512_mask_add_epi64(advanced, valid & static_cast<__mmask8>(~left), advanced, one);
-    u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(valid, advanced));
-    u.visits += _mm512_reduce_add_epi64(visits);
-    // The rays' non-free cells, ray after ray, in visit order.
-    for (int l = 0; l < lanes; ++l) {
-      const std::int64_t* ev = u.events + l * u.capacity;
-      for (std::int64_t e = 0; e < count[l]; ++e) {
-        const std::size_t c = static_cast<std::size_t>(ev[e] >> 2);
-        const int kind = static_cast<int>(ev[e] & 3);
-        const bool fresh = u.marks[c] != u.gen;
-        u.marks[c] = u.gen;
-        if (kind == 1) {
-          if (fresh) {
-            u.fig += u.ent[c];
-            ++u.unknown;
-            u.vuv += (u.flags[c] & map::kFlagVisibleUnknown) != 0;
-          }
-        } else {
-          u.occupied += fresh;
-          u.rsv += kind == 3;
-        }
+      } else {
+        u.occupied += fresh;
+        u.rsv += kind == 3;
       }
     }
+  }
+}
+
+// The unique-cell walk with free-space skipping (traceFast<false, true>) of a row's rays, sixteen
+// at a time in two groups of eight lanes whose visits interleave (each visit waits on a gather;
+// two independent groups overlap those waits). Every lane takes exactly the scalar walk's
+// decisions. The lanes note the non-free cells they visit and, once a pair of groups has ended,
+// the notes are applied ray after ray, so the marks and the FIG sum see the cells in the scalar
+// walk's order and give its bits. u.events holds 16 lanes' notes.
+VANTAGE_AVX512 void walkRowUniqueAvx512(UniqueWalk& u, const detail::RayStarts& st, int walks) {
+  Lanes a, b;
+  a.events = u.events;
+  b.events = u.events + 8 * u.capacity;
+  for (int base = 0; base < walks; base += 16) {
+    const int na = walks - base < 8 ? walks - base : 8;
+    const int nb = walks - base - na < 8 ? walks - base - na : 8;
+    loadLanes(a, st, base, na, u.cells);
+    if (nb > 0) loadLanes(b, st, base + 8, nb, u.cells);
+    else b.valid = b.act = 0, b.lanes = 0;
+    while (a.act | b.act) {
+      u.visits += __builtin_popcount(static_cast<unsigned>(a.act)) + __builtin_popcount(static_cast<unsigned>(b.act));
+      if (a.act) visitLanes(a, u);
+      if (b.act) visitLanes(b, u);
+    }
+    finishLanes(a, u);
+    if (nb > 0) finishLanes(b, u);
   }
 }
 #pragma GCC diagnostic pop
@@ -608,7 +642,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
                     static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
   if constexpr (kSkip && !kPerRay) {
     if (use_avx512) {
-      starts.events.resize(static_cast<std::size_t>(8 * unique.capacity));
+      starts.events.resize(static_cast<std::size_t>(16 * unique.capacity));
       unique.events = starts.events.data();
     }
   }
