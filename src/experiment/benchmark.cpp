@@ -184,8 +184,11 @@ struct Bench {
       auto& s = scratch.local();
       for (int v = range.begin(); v < range.end(); ++v) {
         const Pose pose = context->sensorPose(r.state(v));
-        const auto fast = metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kAdaptive);
-        const auto full = metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kFull);
+        // The metric's own fields, as the evaluator traces them (a unique-cell metric skips free space).
+        const auto fast =
+            metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kAdaptive, metric->fields());
+        const auto full =
+            metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kFull, metric->fields());
         i_fast[v] = metric->value(fast);
         i_full[v] = metric->value(full);
         // g = r d I in cascade, as the evaluator computes it.
@@ -392,7 +395,9 @@ BenchReport runBenchmark(const BenchOptions& options) {
     const int n = views_tree.vertexCount();
     for (int v = 1; v < n && static_cast<int>(views.size()) < n_views; ++v) {
       const Pose pose = b.context->sensorPose(views_tree.state(v));
-      if (metrics::trace(*b.grid, pose, rays.full(), max_range, s).unknown > 0) views.push_back(pose);
+      if (metrics::trace(*b.grid, pose, rays.full(), max_range, s, metrics::TraceFields::kUniqueCells).unknown > 0) {
+        views.push_back(pose);
+      }
     }
   }
   rep.timed_views = static_cast<int>(views.size());
