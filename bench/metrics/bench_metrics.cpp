@@ -254,6 +254,23 @@ void BM_Walk(benchmark::State& state, bool fast, vm::RayChoice choice) {
   state.counters["steps"] = static_cast<double>(steps) / static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
 }
 
+// The unique-cell walk (FIG, VUV, RSV) with every sensor ray, AVX-512 against the scalar code on
+// the same view: the same cells, the same result.
+void BM_UniqueWalk(benchmark::State& state, bool avx512) {
+  const Fixture& f = fixture();
+  const Pose view = benchView();
+  vm::TraceScratch scratch;
+  scratch.use_avx512 = avx512;
+  std::int64_t visits = 0;
+  for (auto _ : state) {
+    const vm::ViewStats s =
+        vm::trace(f.grid, view, f.rays.full(), kMaxRange, scratch, vm::TraceFields::kUniqueCells);
+    visits = s.visits;
+    benchmark::DoNotOptimize(s.fig);
+  }
+  state.counters["visits"] = static_cast<double>(visits);
+}
+
 void BM_OctomapFig(benchmark::State& state) {
   const Fixture& f = fixture();
   const auto tree = buildOctree(f.grid);
@@ -282,6 +299,16 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond)
           ->Repetitions(3)
           ->ReportAggregatesOnly(true);
+  for (const bool avx512 : {false, true}) {
+    if (avx512 && !vm::detail::avx512Available()) {
+      std::printf("BM_UniqueWalk/avx512 not run: this CPU has no AVX-512\n");
+      continue;
+    }
+    benchmark::RegisterBenchmark(avx512 ? "BM_UniqueWalk/avx512/full" : "BM_UniqueWalk/scalar/full", BM_UniqueWalk, avx512)
+        ->Unit(benchmark::kMicrosecond)
+        ->Repetitions(3)
+        ->ReportAggregatesOnly(true);
+  }
   benchmark::RegisterBenchmark("BM_OctomapFig/full", BM_OctomapFig)->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -384,6 +384,26 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) inline __m512i crossingsBef
 
 #define VANTAGE_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
 
+// The class of cell c[l] in each lane of `mask` (0 elsewhere): 32-bit gathers at the cells' own
+// bytes, except for the last three cells of the grid, whose 4 bytes would run past the array
+// (those lanes are read one by one).
+VANTAGE_AVX512 inline __m512i classOf8(const UniqueWalk& u, __mmask8 mask, __m512i c) {
+  const __mmask8 safe = mask & _mm512_cmplt_epi64_mask(c, _mm512_set1_epi64(u.cells - 3));
+  const __m256i words = _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), safe, c, u.cls, 1);
+  __m512i k = _mm512_and_si512(_mm512_cvtepu32_epi64(words), _mm512_set1_epi64(0xFF));
+  if (const unsigned rest = mask & static_cast<__mmask8>(~safe)) {
+    alignas(64) std::int64_t cells[8], kinds[8];
+    _mm512_store_si512(cells, c);
+    _mm512_store_si512(kinds, k);
+    for (unsigned m = rest; m != 0; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      kinds[l] = static_cast<std::int64_t>(u.cls[cells[l]]);
+    }
+    k = _mm512_load_si512(kinds);
+  }
+  return k;
+}
+
 // Eight rays of the vectorised unique-cell walk, one per lane.
 struct Lanes {
   __m512i tx, ty, tz, dtx, dty, dtz, dcx, dcy, dcz, cell, packed, packed_start, cube_base;
@@ -391,7 +411,8 @@ struct Lanes {
   __mmask8 valid = 0, act = 0, left = 0;
   int lanes = 0;
   std::int64_t* events = nullptr;  // lane l's notes at events[l * capacity]
-  std::int64_t count[8] = {};
+  __m512i count;        // notes per lane
+  __m512i lane_offset;  // l * capacity
 };
 
 // Loads rays [base, base + lanes) of `st` into `g`.
@@ -416,7 +437,7 @@ VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int 
   g.valid = g.act = valid;
   g.left = 0;
   g.lanes = lanes;
-  for (std::int64_t& c : g.count) c = 0;
+  g.count = _mm512_setzero_si512();
 }
 
 // One visit of every active lane of `g`: exactly the scalar walk's loop body (traceFast<false,
@@ -446,25 +467,19 @@ VANTAGE_AVX512 inline void visitLanes(Lanes& g, const UniqueWalk& u) {
   const __mmask8 nonfree = act & _mm512_cmpeq_epi64_mask(side, zero);
   if (nonfree) {
     // Unknown cells are noted; the first occupied cell ends the ray (RSV when the next cell along
-    // it lies inside the grid and is unknown).
-    alignas(64) std::int64_t cell_l[8], packed_l[8], next_l[8];
-    _mm512_store_si512(cell_l, g.cell);
-    _mm512_store_si512(packed_l, _mm512_add_epi64(g.packed, inc));
-    _mm512_store_si512(next_l, _mm512_add_epi64(g.cell, dc));
-    __mmask8 stop = 0;
-    for (unsigned m = nonfree; m != 0; m &= m - 1) {
-      const int l = __builtin_ctz(m);
-      const std::int64_t c = cell_l[l];
-      std::int64_t* ev = g.events + l * u.capacity;
-      if (u.cls[c] == map::VoxelClass::kUnknown) {
-        ev[g.count[l]++] = 4 * c + 1;
-      } else {
-        const bool rear = (packed_l[l] & kGuards) == 0 && u.cls[next_l[l]] == map::VoxelClass::kUnknown;
-        ev[g.count[l]++] = 4 * c + 2 + (rear ? 1 : 0);
-        stop |= static_cast<__mmask8>(1u << l);
-      }
+    // it lies inside the grid and is unknown). The notes go to each lane's list at its count.
+    const __m512i kind = classOf8(u, nonfree, g.cell);
+    const __mmask8 occ = nonfree & _mm512_cmpeq_epi64_mask(kind, _mm512_set1_epi64(2));
+    __m512i note = _mm512_add_epi64(_mm512_slli_epi64(g.cell, 2), _mm512_mask_blend_epi64(occ, one, _mm512_set1_epi64(2)));
+    if (occ) {
+      const __mmask8 ahead = occ & _mm512_testn_epi64_mask(_mm512_add_epi64(g.packed, inc), _mm512_set1_epi64(kGuards));
+      const __m512i next = classOf8(u, ahead, _mm512_add_epi64(g.cell, dc));
+      const __mmask8 rear = ahead & _mm512_cmpeq_epi64_mask(next, one);
+      note = _mm512_mask_add_epi64(note, rear, note, one);
+      act &= static_cast<__mmask8>(~occ);
     }
-    act &= static_cast<__mmask8>(~stop);
+    _mm512_mask_i64scatter_epi64(g.events, nonfree, _mm512_add_epi64(g.lane_offset, g.count), note, 8);
+    g.count = _mm512_mask_add_epi64(g.count, nonfree, g.count, one);
   }
   act &= static_cast<__mmask8>(~_mm512_cmpge_epi64_mask(t_cur, range));
   // Skip through the free cube ahead where it lets the ray move kMinSkipCells or more.
@@ -525,9 +540,11 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
   }
   advanced = _mm512_mask_add_epi64(advanced, g.valid & static_cast<__mmask8>(~g.left), advanced, _mm512_set1_epi64(1));
   u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(g.valid, advanced));
+  alignas(64) std::int64_t count[8];
+  _mm512_store_si512(count, g.count);
   for (int l = 0; l < g.lanes; ++l) {
     const std::int64_t* ev = g.events + l * u.capacity;
-    for (std::int64_t e = 0; e < g.count[l]; ++e) {
+    for (std::int64_t e = 0; e < count[l]; ++e) {
       const std::size_t c = static_cast<std::size_t>(ev[e] >> 2);
       const int kind = static_cast<int>(ev[e] & 3);
       const bool fresh = u.marks[c] != u.gen;
@@ -556,6 +573,7 @@ VANTAGE_AVX512 void walkRowUniqueAvx512(UniqueWalk& u, const detail::RayStarts& 
   Lanes a, b;
   a.events = u.events;
   b.events = u.events + 8 * u.capacity;
+  a.lane_offset = b.lane_offset = _mm512_mullo_epi64(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7), _mm512_set1_epi64(u.capacity));
   for (int base = 0; base < walks; base += 16) {
     const int na = walks - base < 8 ? walks - base : 8;
     const int nb = walks - base - na < 8 ? walks - base - na : 8;
