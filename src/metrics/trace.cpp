@@ -80,15 +80,17 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
     const Vec3 d = detail::rotateDirection(rot, dir[0], dir[1], dir[2]);
     double visibility = 1.0;
     std::int64_t ray_steps = 0;
+    // Per-ray sums first, then added to the view's (every trace sums in this order).
+    double ray_sig = 0.0, ray_oa = 0.0, ray_uv = 0.0;
     const detail::WalkResult w = detail::walkRay(grid, origin, d, max_range, [&](std::size_t c) {
       ++ray_steps;
       const map::VoxelClass k = cls[c];
       const double h = ent[c];
-      sig += h;
+      ray_sig += h;
       const bool is_unknown = k == map::VoxelClass::kUnknown;
       if (is_unknown) {
-        oa += visibility * h;
-        uv += visibility;
+        ray_oa += visibility * h;
+        ray_uv += visibility;
       }
       if (marks[c] != gen) {
         marks[c] = gen;
@@ -104,6 +106,9 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
       visibility *= 1.0 - prob[c];
       return true;
     });
+    sig += ray_sig;
+    oa += ray_oa;
+    uv += ray_uv;
     steps += ray_steps;
     if (ray_steps > 0) ++in_grid;
     if (w.end == detail::WalkEnd::kStopped && w.next_cell >= 0 &&
@@ -693,6 +698,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       [[maybe_unused]] const std::uint8_t* cube =
           kSkip ? cubes + static_cast<std::size_t>(starts.octant[r]) * grid.size() : nullptr;
       double visibility = 1.0;
+      [[maybe_unused]] double ray_sig = 0.0, ray_oa = 0.0, ray_uv = 0.0;  // added to the view's at the end
       // The ray stops at its first occupied cell; RSV counts the stop when the next cell along the
       // ray lies inside the grid and is unknown.
       const auto stopAtOccupied = [&](bool fresh, int axis) {
@@ -715,10 +721,10 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
           // Every cell counts: branch-free bookkeeping.
           const bool unk = k == map::VoxelClass::kUnknown;
           const double h = ent[ci];
-          sig += h;
+          ray_sig += h;
           const double vis_unk = visibility * static_cast<double>(unk);
-          oa += vis_unk * h;
-          uv += vis_unk;
+          ray_oa += vis_unk * h;
+          ray_uv += vis_unk;
           const bool fresh = marks[ci] != gen;
           marks[ci] = gen;
           touched += fresh;
@@ -783,6 +789,11 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
         tx += dtx & -static_cast<std::int64_t>(sx);
         ty += dty & -static_cast<std::int64_t>(sy);
         tz += dtz & -static_cast<std::int64_t>(sz);
+      }
+      if constexpr (kPerRay) {
+        sig += ray_sig;
+        oa += ray_oa;
+        uv += ray_uv;
       }
       // Every step but the last advanced exactly one field by one; a walk that left the grid
       // advanced once more without a visit.
