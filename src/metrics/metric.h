@@ -24,7 +24,7 @@ class InformationMetric {
   /// I(x) of the view whose trace is `stats` (larger is better).
   [[nodiscard]] virtual double value(const ViewStats& stats) const = 0;
   /// What the trace must gather for value() (and for r(x), which needs only unique cells).
-  [[nodiscard]] virtual TraceFields fields() const { return TraceFields::kAll; }
+  [[nodiscard]] virtual TraceFields fields() const { return TraceFields::kPerRaySums; }
 };
 
 /// Frustum information gain, equation 3: entropy of the set of unknown cells touched, each once.

@@ -255,7 +255,7 @@ int setupRowScalar(const SetupView& v, const float* dir, int count, detail::RayS
 #define VANTAGE_AVX512_SETUP 1
 
 bool cpuHasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
                           __builtin_cpu_supports("avx512vl");
   return has;
 }
@@ -268,7 +268,7 @@ bool cpuHasAvx512() {
 // setupRowScalar() eight rays at a time, operation for operation (IEEE arithmetic gives the same
 // bits; trace.cpp is built without floating-point contraction), with the rays that enter the
 // grid compressed to the front of each register.
-__attribute__((target("avx512f,avx512dq,avx512vl"))) int setupRowAvx512(const SetupView& v, const float* dir,
+__attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512(const SetupView& v, const float* dir,
                                                                         int count, detail::RayStarts& out) {
   const __m512i pick_x = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i pick_y = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
@@ -367,13 +367,17 @@ struct UniqueWalk {
   std::uint8_t gen;
   std::int64_t* events;       // 16 lanes x capacity
   std::int64_t capacity;      // events per lane: more than the cells of any ray
+  // The all-fields walk (kAll) only: per-ray sums' inputs and the free cells' visit marks.
+  const float* prob = nullptr;
+  std::uint32_t* free_marks = nullptr;  // one per cell
+  std::uint32_t free_gen = 0;
   // Sums, added to.
-  double fig = 0.0;
-  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, steps = 0, visits = 0;
+  double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
+  std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, steps = 0, visits = 0, touched_free = 0;
 };
 
 // crossingsBefore() per lane.
-__attribute__((target("avx512f,avx512dq,avx512vl"))) inline __m512i crossingsBefore8(__m512i t, __m512i dt,
+__attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) inline __m512i crossingsBefore8(__m512i t, __m512i dt,
                                                                                    __m512d inv_dt, __m512i limit) {
   const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
   const __m512i diff = _mm512_sub_epi64(limit, t);
@@ -387,7 +391,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl"))) inline __m512i crossingsBef
   return _mm512_mask_add_epi64(m, up, m, one);
 }
 
-#define VANTAGE_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl")))
+#define VANTAGE_AVX512 __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl")))
 
 // The class of cell c[l] in each lane of `mask` (0 elsewhere): 32-bit gathers at the cells' own
 // bytes, except for the last three cells of the grid, whose 4 bytes would run past the array
@@ -418,6 +422,7 @@ struct Lanes {
   std::int64_t* events = nullptr;  // lane l's notes at events[l * capacity]
   __m512i count;        // notes per lane
   __m512i lane_offset;  // l * capacity
+  __m512d sig, oa, uv, vis;  // the all-fields walk's per-ray sums and visibility
 };
 
 // Loads rays [base, base + lanes) of `st` into `g`.
@@ -443,11 +448,15 @@ VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int 
   g.left = 0;
   g.lanes = lanes;
   g.count = _mm512_setzero_si512();
+  g.sig = g.oa = g.uv = _mm512_setzero_pd();
+  g.vis = _mm512_set1_pd(1.0);
 }
 
-// One visit of every active lane of `g`: exactly the scalar walk's loop body (traceFast<false,
-// true>), under masks instead of branches.
-VANTAGE_AVX512 inline void visitLanes(Lanes& g, const UniqueWalk& u) {
+// One visit of every active lane of `g`: exactly the scalar walk's loop body (kAll:
+// traceFast<true, false>, every cell with the per-ray sums; else traceFast<false, true>, free
+// space skipped), under masks instead of branches.
+template <bool kAll, bool kTouched>
+VANTAGE_AVX512 inline void visitLanes(Lanes& g, UniqueWalk& u) {
   const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
   const __m512i range = _mm512_set1_epi64(u.range_fixed);
   const __m512i field_full = _mm512_set1_epi64(kFieldFull), field_mask = _mm512_set1_epi64(kFieldMask);
@@ -460,20 +469,47 @@ VANTAGE_AVX512 inline void visitLanes(Lanes& g, const UniqueWalk& u) {
   const __m512i t_cur = _mm512_mask_blend_epi64(sz, txy, g.tz);
   // The cube side of this cell: the aligned 32-bit word holding its byte (never past the array's
   // end: 8 * cells is a multiple of 4), then the byte.
-  const __m512i idx = _mm512_add_epi64(g.cube_base, g.cell);
-  const __m256i words = _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
-  const __m512i side = _mm512_and_si512(
-      _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
-      _mm512_set1_epi64(0xFF));
+  __m512i side = zero, kind = zero;
+  if constexpr (kAll) {
+    kind = classOf8(u, act, g.cell);
+  } else {
+    const __m512i idx = _mm512_add_epi64(g.cube_base, g.cell);
+    const __m256i words =
+        _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
+    side = _mm512_and_si512(
+        _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
+        _mm512_set1_epi64(0xFF));
+  }
   const __m512i inc = _mm512_mask_blend_epi64(
       sz, _mm512_mask_blend_epi64(sy, one, _mm512_set1_epi64(std::int64_t{1} << kFieldBits)),
       _mm512_set1_epi64(std::int64_t{1} << (2 * kFieldBits)));
   const __m512i dc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, g.dcx, g.dcy), g.dcz);
-  const __mmask8 nonfree = act & _mm512_cmpeq_epi64_mask(side, zero);
+  const __mmask8 nonfree = kAll ? act & _mm512_cmpneq_epi64_mask(kind, zero) : act & _mm512_cmpeq_epi64_mask(side, zero);
+  if constexpr (kAll) {
+    // Every cell counts in the ray's sums; visibility is the product of (1 - p) before the cell.
+    const __m512d h = _mm512_cvtps_pd(_mm512_mask_i64gather_ps(_mm256_setzero_ps(), act, g.cell, u.ent, 4));
+    const __mmask8 unk = act & _mm512_cmpeq_epi64_mask(kind, one);
+    g.sig = _mm512_mask_add_pd(g.sig, act, g.sig, h);
+    g.oa = _mm512_mask_add_pd(g.oa, unk, g.oa, _mm512_mul_pd(g.vis, h));
+    g.uv = _mm512_mask_add_pd(g.uv, unk, g.uv, g.vis);
+    // Unique free cells (touched): a free cell counts when its mark is old and no earlier lane
+    // has the same cell (lanes outside the mask get distinct negative stand-ins).
+    const __mmask8 free = act & static_cast<__mmask8>(~nonfree);
+    if (kTouched && free) {
+      const __m512i gen = _mm512_set1_epi64(u.free_gen);
+      const __m256i marks = _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), free, g.cell, u.free_marks, 4);
+      const __mmask8 fresh = free & _mm512_cmpneq_epi64_mask(_mm512_cvtepu32_epi64(marks), gen);
+      const __m512i ids = _mm512_mask_blend_epi64(
+          fresh, _mm512_sub_epi64(_mm512_set1_epi64(-1), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)), g.cell);
+      const __mmask8 first = fresh & _mm512_testn_epi64_mask(_mm512_conflict_epi64(ids), _mm512_conflict_epi64(ids));
+      u.touched_free += __builtin_popcount(static_cast<unsigned>(first));
+      _mm512_mask_i64scatter_epi32(u.free_marks, free, g.cell, _mm512_cvtepi64_epi32(gen), 4);
+    }
+  }
   if (nonfree) {
     // Unknown cells are noted; the first occupied cell ends the ray (RSV when the next cell along
     // it lies inside the grid and is unknown). The notes go to each lane's list at its count.
-    const __m512i kind = classOf8(u, nonfree, g.cell);
+    if constexpr (!kAll) kind = classOf8(u, nonfree, g.cell);
     const __mmask8 occ = nonfree & _mm512_cmpeq_epi64_mask(kind, _mm512_set1_epi64(2));
     __m512i note = _mm512_add_epi64(_mm512_slli_epi64(g.cell, 2), _mm512_mask_blend_epi64(occ, one, _mm512_set1_epi64(2)));
     if (occ) {
@@ -486,10 +522,14 @@ VANTAGE_AVX512 inline void visitLanes(Lanes& g, const UniqueWalk& u) {
     _mm512_mask_i64scatter_epi64(g.events, nonfree, _mm512_add_epi64(g.lane_offset, g.count), note, 8);
     g.count = _mm512_mask_add_epi64(g.count, nonfree, g.count, one);
   }
+  if constexpr (kAll) {
+    const __m512d p = _mm512_cvtps_pd(_mm512_mask_i64gather_ps(_mm256_setzero_ps(), act, g.cell, u.prob, 4));
+    g.vis = _mm512_mask_mul_pd(g.vis, act, g.vis, _mm512_sub_pd(_mm512_set1_pd(1.0), p));
+  }
   act &= static_cast<__mmask8>(~_mm512_cmpge_epi64_mask(t_cur, range));
   // Skip through the free cube ahead where it lets the ray move kMinSkipCells or more.
   const __m512i r = _mm512_sub_epi64(side, one);
-  __mmask8 skip = act & _mm512_cmpge_epi64_mask(r, _mm512_set1_epi64(kMinSkipCells));
+  __mmask8 skip = kAll ? 0 : act & _mm512_cmpge_epi64_mask(r, _mm512_set1_epi64(kMinSkipCells));
   if (skip) {
     const __m512i rx = _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(g.packed, field_mask)));
     const __m512i ry = _mm512_min_epi64(
@@ -545,6 +585,15 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
   }
   advanced = _mm512_mask_add_epi64(advanced, g.valid & static_cast<__mmask8>(~g.left), advanced, _mm512_set1_epi64(1));
   u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(g.valid, advanced));
+  alignas(64) double sig[8], oa[8], uv[8];
+  _mm512_store_pd(sig, g.sig);
+  _mm512_store_pd(oa, g.oa);
+  _mm512_store_pd(uv, g.uv);
+  for (int l = 0; l < g.lanes; ++l) {  // (all zero in the unique-cell walk)
+    u.sig += sig[l];
+    u.oa += oa[l];
+    u.uv += uv[l];
+  }
   alignas(64) std::int64_t count[8];
   _mm512_store_si512(count, g.count);
   for (int l = 0; l < g.lanes; ++l) {
@@ -568,13 +617,15 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
   }
 }
 
-// The unique-cell walk with free-space skipping (traceFast<false, true>) of a row's rays, sixteen
-// at a time in two groups of eight lanes whose visits interleave (each visit waits on a gather;
-// two independent groups overlap those waits). Every lane takes exactly the scalar walk's
-// decisions. The lanes note the non-free cells they visit and, once a pair of groups has ended,
-// the notes are applied ray after ray, so the marks and the FIG sum see the cells in the scalar
+// The walk of a row's rays, sixteen at a time in two groups of eight lanes whose visits
+// interleave (each visit waits on gathers; two independent groups overlap those waits): kAll,
+// every field (traceFast<true, false>); else the unique-cell walk with free-space skipping
+// (traceFast<false, true>). Every lane takes exactly the scalar walk's decisions. The lanes note
+// the non-free cells they visit and, once a pair of groups has ended, the notes are applied and
+// the per-ray sums added ray after ray, so the marks and the sums see the cells in the scalar
 // walk's order and give its bits. u.events holds 16 lanes' notes.
-VANTAGE_AVX512 void walkRowUniqueAvx512(UniqueWalk& u, const detail::RayStarts& st, int walks) {
+template <bool kAll, bool kTouched>
+VANTAGE_AVX512 void walkRowAvx512(UniqueWalk& u, const detail::RayStarts& st, int walks) {
   Lanes a, b;
   a.events = u.events;
   b.events = u.events + 8 * u.capacity;
@@ -587,8 +638,8 @@ VANTAGE_AVX512 void walkRowUniqueAvx512(UniqueWalk& u, const detail::RayStarts& 
     else b.valid = b.act = 0, b.lanes = 0;
     while (a.act | b.act) {
       u.visits += __builtin_popcount(static_cast<unsigned>(a.act)) + __builtin_popcount(static_cast<unsigned>(b.act));
-      if (a.act) visitLanes(a, u);
-      if (b.act) visitLanes(b, u);
+      if (a.act) visitLanes<kAll, kTouched>(a, u);
+      if (b.act) visitLanes<kAll, kTouched>(b, u);
     }
     finishLanes(a, u);
     if (nb > 0) finishLanes(b, u);
@@ -615,7 +666,7 @@ namespace {
 // every axis, the walk jumps to the last cell it would visit inside the cube, with the state
 // stepping would have reached (fixed-point crossings are exact sums), so every non-free cell is
 // visited as without skipping; the skipped cells are free.
-template <bool kPerRay, bool kSkip>
+template <bool kPerRay, bool kSkip, bool kTouched = kPerRay>
 ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                     TraceScratch& scratch) {
   ViewStats s;
@@ -663,10 +714,24 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   // The vectorised unique-cell walk notes each lane's non-free cells: at most one per cell of a ray.
   UniqueWalk unique{cls, flags, ent, cubes, static_cast<std::int64_t>(grid.size()), range_fixed, marks, gen, nullptr,
                     static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
-  if constexpr (kSkip && !kPerRay) {
+  if constexpr (kSkip != kPerRay) {
     if (use_avx512) {
       starts.events.resize(static_cast<std::size_t>(16 * unique.capacity));
       unique.events = starts.events.data();
+      if constexpr (kPerRay) unique.prob = prob;
+      if constexpr (kTouched) {
+        // Visit marks of free cells, 32 bits per cell (the lanes scatter them).
+        if (scratch.free_marks.size() != grid.size()) {
+          scratch.free_marks.assign(grid.size(), 0);
+          scratch.free_generation = 0;
+        }
+        if (++scratch.free_generation == 0) {
+          std::fill(scratch.free_marks.begin(), scratch.free_marks.end(), 0u);
+          scratch.free_generation = 1;
+        }
+        unique.free_marks = scratch.free_marks.data();
+        unique.free_gen = scratch.free_generation;
+      }
     }
   }
 #endif
@@ -674,9 +739,9 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
 #ifdef VANTAGE_AVX512_SETUP
     const int walks = use_avx512 ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
-    if constexpr (kSkip && !kPerRay) {
+    if constexpr (kSkip != kPerRay) {  // the two walks with a vectorised version
       if (use_avx512) {
-        walkRowUniqueAvx512(unique, starts, walks);
+        walkRowAvx512<kPerRay, kTouched>(unique, starts, walks);
         in_grid += walks;
         continue;
       }
@@ -727,7 +792,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
           ray_uv += vis_unk;
           const bool fresh = marks[ci] != gen;
           marks[ci] = gen;
-          touched += fresh;
+          if constexpr (kTouched) touched += fresh;
           const bool fresh_unk = fresh & unk;
           fig += static_cast<double>(h) * static_cast<double>(fresh_unk);
           unknown += fresh_unk;
@@ -810,6 +875,10 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   // The vectorised walk's sums (all zero when it did not run). It saw the rays in the same order
   // as the scalar walk would have, and one of the two ran for the whole view.
   fig += unique.fig;
+  sig += unique.sig;
+  oa += unique.oa;
+  uv += unique.uv;
+  if constexpr (kTouched) touched += unique.touched_free + unique.unknown + unique.occupied;
   vuv += unique.vuv;
   rsv += unique.rsv;
   occupied += unique.occupied;
@@ -843,6 +912,9 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
     return tracePlain(grid, sensor_pose, rays, max_range, scratch);
   }
   if (fields == TraceFields::kAll) return traceFast<true, false>(grid, sensor_pose, rays, max_range, scratch);
+  if (fields == TraceFields::kPerRaySums) {
+    return traceFast<true, false, false>(grid, sensor_pose, rays, max_range, scratch);
+  }
   if (grid.free_cube.size() == 8 * grid.size()) return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
   return traceFast<false, false>(grid, sensor_pose, rays, max_range, scratch);
 }

@@ -41,8 +41,8 @@ struct ViewStats {
   double unobserved_voxel = 0.0;
   std::int64_t occupied = 0;  ///< unique occupied cells in f(x) (each ray hits at most one)
   std::int64_t unknown = 0;   ///< unique unknown cells in f(x)
-  /// Unique cells in f(x). Gathered by TraceFields::kAll only (0 with kUniqueCells, whose walk
-  /// may skip free cells).
+  /// Unique cells in f(x). Gathered by TraceFields::kAll only (0 otherwise: the unique-cell walk
+  /// may skip free cells, and marking every free cell is what kPerRaySums saves).
   std::int64_t touched = 0;
   std::int64_t rays = 0;      ///< rays cast (including those that miss the grid)
   std::int64_t rays_in_grid = 0;  ///< rays that touch at least one cell
@@ -73,7 +73,7 @@ struct RayStarts {
   void reserve(std::size_t n);
 };
 
-/// Whether trace() can use AVX-512 on this CPU (x86-64 with AVX-512 F, DQ and VL): the walks'
+/// Whether trace() can use AVX-512 on this CPU (x86-64 with AVX-512 F, CD, DQ and VL): the walks'
 /// set-up, and the unique-cell walk with free-space skipping, eight rays at a time. Elsewhere the
 /// scalar code runs; it gives the same results.
 bool avx512Available();
@@ -87,6 +87,9 @@ struct TraceScratch {
   /// beside the grid); after 255 views the marks are cleared and the generation restarts.
   std::vector<std::uint8_t> marks;
   std::uint8_t generation = 0;
+  /// Visit marks of free cells for the vectorised all-fields walk, as a 32-bit generation.
+  std::vector<std::uint32_t> free_marks;
+  std::uint32_t free_generation = 0;
   /// The walks' set-up for one image row (internal to trace()).
   detail::RayStarts ray_starts;
   /// Use AVX-512 where the CPU has it (the default; see detail::avx512Available()). The scalar
@@ -105,10 +108,12 @@ struct TraceScratch {
 /// is also a correct traversal. (Random views never meet this; rays from an origin exactly on a
 /// cell face can.)
 /// What a trace gathers. Every trace counts fig, vuv, occupied, unknown, rsv, rays and steps; the
-/// per-ray sums along the rays (sig, occlusion_aware, unobserved_voxel) and `touched` only with
-/// kAll. With kUniqueCells they stay 0 and the walk is cheaper: it only needs the cells that are
-/// not free, so on a grid with free_cube it jumps through cubes of free cells.
-enum class TraceFields : std::uint8_t { kAll, kUniqueCells };
+/// per-ray sums along the rays (sig, occlusion_aware, unobserved_voxel) with kAll and
+/// kPerRaySums, and `touched` (every unique cell, free ones too) with kAll only. Fields not
+/// gathered stay 0. kPerRaySums is cheaper than kAll (no visit marks for free cells); kUniqueCells
+/// is cheaper still: it only needs the cells that are not free, so on a grid with free_cube it
+/// jumps through cubes of free cells.
+enum class TraceFields : std::uint8_t { kAll, kPerRaySums, kUniqueCells };
 
 ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
                 TraceScratch& scratch, TraceFields fields = TraceFields::kAll);

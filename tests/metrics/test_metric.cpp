@@ -51,10 +51,11 @@ TEST(MetricRegistry, EachMetricReadsItsOwnField) {
 }
 
 TEST(MetricRegistry, MetricsOfUniqueCellsAskForTheCheaperTrace) {
-  // FIG, VUV and RSV read only unique-cell counts and rsv; the others need the per-ray sums.
+  // FIG, VUV and RSV read only unique-cell counts and rsv; the others need the per-ray sums (and
+  // none needs `touched`, which only kAll gathers).
   for (const char* name : {"fig", "vuv", "rsv"}) EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kUniqueCells) << name;
   for (const char* name : {"sig", "occlusion_aware", "unobserved_voxel"})
-    EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kAll) << name;
+    EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kPerRaySums) << name;
   // Every registered metric gives the same value from either trace of the same view.
   ViewStats all, unique = all;
   all.fig = unique.fig = 3.0;

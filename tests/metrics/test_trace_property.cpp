@@ -217,6 +217,18 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     const RaySet& set = rays.atStride(1 + view % 3);
     const ViewStats f = trace(g, pose, set, max_range, a);
     const ViewStats p = tracePlain(g, pose, set, max_range, b);
+    // Without `touched`, every other field is the same.
+    const ViewStats q = trace(g, pose, set, max_range, a, TraceFields::kPerRaySums);
+    EXPECT_EQ(q.fig, p.fig) << view;
+    EXPECT_EQ(q.sig, p.sig) << view;
+    EXPECT_EQ(q.occlusion_aware, p.occlusion_aware) << view;
+    EXPECT_EQ(q.unobserved_voxel, p.unobserved_voxel) << view;
+    EXPECT_EQ(q.vuv, p.vuv) << view;
+    EXPECT_EQ(q.rsv, p.rsv) << view;
+    EXPECT_EQ(q.occupied, p.occupied) << view;
+    EXPECT_EQ(q.unknown, p.unknown) << view;
+    EXPECT_EQ(q.steps, p.steps) << view;
+    EXPECT_EQ(q.touched, 0) << view;
     // The walk without per-ray sums visits the same cells: every unique-cell field equal.
     const ViewStats u = trace(g, pose, set, max_range, a, TraceFields::kUniqueCells);
     expectSameUniqueCellFields(u, p, view);
@@ -336,7 +348,7 @@ TEST(TraceProperty, Avx512GivesTheScalarResults) {
     // Odd strides give rows whose length is not a multiple of 8 (the vectorised tail).
     const RaySet& set = rays.atStride(1 + view % 5);
     for (const map::DenseGrid* grid : {&g, &skipping}) {
-      for (TraceFields fields : {TraceFields::kAll, TraceFields::kUniqueCells}) {
+      for (TraceFields fields : {TraceFields::kAll, TraceFields::kPerRaySums, TraceFields::kUniqueCells}) {
         const ViewStats v = trace(*grid, pose, set, max_range, vec, fields);
         const ViewStats c = trace(*grid, pose, set, max_range, sca, fields);
         EXPECT_EQ(v.fig, c.fig) << view;
