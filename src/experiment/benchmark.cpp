@@ -462,6 +462,28 @@ BenchReport runBenchmark(const BenchOptions& options) {
       rep.plain_full_us = 1e6 * median(t_full);
       if (!(sink >= 0)) rep.plain_fast_us = -1;  // keeps the loop alive; metrics are never negative
     }
+    // The vectorised trace against the scalar code, alternated on the same views (same results).
+    {
+      const auto metric = metrics::makeMetric(rep.metric);
+      rep.avx512 = metrics::detail::avx512Available();
+      metrics::TraceScratch scalar;
+      scalar.use_avx512 = false;
+      std::vector<double> t_vec, t_scalar;
+      double sink = 0;
+      for (int round = 0; round < 3; ++round) {
+        for (const bool vec : {true, false}) {
+          if (vec && !rep.avx512) continue;
+          Stopwatch w;
+          for (const Pose& v : views) {
+            sink += metric->value(metrics::trace(*b.grid, v, rays.full(), max_range, vec ? s : scalar, metric->fields()));
+          }
+          (vec ? t_vec : t_scalar).push_back(w.seconds() / static_cast<double>(views.size()));
+        }
+      }
+      rep.avx512_full_us = t_vec.empty() ? 0.0 : 1e6 * median(t_vec);
+      rep.scalar_full_us = 1e6 * median(t_scalar);
+      if (!(sink >= 0)) rep.scalar_full_us = -1;
+    }
     rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
     rep.screen_rays_per_view = screen_rays_sum / static_cast<double>(views.size());
     rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
@@ -559,6 +581,7 @@ std::string benchReportJson(const BenchReport& r) {
   j["visits_per_view"] = {{"fast", r.fast_visits_per_view}, {"full", r.full_visits_per_view}};
   j["ns_per_step"] = {{"fast", r.fast_ns_per_step}, {"full", r.full_ns_per_step}};
   j["plain_walk_us"] = {{"adaptive_rays", r.plain_fast_us}, {"full_rays", r.plain_full_us}};
+  j["simd"] = {{"avx512", r.avx512}, {"avx512_full_us", r.avx512_full_us}, {"scalar_full_us", r.scalar_full_us}};
   j["baseline"] = {{"views", r.baseline_views},
                    {"octomap_us", r.baseline_us},
                    {"dense_full_us", r.dense_full_us},
@@ -626,6 +649,13 @@ std::string benchReportTable(const BenchReport& r) {
     line("%18s %10.1f %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, v.screen_us, 100 * v.mean_error);
   line("plain reference walk (tracePlain) on the same views: adaptive rays %.1f us, full rays %.1f us",
        r.plain_fast_us, r.plain_full_us);
+  if (r.avx512) {
+    line("AVX-512 against the scalar code on the same views (%s, full rays): %.1f us against %.1f us, %.2fx",
+         r.metric.c_str(), r.avx512_full_us, r.scalar_full_us, r.avx512_full_us > 0 ? r.scalar_full_us / r.avx512_full_us : 0.0);
+  } else {
+    line("no AVX-512 on this CPU (or VANTAGE_DISABLE_AVX512 set): the scalar code ran, %.1f us per view (%s, full rays)",
+         r.scalar_full_us, r.metric.c_str());
+  }
   line("cell steps per view: fast %.0f, full %.0f; ns per step (trace time / steps): fast %.2f, full %.2f",
        r.fast_steps_per_view, r.full_steps_per_view, r.fast_ns_per_step, r.full_ns_per_step);
   line("cells the walk visited per view (the rest skipped as free space): fast %.0f, full %.0f",

@@ -106,6 +106,11 @@ struct BenchReport {
   double fast_ns_per_step = 0.0, full_ns_per_step = 0.0;        ///< trace time / cell visits
   /// metrics::tracePlain (no culling, branching walk) on the same views, configured metric, us.
   double plain_fast_us = 0.0, plain_full_us = 0.0;
+  /// Whether trace() used AVX-512 (metrics::detail::avx512Available()).
+  bool avx512 = false;
+  /// The configured metric, full rays, per view: trace() with AVX-512 and with the scalar code,
+  /// alternated on the same views (0 for AVX-512 when the CPU has none), us.
+  double avx512_full_us = 0.0, scalar_full_us = 0.0;
   double baseline_us = 0.0;            ///< mean per view: OctoMap castRay + computeRayKeys + KeySet, full rays, FIG
   double dense_full_us = 0.0;          ///< dense trace, full rays, FIG, the same baseline views
   double dense_fast_us = 0.0;          ///< dense trace, fast path, FIG, the same baseline views

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -254,9 +255,15 @@ int setupRowScalar(const SetupView& v, const float* dir, int count, detail::RayS
 #if defined(__x86_64__) && defined(__GNUC__)
 #define VANTAGE_AVX512_SETUP 1
 
+// The CPU has what the vectorised code needs, and VANTAGE_DISABLE_AVX512 is unset or "0" (set it
+// to run the scalar code, e.g. to compare).
 bool cpuHasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
-                          __builtin_cpu_supports("avx512vl");
+  static const bool has = [] {
+    const char* off = std::getenv("VANTAGE_DISABLE_AVX512");
+    if (off != nullptr && off[0] != '\0' && std::string(off) != "0") return false;
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") &&
+           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+  }();
   return has;
 }
 

@@ -75,7 +75,8 @@ struct RayStarts {
 
 /// Whether trace() can use AVX-512 on this CPU (x86-64 with AVX-512 F, CD, DQ and VL): the walks'
 /// set-up, and the unique-cell walk with free-space skipping, eight rays at a time. Elsewhere the
-/// scalar code runs; it gives the same results.
+/// scalar code runs; it gives the same results. Setting the environment variable
+/// VANTAGE_DISABLE_AVX512 (to anything but "0") before the first trace makes this false.
 bool avx512Available();
 }  // namespace detail
 
