@@ -463,7 +463,7 @@ VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int 
 // traceFast<true, false>, every cell with the per-ray sums; else traceFast<false, true>, free
 // space skipped), under masks instead of branches.
 template <bool kAll, bool kTouched>
-VANTAGE_AVX512 inline void visitLanes(Lanes& g, UniqueWalk& u) {
+VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, UniqueWalk& u) {
   const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
   const __m512i range = _mm512_set1_epi64(u.range_fixed);
   const __m512i field_full = _mm512_set1_epi64(kFieldFull), field_mask = _mm512_set1_epi64(kFieldMask);
@@ -603,25 +603,36 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
   }
   alignas(64) std::int64_t count[8];
   _mm512_store_si512(count, g.count);
+  // Locals, not u's fields: the byte stores to the marks may alias anything, so sums kept in u
+  // would go to memory and back on every note.
+  std::uint8_t* const marks = u.marks;
+  const std::uint8_t gen = u.gen;
+  double fig = u.fig;
+  std::int64_t unknown = 0, vuv = 0, occupied = 0, rsv = 0;
   for (int l = 0; l < g.lanes; ++l) {
     const std::int64_t* ev = g.events + l * u.capacity;
     for (std::int64_t e = 0; e < count[l]; ++e) {
       const std::size_t c = static_cast<std::size_t>(ev[e] >> 2);
       const int kind = static_cast<int>(ev[e] & 3);
-      const bool fresh = u.marks[c] != u.gen;
-      u.marks[c] = u.gen;
+      const bool fresh = marks[c] != gen;
+      marks[c] = gen;
       if (kind == 1) {
         if (fresh) {
-          u.fig += u.ent[c];
-          ++u.unknown;
-          u.vuv += (u.flags[c] & map::kFlagVisibleUnknown) != 0;
+          fig += u.ent[c];
+          ++unknown;
+          vuv += (u.flags[c] & map::kFlagVisibleUnknown) != 0;
         }
       } else {
-        u.occupied += fresh;
-        u.rsv += kind == 3;
+        occupied += fresh;
+        rsv += kind == 3;
       }
     }
   }
+  u.fig = fig;
+  u.unknown += unknown;
+  u.vuv += vuv;
+  u.occupied += occupied;
+  u.rsv += rsv;
 }
 
 // The walk of a row's rays, sixteen at a time in two groups of eight lanes whose visits
