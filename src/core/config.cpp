@@ -79,6 +79,7 @@ std::vector<Field> fields(Config& c) {
       {"planner", "time_budget_s", &c.planner.time_budget_s, 0.0, 1e6},
       {"planner", "max_failed_extensions", &c.planner.max_failed_extensions, 0, 1e9},
       {"planner", "rs_connect_tries", &c.planner.rs_connect_tries, 1, 1e6},
+      {"planner", "rs_connect_rounds", &c.planner.rs_connect_rounds, 1, 1e6},
       {"planner", "rs_rrt_iterations", &c.planner.rs_rrt_iterations, 1, 1e8},
       {"planner", "screen", &c.planner.screen},
       {"planner", "screen_keep", &c.planner.screen_keep, 0.0, 1.0},

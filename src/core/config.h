@@ -101,7 +101,10 @@ struct PlannerConfig {
   double step = 0.3;               ///< maximum step of one extension, in the weighted state distance
   double time_budget_s = 0.0;      ///< 0: no time limit
   int max_failed_extensions = 0;   ///< stop after this many failed extensions in a row; 0: 10 * K
-  int rs_connect_tries = 20;       ///< RS: best samples tried for connection
+  int rs_connect_tries = 20;       ///< RS: best samples tried for connection (per round)
+  /// RS: when none of a round's samples connects, the next rs_connect_tries best are tried, for
+  /// at most this many rounds (1: give up after the first rs_connect_tries).
+  int rs_connect_rounds = 4;
   int rs_rrt_iterations = 5000;    ///< RS: iterations of each bidirectional RRT
   /// Two-stage scoring: every vertex is first scored by the evaluator's cheap screening pass
   /// (UtilityConfig::screen_spacing), then the most promising are scored in full (every sensor

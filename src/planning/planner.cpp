@@ -31,6 +31,7 @@ PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> sta
   r.max_failed_extensions = config.max_failed_extensions;
   r.seed = seed;
   r.rs_connect_tries = config.rs_connect_tries;
+  r.rs_connect_rounds = config.rs_connect_rounds;
   r.rs_rrt_iterations = config.rs_rrt_iterations;
   r.screen = config.screen;
   r.screen_keep = config.screen_keep;
@@ -100,6 +101,9 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
   if (request.screen_min < 1 || request.screen_max < request.screen_min) {
     throw Error(who + "screen_min is " + std::to_string(request.screen_min) + " and screen_max " +
                 std::to_string(request.screen_max) + "; need 1 <= screen_min <= screen_max");
+  }
+  if (request.rs_connect_rounds < 1) {
+    throw Error(who + "rs_connect_rounds is " + std::to_string(request.rs_connect_rounds) + "; need >= 1");
   }
   if (request.rs_rrt_iterations < 1) {
     throw Error(who + "rs_rrt_iterations is " + std::to_string(request.rs_rrt_iterations) + "; need >= 1");

@@ -40,7 +40,8 @@ struct PlanRequest {
   int max_failed_extensions = 0;    ///< ORT/RRT: stop after this many failures in a row; 0: 10 * K
   int batch_size = 64;              ///< vertices per VertexEvaluator::evaluate() call (>= 1)
   std::uint64_t seed = 1;           ///< all random draws come from Rng(seed)
-  int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order
+  int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order, per round
+  int rs_connect_rounds = 4;        ///< RS: rounds of rs_connect_tries while none connects
   int rs_rrt_iterations = 5000;     ///< RS: iterations of each bidirectional RRT
   /// Two-stage scoring when the evaluator screens (VertexEvaluator::screens()): every vertex
   /// gets a screen() estimate, then the candidates get evaluate() scores and the best is chosen
@@ -67,6 +68,8 @@ struct PlanStats {
   /// Rounds of candidates scored in full (two-stage scoring): more than 1 when every candidate
   /// of a round scored 0 and the next-best estimates were tried.
   long long screen_rounds = 0;
+  /// RS: samples it tried to connect (rs_connect_tries per round, rs_connect_rounds rounds at most).
+  long long connect_attempts = 0;
   double seconds_total = 0.0;
   double seconds_sampling = 0.0;
   double seconds_nearest = 0.0;

@@ -210,20 +210,43 @@ class RsPlanner final : public Planner {
 
     result.status = PlanStatus::kUnreachable;
     Connector connector(context, request, st, deadline);
-    const int tries = std::min<int>(request.rs_connect_tries, static_cast<int>(order.size()));
-    for (int i = 0; i < tries && !deadline.reached(); ++i) {
-      const int v = order[i];
-      if (!(result.score[v] > 0.0)) break;
-      std::vector<std::vector<double>> path;
-      if (connector.connect(request.start.data(), result.state(v), rng.split(static_cast<std::uint64_t>(i)), path)) {
-        result.status = PlanStatus::kSuccess;
-        result.best = v;
-        result.best_score = result.score[v];
-        result.best_state.assign(result.state(v), result.state(v) + dim);
-        result.path = std::move(path);
-        detail::measurePath(context, result);
-        break;
+    // The best samples in score order, rs_connect_tries per round; when none of a round connects,
+    // the next ones (scored in full first where screening left only estimates), for at most
+    // rs_connect_rounds rounds. Attempt i connects with the i-th split of the generator.
+    std::vector<char> tried(static_cast<std::size_t>(result.vertexCount()), 0);
+    std::uint64_t attempt = 0;
+    for (int round = 0; round < request.rs_connect_rounds && !deadline.reached(); ++round) {
+      if (round > 0) {
+        int untried = 0;
+        for (int v : order) untried += !tried[v] && result.score[v] > 0.0;
+        if (untried < request.rs_connect_tries) {
+          detail::refineCandidates(context, evaluator, request, path_length, request.rs_connect_tries, result);
+        }
+        order.clear();
+        for (int v = 1; v < result.vertexCount(); ++v)
+          if (result.exact[v]) order.push_back(v);
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
       }
+      int tries = 0;
+      for (std::size_t i = 0; i < order.size() && tries < request.rs_connect_tries && !deadline.reached(); ++i) {
+        const int v = order[i];
+        if (!(result.score[v] > 0.0)) break;
+        if (tried[v]) continue;
+        tried[v] = 1;
+        ++tries;
+        ++st.connect_attempts;
+        std::vector<std::vector<double>> path;
+        if (connector.connect(request.start.data(), result.state(v), rng.split(attempt++), path)) {
+          result.status = PlanStatus::kSuccess;
+          result.best = v;
+          result.best_score = result.score[v];
+          result.best_state.assign(result.state(v), result.state(v) + dim);
+          result.path = std::move(path);
+          detail::measurePath(context, result);
+          return;
+        }
+      }
+      if (tries == 0) return;  // no sample with information left
     }
   }
 };

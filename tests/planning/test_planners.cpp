@@ -505,6 +505,34 @@ TEST(Rs, SkipsUnreachableBetterSampleAndConnectsNextBest) {
   EXPECT_EQ(res.stats.vertices_added, res.vertexCount() - 1);
 }
 
+// More unreachable best samples than one round of connection tries: with one round the plan
+// fails, with further rounds it tries the next best and connects the best reachable sample.
+TEST(Rs, FurtherRoundsConnectWhenARoundsSamplesAreAllUnreachable) {
+  const PointRobot2D ctx = closedBoxWorld();
+  const FunctionEvaluator eval([](const double* x) { return insideClosedBox(x) ? 100.0 : towardCorner(x); });
+  PlanRequest req = request2D(400, 11);
+  req.rs_rrt_iterations = 300;
+  req.rs_connect_rounds = 1;
+  const PlanResult probe = makeRsPlanner()->plan(ctx, eval, req);  // the samples do not depend on tries
+  int inside = 0;
+  for (int v = 1; v < probe.vertexCount(); ++v) inside += insideClosedBox(probe.state(v));
+  ASSERT_GE(inside, 2) << "the test needs at least two unreachable better samples";
+  req.rs_connect_tries = (inside + 1) / 2;  // one round cannot reach past them; two can
+  const PlanResult one = makeRsPlanner()->plan(ctx, eval, req);
+  EXPECT_EQ(one.status, PlanStatus::kUnreachable);
+  EXPECT_EQ(one.stats.connect_attempts, req.rs_connect_tries);
+  req.rs_connect_rounds = 4;
+  const PlanResult more = makeRsPlanner()->plan(ctx, eval, req);
+  checkPath(ctx, req, more);
+  EXPECT_FALSE(insideClosedBox(more.best_state.data()));
+  EXPECT_EQ(more.stats.connect_attempts, inside + 1);  // every inside sample first, then the best outside
+  int best_outside = -1;
+  for (int v = 1; v < more.vertexCount(); ++v)
+    if (!insideClosedBox(more.state(v)) && (best_outside < 0 || more.score[v] > more.score[best_outside])) best_outside = v;
+  EXPECT_EQ(more.best, best_outside);
+  EXPECT_EQ(more.states, one.states);  // the same samples
+}
+
 TEST(Rs, ConnectsAroundWalls) {
   const PointRobot2D ctx = mazeWorld();
   const FunctionEvaluator eval(towardCorner);
