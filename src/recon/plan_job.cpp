@@ -60,6 +60,8 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
                   {"collisions_rejected", s.collisions_rejected},
                   {"evaluated", s.evaluated},
                   {"screened", s.screened},
+                  {"screen_rounds", s.screen_rounds},
+                  {"connect_attempts", s.connect_attempts},
                   {"seconds_total", s.seconds_total},
                   {"seconds_sampling", s.seconds_sampling},
                   {"seconds_nearest", s.seconds_nearest},

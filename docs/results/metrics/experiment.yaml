@@ -52,6 +52,7 @@ base:
     time_budget_s: 0
     max_failed_extensions: 0
     rs_connect_tries: 20
+    rs_connect_rounds: 4
     rs_rrt_iterations: 5000
     screen: true
     screen_keep: 0.5
