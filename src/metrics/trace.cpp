@@ -18,7 +18,8 @@ namespace vantage::metrics {
 void detail::RayStarts::reserve(std::size_t n) {
   const std::size_t size = (n + 15) / 8 * 8;  // whole registers, and one to spare
   if (cell.size() >= size) return;
-  for (auto* v : {&cell, &packed, &octant, &t[0], &t[1], &t[2], &dt[0], &dt[1], &dt[2], &dcell[0], &dcell[1], &dcell[2]}) {
+  for (auto* v : {&cell, &packed, &octant, &t[0], &t[1], &t[2], &dt[0], &dt[1], &dt[2], &dcell[0], &dcell[1],
+                  &dcell[2]}) {
     v->resize(size);
   }
   for (auto& v : inv_dt) v.resize(size);
@@ -28,16 +29,17 @@ namespace {
 
 void checkGrid(const map::DenseGrid& grid, double max_range) {
   if (grid.nx < 0 || grid.ny < 0 || grid.nz < 0 || !(grid.resolution > 0.0)) {
-    throw Error("metrics::trace: grid dimensions must be >= 0 and resolution > 0, got " + std::to_string(grid.nx) +
-                " x " + std::to_string(grid.ny) + " x " + std::to_string(grid.nz) + " at " +
-                std::to_string(grid.resolution) + " m");
+    throw Error("metrics::trace: grid dimensions must be >= 0 and resolution > 0, got " +
+                std::to_string(grid.nx) + " x " + std::to_string(grid.ny) + " x " + std::to_string(grid.nz) +
+                " at " + std::to_string(grid.resolution) + " m");
   }
   const std::size_t n = grid.size();
-  if (grid.cls.size() != n || grid.flags.size() != n || grid.probability.size() != n || grid.entropy.size() != n) {
+  if (grid.cls.size() != n || grid.flags.size() != n || grid.probability.size() != n ||
+      grid.entropy.size() != n) {
     throw Error("metrics::trace: grid arrays (cls " + std::to_string(grid.cls.size()) + ", flags " +
-                std::to_string(grid.flags.size()) + ", probability " + std::to_string(grid.probability.size()) +
-                ", entropy " + std::to_string(grid.entropy.size()) + ") must all hold nx*ny*nz = " +
-                std::to_string(n) + " cells");
+                std::to_string(grid.flags.size()) + ", probability " +
+                std::to_string(grid.probability.size()) + ", entropy " + std::to_string(grid.entropy.size()) +
+                ") must all hold nx*ny*nz = " + std::to_string(n) + " cells");
   }
   if (!(max_range > 0.0)) {
     throw Error("metrics::trace: max_range must be > 0 metres, got " + std::to_string(max_range));
@@ -58,8 +60,8 @@ std::uint8_t nextGeneration(const map::DenseGrid& grid, TraceScratch& scratch) {
 
 }  // namespace
 
-ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays, double max_range,
-                     TraceScratch& scratch) {
+ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays,
+                     double max_range, TraceScratch& scratch) {
   checkGrid(grid, max_range);
   const std::uint8_t gen = nextGeneration(grid, scratch);
   std::uint8_t* marks = scratch.marks.data();
@@ -168,7 +170,7 @@ inline std::int64_t crossingsBefore(std::int64_t t, std::int64_t dt, double inv_
 // choice and the updates are integer compares, conditional moves and adds. Values are clamped
 // below 2^61 so sums never overflow; an axis that far away is never chosen.
 constexpr double kFixedScale = 1099511627776.0;  // 2^40 per metre
-constexpr double kFixedCap = 2097152.0;         // 2^21 m: 2^61 in fixed point
+constexpr double kFixedCap = 2097152.0;          // 2^21 m: 2^61 in fixed point
 // Crossing parameter of an axis that never steps: larger than every finite crossing (finite, so
 // 0 * it is 0).
 constexpr double kNever = 1e300;
@@ -183,7 +185,9 @@ struct SetupView {
   double max_range;
 };
 
-std::int64_t toFixed(double t) { return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5); }
+std::int64_t toFixed(double t) {
+  return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
+}
 
 // Sets up the walks of `count` rays (sensor-frame directions, x y z per ray): the rays whose
 // segment [0, max_range] enters the grid are written to `out` from index 0 in order; returns
@@ -253,7 +257,9 @@ int setupRowScalar(const SetupView& v, const float* dir, int count, detail::RayS
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
-#define VANTAGE_AVX512_SETUP 1
+#define VANTAGE_HAVE_AVX512 1
+// The features every function below needs (checked at run time by cpuHasAvx512()).
+#define VANTAGE_AVX512 __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl")))
 
 // The CPU has what the vectorised code needs, and VANTAGE_DISABLE_AVX512 is unset or "0" (set it
 // to run the scalar code, e.g. to compare).
@@ -275,8 +281,7 @@ bool cpuHasAvx512() {
 // setupRowScalar() eight rays at a time, operation for operation (IEEE arithmetic gives the same
 // bits; trace.cpp is built without floating-point contraction), with the rays that enter the
 // grid compressed to the front of each register.
-__attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512(const SetupView& v, const float* dir,
-                                                                        int count, detail::RayStarts& out) {
+VANTAGE_AVX512 int setupRowAvx512(const SetupView& v, const float* dir, int count, detail::RayStarts& out) {
   const __m512i pick_x = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i pick_y = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i pick_z = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0);
@@ -301,8 +306,9 @@ __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512
     __m512d d[3], inv[3];
     __mmask8 pos[3], neg[3];
     for (int a = 0; a < 3; ++a) {
-      const __m512d dw = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[3 * a], x), _mm512_mul_pd(r[3 * a + 1], y)),
-                                       _mm512_mul_pd(r[3 * a + 2], z));
+      const __m512d dw =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[3 * a], x), _mm512_mul_pd(r[3 * a + 1], y)),
+                        _mm512_mul_pd(r[3 * a + 2], z));
       d[a] = _mm512_mul_pd(dw, inv_res);
     }
     __m512d t0 = zero, t1 = _mm512_set1_pd(v.max_range);
@@ -329,7 +335,8 @@ __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512
       __m512d entry = _mm512_add_pd(pa, _mm512_mul_pd(t0, d[a]));
       // Clamping to [-1, n] first keeps the conversion in range and changes no clamped result.
       entry = _mm512_min_pd(_mm512_max_pd(entry, _mm512_set1_pd(-1.0)), _mm512_set1_pd(v.n[a]));
-      __m512i ca = _mm512_cvttpd_epi64(_mm512_roundscale_pd(entry, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+      __m512i ca =
+          _mm512_cvttpd_epi64(_mm512_roundscale_pd(entry, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
       ca = _mm512_min_epi64(_mm512_max_epi64(ca, _mm512_setzero_si512()), _mm512_set1_epi64(v.n[a] - 1));
       const __m512d cd = _mm512_cvtepi64_pd(ca);
       cell = _mm512_add_epi64(cell, _mm512_mullo_epi64(ca, _mm512_set1_epi64(v.stride[a])));
@@ -338,15 +345,17 @@ __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512
       t_max = _mm512_mask_mul_pd(t_max, neg[a], _mm512_sub_pd(cd, pa), inv[a]);
       t_delta = _mm512_mask_mov_pd(t_delta, pos[a], inv[a]);
       t_delta = _mm512_mask_sub_pd(t_delta, neg[a], zero, inv[a]);  // -inv: a sign flip, exact
-      const __m512i tf = _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_max, cap), scale), half));
-      const __m512i dtf = _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_delta, cap), scale), half));
+      const __m512i tf =
+          _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_max, cap), scale), half));
+      const __m512i dtf =
+          _mm512_cvttpd_epi64(_mm512_add_pd(_mm512_mul_pd(_mm512_min_pd(t_delta, cap), scale), half));
       const __m512i stride = _mm512_set1_epi64(v.stride[a]);
       __m512i dcell = _mm512_maskz_mov_epi64(pos[a], stride);
       dcell = _mm512_mask_sub_epi64(dcell, neg[a], _mm512_setzero_si512(), stride);
       __m512i left = _mm512_maskz_sub_epi64(pos[a], _mm512_set1_epi64(v.n[a] - 1), ca);
       left = _mm512_mask_mov_epi64(left, neg[a], ca);
-      packed = _mm512_or_si512(packed,
-                               _mm512_slli_epi64(_mm512_sub_epi64(_mm512_set1_epi64(kFieldFull), left), kFieldBits * a));
+      packed = _mm512_or_si512(
+          packed, _mm512_slli_epi64(_mm512_sub_epi64(_mm512_set1_epi64(kFieldFull), left), kFieldBits * a));
       octant = _mm512_mask_or_epi64(octant, neg[a], octant, _mm512_set1_epi64(std::int64_t{1} << a));
       const __m512d inv_dt = _mm512_mul_pd(_mm512_abs_pd(d[a]), inv_scale);
       _mm512_storeu_si512(out.t[a].data() + w, _mm512_maskz_compress_epi64(hit, tf));
@@ -362,7 +371,7 @@ __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) int setupRowAvx512
   return walks;
 }
 
-// What the vectorised unique-cell walk reads and where it adds its sums.
+// What the vectorised walks read and where they add their sums.
 struct UniqueWalk {
   const map::VoxelClass* cls;
   const std::uint8_t* flags;
@@ -372,8 +381,8 @@ struct UniqueWalk {
   std::int64_t range_fixed;
   std::uint8_t* marks;
   std::uint8_t gen;
-  std::int64_t* events;       // 16 lanes x capacity
-  std::int64_t capacity;      // events per lane: more than the cells of any ray
+  std::int64_t* events;   // 16 lanes x capacity
+  std::int64_t capacity;  // events per lane: more than the cells of any ray
   // The all-fields walk (kAll) only: per-ray sums' inputs and the free cells' visit marks.
   const float* prob = nullptr;
   std::uint32_t* free_marks = nullptr;  // one per cell
@@ -384,21 +393,20 @@ struct UniqueWalk {
 };
 
 // crossingsBefore() per lane.
-__attribute__((target("avx512f,avx512cd,avx512dq,avx512vl"))) inline __m512i crossingsBefore8(__m512i t, __m512i dt,
-                                                                                   __m512d inv_dt, __m512i limit) {
+VANTAGE_AVX512 inline __m512i crossingsBefore8(__m512i t, __m512i dt, __m512d inv_dt, __m512i limit) {
   const __m512i zero = _mm512_setzero_si512(), one = _mm512_set1_epi64(1);
   const __m512i diff = _mm512_sub_epi64(limit, t);
   const __mmask8 pos = _mm512_cmpgt_epi64_mask(diff, zero);
   __m512i m = _mm512_cvttpd_epi64(_mm512_mul_pd(_mm512_cvtepi64_pd(diff), inv_dt));
   m = _mm512_maskz_add_epi64(pos, m, one);
-  const __m512i before = _mm512_add_epi64(t, _mm512_mullo_epi64(_mm512_sub_epi64(m, one), dt));  // t + (m - 1) dt
+  const __m512i before =
+      _mm512_add_epi64(t, _mm512_mullo_epi64(_mm512_sub_epi64(m, one), dt));  // t + (m - 1) dt
   const __mmask8 dec = _mm512_cmpgt_epi64_mask(m, zero) & _mm512_cmpge_epi64_mask(before, limit);
-  const __mmask8 up = static_cast<__mmask8>(~dec) & _mm512_cmplt_epi64_mask(_mm512_add_epi64(before, dt), limit);
+  const __mmask8 up =
+      static_cast<__mmask8>(~dec) & _mm512_cmplt_epi64_mask(_mm512_add_epi64(before, dt), limit);
   m = _mm512_mask_sub_epi64(m, dec, m, one);
   return _mm512_mask_add_epi64(m, up, m, one);
 }
-
-#define VANTAGE_AVX512 __attribute__((target("avx512f,avx512cd,avx512dq,avx512vl")))
 
 // The class of cell c[l] in each lane of `mask` (0 elsewhere): 32-bit gathers at the cells' own
 // bytes, except for the last three cells of the grid, whose 4 bytes would run past the array
@@ -427,13 +435,14 @@ struct Lanes {
   __mmask8 valid = 0, act = 0, left = 0;
   int lanes = 0;
   std::int64_t* events = nullptr;  // lane l's notes at events[l * capacity]
-  __m512i count;        // notes per lane
-  __m512i lane_offset;  // l * capacity
-  __m512d sig, oa, uv, vis;  // the all-fields walk's per-ray sums and visibility
+  __m512i count;                   // notes per lane
+  __m512i lane_offset;             // l * capacity
+  __m512d sig, oa, uv, vis;        // the all-fields walk's per-ray sums and visibility
 };
 
 // Loads rays [base, base + lanes) of `st` into `g`.
-VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int base, int lanes, std::int64_t cells) {
+VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int base, int lanes,
+                                     std::int64_t cells) {
   const __mmask8 valid = static_cast<__mmask8>((1u << lanes) - 1);
   g.tx = _mm512_maskz_loadu_epi64(valid, st.t[0].data() + base);
   g.ty = _mm512_maskz_loadu_epi64(valid, st.t[1].data() + base);
@@ -450,7 +459,8 @@ VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int 
   g.cell = _mm512_maskz_loadu_epi64(valid, st.cell.data() + base);
   g.packed = _mm512_maskz_loadu_epi64(valid, st.packed.data() + base);
   g.packed_start = g.packed;
-  g.cube_base = _mm512_mullo_epi64(_mm512_maskz_loadu_epi64(valid, st.octant.data() + base), _mm512_set1_epi64(cells));
+  g.cube_base =
+      _mm512_mullo_epi64(_mm512_maskz_loadu_epi64(valid, st.octant.data() + base), _mm512_set1_epi64(cells));
   g.valid = g.act = valid;
   g.left = 0;
   g.lanes = lanes;
@@ -483,15 +493,17 @@ VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, U
     const __m512i idx = _mm512_add_epi64(g.cube_base, g.cell);
     const __m256i words =
         _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), act, _mm512_srli_epi64(idx, 2), u.cubes, 4);
-    side = _mm512_and_si512(
-        _mm512_srlv_epi64(_mm512_cvtepu32_epi64(words), _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
-        _mm512_set1_epi64(0xFF));
+    side =
+        _mm512_and_si512(_mm512_srlv_epi64(_mm512_cvtepu32_epi64(words),
+                                           _mm512_slli_epi64(_mm512_and_si512(idx, _mm512_set1_epi64(3)), 3)),
+                         _mm512_set1_epi64(0xFF));
   }
   const __m512i inc = _mm512_mask_blend_epi64(
       sz, _mm512_mask_blend_epi64(sy, one, _mm512_set1_epi64(std::int64_t{1} << kFieldBits)),
       _mm512_set1_epi64(std::int64_t{1} << (2 * kFieldBits)));
   const __m512i dc = _mm512_mask_blend_epi64(sz, _mm512_mask_blend_epi64(sy, g.dcx, g.dcy), g.dcz);
-  const __mmask8 nonfree = kAll ? act & _mm512_cmpneq_epi64_mask(kind, zero) : act & _mm512_cmpeq_epi64_mask(side, zero);
+  const __mmask8 nonfree =
+      kAll ? act & _mm512_cmpneq_epi64_mask(kind, zero) : act & _mm512_cmpeq_epi64_mask(side, zero);
   if constexpr (kAll) {
     // Every cell counts in the ray's sums; visibility is the product of (1 - p) before the cell.
     const __m512d h = _mm512_cvtps_pd(_mm512_mask_i64gather_ps(_mm256_setzero_ps(), act, g.cell, u.ent, 4));
@@ -504,11 +516,13 @@ VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, U
     const __mmask8 free = act & static_cast<__mmask8>(~nonfree);
     if (kTouched && free) {
       const __m512i gen = _mm512_set1_epi64(u.free_gen);
-      const __m256i marks = _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), free, g.cell, u.free_marks, 4);
+      const __m256i marks =
+          _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), free, g.cell, u.free_marks, 4);
       const __mmask8 fresh = free & _mm512_cmpneq_epi64_mask(_mm512_cvtepu32_epi64(marks), gen);
       const __m512i ids = _mm512_mask_blend_epi64(
           fresh, _mm512_sub_epi64(_mm512_set1_epi64(-1), _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)), g.cell);
-      const __mmask8 first = fresh & _mm512_testn_epi64_mask(_mm512_conflict_epi64(ids), _mm512_conflict_epi64(ids));
+      const __mmask8 first =
+          fresh & _mm512_testn_epi64_mask(_mm512_conflict_epi64(ids), _mm512_conflict_epi64(ids));
       u.touched_free += __builtin_popcount(static_cast<unsigned>(first));
       _mm512_mask_i64scatter_epi32(u.free_marks, free, g.cell, _mm512_cvtepi64_epi32(gen), 4);
     }
@@ -518,9 +532,11 @@ VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, U
     // it lies inside the grid and is unknown). The notes go to each lane's list at its count.
     if constexpr (!kAll) kind = classOf8(u, nonfree, g.cell);
     const __mmask8 occ = nonfree & _mm512_cmpeq_epi64_mask(kind, _mm512_set1_epi64(2));
-    __m512i note = _mm512_add_epi64(_mm512_slli_epi64(g.cell, 2), _mm512_mask_blend_epi64(occ, one, _mm512_set1_epi64(2)));
+    __m512i note = _mm512_add_epi64(_mm512_slli_epi64(g.cell, 2),
+                                    _mm512_mask_blend_epi64(occ, one, _mm512_set1_epi64(2)));
     if (occ) {
-      const __mmask8 ahead = occ & _mm512_testn_epi64_mask(_mm512_add_epi64(g.packed, inc), _mm512_set1_epi64(kGuards));
+      const __mmask8 ahead =
+          occ & _mm512_testn_epi64_mask(_mm512_add_epi64(g.packed, inc), _mm512_set1_epi64(kGuards));
       const __m512i next = classOf8(u, ahead, _mm512_add_epi64(g.cell, dc));
       const __mmask8 rear = ahead & _mm512_cmpeq_epi64_mask(next, one);
       note = _mm512_mask_add_epi64(note, rear, note, one);
@@ -538,11 +554,14 @@ VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, U
   const __m512i r = _mm512_sub_epi64(side, one);
   __mmask8 skip = kAll ? 0 : act & _mm512_cmpge_epi64_mask(r, _mm512_set1_epi64(kMinSkipCells));
   if (skip) {
-    const __m512i rx = _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(g.packed, field_mask)));
+    const __m512i rx =
+        _mm512_min_epi64(r, _mm512_sub_epi64(field_full, _mm512_and_si512(g.packed, field_mask)));
     const __m512i ry = _mm512_min_epi64(
-        r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(g.packed, kFieldBits), field_mask)));
+        r,
+        _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(g.packed, kFieldBits), field_mask)));
     const __m512i rz = _mm512_min_epi64(
-        r, _mm512_sub_epi64(field_full, _mm512_and_si512(_mm512_srli_epi64(g.packed, 2 * kFieldBits), field_mask)));
+        r, _mm512_sub_epi64(field_full,
+                            _mm512_and_si512(_mm512_srli_epi64(g.packed, 2 * kFieldBits), field_mask)));
     __m512i limit = range;
     const __mmask8 bx = _mm512_cmplt_epi64_mask(g.dtx, range) | _mm512_cmpeq_epi64_mask(rx, zero);
     const __mmask8 by = _mm512_cmplt_epi64_mask(g.dty, range) | _mm512_cmpeq_epi64_mask(ry, zero);
@@ -557,8 +576,9 @@ VANTAGE_AVX512 __attribute__((always_inline)) inline void visitLanes(Lanes& g, U
     g.tx = _mm512_mask_add_epi64(g.tx, skip, g.tx, _mm512_mullo_epi64(mx, g.dtx));
     g.ty = _mm512_mask_add_epi64(g.ty, skip, g.ty, _mm512_mullo_epi64(my, g.dty));
     g.tz = _mm512_mask_add_epi64(g.tz, skip, g.tz, _mm512_mullo_epi64(mz, g.dtz));
-    const __m512i moved = _mm512_add_epi64(
-        _mm512_add_epi64(_mm512_mullo_epi64(mx, g.dcx), _mm512_mullo_epi64(my, g.dcy)), _mm512_mullo_epi64(mz, g.dcz));
+    const __m512i moved =
+        _mm512_add_epi64(_mm512_add_epi64(_mm512_mullo_epi64(mx, g.dcx), _mm512_mullo_epi64(my, g.dcy)),
+                         _mm512_mullo_epi64(mz, g.dcz));
     g.cell = _mm512_mask_add_epi64(g.cell, skip, g.cell, moved);
     const __m512i fields = _mm512_add_epi64(_mm512_add_epi64(mx, _mm512_slli_epi64(my, kFieldBits)),
                                             _mm512_slli_epi64(mz, 2 * kFieldBits));
@@ -590,7 +610,8 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
     const __m512i then = _mm512_and_si512(_mm512_srli_epi64(g.packed_start, kFieldBits * a), field_mask);
     advanced = _mm512_add_epi64(advanced, _mm512_sub_epi64(now, then));
   }
-  advanced = _mm512_mask_add_epi64(advanced, g.valid & static_cast<__mmask8>(~g.left), advanced, _mm512_set1_epi64(1));
+  advanced = _mm512_mask_add_epi64(advanced, g.valid & static_cast<__mmask8>(~g.left), advanced,
+                                   _mm512_set1_epi64(1));
   u.steps += _mm512_reduce_add_epi64(_mm512_maskz_mov_epi64(g.valid, advanced));
   alignas(64) double sig[8], oa[8], uv[8];
   _mm512_store_pd(sig, g.sig);
@@ -647,15 +668,19 @@ VANTAGE_AVX512 void walkRowAvx512(UniqueWalk& u, const detail::RayStarts& st, in
   Lanes a, b;
   a.events = u.events;
   b.events = u.events + 8 * u.capacity;
-  a.lane_offset = b.lane_offset = _mm512_mullo_epi64(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7), _mm512_set1_epi64(u.capacity));
+  a.lane_offset = b.lane_offset =
+      _mm512_mullo_epi64(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7), _mm512_set1_epi64(u.capacity));
   for (int base = 0; base < walks; base += 16) {
     const int na = walks - base < 8 ? walks - base : 8;
     const int nb = walks - base - na < 8 ? walks - base - na : 8;
     loadLanes(a, st, base, na, u.cells);
-    if (nb > 0) loadLanes(b, st, base + 8, nb, u.cells);
-    else b.valid = b.act = 0, b.lanes = 0;
+    if (nb > 0)
+      loadLanes(b, st, base + 8, nb, u.cells);
+    else
+      b.valid = b.act = 0, b.lanes = 0;
     while (a.act | b.act) {
-      u.visits += __builtin_popcount(static_cast<unsigned>(a.act)) + __builtin_popcount(static_cast<unsigned>(b.act));
+      u.visits +=
+          __builtin_popcount(static_cast<unsigned>(a.act)) + __builtin_popcount(static_cast<unsigned>(b.act));
       if (a.act) visitLanes<kAll, kTouched>(a, u);
       if (b.act) visitLanes<kAll, kTouched>(b, u);
     }
@@ -664,12 +689,13 @@ VANTAGE_AVX512 void walkRowAvx512(UniqueWalk& u, const detail::RayStarts& st, in
   }
 }
 #pragma GCC diagnostic pop
+#undef VANTAGE_AVX512
 #endif
 
 }  // namespace
 
 bool detail::avx512Available() {
-#ifdef VANTAGE_AVX512_SETUP
+#ifdef VANTAGE_HAVE_AVX512
   return cpuHasAvx512();
 #else
   return false;
@@ -715,7 +741,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   view.stride[2] = static_cast<std::int64_t>(grid.nx) * grid.ny;
   for (int a = 0; a < 3; ++a) view.p[a] = (origin[a] - grid.origin[a]) * view.inv_res;
   const std::int64_t range_fixed = toFixed(max_range);
-#ifdef VANTAGE_AVX512_SETUP
+#ifdef VANTAGE_HAVE_AVX512
   const bool use_avx512 = scratch.use_avx512 && cpuHasAvx512();
 #endif
 
@@ -727,11 +753,13 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const int row_len = rect.col_end - rect.col_begin;
   detail::RayStarts& starts = scratch.ray_starts;
   starts.reserve(static_cast<std::size_t>(row_len));
-  static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits, std::int64_t{1} << (2 * kFieldBits)};
-#ifdef VANTAGE_AVX512_SETUP
+  static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits,
+                                          std::int64_t{1} << (2 * kFieldBits)};
+#ifdef VANTAGE_HAVE_AVX512
   // The vectorised unique-cell walk notes each lane's non-free cells: at most one per cell of a ray.
-  UniqueWalk unique{cls, flags, ent, cubes, static_cast<std::int64_t>(grid.size()), range_fixed, marks, gen, nullptr,
-                    static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
+  UniqueWalk unique{
+      cls,         flags, ent, cubes,   static_cast<std::int64_t>(grid.size()),
+      range_fixed, marks, gen, nullptr, static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
   if constexpr (kSkip != kPerRay) {
     if (use_avx512) {
       starts.events.resize(static_cast<std::size_t>(16 * unique.capacity));
@@ -755,8 +783,9 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
 #endif
   for (int row = rect.row_begin; row < rect.row_end; ++row) {
     const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + rect.col_begin);
-#ifdef VANTAGE_AVX512_SETUP
-    const int walks = use_avx512 ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
+#ifdef VANTAGE_HAVE_AVX512
+    const int walks =
+        use_avx512 ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
     if constexpr (kSkip != kPerRay) {  // the two walks with a vectorised version
       if (use_avx512) {
         walkRowAvx512<kPerRay, kTouched>(unique, starts, walks);
@@ -889,7 +918,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
     }
     in_grid += walks;
   }
-#ifdef VANTAGE_AVX512_SETUP
+#ifdef VANTAGE_HAVE_AVX512
   // The vectorised walk's sums (all zero when it did not run). It saw the rays in the same order
   // as the scalar walk would have, and one of the two ran for the whole view.
   fig += unique.fig;
@@ -933,7 +962,8 @@ ViewStats trace(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySe
   if (fields == TraceFields::kPerRaySums) {
     return traceFast<true, false, false>(grid, sensor_pose, rays, max_range, scratch);
   }
-  if (grid.free_cube.size() == 8 * grid.size()) return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
+  if (grid.free_cube.size() == 8 * grid.size())
+    return traceFast<false, true>(grid, sensor_pose, rays, max_range, scratch);
   return traceFast<false, false>(grid, sensor_pose, rays, max_range, scratch);
 }
 
