@@ -756,11 +756,13 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   static constexpr std::int64_t inc[3] = {1, std::int64_t{1} << kFieldBits,
                                           std::int64_t{1} << (2 * kFieldBits)};
 #ifdef VANTAGE_HAVE_AVX512
-  // The vectorised unique-cell walk notes each lane's non-free cells: at most one per cell of a ray.
+  // The unique-cell walk with skipping and the all-fields walk have vectorised versions; their
+  // lanes note non-free cells, at most one per cell of a ray.
+  constexpr bool kVectorWalk = kSkip != kPerRay;
   UniqueWalk unique{
       cls,         flags, ent, cubes,   static_cast<std::int64_t>(grid.size()),
       range_fixed, marks, gen, nullptr, static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
-  if constexpr (kSkip != kPerRay) {
+  if constexpr (kVectorWalk) {
     if (use_avx512) {
       starts.events.resize(static_cast<std::size_t>(16 * unique.capacity));
       unique.events = starts.events.data();
@@ -786,7 +788,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
 #ifdef VANTAGE_HAVE_AVX512
     const int walks =
         use_avx512 ? setupRowAvx512(view, dir, row_len, starts) : setupRowScalar(view, dir, row_len, starts);
-    if constexpr (kSkip != kPerRay) {  // the two walks with a vectorised version
+    if constexpr (kVectorWalk) {
       if (use_avx512) {
         walkRowAvx512<kPerRay, kTouched>(unique, starts, walks);
         in_grid += walks;
