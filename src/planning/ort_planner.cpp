@@ -4,7 +4,12 @@
 // batch is scored with one evaluate() call (which may run in parallel); the result is the same
 // as scoring one vertex at a time, for every batch size.
 
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <cstdint>
 
 #include "core/rng.h"
 #include "planning/detail/plan_common.h"
@@ -45,57 +50,105 @@ class OrtPlanner final : public Planner {
     path_length.push_back(0.0);
     nn.add(request.start.data());
 
-    std::vector<double> x_rand(dim), x_near(dim), x_new(dim);
+    // Extensions are speculated a batch at a time: the next b samples are drawn (the same draws,
+    // in the same order, as one at a time), and for each its nearest vertex in the tree as it
+    // stands, the steer and the edge check run in parallel. Then they are committed one by one,
+    // in order, as the one-at-a-time loop would: a sample whose nearest vertex may be one added
+    // earlier in the same batch (within a rounding margin of the speculated distance) is redone
+    // with the tree as it is then. The tree is therefore the one-at-a-time tree, whatever b and
+    // the thread count.
+    const int b = std::max(1, request.extension_batch);
+    std::vector<double> x_rand(static_cast<std::size_t>(b) * dim), x_new(static_cast<std::size_t>(b) * dim);
+    std::vector<int> near0(b);
+    std::vector<double> dist0(b), edge(b), t_nearest(b), t_steer(b), t_collision(b);
+    std::vector<std::uint8_t> moved(b), valid(b);
+    // Nearest vertex, steer and edge check of sample i from vertex `near` (thread safe: the tree
+    // is only read).
+    const auto extend = [&](int i, int near) {
+      const auto t0 = Clock::now();
+      const double* from = result.state(near);
+      double* out = x_new.data() + static_cast<std::size_t>(i) * dim;
+      moved[i] = context.steer(from, x_rand.data() + static_cast<std::size_t>(i) * dim, request.step, out);
+      edge[i] = moved[i] ? context.distance(from, out) : 0.0;
+      moved[i] = moved[i] && edge[i] > 0.0;
+      const auto t1 = Clock::now();
+      valid[i] = moved[i] && context.isMotionValid(from, out);
+      t_steer[i] += secondsBetween(t0, t1);
+      t_collision[i] += secondsBetween(t1, Clock::now());
+    };
+    const auto speculate = [&](int i) {
+      const auto t0 = Clock::now();
+      near0[i] = nn.nearest(x_rand.data() + static_cast<std::size_t>(i) * dim, &dist0[i]);
+      t_nearest[i] = secondsBetween(t0, Clock::now());
+      t_steer[i] = t_collision[i] = 0.0;
+      extend(i, near0[i]);
+    };
     std::vector<int> pending;
     pending.reserve(request.batch_size);
     // Batches are scored in the background while the tree grows on.
     detail::BackgroundEvaluation background;
     long long failed_in_row = 0;
+    const auto more = [&] {
+      return st.vertices_added < request.vertices && failed_in_row < max_failed && !deadline.reached();
+    };
     // Line 2: K counts vertices added (the tree size), bounded also by failures and time.
-    while (st.vertices_added < request.vertices && failed_in_row < max_failed && !deadline.reached()) {
-      ++st.attempts;
+    while (more()) {
       auto t0 = Clock::now();
-      context.sampleUniform(rng, x_rand.data());  // line 3
-      auto t1 = Clock::now();
-      st.seconds_sampling += secondsBetween(t0, t1);
-
-      // Algorithm 3, line 1: x_near.
-      const int near = nn.nearest(x_rand.data());
-      std::copy_n(result.state(near), dim, x_near.data());
-      auto t2 = Clock::now();
-      st.seconds_nearest += secondsBetween(t1, t2);
-
-      // Line 2: NewState = steer + edge check.
-      const bool moved = context.steer(x_near.data(), x_rand.data(), request.step, x_new.data());
-      const double edge = moved ? context.distance(x_near.data(), x_new.data()) : 0.0;
-      auto t3 = Clock::now();
-      st.seconds_steering += secondsBetween(t2, t3);
-      if (!moved || !(edge > 0.0)) {
-        ++st.steer_failures;
-        ++failed_in_row;
-        continue;
+      for (int i = 0; i < b; ++i) context.sampleUniform(rng, x_rand.data() + static_cast<std::size_t>(i) * dim);  // line 3
+      st.seconds_sampling += secondsBetween(t0, Clock::now());
+      // Algorithm 3, lines 1-2 for the whole batch: x_near, NewState = steer + edge check.
+      if (b == 1) {
+        speculate(0);
+      } else {
+        // Isolated: this thread must not pick up a background scoring task while it waits.
+        tbb::this_task_arena::isolate(
+            [&] { tbb::parallel_for(0, b, [&](int i) { speculate(i); }, tbb::simple_partitioner()); });
       }
-      const bool valid = context.isMotionValid(x_near.data(), x_new.data());
-      auto t4 = Clock::now();
-      st.seconds_collision += secondsBetween(t3, t4);
-      if (!valid) {
-        ++st.collisions_rejected;
-        ++failed_in_row;
-        continue;
-      }
-      failed_in_row = 0;
+      const int batch_first = result.vertexCount();
+      for (int i = 0; i < b && more(); ++i) {
+        ++st.attempts;
+        const double* x = x_rand.data() + static_cast<std::size_t>(i) * dim;
+        int near = near0[i];
+        st.seconds_nearest += t_nearest[i];
+        const auto t1 = Clock::now();
+        bool redo = false;
+        for (int v = batch_first; v < result.vertexCount() && !redo; ++v) {
+          redo = nn.distance(x, result.state(v)) <= dist0[i] * (1.0 + 1e-9) + 1e-300;
+        }
+        if (redo) {
+          near = nn.nearest(x);
+          ++st.extensions_redone;
+        }
+        st.seconds_nearest += secondsBetween(t1, Clock::now());
+        if (near != near0[i]) extend(i, near);
+        st.seconds_steering += t_steer[i];
+        st.seconds_collision += t_collision[i];
+        if (!moved[i]) {
+          ++st.steer_failures;
+          ++failed_in_row;
+          continue;
+        }
+        if (!valid[i]) {
+          ++st.collisions_rejected;
+          ++failed_in_row;
+          continue;
+        }
+        failed_in_row = 0;
 
-      // Lines 3-4: add vertex and edge.
-      const int v = detail::addVertex(result, x_new.data(), near);
-      path_length.push_back(path_length[near] + edge);
-      nn.add(x_new.data());
-      ++st.vertices_added;
-      st.seconds_nearest += secondsBetween(t4, Clock::now());
+        // Lines 3-4: add vertex and edge.
+        const auto t2 = Clock::now();
+        const double* xn = x_new.data() + static_cast<std::size_t>(i) * dim;
+        const int v = detail::addVertex(result, xn, near);
+        path_length.push_back(path_length[near] + edge[i]);
+        nn.add(xn);
+        ++st.vertices_added;
+        st.seconds_nearest += secondsBetween(t2, Clock::now());
 
-      // Line 5: g(x_new), batched.
-      pending.push_back(v);
-      if (static_cast<int>(pending.size()) >= request.batch_size) {
-        background.start(context, evaluator, request, path_length, pending, result);
+        // Line 5: g(x_new), batched.
+        pending.push_back(v);
+        if (static_cast<int>(pending.size()) >= request.batch_size) {
+          background.start(context, evaluator, request, path_length, pending, result);
+        }
       }
     }
     background.start(context, evaluator, request, path_length, pending, result);

@@ -92,6 +92,9 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
                 "; need >= 0 (0: 10 * vertices)");
   }
   if (request.batch_size < 1) throw Error(who + "batch_size is " + std::to_string(request.batch_size) + "; need >= 1");
+  if (request.extension_batch < 1) {
+    throw Error(who + "extension_batch is " + std::to_string(request.extension_batch) + "; need >= 1");
+  }
   if (request.rs_connect_tries < 1) {
     throw Error(who + "rs_connect_tries is " + std::to_string(request.rs_connect_tries) + "; need >= 1");
   }

@@ -39,6 +39,9 @@ struct PlanRequest {
   double time_budget_s = 0.0;       ///< wall-clock limit, seconds; 0: none (then deterministic)
   int max_failed_extensions = 0;    ///< ORT/RRT: stop after this many failures in a row; 0: 10 * K
   int batch_size = 64;              ///< vertices per VertexEvaluator::evaluate() call (>= 1)
+  /// ORT: extensions speculated together (nearest vertex, steer and edge check in parallel),
+  /// then committed in order; the tree is the same for every value (1: one at a time).
+  int extension_batch = 32;
   std::uint64_t seed = 1;           ///< all random draws come from Rng(seed)
   int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order, per round
   int rs_connect_rounds = 4;        ///< RS: rounds of rs_connect_tries while none connects
@@ -68,6 +71,9 @@ struct PlanStats {
   /// Rounds of candidates scored in full (two-stage scoring): more than 1 when every candidate
   /// of a round scored 0 and the next-best estimates were tried.
   long long screen_rounds = 0;
+  /// ORT: speculated extensions redone because a vertex added earlier in the same batch may be
+  /// nearer (PlanRequest::extension_batch).
+  long long extensions_redone = 0;
   /// RS: samples it tried to connect (rs_connect_tries per round, rs_connect_rounds rounds at most).
   long long connect_attempts = 0;
   double seconds_total = 0.0;

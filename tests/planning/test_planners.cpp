@@ -204,6 +204,49 @@ TEST(Ort, SameSeedSameTreeAnyBatchSize) {
   EXPECT_NE(a.states, c.states);
 }
 
+// Extensions speculated in batches (nearest vertex, steer and edge check in parallel, then
+// committed in order) grow exactly the one-at-a-time tree: same vertices, parents, scores and
+// counts for every batch size and thread count, in a maze (edges rejected) and in a wrapping 8-D
+// space; and the batches really had to redo extensions whose nearest vertex was new.
+TEST(Ort, SpeculatedExtensionsGrowTheOneAtATimeTree) {
+  const PointRobot2D maze = mazeWorld();
+  const BoxSpace8D box({{{-0.3, -0.3, -0.3}, {0.3, 0.3, 0.3}}, {{0.5, -1.0, -1.0}, {0.7, 0.6, 1.0}}});
+  const FunctionEvaluator eval2([](const double* x) { return towardCorner(x); });
+  const FunctionEvaluator eval8([](const double* x) { return 2.0 + std::cos(x[3] - 3.1) + x[0]; });
+  PlanRequest req2 = request2D(900, 8);
+  PlanRequest req8;
+  req8.start = {-0.8, -0.8, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0};
+  req8.vertices = 1500;
+  req8.step = 0.3;
+  const std::pair<const PlanningContext*, PlanRequest> cases[] = {{&maze, req2}, {&box, req8}};
+  int index = 0;
+  for (const auto& [ctx, base] : cases) {
+    const FunctionEvaluator& eval = index++ == 0 ? eval2 : eval8;
+    PlanRequest req = base;
+    req.extension_batch = 1;
+    const PlanResult one = makeOrtPlanner()->plan(*ctx, eval, req);
+    EXPECT_EQ(one.stats.extensions_redone, 0);
+    EXPECT_GT(one.stats.collisions_rejected + one.stats.steer_failures, 0) << index;
+    for (const int batch : {2, 7, 32, 200}) {
+      for (const int threads : {1, 2}) {
+        const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        req.extension_batch = batch;
+        const PlanResult r = makeOrtPlanner()->plan(*ctx, eval, req);
+        EXPECT_EQ(r.states, one.states) << index << " " << batch << " " << threads;
+        EXPECT_EQ(r.parent, one.parent) << batch;
+        EXPECT_EQ(r.score, one.score) << batch;
+        EXPECT_EQ(r.best, one.best) << batch;
+        EXPECT_EQ(r.path, one.path) << batch;
+        EXPECT_EQ(r.stats.attempts, one.stats.attempts) << batch;
+        EXPECT_EQ(r.stats.steer_failures, one.stats.steer_failures) << batch;
+        EXPECT_EQ(r.stats.collisions_rejected, one.stats.collisions_rejected) << batch;
+        EXPECT_EQ(r.stats.vertices_added, one.stats.vertices_added) << batch;
+        EXPECT_GT(r.stats.extensions_redone, 0) << batch;  // the redo path is exercised
+      }
+    }
+  }
+}
+
 // Batches are scored in the background while the tree grows: an evaluator that takes long (so
 // growth runs far ahead), a single thread (so every batch runs at finish()), and the plain run
 // all give the same tree and scores, and every vertex is scored exactly once.
