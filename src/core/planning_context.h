@@ -14,6 +14,10 @@
 
 namespace vantage {
 
+/// Planners may call the const queries (distance, steer, interpolate, isStateValid,
+/// isMotionValid, sensorPose, motionTime) from several threads at once (the ORT checks a batch of
+/// extensions in parallel); implementations keep per-thread scratch. sampleUniform() is called
+/// from the planner's thread only, in order.
 class PlanningContext {
  public:
   virtual ~PlanningContext() = default;
