@@ -57,13 +57,12 @@ class OrtPlanner final : public Planner {
     // earlier in the same batch (within a rounding margin of the speculated distance) is redone
     // with the tree as it is then. The tree is therefore the one-at-a-time tree, whatever b and
     // the thread count.
-    const int b = std::max(1, request.extension_batch);
+    const int b = request.extension_batch;  // >= 1 (Planner::plan() checks the request)
     std::vector<double> x_rand(static_cast<std::size_t>(b) * dim), x_new(static_cast<std::size_t>(b) * dim);
     std::vector<int> near0(b);
     std::vector<double> dist0(b), edge(b), t_nearest(b), t_steer(b), t_collision(b);
     std::vector<std::uint8_t> moved(b), valid(b);
-    // Nearest vertex, steer and edge check of sample i from vertex `near` (thread safe: the tree
-    // is only read).
+    // Steer and edge check of sample i from vertex `near` (thread safe: the tree is only read).
     const auto extend = [&](int i, int near) {
       const auto t0 = Clock::now();
       const double* from = result.state(near);

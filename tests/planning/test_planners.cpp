@@ -91,6 +91,7 @@ TEST(PlanRequest, FromConfig) {
   c.time_budget_s = 2.5;
   c.max_failed_extensions = 9;
   c.rs_connect_tries = 4;
+  c.rs_connect_rounds = 2;
   c.rs_rrt_iterations = 77;
   c.screen = false;
   c.screen_keep = 0.25;
@@ -103,6 +104,7 @@ TEST(PlanRequest, FromConfig) {
   EXPECT_EQ(r.time_budget_s, 2.5);
   EXPECT_EQ(r.max_failed_extensions, 9);
   EXPECT_EQ(r.rs_connect_tries, 4);
+  EXPECT_EQ(r.rs_connect_rounds, 2);
   EXPECT_EQ(r.rs_rrt_iterations, 77);
   EXPECT_FALSE(r.screen);
   EXPECT_EQ(r.screen_keep, 0.25);
@@ -126,6 +128,12 @@ TEST(PlanRequest, MalformedThrows) {
     EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
     r = request2D(10);
     r.batch_size = 0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.extension_batch = 0;
+    EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
+    r = request2D(10);
+    r.rs_connect_rounds = 0;
     EXPECT_THROW((void)planner->plan(ctx, eval, r), Error) << name;
     r = request2D(10);
     r.screen_keep = 1.5;
