@@ -7,17 +7,18 @@
 #include <thread>
 #include <unistd.h>
 
-#include "core/atomic_file.h"
-#include "core/config.h"
-#include "core/error.h"
-#include "experiment/benchmark.h"
-#include "experiment/experiment.h"
-#include "metrics/metric.h"
-#include "planning/planner.h"
-#include "recon/plan_job.h"
-#include "recon/reconstruction.h"
-#include "recon/scan_job.h"
-#include "view/view.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/config.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/experiment/benchmark.h"
+#include "vantage/experiment/experiment.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/planning/planner.h"
+#include "vantage/recon/plan_job.h"
+#include "vantage/recon/reconstruction.h"
+#include "vantage/recon/scan_job.h"
+#include "vantage/view/view.h"
 
 namespace {
 
@@ -308,12 +309,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*view_cmd) {
-      vantage::view::serveRun(view_run, view_viewer.empty() ? vantage::view::viewerDist() : std::filesystem::path(view_viewer), view_port,
+      vantage::view::serveRun(view_run, view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer), view_port,
                               std::cout);
       return 0;
     }
     if (*export_cmd) {
-      vantage::view::exportView(view_run, view_viewer.empty() ? vantage::view::viewerDist() : std::filesystem::path(view_viewer), export_out);
+      vantage::view::exportView(view_run, view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer), export_out);
       std::printf("wrote %s (serve it with any static file server, e.g. python3 -m http.server -d %s)\n",
                   export_out.c_str(), export_out.c_str());
       return 0;

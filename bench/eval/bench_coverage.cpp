@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/rng.h"
-#include "eval/coverage.h"
+#include "vantage/core/rng.h"
+#include "vantage/eval/coverage.h"
 
 using namespace vantage;
 

@@ -8,8 +8,8 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "experiment/benchmark.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/benchmark.h"
 
 namespace {
 std::vector<int> parseList(const std::string& s) {

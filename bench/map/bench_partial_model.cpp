@@ -5,8 +5,8 @@
 
 #include <octomap/OcTree.h>
 
-#include "map/detail/octree_access.h"
-#include "map/partial_model.h"
+#include "vantage/map/detail/octree_access.h"
+#include "vantage/map/partial_model.h"
 
 using namespace vantage;
 

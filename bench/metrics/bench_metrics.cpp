@@ -17,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "core/rng.h"
-#include "core/timer.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/timer.h"
 #include "hand_grid.h"
-#include "metrics/metric.h"
-#include "metrics/trace.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/metrics/trace.h"
 
 namespace vm = vantage::metrics;
 using vantage::Pose;

@@ -14,11 +14,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include "core/config.h"
-#include "core/rng.h"
-#include "planning/nearest_neighbors.h"
-#include "planning/planner.h"
-#include "robot/robot_context.h"
+#include "vantage/core/config.h"
+#include "vantage/core/rng.h"
+#include "vantage/planning/nearest_neighbors.h"
+#include "vantage/planning/planner.h"
+#include "vantage/robot/robot_context.h"
 #include "toy_contexts.h"
 
 namespace vantage::planning {

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "robot/robot_context.h"
+#include "vantage/core/config.h"
+#include "vantage/robot/robot_context.h"
 
 namespace vantage::robot {
 namespace {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "sim/simulator.h"
+#include "vantage/sim/simulator.h"
 
 namespace {
 

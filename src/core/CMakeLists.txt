@@ -1,5 +1,8 @@
 vantage_module(core
   SOURCES atomic_file.cpp config.cpp paths.cpp ply.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
-target_compile_definitions(vantage_core PRIVATE VANTAGE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Vantage's share folder (data, viewer) relative to this library's folder: the same in the build
+# tree and in any install prefix, so nothing compiled in points at the source tree.
+target_compile_definitions(vantage_core PRIVATE VANTAGE_LIB_TO_SHARE="${VANTAGE_LIB_TO_SHARE}"
+                                                VANTAGE_VERSION="${PROJECT_VERSION}")

@@ -1,10 +1,10 @@
-#include "core/atomic_file.h"
+#include "vantage/core/atomic_file.h"
 
 #include <atomic>
 #include <string>
 #include <unistd.h>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage {
 namespace {

@@ -1,4 +1,4 @@
-#include "core/config.h"
+#include "vantage/core/config.h"
 
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <variant>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage {
 namespace {

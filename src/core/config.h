@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "core/types.h"
+#include "vantage/core/types.h"
 
 namespace vantage {
 

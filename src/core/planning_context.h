@@ -9,8 +9,8 @@
 #include <span>
 #include <vector>
 
-#include "core/rng.h"
-#include "core/types.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/types.h"
 
 namespace vantage {
 

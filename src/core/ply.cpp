@@ -1,12 +1,12 @@
-#include "core/ply.h"
+#include "vantage/core/ply.h"
 
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
 
 namespace vantage {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/types.h"
+#include "vantage/core/types.h"
 
 namespace vantage {
 

@@ -1,4 +1,4 @@
-#include "eval/coverage.h"
+#include "vantage/eval/coverage.h"
 
 #include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
@@ -13,7 +13,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::eval {
 

@@ -10,9 +10,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/rng.h"
-#include "core/types.h"
-#include "map/partial_model.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/types.h"
+#include "vantage/map/partial_model.h"
 
 namespace vantage::eval {
 

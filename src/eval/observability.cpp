@@ -1,11 +1,11 @@
-#include "eval/observability.h"
+#include "vantage/eval/observability.h"
 
 #include <cmath>
 #include <sstream>
 #include <string>
 
-#include "core/error.h"
-#include "sim/ray_caster.h"
+#include "vantage/core/error.h"
+#include "vantage/sim/ray_caster.h"
 
 namespace vantage::eval {
 namespace {

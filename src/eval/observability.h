@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "sim/mesh.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::eval {
 

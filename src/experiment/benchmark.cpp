@@ -1,4 +1,4 @@
-#include "experiment/benchmark.h"
+#include "vantage/experiment/benchmark.h"
 
 #include <octomap/OcTree.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -15,20 +15,20 @@
 #include <sstream>
 #include <thread>
 
-#include "core/error.h"
-#include "core/paths.h"
-#include "core/rng.h"
-#include "core/timer.h"
-#include "map/detail/octree_access.h"
-#include "metrics/metric.h"
-#include "metrics/trace.h"
-#include "planning/planner.h"
-#include "recon/utility.h"
-#include "recon/world.h"
-#include "registration/icp.h"
-#include "registration/object_cloud.h"
-#include "robot/robot_context.h"
-#include "robot/robot_model.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/timer.h"
+#include "vantage/map/detail/octree_access.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/metrics/trace.h"
+#include "vantage/planning/planner.h"
+#include "vantage/recon/utility.h"
+#include "vantage/recon/world.h"
+#include "vantage/registration/icp.h"
+#include "vantage/registration/object_cloud.h"
+#include "vantage/robot/robot_context.h"
+#include "vantage/robot/robot_model.h"
 
 namespace vantage::experiment {
 namespace {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
+#include "vantage/core/config.h"
 
 namespace vantage::experiment {
 

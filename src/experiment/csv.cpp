@@ -1,4 +1,4 @@
-#include "experiment/csv.h"
+#include "vantage/experiment/csv.h"
 
 #include <charconv>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::experiment {
 

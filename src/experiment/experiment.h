@@ -3,7 +3,7 @@
 /// The experiment module in one include: loadExperiment (spec.h), runExperiment (runner.h),
 /// writeResults (results.h), writeReport (report.h).
 
-#include "experiment/report.h"
-#include "experiment/results.h"
-#include "experiment/runner.h"
-#include "experiment/spec.h"
+#include "vantage/experiment/report.h"
+#include "vantage/experiment/results.h"
+#include "vantage/experiment/runner.h"
+#include "vantage/experiment/spec.h"

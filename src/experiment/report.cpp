@@ -1,4 +1,4 @@
-#include "experiment/report.h"
+#include "vantage/experiment/report.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -11,9 +11,9 @@
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "experiment/svg_plot.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/svg_plot.h"
 
 namespace vantage::experiment {
 namespace fs = std::filesystem;

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "experiment/csv.h"
+#include "vantage/experiment/csv.h"
 
 namespace vantage::experiment {
 

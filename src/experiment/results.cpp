@@ -1,4 +1,4 @@
-#include "experiment/results.h"
+#include "vantage/experiment/results.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,11 +9,11 @@
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "experiment/csv.h"
-#include "experiment/runner.h"
-#include "experiment/stats.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/csv.h"
+#include "vantage/experiment/runner.h"
+#include "vantage/experiment/stats.h"
 
 namespace vantage::experiment {
 namespace fs = std::filesystem;

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "experiment/spec.h"
+#include "vantage/experiment/spec.h"
 
 namespace vantage::experiment {
 

@@ -1,4 +1,4 @@
-#include "experiment/runner.h"
+#include "vantage/experiment/runner.h"
 
 #include <unistd.h>
 
@@ -12,9 +12,9 @@
 #include <sstream>
 #include <thread>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "experiment/results.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/results.h"
 
 namespace vantage::experiment {
 namespace fs = std::filesystem;

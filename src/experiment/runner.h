@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "experiment/spec.h"
+#include "vantage/core/config.h"
+#include "vantage/experiment/spec.h"
 
 namespace vantage::experiment {
 

@@ -1,4 +1,4 @@
-#include "experiment/spec.h"
+#include "vantage/experiment/spec.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::experiment {
 namespace {

@@ -25,7 +25,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/config.h"
+#include "vantage/core/config.h"
 
 namespace vantage::experiment {
 

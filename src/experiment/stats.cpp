@@ -1,9 +1,9 @@
-#include "experiment/stats.h"
+#include "vantage/experiment/stats.h"
 
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::experiment {
 namespace {

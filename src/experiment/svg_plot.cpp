@@ -1,4 +1,4 @@
-#include "experiment/svg_plot.h"
+#include "vantage/experiment/svg_plot.h"
 
 #include <algorithm>
 #include <cmath>

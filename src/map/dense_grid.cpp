@@ -1,9 +1,9 @@
-#include "map/dense_grid.h"
+#include "vantage/map/dense_grid.h"
 
 #include <algorithm>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::map {
 

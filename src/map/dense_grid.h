@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
+#include "vantage/core/types.h"
 
 namespace vantage::map {
 

@@ -1,4 +1,4 @@
-#include "map/partial_model.h"
+#include "vantage/map/partial_model.h"
 
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
@@ -15,10 +15,10 @@
 
 #include <tbb/parallel_for.h>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/timer.h"
-#include "map/detail/octree_access.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/core/timer.h"
+#include "vantage/map/detail/octree_access.h"
 
 namespace vantage::map {
 

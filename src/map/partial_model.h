@@ -12,9 +12,9 @@
 #include <memory>
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
-#include "map/dense_grid.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::map {
 

@@ -1,8 +1,8 @@
-#include "metrics/metric.h"
+#include "vantage/metrics/metric.h"
 
 #include <array>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::metrics {
 

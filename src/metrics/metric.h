@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "metrics/trace.h"
+#include "vantage/metrics/trace.h"
 
 namespace vantage::metrics {
 

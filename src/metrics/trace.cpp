@@ -1,4 +1,4 @@
-#include "metrics/trace.h"
+#include "vantage/metrics/trace.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <limits>
 #include <string>
 
-#include "core/error.h"
-#include "metrics/detail/ray_walk.h"
+#include "vantage/core/error.h"
+#include "vantage/metrics/detail/ray_walk.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>

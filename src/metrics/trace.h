@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
-#include "map/dense_grid.h"
-#include "metrics/view_rays.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/metrics/view_rays.h"
 
 namespace vantage::metrics {
 

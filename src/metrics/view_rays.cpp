@@ -1,10 +1,10 @@
-#include "metrics/view_rays.h"
+#include "vantage/metrics/view_rays.h"
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::metrics {
 namespace {

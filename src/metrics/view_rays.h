@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
-#include "map/dense_grid.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::metrics {
 

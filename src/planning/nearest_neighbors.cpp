@@ -1,4 +1,4 @@
-#include "planning/nearest_neighbors.h"
+#include "vantage/planning/nearest_neighbors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <numeric>
 #include <string>
 
-#include "core/error.h"
-#include "core/types.h"
+#include "vantage/core/error.h"
+#include "vantage/core/types.h"
 
 namespace vantage::planning {
 namespace {

@@ -11,10 +11,10 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "core/rng.h"
-#include "planning/detail/plan_common.h"
-#include "planning/nearest_neighbors.h"
-#include "planning/planner.h"
+#include "vantage/core/rng.h"
+#include "vantage/planning/detail/plan_common.h"
+#include "vantage/planning/nearest_neighbors.h"
+#include "vantage/planning/planner.h"
 
 namespace vantage::planning {
 namespace {

@@ -1,4 +1,4 @@
-#include "planning/planner.h"
+#include "vantage/planning/planner.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 
 #include <tbb/task_group.h>
 
-#include "core/error.h"
-#include "planning/detail/plan_common.h"
+#include "vantage/core/error.h"
+#include "vantage/planning/detail/plan_common.h"
 
 namespace vantage::planning {
 

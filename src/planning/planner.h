@@ -11,9 +11,9 @@
 #include <string_view>
 #include <vector>
 
-#include "core/config.h"
-#include "core/planning_context.h"
-#include "core/types.h"
+#include "vantage/core/config.h"
+#include "vantage/core/planning_context.h"
+#include "vantage/core/types.h"
 
 namespace vantage::planning {
 

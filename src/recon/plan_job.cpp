@@ -1,17 +1,17 @@
-#include "recon/plan_job.h"
+#include "vantage/recon/plan_job.h"
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/paths.h"
-#include "map/partial_model.h"
-#include "metrics/metric.h"
-#include "recon/state_check.h"
-#include "recon/utility.h"
-#include "robot/robot_context.h"
-#include "robot/robot_model.h"
-#include "sim/scene.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/recon/state_check.h"
+#include "vantage/recon/utility.h"
+#include "vantage/robot/robot_context.h"
+#include "vantage/robot/robot_model.h"
+#include "vantage/sim/scene.h"
 
 namespace vantage::recon {
 

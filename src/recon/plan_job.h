@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/config.h"
-#include "planning/planner.h"
+#include "vantage/core/config.h"
+#include "vantage/planning/planner.h"
 
 namespace vantage::recon {
 

@@ -1,23 +1,23 @@
-#include "recon/reconstruction.h"
+#include "vantage/recon/reconstruction.h"
 
 #include <tbb/global_control.h>
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/paths.h"
-#include "core/rng.h"
-#include "core/timer.h"
-#include "metrics/metric.h"
-#include "planning/planner.h"
-#include "recon/run_writer.h"
-#include "recon/state_check.h"
-#include "recon/utility.h"
-#include "recon/world.h"
-#include "registration/icp.h"
-#include "registration/object_cloud.h"
-#include "robot/robot_context.h"
-#include "robot/robot_model.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/timer.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/planning/planner.h"
+#include "vantage/recon/run_writer.h"
+#include "vantage/recon/state_check.h"
+#include "vantage/recon/utility.h"
+#include "vantage/recon/world.h"
+#include "vantage/registration/icp.h"
+#include "vantage/registration/object_cloud.h"
+#include "vantage/robot/robot_context.h"
+#include "vantage/robot/robot_model.h"
 
 namespace vantage::recon {
 

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
 
 namespace vantage::recon {
 

@@ -1,19 +1,19 @@
-#include "recon/run_writer.h"
+#include "vantage/recon/run_writer.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstring>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/planning_context.h"
-#include "core/ply.h"
-#include "map/partial_model.h"
-#include "planning/planner.h"
-#include "recon/colors.h"
-#include "robot/robot_model.h"
-#include "sim/scene.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/core/planning_context.h"
+#include "vantage/core/ply.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/planning/planner.h"
+#include "vantage/recon/colors.h"
+#include "vantage/robot/robot_model.h"
+#include "vantage/sim/scene.h"
 
 namespace vantage::recon {
 namespace {

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/config.h"
-#include "map/dense_grid.h"
-#include "recon/reconstruction.h"
+#include "vantage/core/config.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/recon/reconstruction.h"
 
 namespace vantage::map { class PartialModel; }
 namespace vantage::sim { struct Scene; }

@@ -1,14 +1,14 @@
-#include "recon/scan_job.h"
+#include "vantage/recon/scan_job.h"
 
 #include <nlohmann/json.hpp>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/paths.h"
-#include "core/ply.h"
-#include "core/rng.h"
-#include "recon/colors.h"
-#include "recon/world.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/core/ply.h"
+#include "vantage/core/rng.h"
+#include "vantage/recon/colors.h"
+#include "vantage/recon/world.h"
 
 namespace vantage::recon {
 

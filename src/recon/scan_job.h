@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
-#include "map/partial_model.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/partial_model.h"
 
 namespace vantage::recon {
 

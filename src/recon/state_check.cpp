@@ -1,6 +1,6 @@
-#include "recon/state_check.h"
+#include "vantage/recon/state_check.h"
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::recon {
 

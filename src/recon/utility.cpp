@@ -1,12 +1,12 @@
-#include "recon/utility.h"
+#include "vantage/recon/utility.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
 
-#include "core/error.h"
-#include "metrics/trace.h"
+#include "vantage/core/error.h"
+#include "vantage/metrics/trace.h"
 
 namespace vantage::recon {
 

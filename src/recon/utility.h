@@ -7,11 +7,11 @@
 #include <memory>
 #include <string>
 
-#include "core/config.h"
-#include "core/planning_context.h"
-#include "map/dense_grid.h"
-#include "metrics/metric.h"
-#include "metrics/view_rays.h"
+#include "vantage/core/config.h"
+#include "vantage/core/planning_context.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/metrics/view_rays.h"
 
 namespace vantage::recon {
 

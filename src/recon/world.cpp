@@ -1,10 +1,10 @@
-#include "recon/world.h"
+#include "vantage/recon/world.h"
 
 #include <algorithm>
 
-#include "core/rng.h"
-#include "eval/coverage.h"
-#include "eval/observability.h"
+#include "vantage/core/rng.h"
+#include "vantage/eval/coverage.h"
+#include "vantage/eval/observability.h"
 
 namespace vantage::recon {
 namespace {

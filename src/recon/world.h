@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <memory>
 
-#include "core/config.h"
-#include "eval/coverage.h"
-#include "map/partial_model.h"
-#include "sensor/scan.h"
-#include "sim/scene.h"
-#include "sim/simulator.h"
+#include "vantage/core/config.h"
+#include "vantage/eval/coverage.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/sensor/scan.h"
+#include "vantage/sim/scene.h"
+#include "vantage/sim/simulator.h"
 
 namespace vantage::recon {
 

@@ -1,4 +1,4 @@
-#include "registration/icp.h"
+#include "vantage/registration/icp.h"
 
 #include <nanoflann.hpp>
 
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::registration {
 namespace {

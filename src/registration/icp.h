@@ -2,9 +2,9 @@
 /// @file
 /// RegisterTo of the paper's Algorithm 1: point-to-plane ICP of a scan against P_obj.
 
-#include "core/config.h"
-#include "core/types.h"
-#include "registration/object_cloud.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/registration/object_cloud.h"
 
 namespace vantage::registration {
 

@@ -1,4 +1,4 @@
-#include "registration/object_cloud.h"
+#include "vantage/registration/object_cloud.h"
 
 #include <nanoflann.hpp>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::registration {
 

@@ -1,11 +1,11 @@
-#include "robot/collision_checker.h"
+#include "vantage/robot/collision_checker.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
-#include "core/rng.h"
+#include "vantage/core/error.h"
+#include "vantage/core/rng.h"
 
 namespace vantage::robot {
 namespace {

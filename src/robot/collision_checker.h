@@ -21,10 +21,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
-#include "map/dense_grid.h"
-#include "robot/distance_field.h"
-#include "robot/robot_model.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/robot/distance_field.h"
+#include "vantage/robot/robot_model.h"
 
 namespace vantage::robot {
 

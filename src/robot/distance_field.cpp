@@ -1,10 +1,10 @@
-#include "robot/distance_field.h"
+#include "vantage/robot/distance_field.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::robot {
 namespace {

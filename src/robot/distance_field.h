@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
-#include "map/dense_grid.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::robot {
 

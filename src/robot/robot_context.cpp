@@ -1,10 +1,10 @@
-#include "robot/robot_context.h"
+#include "vantage/robot/robot_context.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::robot {
 

@@ -6,13 +6,13 @@
 
 #include <vector>
 
-#include "core/config.h"
-#include "core/planning_context.h"
-#include "map/dense_grid.h"
-#include "robot/collision_checker.h"
-#include "robot/robot_model.h"
-#include "robot/state_space.h"
-#include "robot/steering.h"
+#include "vantage/core/config.h"
+#include "vantage/core/planning_context.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/robot/collision_checker.h"
+#include "vantage/robot/robot_model.h"
+#include "vantage/robot/state_space.h"
+#include "vantage/robot/steering.h"
 
 namespace vantage::robot {
 

@@ -1,4 +1,4 @@
-#include "robot/robot_model.h"
+#include "vantage/robot/robot_model.h"
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -10,7 +10,7 @@
 #include <map>
 #include <sstream>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::robot {
 namespace {

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "core/types.h"
+#include "vantage/core/types.h"
 
 namespace vantage::robot {
 

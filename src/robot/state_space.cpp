@@ -1,9 +1,9 @@
-#include "robot/state_space.h"
+#include "vantage/robot/state_space.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::robot {
 

@@ -6,8 +6,8 @@
 
 #include <vector>
 
-#include "core/rng.h"
-#include "robot/robot_model.h"
+#include "vantage/core/rng.h"
+#include "vantage/robot/robot_model.h"
 
 namespace vantage::robot {
 

@@ -1,4 +1,4 @@
-#include "robot/steering.h"
+#include "vantage/robot/steering.h"
 
 #include <algorithm>
 #include <cmath>

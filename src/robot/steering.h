@@ -16,8 +16,8 @@
 /// A = w_xy L + w_theta |2 phi| and B = w_theta |turn| (w: distance weights), which makes the
 /// first part of an edge an edge of its own (steer() relies on it).
 
-#include "robot/robot_model.h"
-#include "robot/state_space.h"
+#include "vantage/robot/robot_model.h"
+#include "vantage/robot/state_space.h"
 
 namespace vantage::robot {
 

@@ -1,11 +1,11 @@
-#include "sensor/range_sensor.h"
+#include "vantage/sensor/range_sensor.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::sensor {
 namespace {

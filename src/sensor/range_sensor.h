@@ -5,8 +5,8 @@
 
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
 
 namespace vantage::sensor {
 

@@ -1,9 +1,9 @@
-#include "sensor/scan.h"
+#include "vantage/sensor/scan.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::sensor {
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/types.h"
-#include "sensor/range_sensor.h"
+#include "vantage/core/types.h"
+#include "vantage/sensor/range_sensor.h"
 
 namespace vantage::sensor {
 

@@ -1,4 +1,4 @@
-#include "sim/mesh.h"
+#include "vantage/sim/mesh.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -9,7 +9,7 @@
 #include <system_error>
 #include <utility>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::sim {
 namespace {

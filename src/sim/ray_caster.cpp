@@ -1,4 +1,4 @@
-#include "sim/ray_caster.h"
+#include "vantage/sim/ray_caster.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::sim {
 

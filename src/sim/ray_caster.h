@@ -8,8 +8,8 @@
 #include <span>
 #include <vector>
 
-#include "core/types.h"
-#include "sim/mesh.h"
+#include "vantage/core/types.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::sim {
 

@@ -1,9 +1,9 @@
-#include "sim/scene.h"
+#include "vantage/sim/scene.h"
 
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::sim {
 namespace {

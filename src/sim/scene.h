@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/config.h"
-#include "core/types.h"
-#include "sim/mesh.h"
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::sim {
 

@@ -1,4 +1,4 @@
-#include "sim/simulator.h"
+#include "vantage/sim/simulator.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -2,13 +2,13 @@
 /// @file
 /// The simulated range sensor: ray casts the ground-truth scene from a sensor pose.
 
-#include "core/config.h"
-#include "core/rng.h"
-#include "core/types.h"
-#include "sensor/range_sensor.h"
-#include "sensor/scan.h"
-#include "sim/ray_caster.h"
-#include "sim/scene.h"
+#include "vantage/core/config.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/types.h"
+#include "vantage/sensor/range_sensor.h"
+#include "vantage/sensor/scan.h"
+#include "vantage/sim/ray_caster.h"
+#include "vantage/sim/scene.h"
 
 namespace vantage::sim {
 

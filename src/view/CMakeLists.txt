@@ -8,4 +8,3 @@ vantage_module(view
   SOURCES view.cpp
   PUBLIC_DEPS vantage::core
   PRIVATE_DEPS PkgConfig::HTTPLIB Threads::Threads)
-target_compile_definitions(vantage_view PRIVATE VANTAGE_DEFAULT_VIEWER_DIR="${PROJECT_SOURCE_DIR}/viewer/dist")

@@ -1,4 +1,4 @@
-#include "view/view.h"
+#include "vantage/view/view.h"
 
 #include <httplib.h>
 
@@ -18,7 +18,7 @@
 #include <unistd.h>
 #include <vector>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 
 namespace vantage::view {
 namespace fs = std::filesystem;
@@ -100,11 +100,6 @@ volatile std::sig_atomic_t g_signalled = 0;
 extern "C" void onStopSignal(int) { g_signalled = 1; }
 
 }  // namespace
-
-fs::path viewerDist() {
-  if (const char* env = std::getenv("VANTAGE_VIEWER_DIR"); env && *env) return env;
-  return VANTAGE_DEFAULT_VIEWER_DIR;
-}
 
 std::string mimeType(const fs::path& file) {
   std::string ext = file.extension().string();

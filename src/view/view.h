@@ -11,10 +11,6 @@
 
 namespace vantage::view {
 
-/// Where the built viewer is: $VANTAGE_VIEWER_DIR if set, else `viewer/dist` of the source tree
-/// this was built from (`cd viewer && npm ci && npm run build` creates it).
-std::filesystem::path viewerDist();
-
 /// The MIME type served for a file name, by its extension (`.html`, `.js`, `.json`, `.ply`, ...);
 /// `application/octet-stream` for binary run files (`.ply`, `.vgrd`, `.vtre`, `.ot`, `.bt`) and
 /// for unknown extensions.

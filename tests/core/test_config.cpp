@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/config.h"
-#include "core/error.h"
+#include "vantage/core/config.h"
+#include "vantage/core/error.h"
 
 using vantage::Config;
 using vantage::Error;

@@ -3,9 +3,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/atomic_file.h"
-#include "core/error.h"
-#include "core/ply.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/error.h"
+#include "vantage/core/ply.h"
 
 namespace fs = std::filesystem;
 

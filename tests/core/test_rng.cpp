@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/rng.h"
-#include "core/types.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/types.h"
 
 TEST(Rng, SameSeedSameSequence) {
   vantage::Rng a(42), b(42), c(43);

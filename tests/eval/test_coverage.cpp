@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "eval/coverage.h"
+#include "vantage/core/error.h"
+#include "vantage/eval/coverage.h"
 
 using namespace vantage;
 using namespace vantage::eval;

@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "eval/coverage.h"
-#include "eval/observability.h"
-#include "sim/mesh.h"
+#include "vantage/core/error.h"
+#include "vantage/eval/coverage.h"
+#include "vantage/eval/observability.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::eval {
 namespace {

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/atomic_file.h"
-#include "core/config.h"
+#include "vantage/core/atomic_file.h"
+#include "vantage/core/config.h"
 
 namespace vantage::experiment::fake {
 

@@ -2,9 +2,9 @@
 // report into the folder given as the only argument; the browser test opens the report.
 #include <iostream>
 
-#include "experiment/report.h"
-#include "experiment/runner.h"
-#include "experiment/spec.h"
+#include "vantage/experiment/report.h"
+#include "vantage/experiment/runner.h"
+#include "vantage/experiment/spec.h"
 #include "fake_run.h"
 
 int main(int argc, char** argv) {

@@ -2,8 +2,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/error.h"
-#include "experiment/benchmark.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/benchmark.h"
 
 namespace vantage::experiment {
 namespace {

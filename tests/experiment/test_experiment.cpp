@@ -10,13 +10,13 @@
 #include <set>
 #include <sstream>
 
-#include "core/error.h"
-#include "experiment/csv.h"
-#include "experiment/report.h"
-#include "experiment/results.h"
-#include "experiment/runner.h"
-#include "experiment/spec.h"
-#include "experiment/stats.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/csv.h"
+#include "vantage/experiment/report.h"
+#include "vantage/experiment/results.h"
+#include "vantage/experiment/runner.h"
+#include "vantage/experiment/spec.h"
+#include "vantage/experiment/stats.h"
 #include "fake_run.h"
 
 namespace fs = std::filesystem;

@@ -7,12 +7,12 @@
 #include <regex>
 #include <sstream>
 
-#include "core/error.h"
-#include "experiment/csv.h"
-#include "experiment/report.h"
-#include "experiment/runner.h"
-#include "experiment/spec.h"
-#include "experiment/svg_plot.h"
+#include "vantage/core/error.h"
+#include "vantage/experiment/csv.h"
+#include "vantage/experiment/report.h"
+#include "vantage/experiment/runner.h"
+#include "vantage/experiment/spec.h"
+#include "vantage/experiment/svg_plot.h"
 #include "fake_run.h"
 
 namespace fs = std::filesystem;

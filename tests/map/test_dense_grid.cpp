@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include "core/error.h"
-#include "core/rng.h"
-#include "map/dense_grid.h"
+#include "vantage/core/error.h"
+#include "vantage/core/rng.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::map {
 namespace {

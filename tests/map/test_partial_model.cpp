@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
-#include "map/detail/octree_access.h"
-#include "map/partial_model.h"
+#include "vantage/core/error.h"
+#include "vantage/map/detail/octree_access.h"
+#include "vantage/map/partial_model.h"
 
 using namespace vantage;
 using namespace vantage::map;

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "map/dense_grid.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::metrics::testing {
 

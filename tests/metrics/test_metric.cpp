@@ -3,8 +3,8 @@
 #include <set>
 #include <string>
 
-#include "core/error.h"
-#include "metrics/metric.h"
+#include "vantage/core/error.h"
+#include "vantage/metrics/metric.h"
 
 namespace vantage::metrics {
 namespace {

@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <limits>
 
-#include "core/error.h"
+#include "vantage/core/error.h"
 #include "hand_grid.h"
-#include "metrics/metric.h"
-#include "metrics/trace.h"
+#include "vantage/metrics/metric.h"
+#include "vantage/metrics/trace.h"
 
 namespace vantage::metrics {
 namespace {

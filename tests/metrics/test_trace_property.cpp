@@ -7,10 +7,10 @@
 #include <set>
 #include <vector>
 
-#include "core/rng.h"
+#include "vantage/core/rng.h"
 #include "hand_grid.h"
-#include "metrics/detail/ray_walk.h"
-#include "metrics/trace.h"
+#include "vantage/metrics/detail/ray_walk.h"
+#include "vantage/metrics/trace.h"
 
 namespace vantage::metrics {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "metrics/view_rays.h"
+#include "vantage/core/error.h"
+#include "vantage/metrics/view_rays.h"
 #include "hand_grid.h"
 
 namespace vantage::metrics {

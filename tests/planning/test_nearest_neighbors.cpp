@@ -1,4 +1,4 @@
-#include "planning/nearest_neighbors.h"
+#include "vantage/planning/nearest_neighbors.h"
 
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 #include <limits>
 #include <vector>
 
-#include "core/error.h"
-#include "core/rng.h"
-#include "core/types.h"
+#include "vantage/core/error.h"
+#include "vantage/core/rng.h"
+#include "vantage/core/types.h"
 
 namespace vantage::planning {
 namespace {

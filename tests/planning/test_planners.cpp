@@ -10,9 +10,9 @@
 
 #include <tbb/global_control.h>
 
-#include "core/config.h"
-#include "core/error.h"
-#include "planning/planner.h"
+#include "vantage/core/config.h"
+#include "vantage/core/error.h"
+#include "vantage/planning/planner.h"
 #include "toy_contexts.h"
 
 namespace vantage::planning {

@@ -9,8 +9,8 @@
 #include <mutex>
 #include <vector>
 
-#include "core/planning_context.h"
-#include "core/types.h"
+#include "vantage/core/planning_context.h"
+#include "vantage/core/types.h"
 
 namespace vantage::planning::test {
 

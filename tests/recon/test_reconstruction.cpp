@@ -10,14 +10,14 @@
 
 #include <unistd.h>
 
-#include "core/config.h"
-#include "core/error.h"
-#include "core/paths.h"
-#include "map/partial_model.h"
-#include "recon/reconstruction.h"
-#include "recon/world.h"
-#include "robot/robot_context.h"
-#include "robot/robot_model.h"
+#include "vantage/core/config.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/recon/reconstruction.h"
+#include "vantage/recon/world.h"
+#include "vantage/robot/robot_context.h"
+#include "vantage/robot/robot_model.h"
 
 namespace vantage::recon {
 namespace {

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "map/dense_grid.h"
-#include "recon/utility.h"
+#include "vantage/core/error.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/recon/utility.h"
 
 namespace vantage::recon {
 namespace {

@@ -2,11 +2,11 @@
 
 #include <cmath>
 
-#include "core/config.h"
-#include "core/error.h"
-#include "core/rng.h"
-#include "registration/icp.h"
-#include "registration/object_cloud.h"
+#include "vantage/core/config.h"
+#include "vantage/core/error.h"
+#include "vantage/core/rng.h"
+#include "vantage/registration/icp.h"
+#include "vantage/registration/object_cloud.h"
 
 namespace vantage::registration {
 namespace {

@@ -4,9 +4,9 @@
 #include <limits>
 #include <vector>
 
-#include "map/dense_grid.h"
-#include "robot/collision_checker.h"
-#include "robot/distance_field.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/robot/collision_checker.h"
+#include "vantage/robot/distance_field.h"
 #include "test_util.h"
 
 namespace vantage::robot {

@@ -5,8 +5,8 @@
 #include <thread>
 #include <vector>
 
-#include "core/error.h"
-#include "robot/robot_context.h"
+#include "vantage/core/error.h"
+#include "vantage/robot/robot_context.h"
 #include "test_util.h"
 
 namespace vantage::robot {

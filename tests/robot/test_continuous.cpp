@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "core/error.h"
-#include "map/dense_grid.h"
-#include "robot/robot_context.h"
+#include "vantage/core/error.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/robot/robot_context.h"
 #include "test_util.h"
 
 namespace vantage::robot {

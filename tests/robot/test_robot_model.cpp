@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "core/error.h"
-#include "robot/robot_model.h"
+#include "vantage/core/error.h"
+#include "vantage/robot/robot_model.h"
 #include "test_util.h"
 
 namespace vantage::robot {

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <vector>
 
-#include "core/error.h"
-#include "robot/state_space.h"
-#include "robot/steering.h"
+#include "vantage/core/error.h"
+#include "vantage/robot/state_space.h"
+#include "vantage/robot/steering.h"
 #include "test_util.h"
 
 namespace vantage::robot {

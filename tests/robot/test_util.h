@@ -1,8 +1,8 @@
 #pragma once
 #include <filesystem>
 
-#include "core/config.h"
-#include "robot/robot_context.h"
+#include "vantage/core/config.h"
+#include "vantage/robot/robot_context.h"
 
 namespace vantage::robot::test {
 

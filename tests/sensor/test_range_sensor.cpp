@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "sensor/range_sensor.h"
+#include "vantage/core/error.h"
+#include "vantage/sensor/range_sensor.h"
 
 namespace vantage::sensor {
 namespace {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
-#include "sensor/scan.h"
+#include "vantage/core/error.h"
+#include "vantage/sensor/scan.h"
 
 namespace vantage::sensor {
 namespace {

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <string>
 
-#include "core/error.h"
-#include "sim/mesh.h"
+#include "vantage/core/error.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::sim {
 namespace {

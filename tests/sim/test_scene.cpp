@@ -3,8 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/error.h"
-#include "sim/scene.h"
+#include "vantage/core/error.h"
+#include "vantage/sim/scene.h"
 
 namespace vantage::sim {
 namespace {

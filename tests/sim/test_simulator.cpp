@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <limits>
 
-#include "core/error.h"
-#include "sim/simulator.h"
+#include "vantage/core/error.h"
+#include "vantage/sim/simulator.h"
 
 namespace vantage::sim {
 namespace {

@@ -18,8 +18,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/error.h"
-#include "view/view.h"
+#include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/view/view.h"
 
 namespace fs = std::filesystem;
 using vantage::Error;
@@ -390,9 +391,11 @@ TEST(ViewDist, EnvironmentOverridesTheBuiltInFolder) {
   const char* old = std::getenv("VANTAGE_VIEWER_DIR");
   const std::string saved = old ? old : "";
   ::unsetenv("VANTAGE_VIEWER_DIR");
-  EXPECT_EQ(viewerDist(), fs::path(VANTAGE_SOURCE_DIR) / "viewer" / "dist");
+  // In the build tree, share/vantage/viewer is a link to the source tree's viewer/dist.
+  EXPECT_EQ(vantage::viewerDir().filename(), "viewer");
+  EXPECT_EQ(fs::read_symlink(vantage::viewerDir()), fs::path(VANTAGE_SOURCE_DIR) / "viewer" / "dist");
   ::setenv("VANTAGE_VIEWER_DIR", "/somewhere/dist", 1);
-  EXPECT_EQ(viewerDist(), fs::path("/somewhere/dist"));
+  EXPECT_EQ(vantage::viewerDir(), fs::path("/somewhere/dist"));
   if (old) ::setenv("VANTAGE_VIEWER_DIR", saved.c_str(), 1);
   else ::unsetenv("VANTAGE_VIEWER_DIR");
 }

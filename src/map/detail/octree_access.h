@@ -6,7 +6,7 @@
 
 #include <octomap/OcTree.h>
 
-#include "map/partial_model.h"
+#include "vantage/map/partial_model.h"
 
 namespace vantage::map::detail {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <limits>
 
-#include "core/types.h"
-#include "map/dense_grid.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
 
 namespace vantage::metrics::detail {
 

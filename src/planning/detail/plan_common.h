@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "planning/planner.h"
+#include "vantage/planning/planner.h"
 
 namespace vantage::planning::detail {
 
