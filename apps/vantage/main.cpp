@@ -15,7 +15,7 @@
 #include "vantage/experiment/experiment.h"
 #include "vantage/metrics/metric.h"
 #include "vantage/planning/planner.h"
-#include "vantage/recon/plan_job.h"
+#include "vantage/nbv/plan_job.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/scan_job.h"
 #include "vantage/view/view.h"
@@ -102,7 +102,7 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   if (seed >= 0) config.recon.seed = static_cast<std::uint64_t>(seed);
   vantage::validateConfig(config, "command line");
   const auto state = parseState(state_text, "--state");
-  const auto r = vantage::recon::runPlanJob(config, map_path, state, out);
+  const auto r = vantage::nbv::runPlanJob(config, map_path, state, out);
   std::printf("status      %s\n", std::string(vantage::planning::toString(r.status)).c_str());
   std::printf("vertices    %d (attempts %lld, collisions rejected %lld)\n", r.vertexCount(), r.stats.attempts,
               r.stats.collisions_rejected);

@@ -22,8 +22,10 @@
 #include "vantage/map/detail/octree_access.h"
 #include "vantage/metrics/metric.h"
 #include "vantage/metrics/trace.h"
+#include "vantage/nbv/utility.h"
+#include "vantage/nbv/view_planner.h"
 #include "vantage/planning/planner.h"
-#include "vantage/recon/utility.h"
+#include "vantage/recon/observation.h"
 #include "vantage/recon/world.h"
 #include "vantage/registration/icp.h"
 #include "vantage/registration/object_cloud.h"
@@ -124,49 +126,37 @@ struct Bench {
   BenchOptions opt;
   Config config;
   std::unique_ptr<recon::World> world;
-  robot::RobotModel model;
-  std::unique_ptr<robot::RobotPlanningContext> context;
+  std::unique_ptr<nbv::ViewPlanner> planner;  ///< the robot, the map and the planner, as the loop holds them
   registration::ObjectCloud object_cloud;
-  std::shared_ptr<const map::DenseGrid> grid;
-  std::unique_ptr<planning::Planner> planner = planning::makeOrtPlanner();
+  std::shared_ptr<const map::DenseGrid> grid;  ///< the snapshot after the last observation
+  const robot::RobotPlanningContext* context = nullptr;
   std::vector<double> x;
   std::vector<std::vector<double>> stage_times = std::vector<std::vector<double>>(5);
 
+  /// Exactly the loop's observation step (recon::observe, positioning error and registration
+  /// included), then the snapshot and the distance field as the loop refreshes them.
   void observe(Rng& rng) {
-    Stopwatch w;
-    const Pose pose = context->sensorPose(x.data());
-    const sensor::Scan z = world->simulator->scan(pose, rng);
-    stage_times[0].push_back(w.seconds());
-    w = Stopwatch();
-    PointCloud points(z.points_sensor.size());
-    for (std::size_t i = 0; i < points.size(); ++i) points[i] = (pose * z.points_sensor[i].cast<double>()).cast<float>();
-    const PointCloud object_points = world->objectPoints(points);
-    if (config.registration.enabled && object_cloud.size() > 0 && !object_points.empty())
-      (void)registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), config.registration);
-    object_cloud.append(object_points, pose.translation());
-    stage_times[1].push_back(w.seconds());
-    w = Stopwatch();
-    sensor::Scan registered = z;
-    registered.sensor_pose = pose;
-    registered.points_world = points;
-    world->integrate(registered);
-    stage_times[2].push_back(w.seconds());
-    w = Stopwatch();
-    grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
-    stage_times[3].push_back(w.seconds());
-    w = Stopwatch();
-    context->setMap(*grid);
-    stage_times[4].push_back(w.seconds());
+    const recon::Observation obs = recon::observe(*world, *planner, object_cloud, x, rng);
+    const nbv::RefreshTimes refreshed = planner->refresh();
+    stage_times[0].push_back(obs.scan_s);
+    stage_times[1].push_back(obs.registration_s);
+    stage_times[2].push_back(obs.map_update_s);
+    stage_times[3].push_back(refreshed.snapshot_s);
+    stage_times[4].push_back(refreshed.distance_field_s);
+    grid = planner->snapshot();
+    context = &planner->context();
   }
 
   planning::PlanResult plan(int vertices, bool full_rays, std::uint64_t seed) const {
     UtilityConfig u = config.utility;
     u.full_rays = full_rays;
-    const recon::UtilityEvaluator evaluator(grid, config.sensor, u, config.map.max_range);
+    planner->setUtility(u);
     PlannerConfig pc = config.planner;
     pc.vertices = vertices;
     pc.time_budget_s = 0.0;
-    return planner->plan(*context, evaluator, planning::makePlanRequest(pc, x, seed));
+    planning::PlanResult r = planner->plan(planning::makePlanRequest(pc, x, seed));
+    planner->setUtility(config.utility);
+    return r;
   }
 
   /// Re-scores every vertex of a fast-path tree with full rays and the fast path.
@@ -193,7 +183,7 @@ struct Bench {
         i_full[v] = metric->value(full);
         // g = r d I in cascade, as the evaluator computes it.
         const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
-        if (r_full) g_full[v] = recon::distanceFactor(config.utility, path[v]) * i_full[v];
+        if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v]) * i_full[v];
         flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
       }
     });
@@ -319,11 +309,9 @@ BenchReport runBenchmark(const BenchOptions& options) {
 
   // The World and robot as the reconstruction loop builds them.
   const auto data = options.data_dir.empty() ? dataDir() : options.data_dir;
-  b.model = robot::loadRobot(b.config.robot.urdf, data);
+  b.planner = std::make_unique<nbv::ViewPlanner>(b.config, robot::loadRobot(b.config.robot.urdf, data));
   b.world = std::make_unique<recon::World>(b.config, data);
-  b.context = std::make_unique<robot::RobotPlanningContext>(b.model, b.config.robot, b.world->scene.knownObstacles(),
-                                                            b.config.scene.floor);
-  b.x = b.config.robot.initial_state.empty() ? b.model.defaultState() : b.config.robot.initial_state;
+  b.x = b.config.robot.initial_state.empty() ? b.planner->robot().defaultState() : b.config.robot.initial_state;
   Rng rng(options.seed);
   Rng sim_rng = rng.split(1);
 
@@ -499,7 +487,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
     // Paper-style baseline on the same octree and the first views. castRay stops at nodes the
     // tree calls occupied; with the threshold at map.unknown_max that is exactly Vantage's
     // occupied class (p > unknown_max), so both evaluate the same FIG.
-    octomap::OcTree tree(map::detail::octreeOf(*b.world->model));
+    octomap::OcTree tree(map::detail::octreeOf(b.planner->map()));
     tree.setOccupancyThres(b.config.map.unknown_max);
     const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
     std::vector<double> tb, tfull, tfast;

@@ -460,8 +460,19 @@ PartialModel PartialModel::load(const std::filesystem::path& path, const MapConf
     if (!tree->readBinary(path.string()))
       throw Error("cannot read '" + path.string() + "' as an OctoMap .bt file (corrupt or not a binary octree)");
   }
+  return adopt(std::move(tree), config, std::move(known_occupied), "'" + path.string() + "'");
+}
+
+PartialModel PartialModel::fromOcTree(const octomap::OcTree& tree, const MapConfig& config,
+                                      std::vector<Aabb> known_occupied) {
+  validate(config);
+  return adopt(std::make_unique<octomap::OcTree>(tree), config, std::move(known_occupied), "the octree");
+}
+
+PartialModel PartialModel::adopt(std::unique_ptr<octomap::OcTree> tree, const MapConfig& config,
+                                 std::vector<Aabb> known_occupied, const std::string& source) {
   if (std::abs(tree->getResolution() - config.resolution) > 1e-9)
-    throw Error("'" + path.string() + "' has resolution " + fmt(tree->getResolution()) + " m but map.resolution is " +
+    throw Error(source + " has resolution " + fmt(tree->getResolution()) + " m but map.resolution is " +
                 fmt(config.resolution) + " m; they must match");
   applySensorModel(*tree, config);
   PartialModel model(config, std::move(known_occupied));

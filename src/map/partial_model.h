@@ -10,11 +10,16 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "vantage/core/config.h"
 #include "vantage/core/types.h"
 #include "vantage/map/dense_grid.h"
+
+namespace octomap {
+class OcTree;
+}
 
 namespace vantage::map {
 
@@ -97,10 +102,18 @@ class PartialModel {
   /// OcTree, or of another resolution.
   static PartialModel load(const std::filesystem::path& path, const MapConfig& config,
                            std::vector<Aabb> known_occupied = {});
+  /// The model of an OctoMap octree in memory (copied; e.g. one a ROS node built), read as
+  /// load() reads a file: only the voxels inside W_box count, the probabilities are clamped to
+  /// the config's sensor model. Throws vantage::Error when the resolution differs from
+  /// config.resolution.
+  static PartialModel fromOcTree(const octomap::OcTree& tree, const MapConfig& config,
+                                 std::vector<Aabb> known_occupied = {});
 
   struct Impl;
 
  private:
+  static PartialModel adopt(std::unique_ptr<octomap::OcTree> tree, const MapConfig& config,
+                            std::vector<Aabb> known_occupied, const std::string& source);
   friend const Impl& implOf(const PartialModel&);
   std::unique_ptr<Impl> impl_;
 };

@@ -8,15 +8,13 @@
 #include "vantage/core/paths.h"
 #include "vantage/core/rng.h"
 #include "vantage/core/timer.h"
-#include "vantage/metrics/metric.h"
+#include "vantage/nbv/state_check.h"
+#include "vantage/nbv/view_planner.h"
 #include "vantage/planning/planner.h"
+#include "vantage/recon/observation.h"
 #include "vantage/recon/run_writer.h"
-#include "vantage/recon/state_check.h"
-#include "vantage/recon/utility.h"
 #include "vantage/recon/world.h"
-#include "vantage/registration/icp.h"
 #include "vantage/registration/object_cloud.h"
-#include "vantage/robot/robot_context.h"
 #include "vantage/robot/robot_model.h"
 
 namespace vantage::recon {
@@ -32,121 +30,69 @@ std::string toString(StopReason reason) {
   return "unknown";
 }
 
-namespace {
-
-/// Applies the simulated robot's positioning error: the robot does not reach exactly the
-/// planned state, so the sensor is displaced from where the planner believes it is.
-Pose perturb(const Pose& pose, const RobotConfig& config, Rng& rng) {
-  if (config.translation_error <= 0.0 && config.rotation_error <= 0.0) return pose;
-  Pose out = pose;
-  const Vec3 dt(rng.normal(0, config.translation_error), rng.normal(0, config.translation_error),
-                rng.normal(0, config.translation_error));
-  const Vec3 dr(rng.normal(0, config.rotation_error), rng.normal(0, config.rotation_error),
-                rng.normal(0, config.rotation_error));
-  out.translation() += dt;
-  if (dr.norm() > 0) out.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix() * pose.linear();
-  return out;
-}
-
-}  // namespace
-
 struct Reconstruction::Impl {
   Config config;
   RunOptions options;
   std::unique_ptr<World> world;
-  robot::RobotModel robot_model;
-  std::unique_ptr<robot::RobotPlanningContext> context;
+  std::unique_ptr<nbv::ViewPlanner> planner;  ///< the robot, the partial model M and the planner
   registration::ObjectCloud object_cloud;
-  std::unique_ptr<planning::Planner> planner;
   std::vector<IterationRecord> records;
   std::unique_ptr<RunWriter> writer;
 
   Impl(const Config& c, RunOptions o) : config(c), options(std::move(o)) {
     validateConfig(config);
     const auto data = dataDir();
-    // Names are checked first, so that a typo fails at once and before anything is written.
-    planner = planning::makePlanner(config.planner.planner);
-    (void)metrics::makeMetric(config.utility.metric);
-    (void)distanceFactor(config.utility, 0.0);
-    robot_model = robot::loadRobot(config.robot.urdf, data);
+    // Names are checked first (by the planner), so that a typo fails at once and before anything is written.
+    planner = std::make_unique<nbv::ViewPlanner>(config, robot::loadRobot(config.robot.urdf, data));
     world = std::make_unique<World>(config, data);
-    context = std::make_unique<robot::RobotPlanningContext>(robot_model, config.robot, world->scene.knownObstacles(),
-                                                            config.scene.floor);
-    if (config.robot.initial_state.empty()) config.robot.initial_state = robot_model.defaultState();
+    if (config.robot.initial_state.empty()) config.robot.initial_state = planner->robot().defaultState();
     world->config = config;
     checkInitialState();
     if (!options.out_dir.empty())
-      writer = std::make_unique<RunWriter>(options.out_dir, config, world->scene, robot_model);
+      writer = std::make_unique<RunWriter>(options.out_dir, config, world->scene, planner->robot());
   }
 
   void checkInitialState() {
     const auto& x = config.robot.initial_state;
-    checkStateAgainstLimits(robot_model, x, "robot.initial_state");
-    const auto grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
-    context->setMap(*grid);
-    if (!context->isStateValid(x.data()))
+    nbv::checkStateAgainstLimits(planner->robot(), x, "robot.initial_state");
+    const nbv::StateScore s = planner->score(x);
+    if (!s.valid)
       throw Error("robot.initial_state is in collision (with the floor, the table, the unknown object box or "
                   "the robot itself); choose a state clear of them");
-    UtilityEvaluator probe(grid, config.sensor, config.utility, config.map.max_range);
-    const UtilityFactors f = probe.factors(context->sensorPose(x.data()), 0.0);
-    if (f.unknown_cells == 0)
+    if (s.factors.unknown_cells == 0)
       throw Error("robot.initial_state: the sensor does not see the object box from there (no ray reaches W_box "
                   "within map.max_range = " + std::to_string(config.map.max_range) +
                   " m); choose a state that looks at the object");
   }
 
-  /// Positioning, Observation, RegisterTo and UpdatePartialModel for the state `x`.
-  IterationRecord observe(int scan, const std::vector<double>& x, Rng& rng) {
+  /// Positioning, Observation, RegisterTo and UpdatePartialModel for the state `x`, and the records of it.
+  IterationRecord observeAndRecord(int scan, const std::vector<double>& x, Rng& rng) {
     IterationRecord rec;
     rec.scan = scan;
     rec.state = x;
-    Stopwatch update_clock;
-    const Pose believed = context->sensorPose(x.data());
-    const Pose actual = perturb(believed, config.robot, rng);
-    const sensor::Scan z = world->simulator->scan(actual, rng);
+    const Observation obs = observe(*world, *planner, object_cloud, x, rng);
+    rec.t_update_s = obs.scan_s + obs.registration_s + obs.map_update_s;
+    rec.registration_converged = obs.icp.converged;
+    rec.registration_fitness = obs.icp.fitness;
+    rec.registration_rmse = obs.icp.rmse;
+    rec.sensor_pose = obs.registered;
+    rec.points_added = obs.object_points.size();
 
-    // The robot only knows the believed pose: express the scan there, then let ICP correct it.
-    PointCloud points(z.points_sensor.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-      points[i] = (believed * z.points_sensor[i].cast<double>()).cast<float>();
-    Pose correction = Pose::Identity();
-    PointCloud object_points = world->objectPoints(points);
-    if (config.registration.enabled && object_cloud.size() > 0 && !object_points.empty()) {
-      const registration::IcpResult icp =
-          registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), config.registration);
-      rec.registration_converged = icp.converged;
-      rec.registration_fitness = icp.fitness;
-      rec.registration_rmse = icp.rmse;
-      if (icp.converged && icp.fitness >= config.registration.min_fitness) correction = icp.transform;
-    }
-    rec.sensor_pose = correction * believed;
-    if (!correction.matrix().isIdentity(0)) {
-      for (auto& p : points) p = (correction * p.cast<double>()).cast<float>();
-      object_points = world->objectPoints(points);
-    }
-    object_cloud.append(object_points, rec.sensor_pose.translation());
-    rec.points_added = object_points.size();
-
-    // UpdatePartialModel with the registered scan.
-    sensor::Scan registered = z;
-    registered.sensor_pose = rec.sensor_pose;
-    registered.points_world = points;
-    world->integrate(registered);
-    rec.t_update_s = update_clock.seconds();
-
-    world->coverage->add(object_points);
+    const map::PartialModel& model = planner->map();
+    world->coverage->add(obs.object_points);
     rec.coverage = world->coverage->current();
     rec.coverage_increment = rec.coverage - (records.empty() ? 0.0 : records.back().coverage);
-    rec.voxel_coverage = world->coverage->voxelCoverage(*world->model);
-    const auto counts = world->model->counts();
+    rec.voxel_coverage = world->coverage->voxelCoverage(model);
+    const auto counts = model.counts();
     rec.occupied_voxels = counts.occupied;
     rec.unknown_voxels = counts.unknown;
     rec.free_voxels = counts.free;
     rec.visible_unknown_voxels = counts.visible_unknown;
-    rec.unknown_volume_m3 = world->model->unknownVolume();
+    rec.unknown_volume_m3 = model.unknownVolume();
+    const auto& robot_model = planner->robot();
     rec.link_poses.resize(static_cast<std::size_t>(robot_model.numLinks()));
     robot_model.linkPoses(x.data(), rec.link_poses.data());
-    if (writer) writer->writeScanPoints(scan, object_points, options.write_scan_files);
+    if (writer) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
     return rec;
   }
 
@@ -164,7 +110,7 @@ struct Reconstruction::Impl {
     planning::PlanResult last_plan;
     bool have_plan = false;
     for (int scan = 1;; ++scan) {
-      IterationRecord rec = observe(scan, x, sim_rng);
+      IterationRecord rec = observeAndRecord(scan, x, sim_rng);
       rec.t_plan_s = t_plan;
       rec.t_move_s = t_move;
       rec.path_length = path_length;
@@ -180,12 +126,11 @@ struct Reconstruction::Impl {
       summary.scans = scan;
       summary.final_coverage = rec.coverage;
 
-      std::shared_ptr<const map::DenseGrid> grid = std::make_shared<const map::DenseGrid>(world->model->snapshot());
-      if (writer) {
-        if (options.write_scan_files) {
-          writer->writeGrid(scan, *grid);
-          if (have_plan) writer->writeTree(scan, last_plan, *context);
-        }
+      // The snapshot of M after this scan; the robot's distance field follows it (timed as planning).
+      const nbv::RefreshTimes refreshed = planner->refresh();
+      if (writer && options.write_scan_files) {
+        writer->writeGrid(scan, *planner->snapshot());
+        if (have_plan) writer->writeTree(scan, last_plan, planner->context());
       }
       if (progress.scan_done) progress.scan_done(rec);
 
@@ -199,12 +144,9 @@ struct Reconstruction::Impl {
       }
       if (!stop) {
         if (progress.planning_started) progress.planning_started(scan + 1);
-        Stopwatch plan_clock;
-        context->setMap(*grid);
-        UtilityEvaluator evaluator(grid, config.sensor, config.utility, config.map.max_range);
-        planning::PlanRequest request = planning::makePlanRequest(config.planner, x, rng.split(100 + scan).next());
-        last_plan = planner->plan(*context, evaluator, request);
-        t_plan = plan_clock.seconds();
+        Stopwatch clock;
+        last_plan = planner->plan(x, rng.split(100 + scan).next());
+        t_plan = refreshed.distance_field_s + clock.seconds();
         have_plan = true;
         if (last_plan.status != planning::PlanStatus::kSuccess) {
           const auto& st = last_plan.stats;
@@ -226,7 +168,7 @@ struct Reconstruction::Impl {
       if (writer) writer->writeRun(records, summary, stop ? "finished" : "running");
       if (stop) break;
     }
-    if (writer) writer->writeFinal(*world->model);
+    if (writer) writer->writeFinal(planner->map());
     summary.wall_s = wall.seconds();
     if (writer) writer->writeRun(records, summary, "finished");
     return summary;

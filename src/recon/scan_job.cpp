@@ -17,6 +17,7 @@ ScanJobResult runScanJob(const Config& config, const std::vector<Pose>& sensor_p
   validateConfig(config);
   if (sensor_poses.empty()) throw Error("scan: give at least one --pose X Y Z ROLL PITCH YAW");
   World world(config, dataDir());
+  map::PartialModel model(config.map, world.scene.knownObstacles());
   Rng rng(config.recon.seed);
   ScanJobResult result;
   PointCloud all_points;
@@ -24,7 +25,8 @@ ScanJobResult runScanJob(const Config& config, const std::vector<Pose>& sensor_p
   PointCloud object_points;
   for (std::size_t i = 0; i < sensor_poses.size(); ++i) {
     const sensor::Scan scan = world.simulator->scan(sensor_poses[i], rng);
-    world.integrate(scan);
+    const auto rays = world.integrationRays(scan);
+    model.integrate(rays.origin, rays.endpoints, rays.hit);
     result.points_per_scan.push_back(scan.points_world.size());
     const auto object = world.objectPoints(scan.points_world);
     object_points.insert(object_points.end(), object.begin(), object.end());
@@ -34,13 +36,13 @@ ScanJobResult runScanJob(const Config& config, const std::vector<Pose>& sensor_p
   world.coverage->add(object_points);
   result.object_points = object_points.size();
   result.coverage = world.coverage->current();
-  result.voxel_coverage = world.coverage->voxelCoverage(*world.model);
-  result.counts = world.model->counts();
-  result.unknown_volume_m3 = world.model->unknownVolume();
+  result.voxel_coverage = world.coverage->voxelCoverage(model);
+  result.counts = model.counts();
+  result.unknown_volume_m3 = model.unknownVolume();
   result.ground_truth_points = world.ground_truth.size();
   if (!out_dir.empty()) {
     writePointCloudPly(out_dir / "scan.ply", all_points, colors);
-    world.model->save(out_dir / "map.ot");
+    model.save(out_dir / "map.ot");
     writeFileAtomic(out_dir / "summary.json", scanSummaryJson(config, sensor_poses, result));
   }
   return result;

@@ -18,7 +18,6 @@ constexpr double kTableClearance = 0.004;
 World::World(const Config& c, const std::filesystem::path& data_dir) : config(c) {
   scene = sim::buildScene(config.scene, data_dir);
   simulator = std::make_unique<sim::Simulator>(scene, config.sensor);
-  model = std::make_unique<map::PartialModel>(config.map, scene.knownObstacles());
   std::vector<std::uint8_t> observable;
   if (config.eval.gt_max_incidence > 0.0) {
     eval::ObservabilityRequest request;
@@ -42,10 +41,8 @@ PointCloud World::objectPoints(const PointCloud& world_points) const {
   return out;
 }
 
-void World::integrate(const sensor::Scan& scan) {
-  const auto rays =
-      sensor::integrationRays(scan, simulator->sensor(), config.map.max_range, config.map.integrate_misses);
-  model->integrate(rays.origin, rays.endpoints, rays.hit);
+sensor::IntegrationRays World::integrationRays(const sensor::Scan& scan) const {
+  return sensor::integrationRays(scan, simulator->sensor(), config.map.max_range, config.map.integrate_misses);
 }
 
 }  // namespace vantage::recon

@@ -1,14 +1,14 @@
 #pragma once
 /// @file
-/// The observation half of a run, built from a config: the simulated scene and sensor, the
-/// partial model M and the ground truth with its coverage evaluator.
+/// The simulated half of a run, built from a config: the scene and the simulated sensor, and the
+/// ground truth with its coverage evaluator. (The partial model M belongs to the planner,
+/// nbv::ViewPlanner, as it would on a real robot.)
 
 #include <filesystem>
 #include <memory>
 
 #include "vantage/core/config.h"
 #include "vantage/eval/coverage.h"
-#include "vantage/map/partial_model.h"
 #include "vantage/sensor/scan.h"
 #include "vantage/sim/scene.h"
 #include "vantage/sim/simulator.h"
@@ -22,7 +22,6 @@ struct World {
   Config config;
   sim::Scene scene;
   std::unique_ptr<sim::Simulator> simulator;
-  std::unique_ptr<map::PartialModel> model;
   /// Sampled on the object's faces a sensor can observe (eval.gt_max_incidence); the faces
   /// resting on the table are always excluded.
   PointCloud ground_truth;
@@ -32,8 +31,9 @@ struct World {
   /// top by more than the range noise.
   [[nodiscard]] PointCloud objectPoints(const PointCloud& world_points) const;
 
-  /// UpdatePartialModel: integrates a scan whose sensor_pose and points_world are registered.
-  void integrate(const sensor::Scan& scan);
+  /// The integration rays of a scan whose sensor_pose and points_world are registered (hits up
+  /// to map.max_range, misses if map.integrate_misses), for PartialModel::integrate.
+  [[nodiscard]] sensor::IntegrationRays integrationRays(const sensor::Scan& scan) const;
 };
 
 }  // namespace vantage::recon

@@ -13,7 +13,7 @@
 #include "vantage/metrics/metric.h"
 #include "vantage/metrics/view_rays.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 
 /// The factors of g for one view.
 struct UtilityFactors {
@@ -66,4 +66,4 @@ class UtilityEvaluator final : public VertexEvaluator {
   std::unique_ptr<metrics::InformationMetric> metric_;
 };
 
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

@@ -1,37 +1,22 @@
-#include "vantage/recon/plan_job.h"
+#include "vantage/nbv/plan_job.h"
 
 #include <nlohmann/json.hpp>
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
-#include "vantage/core/paths.h"
-#include "vantage/map/partial_model.h"
-#include "vantage/metrics/metric.h"
-#include "vantage/recon/state_check.h"
-#include "vantage/recon/utility.h"
-#include "vantage/robot/robot_context.h"
-#include "vantage/robot/robot_model.h"
-#include "vantage/sim/scene.h"
+#include "vantage/nbv/state_check.h"
+#include "vantage/nbv/view_planner.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 
 planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
                                 const std::vector<double>& state, const std::filesystem::path& out_dir) {
-  validateConfig(config);
-  const auto planner = planning::makePlanner(config.planner.planner);
-  (void)metrics::makeMetric(config.utility.metric);
-  const auto data = dataDir();
-  const sim::Scene scene = sim::buildScene(config.scene, data);
-  const robot::RobotModel model = robot::loadRobot(config.robot.urdf, data);
-  robot::RobotPlanningContext context(model, config.robot, scene.knownObstacles(), config.scene.floor);
-  checkStateAgainstLimits(model, state, "--state");
-  const map::PartialModel map_model = map::PartialModel::load(map_path, config.map, scene.knownObstacles());
-  const auto grid = std::make_shared<const map::DenseGrid>(map_model.snapshot());
-  context.setMap(*grid);
-  if (!context.isStateValid(state.data()))
+  ViewPlanner planner(config);
+  checkStateAgainstLimits(planner.robot(), state, "--state");
+  planner.loadMap(map_path);
+  if (!planner.isStateValid(state))
     throw Error("--state is in collision with the floor, the table, the map's occupied or unknown voxels, or itself");
-  const UtilityEvaluator evaluator(grid, config.sensor, config.utility, config.map.max_range);
-  const auto result = planner->plan(context, evaluator, planning::makePlanRequest(config.planner, state, config.recon.seed));
+  const auto result = planner.plan(state, config.recon.seed);
   if (!out_dir.empty()) {
     nlohmann::json j;
     j["planner"] = config.planner.planner;
@@ -74,4 +59,4 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
   return result;
 }
 
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

@@ -7,9 +7,9 @@
 
 #include "vantage/core/error.h"
 #include "vantage/map/dense_grid.h"
-#include "vantage/recon/utility.h"
+#include "vantage/nbv/utility.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 namespace {
 
 using map::DenseGrid;
@@ -232,4 +232,4 @@ TEST(Utility, BatchEqualsSingleAndIgnoresThreadCount) {
 }
 
 }  // namespace
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

@@ -8,7 +8,7 @@
 #include "vantage/core/config.h"
 #include "vantage/planning/planner.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 
 /// Loads the map (.ot/.bt), checks `state` against the robot's limits and collisions (a
 /// vantage::Error says which joint or what is wrong), plans with config.planner and
@@ -16,4 +16,4 @@ namespace vantage::recon {
 planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
                                 const std::vector<double>& state, const std::filesystem::path& out_dir = {});
 
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

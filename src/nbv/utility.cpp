@@ -1,4 +1,4 @@
-#include "vantage/recon/utility.h"
+#include "vantage/nbv/utility.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -8,7 +8,7 @@
 #include "vantage/core/error.h"
 #include "vantage/metrics/trace.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 
 double distanceFactor(const UtilityConfig& config, double path_length) {
   if (config.distance == "none") return 1.0;
@@ -111,4 +111,4 @@ UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_le
   return f;
 }
 
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

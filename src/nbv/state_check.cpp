@@ -1,8 +1,8 @@
-#include "vantage/recon/state_check.h"
+#include "vantage/nbv/state_check.h"
 
 #include "vantage/core/error.h"
 
-namespace vantage::recon {
+namespace vantage::nbv {
 
 void checkStateAgainstLimits(const robot::RobotModel& robot, const std::vector<double>& state, const std::string& what) {
   const auto& joints = robot.joints();
@@ -20,4 +20,4 @@ void checkStateAgainstLimits(const robot::RobotModel& robot, const std::vector<d
   }
 }
 
-}  // namespace vantage::recon
+}  // namespace vantage::nbv

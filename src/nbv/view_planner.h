@@ -1,0 +1,132 @@
+#pragma once
+/// @file
+/// The next-best-view/state planner as a library object, with no simulator: it owns what one
+/// planning call needs (the robot and its planning context, the partial model M, its dense
+/// snapshot and the robot's distance field, the utility g(x) and the planner) and keeps them
+/// consistent as the map changes. A real robot's loop is: integrate() each scan, plan() from
+/// the current state, drive the returned path, repeat. Vantage's own reconstruction loop, the
+/// `vantage plan` command and `vantage bench` all plan through it.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/dense_grid.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/nbv/utility.h"
+#include "vantage/planning/planner.h"
+#include "vantage/robot/robot_context.h"
+#include "vantage/robot/robot_model.h"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace vantage::nbv {
+
+/// How score() judged one state.
+struct StateScore {
+  /// Within the joint limits and collision free against the floor, the known obstacles, the
+  /// map's occupied and unknown voxels and the robot itself (the planners' p(x)).
+  bool valid = false;
+  /// g and its factors at this state (computed whether or not the state is valid).
+  UtilityFactors factors;
+  Pose sensor_pose = Pose::Identity();  ///< world frame
+};
+
+/// Wall time of bringing the planning structures up to date with the map (refresh()).
+struct RefreshTimes {
+  bool rebuilt = false;         ///< false: the map had not changed, nothing was done
+  double snapshot_s = 0.0;      ///< the dense snapshot of M (PartialModel::snapshot)
+  double distance_field_s = 0.0;  ///< the robot's obstacles from the snapshot (RobotPlanningContext::setMap)
+};
+
+/// Owns a robot, a partial model and a planner, and answers planning queries on them.
+///
+/// The map is whatever was set or integrated last; the snapshot and the distance field follow
+/// it lazily (on the next plan(), score() or refresh()). Not thread safe: one caller at a time
+/// (the planning call itself uses every core it is allowed). Every random draw comes from the
+/// seed given to plan(), so the same map, state and seed give the same result.
+class ViewPlanner {
+ public:
+  /// Uses the config's planner, utility, sensor, map and robot sections; the table of the scene
+  /// section (robot::tableBox) is the known obstacle of the robot and of the map, with a floor at
+  /// z = 0 if scene.floor. The map starts all unknown. Throws vantage::Error on an invalid config
+  /// or an unknown planner, metric or distance factor.
+  ViewPlanner(const Config& config, robot::RobotModel robot);
+  /// As above, with the robot config.robot.urdf ("mobile_manipulator", "free_flyer" or a URDF path).
+  explicit ViewPlanner(const Config& config);
+  ~ViewPlanner();
+  ViewPlanner(const ViewPlanner&) = delete;
+  ViewPlanner& operator=(const ViewPlanner&) = delete;
+  ViewPlanner(ViewPlanner&&) noexcept;
+  ViewPlanner& operator=(ViewPlanner&&) noexcept;
+
+  // --- The map -------------------------------------------------------------------------------
+  /// Replaces the map (its own MapConfig and known obstacles are kept).
+  void setMap(map::PartialModel model);
+  /// Replaces the map by an OctoMap file (".ot" or ".bt") read with the config's map section.
+  /// Throws vantage::Error naming the file (see PartialModel::load).
+  void loadMap(const std::filesystem::path& path);
+  /// Replaces the map by the W_box voxels of an octree in memory (same resolution as map.resolution,
+  /// else vantage::Error); the octree is copied, not kept.
+  void setMap(const octomap::OcTree& tree);
+  /// Integrates one scan (world frame, metres): a ray from `origin` to every endpoint clears the
+  /// W_box voxels it crosses; endpoints with hit[i] != 0 are measured surface points. Rays with
+  /// hit = 0 (no return: endpoint at the range limit) only clear. See PartialModel::integrate.
+  map::IntegrationStats integrate(const Vec3& origin, const PointCloud& endpoints, const std::vector<std::uint8_t>& hit);
+  /// Integrates measured points only (every endpoint a hit), e.g. a depth camera's cloud.
+  map::IntegrationStats integrate(const Vec3& origin, const PointCloud& points);
+  [[nodiscard]] const map::PartialModel& map() const { return *map_; }
+
+  // --- Planning ------------------------------------------------------------------------------
+  /// Plans the next best view/state from `state` with the config's planner section and `seed`.
+  /// Throws vantage::Error when `state` has the wrong size or lies outside the joint limits
+  /// (the message names the joint); a start in collision is PlanStatus::kInvalidStart.
+  [[nodiscard]] planning::PlanResult plan(const std::vector<double>& state, std::uint64_t seed);
+  /// Plans with a request of one's own (start, K, step, screening, seed, ...).
+  [[nodiscard]] planning::PlanResult plan(const planning::PlanRequest& request);
+  /// g(x) and its factors at `state` as the planner would score it there, at a path length of
+  /// `path_length` (for the distance factor). Throws as plan() on a malformed state.
+  [[nodiscard]] StateScore score(const std::vector<double>& state, double path_length = 0.0);
+  /// Within limits and collision free against the current map (throws on a malformed state).
+  [[nodiscard]] bool isStateValid(const std::vector<double>& state);
+  /// World pose of the sensor at `state` (throws on a malformed state).
+  [[nodiscard]] Pose sensorPose(const std::vector<double>& state) const;
+
+  /// Rebuilds the snapshot and the distance field if the map changed since the last call.
+  RefreshTimes refresh();
+  /// The dense snapshot of the current map (refreshed first).
+  [[nodiscard]] std::shared_ptr<const map::DenseGrid> snapshot();
+  /// The robot's planning context against the current map (refreshed first).
+  [[nodiscard]] const robot::RobotPlanningContext& context();
+  /// The utility g(x) over the current snapshot (refreshed first).
+  [[nodiscard]] const UtilityEvaluator& evaluator();
+
+  /// Replaces the utility section (metric, factors, ray spacing, screening) used from the next
+  /// call on. Throws vantage::Error on an unknown metric or distance factor, or a bad value.
+  void setUtility(const UtilityConfig& utility);
+
+  [[nodiscard]] const robot::RobotModel& robot() const { return context_->model(); }
+  [[nodiscard]] const Config& config() const { return config_; }
+  [[nodiscard]] const planning::Planner& planner() const { return *planner_; }
+  /// The known obstacles (the table box) used for the robot and new maps.
+  [[nodiscard]] const std::vector<Aabb>& knownObstacles() const { return known_; }
+
+ private:
+  void checkState(const std::vector<double>& state, const char* what) const;
+
+  Config config_;
+  std::vector<Aabb> known_;
+  std::unique_ptr<robot::RobotPlanningContext> context_;
+  std::unique_ptr<planning::Planner> planner_;
+  std::unique_ptr<map::PartialModel> map_;
+  std::shared_ptr<const map::DenseGrid> grid_;
+  std::unique_ptr<UtilityEvaluator> evaluator_;
+  bool dirty_ = true;
+};
+
+}  // namespace vantage::nbv
