@@ -70,7 +70,7 @@ endforeach()
 
 add_subdirectory(apps/vantage)
 
-if(VANTAGE_BUILD_PYTHON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
+if(VANTAGE_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 

@@ -1,6 +1,6 @@
 include(GoogleTest)
 # tests/ mirrors src/: one folder per module.
-foreach(module IN LISTS VANTAGE_MODULES ITEMS cli viewer)
+foreach(module IN LISTS VANTAGE_MODULES ITEMS cli viewer python cmake_export)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -192,7 +192,7 @@ const OrtTrace& ortTrace() {
   static const OrtTrace trace = [] {
     const robot::RobotModel model =
         robot::loadRobot("mobile_manipulator", std::filesystem::path(VANTAGE_SOURCE_DIR) / "data");
-    const robot::RobotPlanningContext robot_ctx(model, RobotConfig{}, {robot::tableBox(SceneConfig{})}, true);
+    const robot::RobotPlanningContext robot_ctx(model, RobotConfig{}, {vantage::tableBox(SceneConfig{})}, true);
     RecordingContext ctx(robot_ctx);
     const TrivialEvaluator eval;
     PlanRequest req;

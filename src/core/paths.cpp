@@ -28,7 +28,8 @@ std::filesystem::path shareDir() {
   }();
   std::error_code ec;
   if (dir.empty() || !std::filesystem::is_directory(dir, ec))
-    throw Error("Vantage's share folder " + (dir.empty() ? std::string("(unknown)") : "'" + dir.string() + "'") +
+    throw Error("Vantage's share folder " +
+                (dir.empty() ? std::string("(unknown)") : "'" + dir.string() + "'") +
                 " does not exist (it lies at " VANTAGE_LIB_TO_SHARE
                 " from the folder of libvantage_core); install Vantage with `cmake --install`, or set "
                 "VANTAGE_DATA_DIR (robots, objects) and VANTAGE_VIEWER_DIR (the built viewer)");
@@ -45,6 +46,8 @@ std::filesystem::path viewerDir() {
   return shareDir() / "viewer";
 }
 
-std::string version() { return VANTAGE_VERSION; }
+std::string version() {
+  return VANTAGE_VERSION;
+}
 
 }  // namespace vantage

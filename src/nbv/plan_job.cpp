@@ -15,7 +15,8 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
   checkStateAgainstLimits(planner.robot(), state, "--state");
   planner.loadMap(map_path);
   if (!planner.isStateValid(state))
-    throw Error("--state is in collision with the floor, the table, the map's occupied or unknown voxels, or itself");
+    throw Error(
+        "--state is in collision with the floor, the table, the map's occupied or unknown voxels, or itself");
   const auto result = planner.plan(state, config.recon.seed);
   if (!out_dir.empty()) {
     nlohmann::json j;

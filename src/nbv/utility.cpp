@@ -50,10 +50,11 @@ void scoreAll(std::span<const VertexQuery> queries, std::span<double> out, const
   if (out.size() != queries.size())
     throw Error(std::string("UtilityEvaluator::") + who + ": output and queries differ in size");
   tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
-    auto& s = scratch.local();
-    for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = score(queries[i], s);
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 8),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      auto& s = scratch.local();
+                      for (std::size_t i = r.begin(); i < r.end(); ++i) out[i] = score(queries[i], s);
+                    });
 }
 
 }  // namespace
@@ -77,8 +78,10 @@ metrics::ViewStats UtilityEvaluator::traceFull(const Pose& pose, metrics::TraceS
                                                metrics::TraceFields fields) const {
   using metrics::RayChoice;
   // With screening only the candidates are evaluated: they get every sensor ray, as with full_rays.
-  if (config_.full_rays || screen_rays_) return metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kFull, fields);
-  metrics::ViewStats stats = metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kAdaptive, fields);
+  if (config_.full_rays || screen_rays_)
+    return metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kFull, fields);
+  metrics::ViewStats stats =
+      metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kAdaptive, fields);
   if (stats.ray_weight > 1.0 && std::abs(metrics::overlap(stats) - config_.min_overlap) < kOverlapRefineBand)
     stats = metrics::trace(*grid_, pose, rays_, max_range_, scratch, RayChoice::kFull, fields);
   return stats;
@@ -96,8 +99,8 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
     return;
   }
   scoreAll(queries, estimates, "screen", [&](const VertexQuery& q, metrics::TraceScratch& s) {
-    const auto stats =
-        metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s, metrics::RayChoice::kAdaptive, metric_->fields());
+    const auto stats = metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s,
+                                      metrics::RayChoice::kAdaptive, metric_->fields());
     return cascade(stats, *metric_, config_, q.path_length, kScreenOverlapSlack).utility;
   });
 }

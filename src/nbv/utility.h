@@ -17,11 +17,11 @@ namespace vantage::nbv {
 
 /// The factors of g for one view.
 struct UtilityFactors {
-  double registration = 0.0;  ///< r(x): 1 if overlap >= min_overlap, else 0
-  double distance = 0.0;      ///< d(x)
-  double information = 0.0;   ///< I(x), the chosen metric
-  double overlap = 0.0;       ///< occupied / (occupied + visible unknown) among the touched voxels
-  double utility = 0.0;       ///< g(x)
+  double registration = 0.0;       ///< r(x): 1 if overlap >= min_overlap, else 0
+  double distance = 0.0;           ///< d(x)
+  double information = 0.0;        ///< I(x), the chosen metric
+  double overlap = 0.0;            ///< occupied / (occupied + visible unknown) among the touched voxels
+  double utility = 0.0;            ///< g(x)
   std::int64_t unknown_cells = 0;  ///< unknown voxels the view would touch
 };
 
@@ -56,7 +56,8 @@ class UtilityEvaluator final : public VertexEvaluator {
  private:
   /// The trace evaluate() scores: every ray when full_rays or screening, else the
   /// distance-adapted rays, re-traced with every ray near the overlap threshold.
-  metrics::ViewStats traceFull(const Pose& pose, metrics::TraceScratch& scratch, metrics::TraceFields fields) const;
+  metrics::ViewStats traceFull(const Pose& pose, metrics::TraceScratch& scratch,
+                               metrics::TraceFields fields) const;
 
   std::shared_ptr<const map::DenseGrid> grid_;
   metrics::ViewRays rays_;

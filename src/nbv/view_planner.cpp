@@ -16,12 +16,14 @@ ViewPlanner::ViewPlanner(const Config& config, robot::RobotModel robot) : config
   planner_ = planning::makePlanner(config_.planner.planner);
   (void)metrics::makeMetric(config_.utility.metric);
   (void)distanceFactor(config_.utility, 0.0);
-  known_ = {robot::tableBox(config_.scene)};
-  context_ = std::make_unique<robot::RobotPlanningContext>(std::move(robot), config_.robot, known_, config_.scene.floor);
+  known_ = vantage::knownObstacles(config_.scene);
+  context_ = std::make_unique<robot::RobotPlanningContext>(std::move(robot), config_.robot, known_,
+                                                           config_.scene.floor);
   map_ = std::make_unique<map::PartialModel>(config_.map, known_);
 }
 
-ViewPlanner::ViewPlanner(const Config& config) : ViewPlanner(config, robot::loadRobot(config.robot.urdf, dataDir())) {}
+ViewPlanner::ViewPlanner(const Config& config)
+    : ViewPlanner(config, robot::loadRobot(config.robot.urdf, dataDir())) {}
 
 ViewPlanner::~ViewPlanner() = default;
 ViewPlanner::ViewPlanner(ViewPlanner&&) noexcept = default;
@@ -32,9 +34,13 @@ void ViewPlanner::setMap(map::PartialModel model) {
   dirty_ = true;
 }
 
-void ViewPlanner::loadMap(const std::filesystem::path& path) { setMap(map::PartialModel::load(path, config_.map, known_)); }
+void ViewPlanner::loadMap(const std::filesystem::path& path) {
+  setMap(map::PartialModel::load(path, config_.map, known_));
+}
 
-void ViewPlanner::setMap(const octomap::OcTree& tree) { setMap(map::PartialModel::fromOcTree(tree, config_.map, known_)); }
+void ViewPlanner::setMap(const octomap::OcTree& tree) {
+  setMap(map::PartialModel::fromOcTree(tree, config_.map, known_));
+}
 
 map::IntegrationStats ViewPlanner::integrate(const Vec3& origin, const PointCloud& endpoints,
                                              const std::vector<std::uint8_t>& hit) {
@@ -55,7 +61,8 @@ RefreshTimes ViewPlanner::refresh() {
   w = Stopwatch();
   context_->setMap(*grid_);
   t.distance_field_s = w.seconds();
-  evaluator_ = std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
+  evaluator_ =
+      std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
   dirty_ = false;
   t.rebuilt = true;
   return t;
@@ -83,7 +90,9 @@ void ViewPlanner::setUtility(const UtilityConfig& utility) {
   (void)metrics::makeMetric(utility.metric);
   (void)distanceFactor(utility, 0.0);
   config_ = std::move(next);
-  if (grid_) evaluator_ = std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
+  if (grid_)
+    evaluator_ =
+        std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
 }
 
 void ViewPlanner::checkState(const std::vector<double>& state, const char* what) const {

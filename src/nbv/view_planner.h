@@ -39,8 +39,8 @@ struct StateScore {
 
 /// Wall time of bringing the planning structures up to date with the map (refresh()).
 struct RefreshTimes {
-  bool rebuilt = false;         ///< false: the map had not changed, nothing was done
-  double snapshot_s = 0.0;      ///< the dense snapshot of M (PartialModel::snapshot)
+  bool rebuilt = false;           ///< false: the map had not changed, nothing was done
+  double snapshot_s = 0.0;        ///< the dense snapshot of M (PartialModel::snapshot)
   double distance_field_s = 0.0;  ///< the robot's obstacles from the snapshot (RobotPlanningContext::setMap)
 };
 
@@ -53,7 +53,7 @@ struct RefreshTimes {
 class ViewPlanner {
  public:
   /// Uses the config's planner, utility, sensor, map and robot sections; the table of the scene
-  /// section (robot::tableBox) is the known obstacle of the robot and of the map, with a floor at
+  /// section (vantage::tableBox) is the known obstacle of the robot and of the map, with a floor at
   /// z = 0 if scene.floor. The map starts all unknown. Throws vantage::Error on an invalid config
   /// or an unknown planner, metric or distance factor.
   ViewPlanner(const Config& config, robot::RobotModel robot);
@@ -77,7 +77,8 @@ class ViewPlanner {
   /// Integrates one scan (world frame, metres): a ray from `origin` to every endpoint clears the
   /// W_box voxels it crosses; endpoints with hit[i] != 0 are measured surface points. Rays with
   /// hit = 0 (no return: endpoint at the range limit) only clear. See PartialModel::integrate.
-  map::IntegrationStats integrate(const Vec3& origin, const PointCloud& endpoints, const std::vector<std::uint8_t>& hit);
+  map::IntegrationStats integrate(const Vec3& origin, const PointCloud& endpoints,
+                                  const std::vector<std::uint8_t>& hit);
   /// Integrates measured points only (every endpoint a hit), e.g. a depth camera's cloud.
   map::IntegrationStats integrate(const Vec3& origin, const PointCloud& points);
   [[nodiscard]] const map::PartialModel& map() const { return *map_; }

@@ -15,7 +15,8 @@ Pose applyPositioningError(const Pose& pose, const RobotConfig& config, Rng& rng
   const Vec3 dr(rng.normal(0, config.rotation_error), rng.normal(0, config.rotation_error),
                 rng.normal(0, config.rotation_error));
   out.translation() += dt;
-  if (dr.norm() > 0) out.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix() * pose.linear();
+  if (dr.norm() > 0)
+    out.linear() = Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix() * pose.linear();
   return out;
 }
 
@@ -38,9 +39,11 @@ Observation observe(const World& world, nbv::ViewPlanner& planner, registration:
   Pose correction = Pose::Identity();
   obs.object_points = world.objectPoints(points);
   if (config.registration.enabled && object_cloud.size() > 0 && !obs.object_points.empty()) {
-    obs.icp = registration::registerPointToPlane(obs.object_points, object_cloud, Pose::Identity(), config.registration);
+    obs.icp = registration::registerPointToPlane(obs.object_points, object_cloud, Pose::Identity(),
+                                                 config.registration);
     obs.registration_ran = true;
-    if (obs.icp.converged && obs.icp.fitness >= config.registration.min_fitness) correction = obs.icp.transform;
+    if (obs.icp.converged && obs.icp.fitness >= config.registration.min_fitness)
+      correction = obs.icp.transform;
   }
   obs.registered = correction * obs.believed;
   if (!correction.matrix().isIdentity(0)) {

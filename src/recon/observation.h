@@ -25,11 +25,11 @@ struct Observation {
   Pose believed = Pose::Identity();    ///< where the planner believes the sensor is
   Pose actual = Pose::Identity();      ///< where the simulated robot put it (positioning error)
   Pose registered = Pose::Identity();  ///< believed pose corrected by the accepted registration
-  bool registration_ran = false;       ///< ICP was run (enabled, P_obj and the scan's object points not empty)
-  registration::IcpResult icp;         ///< its result (when it ran)
-  bool correction_applied = false;     ///< the correction passed the checks and moved the scan
-  PointCloud object_points;            ///< the registered scan's points on the object (W_box, above the table)
-  std::size_t hits = 0;                ///< points of the scan
+  bool registration_ran = false;    ///< ICP was run (enabled, P_obj and the scan's object points not empty)
+  registration::IcpResult icp;      ///< its result (when it ran)
+  bool correction_applied = false;  ///< the correction passed the checks and moved the scan
+  PointCloud object_points;         ///< the registered scan's points on the object (W_box, above the table)
+  std::size_t hits = 0;             ///< points of the scan
   map::IntegrationStats integration;
   double scan_s = 0.0;          ///< simulated scan
   double registration_s = 0.0;  ///< frame change, object points, ICP, P_obj update

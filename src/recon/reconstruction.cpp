@@ -21,11 +21,16 @@ namespace vantage::recon {
 
 std::string toString(StopReason reason) {
   switch (reason) {
-    case StopReason::kMaxScans: return "max_scans";
-    case StopReason::kTargetCoverage: return "target_coverage";
-    case StopReason::kNoInformation: return "no_information";
-    case StopReason::kNoValidState: return "no_valid_state";
-    case StopReason::kUnreachable: return "unreachable";
+    case StopReason::kMaxScans:
+      return "max_scans";
+    case StopReason::kTargetCoverage:
+      return "target_coverage";
+    case StopReason::kNoInformation:
+      return "no_information";
+    case StopReason::kNoValidState:
+      return "no_valid_state";
+    case StopReason::kUnreachable:
+      return "unreachable";
   }
   return "unknown";
 }
@@ -57,12 +62,14 @@ struct Reconstruction::Impl {
     nbv::checkStateAgainstLimits(planner->robot(), x, "robot.initial_state");
     const nbv::StateScore s = planner->score(x);
     if (!s.valid)
-      throw Error("robot.initial_state is in collision (with the floor, the table, the unknown object box or "
-                  "the robot itself); choose a state clear of them");
+      throw Error(
+          "robot.initial_state is in collision (with the floor, the table, the unknown object box or "
+          "the robot itself); choose a state clear of them");
     if (s.factors.unknown_cells == 0)
-      throw Error("robot.initial_state: the sensor does not see the object box from there (no ray reaches W_box "
-                  "within map.max_range = " + std::to_string(config.map.max_range) +
-                  " m); choose a state that looks at the object");
+      throw Error(
+          "robot.initial_state: the sensor does not see the object box from there (no ray reaches W_box "
+          "within map.max_range = " +
+          std::to_string(config.map.max_range) + " m); choose a state that looks at the object");
   }
 
   /// Positioning, Observation, RegisterTo and UpdatePartialModel for the state `x`, and the records of it.
@@ -151,11 +158,17 @@ struct Reconstruction::Impl {
         if (last_plan.status != planning::PlanStatus::kSuccess) {
           const auto& st = last_plan.stats;
           summary.failed_plan = {std::string(planning::toString(last_plan.status)),
-                                 st.vertices_added, st.attempts, st.evaluated, st.screened,
-                                 st.collisions_rejected, last_plan.best_score, t_plan};
-          summary.reason = last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
-                           : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
-                                                                                    : StopReason::kNoValidState;
+                                 st.vertices_added,
+                                 st.attempts,
+                                 st.evaluated,
+                                 st.screened,
+                                 st.collisions_rejected,
+                                 last_plan.best_score,
+                                 t_plan};
+          summary.reason =
+              last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
+              : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
+                                                                       : StopReason::kNoValidState;
           stop = true;
         } else {
           x = last_plan.best_state;
@@ -190,9 +203,15 @@ struct Reconstruction::Impl {
 Reconstruction::Reconstruction(const Config& config, RunOptions options)
     : impl_(std::make_unique<Impl>(config, std::move(options))) {}
 Reconstruction::~Reconstruction() = default;
-RunSummary Reconstruction::run(const ProgressSink& progress) { return impl_->run(progress); }
-const std::vector<IterationRecord>& Reconstruction::iterations() const { return impl_->records; }
-const Config& Reconstruction::config() const { return impl_->config; }
+RunSummary Reconstruction::run(const ProgressSink& progress) {
+  return impl_->run(progress);
+}
+const std::vector<IterationRecord>& Reconstruction::iterations() const {
+  return impl_->records;
+}
+const Config& Reconstruction::config() const {
+  return impl_->config;
+}
 
 RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir) {
   Reconstruction recon(config, {run_dir, true});

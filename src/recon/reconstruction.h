@@ -101,6 +101,11 @@ class Reconstruction {
   std::unique_ptr<Impl> impl_;
 };
 
+/// One record as run.json holds it (docs/run-format.md), as a JSON object.
+std::string toJson(const IterationRecord& record);
+/// The summary of a finished run as run.json holds it, as a JSON object.
+std::string toJson(const RunSummary& summary);
+
 /// Runs one reconstruction of `config` into `run_dir` (the experiment runner's unit of work).
 RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir);
 

@@ -32,9 +32,9 @@ json boxJson(const Aabb& b) {
 /// A triangle mesh as binary PLY with faces.
 void writeMeshPly(const std::filesystem::path& path, const sim::TriangleMesh& mesh) {
   writeStreamAtomic(path, [&](std::ostream& out) {
-    out << "ply\nformat binary_little_endian 1.0\ncomment written by vantage\nelement vertex " << mesh.vertices.size()
-        << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << mesh.triangles.size()
-        << "\nproperty list uchar int vertex_indices\nend_header\n";
+    out << "ply\nformat binary_little_endian 1.0\ncomment written by vantage\nelement vertex "
+        << mesh.vertices.size() << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
+        << mesh.triangles.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
     for (const auto& v : mesh.vertices) out.write(reinterpret_cast<const char*>(v.data()), 12);
     for (const auto& t : mesh.triangles) {
       const std::uint8_t n = 3;
@@ -46,6 +46,67 @@ void writeMeshPly(const std::filesystem::path& path, const sim::TriangleMesh& me
   });
 }
 
+json iterationValue(const IterationRecord& r) {
+  json links = json::array();
+  for (const auto& p : r.link_poses) links.push_back(poseJson(p));
+  json it = {{"scan", r.scan},
+             {"coverage", r.coverage},
+             {"coverage_increment", r.coverage_increment},
+             {"voxel_coverage", r.voxel_coverage},
+             {"unknown_volume_m3", r.unknown_volume_m3},
+             {"t_plan_s", r.t_plan_s},
+             {"t_move_s", r.t_move_s},
+             {"t_update_s", r.t_update_s},
+             {"efficiency", r.efficiency},
+             {"path_length", r.path_length},
+             {"best_utility", r.best_utility},
+             {"state", r.state},
+             {"sensor_pose", poseJson(r.sensor_pose)},
+             {"link_poses", links},
+             {"points_added", r.points_added},
+             {"voxels",
+              {{"free", r.free_voxels},
+               {"unknown", r.unknown_voxels},
+               {"occupied", r.occupied_voxels},
+               {"visible_unknown", r.visible_unknown_voxels}}},
+             {"registration",
+              {{"converged", r.registration_converged},
+               {"fitness", r.registration_fitness},
+               {"rmse", r.registration_rmse}}}};
+  if (!r.planner_status.empty()) {
+    it["planner"] = {{"status", r.planner_status},
+                     {"vertices", r.planner_vertices},
+                     {"attempts", r.planner_attempts},
+                     {"evaluated", r.planner_evaluated},
+                     {"collisions_rejected", r.planner_collisions},
+                     {"t_nearest_s", r.planner_nn_s},
+                     {"t_steer_s", r.planner_steer_s},
+                     {"t_collision_s", r.planner_collision_s},
+                     {"t_evaluation_s", r.planner_eval_s}};
+  }
+  return it;
+}
+
+json summaryValue(const RunSummary& summary, const std::string& state) {
+  json j;
+  j = {{"status", state == "finished" ? toString(summary.reason) : "running"},
+       {"scans", summary.scans},
+       {"final_coverage", summary.final_coverage},
+       {"total_path_length", summary.total_path_length},
+       {"total_plan_s", summary.total_plan_s},
+       {"total_move_s", summary.total_move_s},
+       {"total_update_s", summary.total_update_s},
+       {"wall_s", summary.wall_s}};
+  if (!summary.failed_plan.status.empty()) {
+    const auto& f = summary.failed_plan;
+    j["failed_plan"] = {{"status", f.status},         {"vertices", f.vertices},
+                        {"attempts", f.attempts},     {"evaluated", f.evaluated},
+                        {"screened", f.screened},     {"collisions_rejected", f.collisions_rejected},
+                        {"best_score", f.best_score}, {"seconds", f.seconds}};
+  }
+  return j;
+}
+
 json robotJson(const robot::RobotModel& robot) {
   json links = json::array();
   for (const auto& link : robot.links()) {
@@ -53,9 +114,15 @@ json robotJson(const robot::RobotModel& robot) {
     for (const auto& s : link.collision) {
       json g;
       switch (s.type) {
-        case robot::ShapeType::kSphere: g = {{"type", "sphere"}, {"radius", s.radius}}; break;
-        case robot::ShapeType::kBox: g = {{"type", "box"}, {"size", {s.size.x(), s.size.y(), s.size.z()}}}; break;
-        case robot::ShapeType::kCylinder: g = {{"type", "cylinder"}, {"radius", s.radius}, {"length", s.length}}; break;
+        case robot::ShapeType::kSphere:
+          g = {{"type", "sphere"}, {"radius", s.radius}};
+          break;
+        case robot::ShapeType::kBox:
+          g = {{"type", "box"}, {"size", {s.size.x(), s.size.y(), s.size.z()}}};
+          break;
+        case robot::ShapeType::kCylinder:
+          g = {{"type", "cylinder"}, {"radius", s.radius}, {"length", s.length}};
+          break;
       }
       g["origin"] = poseJson(s.origin);
       shapes.push_back(g);
@@ -96,7 +163,9 @@ void RunWriter::writeScanPoints(int scan, const PointCloud& points, bool write_f
   if (write_file) writePointCloudPly(scanDir(scan) / "points.ply", points);
 }
 
-void RunWriter::writeGrid(int scan, const map::DenseGrid& grid) { map::writeGridFile(grid, scanDir(scan) / "grid.vgrd"); }
+void RunWriter::writeGrid(int scan, const map::DenseGrid& grid) {
+  map::writeGridFile(grid, scanDir(scan) / "grid.vgrd");
+}
 
 void RunWriter::writeTree(int scan, const planning::PlanResult& plan, const PlanningContext& context) {
   writeStreamAtomic(scanDir(scan) / "tree.vtre", [&](std::ostream& out) {
@@ -109,7 +178,8 @@ void RunWriter::writeTree(int scan, const planning::PlanResult& plan, const Plan
     put(out, dim);
     put(out, static_cast<std::int32_t>(plan.best));
     put(out, m);
-    for (std::uint32_t i = 0; i < n; ++i) out.write(reinterpret_cast<const char*>(plan.sensor_position[i].data()), 12);
+    for (std::uint32_t i = 0; i < n; ++i)
+      out.write(reinterpret_cast<const char*>(plan.sensor_position[i].data()), 12);
     for (std::uint32_t i = 0; i < n; ++i) put(out, static_cast<float>(plan.score[i]));
     for (std::uint32_t i = 0; i < n; ++i) put(out, static_cast<std::int32_t>(plan.parent[i]));
     for (const auto& state : plan.path) {
@@ -137,58 +207,9 @@ void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunS
                  {"min_range", config_.sensor.min_range}, {"max_range", config_.sensor.max_range}};
   j["robot"] = {{"name", robot_name_}, {"joints", joint_names_}, {"links", "robot.json"}};
   json its = json::array();
-  for (const auto& r : records) {
-    json links = json::array();
-    for (const auto& p : r.link_poses) links.push_back(poseJson(p));
-    json it = {{"scan", r.scan},
-               {"coverage", r.coverage},
-               {"coverage_increment", r.coverage_increment},
-               {"voxel_coverage", r.voxel_coverage},
-               {"unknown_volume_m3", r.unknown_volume_m3},
-               {"t_plan_s", r.t_plan_s},
-               {"t_move_s", r.t_move_s},
-               {"t_update_s", r.t_update_s},
-               {"efficiency", r.efficiency},
-               {"path_length", r.path_length},
-               {"best_utility", r.best_utility},
-               {"state", r.state},
-               {"sensor_pose", poseJson(r.sensor_pose)},
-               {"link_poses", links},
-               {"points_added", r.points_added},
-               {"voxels",
-                {{"free", r.free_voxels},
-                 {"unknown", r.unknown_voxels},
-                 {"occupied", r.occupied_voxels},
-                 {"visible_unknown", r.visible_unknown_voxels}}},
-               {"registration",
-                {{"converged", r.registration_converged},
-                 {"fitness", r.registration_fitness},
-                 {"rmse", r.registration_rmse}}}};
-    if (!r.planner_status.empty()) {
-      it["planner"] = {{"status", r.planner_status},       {"vertices", r.planner_vertices},
-                       {"attempts", r.planner_attempts},   {"evaluated", r.planner_evaluated},
-                       {"collisions_rejected", r.planner_collisions}, {"t_nearest_s", r.planner_nn_s},
-                       {"t_steer_s", r.planner_steer_s},   {"t_collision_s", r.planner_collision_s},
-                       {"t_evaluation_s", r.planner_eval_s}};
-    }
-    its.push_back(it);
-  }
+  for (const auto& r : records) its.push_back(iterationValue(r));
   j["iterations"] = its;
-  j["summary"] = {{"status", state == "finished" ? toString(summary.reason) : "running"},
-                  {"scans", summary.scans},
-                  {"final_coverage", summary.final_coverage},
-                  {"total_path_length", summary.total_path_length},
-                  {"total_plan_s", summary.total_plan_s},
-                  {"total_move_s", summary.total_move_s},
-                  {"total_update_s", summary.total_update_s},
-                  {"wall_s", summary.wall_s}};
-  if (!summary.failed_plan.status.empty()) {
-    const auto& f = summary.failed_plan;
-    j["summary"]["failed_plan"] = {{"status", f.status},       {"vertices", f.vertices},
-                                   {"attempts", f.attempts},   {"evaluated", f.evaluated},
-                                   {"screened", f.screened},   {"collisions_rejected", f.collisions_rejected},
-                                   {"best_score", f.best_score}, {"seconds", f.seconds}};
-  }
+  j["summary"] = summaryValue(summary, state);
   writeFileAtomic(dir_ / "run.json", j.dump(1) + "\n");
 }
 
@@ -202,6 +223,14 @@ void RunWriter::writeFinal(const map::PartialModel& model) {
     colors.insert(colors.end(), scan_points_[s].size(), scanColor(static_cast<int>(s)));
   }
   writePointCloudPly(dir_ / "cloud.ply", cloud, colors);
+}
+
+std::string toJson(const IterationRecord& record) {
+  return iterationValue(record).dump();
+}
+
+std::string toJson(const RunSummary& summary) {
+  return summaryValue(summary, "finished").dump();
 }
 
 }  // namespace vantage::recon

@@ -7,6 +7,7 @@
 #include "vantage/core/paths.h"
 #include "vantage/core/ply.h"
 #include "vantage/core/rng.h"
+#include "vantage/core/scene_layout.h"
 #include "vantage/recon/colors.h"
 #include "vantage/recon/world.h"
 
@@ -17,7 +18,7 @@ ScanJobResult runScanJob(const Config& config, const std::vector<Pose>& sensor_p
   validateConfig(config);
   if (sensor_poses.empty()) throw Error("scan: give at least one --pose X Y Z ROLL PITCH YAW");
   World world(config, dataDir());
-  map::PartialModel model(config.map, world.scene.knownObstacles());
+  map::PartialModel model(config.map, knownObstacles(config.scene));
   Rng rng(config.recon.seed);
   ScanJobResult result;
   PointCloud all_points;

@@ -8,11 +8,6 @@
 
 namespace vantage::robot {
 
-Aabb tableBox(const SceneConfig& scene) {
-  return {Vec3(-0.5 * scene.table_size_x, -0.5 * scene.table_size_y, 0.0),
-          Vec3(0.5 * scene.table_size_x, 0.5 * scene.table_size_y, scene.table_height)};
-}
-
 RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& config,
                                            std::vector<Aabb> known_obstacles, bool floor,
                                            std::vector<double> weights)

@@ -8,6 +8,7 @@
 
 #include "vantage/core/config.h"
 #include "vantage/core/planning_context.h"
+#include "vantage/core/scene_layout.h"
 #include "vantage/map/dense_grid.h"
 #include "vantage/robot/collision_checker.h"
 #include "vantage/robot/robot_model.h"
@@ -15,10 +16,6 @@
 #include "vantage/robot/steering.h"
 
 namespace vantage::robot {
-
-/// The table of the scene as a box: table_size_x by table_size_y centred at the origin, from the
-/// floor to table_height (metres).
-Aabb tableBox(const SceneConfig& scene);
 
 /// Upper bounds on the speed of the robot's points along an edge, in metres per unit of the
 /// edge's progress t (as interpolate() replays it). A differential-drive base first drives its

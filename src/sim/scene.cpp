@@ -4,6 +4,7 @@
 #include <string>
 
 #include "vantage/core/error.h"
+#include "vantage/core/scene_layout.h"
 
 namespace vantage::sim {
 namespace {
@@ -58,8 +59,7 @@ Scene buildScene(const SceneConfig& config, const std::filesystem::path& data_di
   Scene scene;
   scene.object = transformed(object, place);
   scene.table_height = config.table_height;
-  scene.table_box.min = Vec3(-0.5 * config.table_size_x, -0.5 * config.table_size_y, 0.0);
-  scene.table_box.max = Vec3(0.5 * config.table_size_x, 0.5 * config.table_size_y, config.table_height);
+  scene.table_box = tableBox(config);
   Eigen::Affine3d table_place = Eigen::Affine3d::Identity();
   table_place.translate(scene.table_box.center());
   scene.table = transformed(makeBox(scene.table_box.size()), table_place);

@@ -26,11 +26,9 @@ struct Scene {
   TriangleMesh table;       ///< the table box
   TriangleMesh floor_mesh;  ///< the floor square at z = 0 (empty if !floor)
   bool floor = true;
-  Aabb table_box;           ///< the table, from z = 0 to table_height
+  Aabb table_box;           ///< the table, from z = 0 to table_height (vantage::tableBox)
   double table_height = 0.0;  ///< z of the table top = z of the object's lowest point, metres
 
-  /// Boxes the robot and the map know in advance: the table.
-  [[nodiscard]] std::vector<Aabb> knownObstacles() const { return {table_box}; }
   /// Per object triangle: 1 if all three corners lie within `tolerance` metres of the table top
   /// (faces resting on the table that no sensor can see; the evaluation excludes them).
   [[nodiscard]] std::vector<std::uint8_t> objectFacesOnTable(double tolerance = 1e-4) const;

@@ -41,7 +41,9 @@ Config oneRayConfig() {
 
 // A state of the free flyer: at x = -1.3 on the row of voxels with centres y = `y`, z = 0.69,
 // looking along +x through the whole object box W_box = [-0.4, 0.4] x [-0.4, 0.4] x [0.43, 0.95].
-std::vector<double> lookingAlongX(double y) { return {-1.3, y, 0.69, 0.0, 0.0, 0.0}; }
+std::vector<double> lookingAlongX(double y) {
+  return {-1.3, y, 0.69, 0.0, 0.0, 0.0};
+}
 
 TEST(ViewPlanner, ScoreOfAnAllUnknownRowIsFortyTimesLn2) {
   ViewPlanner planner(oneRayConfig(), freeFlyer());
@@ -163,7 +165,8 @@ TEST(ViewPlanner, PlansAreValidPathsAndRepeatWithTheSeed) {
     EXPECT_TRUE(context.isMotionValid(r1.path[i].data(), r1.path[i + 1].data())) << "edge " << i;
   }
   // The chosen state is scored as the planner scored it.
-  EXPECT_NEAR(planner.score(r1.best_state, r1.path_length).factors.utility, r1.best_score, 1e-9 * r1.best_score);
+  EXPECT_NEAR(planner.score(r1.best_state, r1.path_length).factors.utility, r1.best_score,
+              1e-9 * r1.best_score);
   const auto r2 = planner.plan(start, 7);
   EXPECT_EQ(r2.states, r1.states);
   EXPECT_EQ(r2.best, r1.best);

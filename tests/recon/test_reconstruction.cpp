@@ -146,7 +146,7 @@ void revalidatePaths(double resolution) {
   fine.collision_check = "discrete";
   fine.collision_resolution = resolution;
   const robot::RobotModel model = robot::loadRobot(run.config.robot.urdf, dataDir());
-  robot::RobotPlanningContext context(model, fine, world.scene.knownObstacles(), run.config.scene.floor);
+  robot::RobotPlanningContext context(model, fine, knownObstacles(run.config.scene), run.config.scene.floor);
   ASSERT_EQ(run.records.size(), 3u);  // two planned paths to re-check
   for (std::size_t s = 2; s <= run.records.size(); ++s) {
     char name[16];

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "vantage/core/error.h"
+#include "vantage/core/scene_layout.h"
 #include "vantage/sim/scene.h"
 
 namespace vantage::sim {
@@ -31,7 +32,7 @@ TEST(Scene, PlacesTheObjectOnTheTable) {
   EXPECT_LT((scene.table_box.max - Vec3(0.4, 0.2, 0.5)).norm(), 1e-12);
   EXPECT_LT((scene.table.bounds().min - scene.table_box.min).norm(), 1e-6);
   EXPECT_LT((scene.table.bounds().max - scene.table_box.max).norm(), 1e-6);
-  ASSERT_EQ(scene.knownObstacles().size(), 1u);
+  EXPECT_LT((scene.table_box.max - tableBox(config).max).norm(), 1e-12);
   EXPECT_TRUE(scene.floor);
   EXPECT_NEAR(scene.floor_mesh.area(), kFloorSize * kFloorSize, 1e-3);
   EXPECT_NEAR(scene.floor_mesh.bounds().max.z(), 0.0, 0.0);

@@ -1,0 +1,139 @@
+// vantage.PartialModel: the partial model M.
+#include "common.h"
+#include "vantage/core/error.h"
+#include "vantage/core/scene_layout.h"
+
+namespace vantage::python {
+
+std::vector<std::uint8_t> toHitFlags(const py::handle& hit, std::size_t n, const char* what) {
+  if (hit.is_none()) return std::vector<std::uint8_t>(n, 1);
+  py::array a = py::array::ensure(hit);
+  if (!a) throw py::type_error(std::string(what) + ": expected an array of 0/1 or booleans");
+  const char kind = a.dtype().kind();
+  if (kind != 'b' && kind != 'i' && kind != 'u')
+    throw py::type_error(std::string(what) + ": expected booleans or integers, got dtype " +
+                         std::string(py::str(a.dtype())));
+  const auto b = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (b.ndim() != 1 || static_cast<std::size_t>(b.shape(0)) != n)
+    raise(std::string(what) + ": expected shape (" + std::to_string(n) + ",), one flag per point");
+  std::vector<std::uint8_t> h(b.data(), b.data() + b.size());
+  for (auto& v : h) v = v != 0;
+  return h;
+}
+
+py::dict integrationDict(const map::IntegrationStats& s) {
+  py::dict d;
+  d["rays"] = s.rays;
+  d["rays_in_box"] = s.rays_in_box;
+  d["rays_skipped"] = s.rays_skipped;
+  d["voxels_free"] = s.voxels_free;
+  d["voxels_occupied"] = s.voxels_occupied;
+  d["seconds"] = s.seconds;
+  return d;
+}
+
+py::dict integratePoints(map::PartialModel& model, const py::handle& points, const py::handle& origin,
+                         const py::handle& hit, const char* who) {
+  const PointCloud p = toPoints(points, (std::string(who) + ": points").c_str());
+  const Vec3 o = toVec3(origin, (std::string(who) + ": origin").c_str());
+  const auto h = toHitFlags(hit, p.size(), (std::string(who) + ": hit").c_str());
+  map::IntegrationStats stats;
+  {
+    py::gil_scoped_release release;
+    stats = model.integrate(o, p, h);
+  }
+  return integrationDict(stats);
+}
+
+void bindMap(py::module_& m) {
+  py::class_<map::PartialModel>(m, "PartialModel", R"doc(
+The partial model M: a probabilistic occupancy octree (OctoMap) over the object box W_box.
+
+Every W_box voxel starts unknown; outside W_box the workspace is known (free, but for the table).
+Voxel classes: 0 free, 1 unknown, 2 occupied (``CLASSES``).
+)doc")
+      .def(py::init([](const Config& c) { return newModel(c); }), py::arg("config"),
+           "An all-unknown model of config's map section (W_box = map.object_box, 2 cm voxels by default), "
+           "with the scene's table as the known occupied box.")
+      .def_static(
+          "load",
+          [](const std::string& path, const Config& c) {
+            py::gil_scoped_release release;
+            return map::PartialModel::load(path, c.map, knownObstacles(c.scene));
+          },
+          py::arg("path"), py::arg("config"),
+          "Reads a .ot or .bt file (e.g. one written by save() or `vantage reconstruct`) with config's map "
+          "section.")
+      .def(
+          "save",
+          [](const map::PartialModel& model, const std::string& path) {
+            py::gil_scoped_release release;
+            model.save(path);
+          },
+          py::arg("path"), "Writes .ot (probabilities) or .bt (maximum likelihood), atomically.")
+      .def(
+          "integrate",
+          [](map::PartialModel& model, const py::handle& points, const py::handle& origin,
+             const py::handle& hit) {
+            return integratePoints(model, points, origin, hit, "PartialModel.integrate");
+          },
+          py::arg("points"), py::arg("origin"), py::arg("hit") = py::none(),
+          R"doc(Integrates one scan (world frame, metres): a ray from `origin` (3,) to every point (N, 3)
+clears the W_box voxels it crosses and marks its end voxel occupied. With `hit` (N,) of 0/1, only
+the points with hit = 1 are surface points; the others (rays without a return, cut at the range
+limit) only clear. Returns the integration's counts as a dict.)doc")
+      .def("counts", &countsDict,
+           "Voxel counts over W_box: {'free', 'unknown', 'occupied', 'visible_unknown'}.")
+      .def_property_readonly("unknown_volume", &map::PartialModel::unknownVolume,
+                             "Unknown volume inside W_box, m^3.")
+      .def_property_readonly(
+          "resolution", [](const map::PartialModel& mm) { return mm.config().resolution; },
+          "Voxel edge, metres.")
+      .def_property_readonly(
+          "object_box",
+          [](const map::PartialModel& mm) {
+            const Aabb b = mm.objectBoxVoxelBounds();
+            py::array_t<double> out({2, 3});
+            auto o = out.mutable_unchecked<2>();
+            for (int k = 0; k < 3; ++k) o(0, k) = b.min[k], o(1, k) = b.max[k];
+            return out;
+          },
+          "W_box as its voxels cover it: [[xmin, ymin, zmin], [xmax, ymax, zmax]], metres.")
+      .def(
+          "classify",
+          [](const map::PartialModel& mm, const py::handle& points) {
+            const PointCloud p = toPoints(points, "PartialModel.classify: points");
+            py::array_t<std::uint8_t> out(static_cast<py::ssize_t>(p.size()));
+            for (std::size_t i = 0; i < p.size(); ++i)
+              out.mutable_data()[i] = static_cast<std::uint8_t>(mm.classify(p[i].cast<double>()));
+            return out;
+          },
+          py::arg("points"),
+          "Voxel class (0 free, 1 unknown, 2 occupied) of the voxel holding each point (N, 3).")
+      .def(
+          "probability",
+          [](const map::PartialModel& mm, const py::handle& points) {
+            const PointCloud p = toPoints(points, "PartialModel.probability: points");
+            py::array_t<double> out(static_cast<py::ssize_t>(p.size()));
+            for (std::size_t i = 0; i < p.size(); ++i)
+              out.mutable_data()[i] = mm.probability(p[i].cast<double>());
+            return out;
+          },
+          py::arg("points"), "Occupancy probability of the voxel holding each point (N, 3).")
+      .def(
+          "copy", [](const map::PartialModel& mm) { return mm; }, "An independent copy.")
+      .def("__copy__", [](const map::PartialModel& mm) { return mm; })
+      .def("__deepcopy__", [](const map::PartialModel& mm, const py::handle&) { return mm; })
+      .def("__repr__", [](const map::PartialModel& mm) {
+        const auto c = mm.counts();
+        return "<vantage.PartialModel occupied=" + std::to_string(c.occupied) +
+               " unknown=" + std::to_string(c.unknown) + " free=" + std::to_string(c.free) + ">";
+      });
+  py::dict classes;
+  classes["free"] = 0;
+  classes["unknown"] = 1;
+  classes["occupied"] = 2;
+  m.attr("PartialModel").attr("CLASSES") = classes;
+}
+
+}  // namespace vantage::python

@@ -1,0 +1,259 @@
+// vantage.Planner, vantage.plan, vantage.score, vantage.reconstruct.
+#include <memory>
+#include <optional>
+
+#include "common.h"
+#include "vantage/core/paths.h"
+#include "vantage/nbv/view_planner.h"
+#include "vantage/recon/reconstruction.h"
+
+namespace vantage::python {
+
+namespace {
+
+struct PyPlanner {
+  std::unique_ptr<nbv::ViewPlanner> planner;
+  std::shared_ptr<const robot::RobotModel> robot;
+};
+
+py::dict scoreDict(const nbv::StateScore& s) {
+  py::dict d;
+  d["valid"] = s.valid;
+  d["utility"] = s.factors.utility;
+  d["information"] = s.factors.information;
+  d["registration"] = s.factors.registration;
+  d["distance"] = s.factors.distance;
+  d["overlap"] = s.factors.overlap;
+  d["unknown_cells"] = s.factors.unknown_cells;
+  d["sensor_pose"] = toNumpy(s.sensor_pose);
+  return d;
+}
+
+std::uint64_t seedOf(const py::object& seed, const Config& c) {
+  if (seed.is_none()) return c.recon.seed;
+  if (!py::isinstance<py::int_>(seed) || py::isinstance<py::bool_>(seed))
+    throw py::type_error("seed: expected an int");
+  if (seed.cast<py::int_>() < py::int_(0)) raise("seed: expected an integer >= 0");
+  try {
+    return seed.cast<std::uint64_t>();
+  } catch (const py::cast_error&) {
+    raise("seed: expected an integer below 2^64");
+  }
+}
+
+planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<double>& x, std::uint64_t seed) {
+  py::gil_scoped_release release;
+  return planner.plan(x, seed);
+}
+
+nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& x, double path_length) {
+  py::gil_scoped_release release;
+  return planner.score(x, path_length);
+}
+
+PyPlanner makePlanner(const Config& c, const PyRobot* robot) {
+  PyPlanner p;
+  p.robot = robot ? robot->model
+                  : std::make_shared<const robot::RobotModel>(robot::loadRobot(c.robot.urdf, dataDir()));
+  py::gil_scoped_release release;
+  p.planner = std::make_unique<nbv::ViewPlanner>(c, *p.robot);
+  return p;
+}
+
+}  // namespace
+
+void bindPlanning(py::module_& m) {
+  py::class_<planning::PlanResult>(m, "PlanResult",
+                                   "The outcome of one planning call: the next best view/state and its path.")
+      .def_property_readonly(
+          "status", [](const planning::PlanResult& r) { return std::string(planning::toString(r.status)); },
+          "'success', 'invalid_start', 'no_valid_state', 'no_information' or 'unreachable'.")
+      .def_property_readonly(
+          "success", [](const planning::PlanResult& r) { return r.status == planning::PlanStatus::kSuccess; },
+          "status == 'success': `state` and `path` are set.")
+      .def_property_readonly(
+          "state", [](const planning::PlanResult& r) { return toNumpy(r.best_state); },
+          "The next best state (dof,); empty unless success.")
+      .def_property_readonly(
+          "path",
+          [](const planning::PlanResult& r) {
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(r.path.size()), static_cast<py::ssize_t>(r.dimension)});
+            double* d = out.mutable_data();
+            for (const auto& s : r.path) d = std::copy(s.begin(), s.end(), d);
+            return out;
+          },
+          "States from the start to the next best state (M, dof): each step is a collision-free edge the "
+          "robot "
+          "can follow (a differential drive moves along an arc, then turns).")
+      .def_property_readonly(
+          "utility", [](const planning::PlanResult& r) { return r.best_score; },
+          "g(x) of the chosen state (the highest score seen when none was chosen).")
+      .def_property_readonly(
+          "path_length", [](const planning::PlanResult& r) { return r.path_length; },
+          "Weighted state-space length of the path.")
+      .def_property_readonly(
+          "motion_time", [](const planning::PlanResult& r) { return r.motion_time; },
+          "Seconds along the path under the joint velocity limits.")
+      .def_property_readonly(
+          "stats", [](const planning::PlanResult& r) { return statsDict(r.stats); },
+          "Counters and timings of the call.")
+      .def_property_readonly(
+          "best_index", [](const planning::PlanResult& r) { return r.best; },
+          "Index of the chosen vertex in `vertices` (-1 if none).")
+      .def_property_readonly(
+          "vertices",
+          [](const planning::PlanResult& r) {
+            py::array_t<double> out(
+                {static_cast<py::ssize_t>(r.vertexCount()), static_cast<py::ssize_t>(r.dimension)});
+            std::copy(r.states.begin(), r.states.end(), out.mutable_data());
+            return out;
+          },
+          "Every vertex of the tree (ORT) or every valid sample (RS), (V, dof); vertex 0 is the start.")
+      .def_property_readonly(
+          "parents", [](const planning::PlanResult& r) { return r.parent; },
+          "Parent of each vertex (-1 for the root and for RS samples).")
+      .def_property_readonly(
+          "scores", [](const planning::PlanResult& r) { return toNumpy(r.score); },
+          "Score per vertex (a screening estimate where not `exact`).")
+      .def_property_readonly(
+          "exact",
+          [](const planning::PlanResult& r) { return std::vector<bool>(r.exact.begin(), r.exact.end()); },
+          "Per vertex: True where the score is the full evaluation.")
+      .def("__repr__", [](const planning::PlanResult& r) {
+        return "<vantage.PlanResult " + std::string(planning::toString(r.status)) +
+               " utility=" + std::to_string(r.best_score) + " path=" + std::to_string(r.path.size()) +
+               " states>";
+      });
+
+  py::class_<PyPlanner>(m, "Planner", R"doc(
+The next-best-view planner of one robot, with its own partial model: integrate scans, then plan
+from the robot's state, drive the path, repeat. Keeps the map's snapshot and the robot's distance
+field between calls, so repeated calls are cheaper than vantage.plan().
+)doc")
+      .def(py::init([](const Config& c, const py::object& robot) {
+             if (robot.is_none()) return makePlanner(c, nullptr);
+             return makePlanner(c, &robot.cast<const PyRobot&>());
+           }),
+           py::arg("config"), py::arg("robot") = py::none(),
+           "Plans with config's planner, utility, sensor and map sections for `robot` (default: robot.urdf).")
+      .def_property_readonly(
+          "robot", [](const PyPlanner& p) { return PyRobot{p.robot}; }, "The robot it plans for.")
+      .def_property(
+          "map", [](const PyPlanner& p) { return p.planner->map(); },
+          [](PyPlanner& p, const map::PartialModel& model) { p.planner->setMap(model); },
+          "The planner's partial model (reading gives a copy; assigning replaces it).")
+      .def(
+          "load_map",
+          [](PyPlanner& p, const std::string& path) {
+            py::gil_scoped_release release;
+            p.planner->loadMap(path);
+          },
+          py::arg("path"), "Replaces the map by a .ot or .bt file.")
+      .def(
+          "integrate",
+          [](PyPlanner& p, const py::handle& points, const py::handle& origin, const py::handle& hit) {
+            const PointCloud pts = toPoints(points, "Planner.integrate: points");
+            const Vec3 o = toVec3(origin, "Planner.integrate: origin");
+            const auto h = toHitFlags(hit, pts.size(), "Planner.integrate: hit");
+            map::IntegrationStats stats;
+            {
+              py::gil_scoped_release release;
+              stats = p.planner->integrate(o, pts, h);
+            }
+            return integrationDict(stats);
+          },
+          py::arg("points"), py::arg("origin"), py::arg("hit") = py::none(),
+          "Integrates one scan into the planner's map (as PartialModel.integrate).")
+      .def(
+          "plan",
+          [](PyPlanner& p, const py::handle& state, const py::object& seed) {
+            const auto x = toState(state, p.robot->dof(), "Planner.plan: state");
+            return planWith(*p.planner, x, seedOf(seed, p.planner->config()));
+          },
+          py::arg("state"), py::arg("seed") = py::none(),
+          "The next best view/state from `state` (default seed: recon.seed). Raises vantage.Error for a "
+          "state "
+          "out of limits; a start in collision gives status 'invalid_start'.")
+      .def(
+          "score",
+          [](PyPlanner& p, const py::handle& state, double path_length) {
+            const auto x = toState(state, p.robot->dof(), "Planner.score: state");
+            return scoreDict(scoreWith(*p.planner, x, path_length));
+          },
+          py::arg("state"), py::arg("path_length") = 0.0,
+          "g(x) and its factors at `state`: {'utility', 'information' (the metric's value), 'registration', "
+          "'distance', 'overlap', 'unknown_cells', 'valid', 'sensor_pose'}.")
+      .def(
+          "is_valid",
+          [](PyPlanner& p, const py::handle& state) {
+            const auto x = toState(state, p.robot->dof(), "Planner.is_valid: state");
+            py::gil_scoped_release release;
+            return p.planner->isStateValid(x);
+          },
+          py::arg("state"), "Within limits and collision free against the current map.");
+
+  m.def(
+      "plan",
+      [](const map::PartialModel& model, const PyRobot& robot, const py::handle& state, const Config& c,
+         const py::object& seed) {
+        const auto x = toState(state, robot.model->dof(), "plan: state");
+        PyPlanner p = makePlanner(c, &robot);
+        p.planner->setMap(model);
+        return planWith(*p.planner, x, seedOf(seed, c));
+      },
+      py::arg("model"), py::arg("robot"), py::arg("state"), py::arg("config"), py::arg("seed") = py::none(),
+      "Plans the next best view/state on `model` for `robot` at `state` with `config` (default seed: "
+      "recon.seed). "
+      "The GIL is released while it plans.");
+  m.def(
+      "score",
+      [](const map::PartialModel& model, const PyRobot& robot, const py::handle& state, const Config& c,
+         double path_length) {
+        const auto x = toState(state, robot.model->dof(), "score: state");
+        PyPlanner p = makePlanner(c, &robot);
+        p.planner->setMap(model);
+        return scoreDict(scoreWith(*p.planner, x, path_length));
+      },
+      py::arg("model"), py::arg("robot"), py::arg("state"), py::arg("config"), py::arg("path_length") = 0.0,
+      "g(x) and its factors at `state` on `model` (see Planner.score).");
+  m.def(
+      "reconstruct",
+      [](const Config& c, const py::object& out_dir, const py::object& on_scan, bool write_scan_files) {
+        std::filesystem::path dir;
+        if (!out_dir.is_none()) dir = py::str(out_dir).cast<std::string>();
+        if (!on_scan.is_none() && !PyCallable_Check(on_scan.ptr()))
+          throw py::type_error("reconstruct: on_scan must be callable");
+        std::optional<recon::Reconstruction> run;
+        std::vector<std::string> records;
+        recon::RunSummary summary;
+        {
+          py::gil_scoped_release release;
+          run.emplace(c, recon::RunOptions{dir, write_scan_files});
+          recon::ProgressSink sink;
+          sink.scan_done = [&](const recon::IterationRecord& rec) {
+            records.push_back(recon::toJson(rec));
+            py::gil_scoped_acquire acquire;
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C stops after this scan
+            if (!on_scan.is_none()) on_scan(fromJson(records.back()));
+          };
+          summary = run->run(sink);
+        }
+        py::dict out = fromJson(recon::toJson(summary));
+        py::list recs;
+        for (const auto& r : records) recs.append(fromJson(r));
+        out["records"] = recs;
+        out["out_dir"] = dir.empty() ? py::object(py::none()) : py::object(py::str(dir.string()));
+        return out;
+      },
+      py::arg("config"), py::arg("out_dir") = py::none(), py::arg("on_scan") = py::none(),
+      py::arg("write_scan_files") = true,
+      R"doc(Runs Vantage's whole simulated reconstruction loop (the paper's Algorithm 1) for `config`.
+Writes the run folder `out_dir` (run.json, cloud.ply, map.ot, ...; None: nothing) as `vantage
+reconstruct --out` does. `on_scan(record)` is called after every scan with that scan's record (a
+dict as in run.json: 'scan', 'coverage', 't_plan_s', 'state', ...); an exception it raises stops
+the run. Returns the summary ('status', 'scans', 'final_coverage', ...) with 'records'.
+The GIL is released while the loop runs.)doc");
+}
+
+}  // namespace vantage::python

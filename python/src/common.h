@@ -1,0 +1,64 @@
+#pragma once
+// Shared by the binding files: conversions between numpy arrays and Vantage's types, with the
+// checks every entry point applies (shape, dtype, finite values), and the wrapped types.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/partial_model.h"
+#include "vantage/planning/planner.h"
+#include "vantage/robot/robot_model.h"
+
+namespace vantage::python {
+
+namespace py = pybind11;
+
+/// A robot as Python holds it: immutable, shared by the objects that use it.
+struct PyRobot {
+  std::shared_ptr<const robot::RobotModel> model;
+};
+
+/// Raises vantage.Error (a ValueError) with `message`.
+[[noreturn]] void raise(const std::string& message);
+
+/// A real-valued numpy view of `obj` (any array-like of integers or floats) as float64, C order.
+/// Raises TypeError for other objects and dtypes (strings, complex, objects, booleans).
+py::array_t<double, py::array::c_style> realArray(const py::handle& obj, const char* what);
+
+/// A robot state: `obj` must hold exactly `dof` finite values (shape (dof,)).
+std::vector<double> toState(const py::handle& obj, int dof, const char* what);
+/// Points of shape (N, 3), finite, as float32 (the precision of Vantage's clouds).
+PointCloud toPoints(const py::handle& obj, const char* what);
+/// A point of shape (3,), finite.
+Vec3 toVec3(const py::handle& obj, const char* what);
+
+py::array_t<double> toNumpy(const std::vector<double>& v);
+py::array_t<double> toNumpy(const Pose& pose);
+py::array_t<double> toNumpy(const PointCloud& points);
+/// A JSON text as Python objects (dict, list, ...), through the json module.
+py::object fromJson(const std::string& text);
+
+/// The PartialModel of `config` as Vantage's loop builds it: W_box from map.object_box, the table
+/// of the scene section as the known occupied box.
+map::PartialModel newModel(const Config& config);
+py::dict countsDict(const map::PartialModel& model);
+/// Per point a 0/1 flag (None: every point a hit); `hit` must be booleans or integers of shape (n,).
+std::vector<std::uint8_t> toHitFlags(const py::handle& hit, std::size_t n, const char* what);
+py::dict integrationDict(const map::IntegrationStats& stats);
+/// PartialModel.integrate: points (N, 3), origin (3,), optional hit flags.
+py::dict integratePoints(map::PartialModel& model, const py::handle& points, const py::handle& origin,
+                         const py::handle& hit, const char* who);
+py::dict statsDict(const planning::PlanStats& stats);
+
+void bindCore(py::module_& m);
+void bindMap(py::module_& m);
+void bindPlanning(py::module_& m);
+void bindSim(py::module_& m);
+
+}  // namespace vantage::python

@@ -1,0 +1,55 @@
+"""Vantage: next-best-view/state planning for 3-D object reconstruction.
+
+An RRT-like object reconstruction tree (ORT) is grown in the robot's own state space; every
+vertex is scored by an information metric ray traced through a probabilistic OctoMap, so the
+next best view comes with its collision-free path.
+
+The main objects::
+
+    cfg = vantage.Config()                       # every key of `vantage config`, with its default
+    robot = vantage.Robot.load("mobile_manipulator")
+    model = vantage.PartialModel(cfg)            # the partial model M (an occupancy octree over W_box)
+    model.integrate(points, origin)              # one scan, world frame
+    result = vantage.plan(model, robot, state, cfg)   # the next best view/state and its path
+    vantage.reconstruct(cfg, "runs/py")          # the whole simulated loop
+
+Every error Vantage reports is a ``vantage.Error`` (a ``ValueError``) with the message the
+command line prints. Units are metres and radians; poses are 4 x 4 homogeneous matrices
+(sensor frame to world; the sensor looks along its +x axis).
+"""
+
+from ._vantage import (  # noqa: F401
+    Config,
+    Error,
+    PartialModel,
+    PlanResult,
+    Planner,
+    Robot,
+    Scan,
+    Simulator,
+    data_dir,
+    metric_names,
+    plan,
+    planner_names,
+    reconstruct,
+    score,
+    __version__,
+)
+
+__all__ = [
+    "Config",
+    "Error",
+    "PartialModel",
+    "PlanResult",
+    "Planner",
+    "Robot",
+    "Scan",
+    "Simulator",
+    "data_dir",
+    "metric_names",
+    "plan",
+    "planner_names",
+    "reconstruct",
+    "score",
+    "__version__",
+]

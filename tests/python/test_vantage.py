@@ -1,0 +1,310 @@
+"""The Python module: the issue's example as written, hand-worked values, invariants of plans,
+errors for malformed input, the GIL, and the stub against the module."""
+
+import ast
+import math
+import os
+import pathlib
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import vantage
+
+HERE = pathlib.Path(__file__).resolve().parent
+SOURCE = HERE.parent.parent
+LN2 = math.log(2.0)
+
+
+def one_ray_config():
+    """The free flyer with a one-ray sensor: a view's FIG counts the voxels of one row."""
+    cfg = vantage.Config()
+    cfg.set("robot.urdf", "free_flyer")
+    cfg.set("sensor.width", 1).set("sensor.height", 1)
+    cfg.set("utility.min_overlap", 0.0)
+    cfg.set("utility.full_rays", True)
+    cfg.set("planner.vertices", 200)
+    return cfg
+
+
+def looking_along_x(y):
+    # At x = -1.3 on the row of 2 cm voxels centred at (y, 0.69), looking along +x through W_box.
+    return np.array([-1.3, y, 0.69, 0.0, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def free_flyer():
+    return vantage.Robot.load("free_flyer")
+
+
+def test_the_documented_example_runs_as_written(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cfg = vantage.Config()
+    cfg.set("planner.vertices", 3000)
+    robot = vantage.Robot.load("mobile_manipulator")
+    state = robot.initial_state
+    assert state.shape == (8,)
+    pose = robot.sensor_pose(state)
+    assert pose.shape == (4, 4)
+    sim = vantage.Simulator(cfg)
+    scan = sim.scan(robot, state)
+    assert scan.points.ndim == 2 and scan.points.shape[1] == 3 and len(scan.points) > 1000
+    assert scan.origin.shape == (3,)
+    np.testing.assert_allclose(scan.origin, pose[:3, 3])
+    model = vantage.PartialModel(cfg)
+    model.integrate(scan.points, scan.origin)
+    model.save("map.ot")
+    model = vantage.PartialModel.load("map.ot", cfg)
+    result = vantage.plan(model, robot, state, cfg)
+    assert result.state.shape == (8,)
+    assert result.path.ndim == 2 and result.path.shape[1] == 8
+    assert result.utility > 0
+    assert result.status == "success"
+    assert isinstance(result.stats, dict) and result.stats["vertices_added"] == 3000
+    seen = []
+    run = vantage.reconstruct(cfg, "runs/py", on_scan=lambda rec: seen.append(rec["coverage"]))
+    assert len(seen) == run["scans"] == 25
+    assert seen == sorted(seen)  # coverage never falls
+    assert run["final_coverage"] == seen[-1] > 0.9
+    assert (tmp_path / "runs" / "py" / "run.json").is_file()
+
+
+def test_hand_worked_fig_of_one_row(free_flyer):
+    cfg = one_ray_config()
+    model = vantage.PartialModel(cfg)
+    s = vantage.score(model, free_flyer, looking_along_x(0.01), cfg)
+    # 40 unknown voxels (centres x = -0.39 ... 0.39), each of entropy ln 2.
+    assert s["valid"]
+    assert s["unknown_cells"] == 40
+    assert s["information"] == pytest.approx(40 * LN2, abs=1e-5)
+    assert s["utility"] == pytest.approx(40 * LN2, abs=1e-5)
+
+
+def test_integrating_one_point_by_hand(free_flyer):
+    cfg = one_ray_config()
+    model = vantage.PartialModel(cfg)
+    stats = model.integrate(np.array([[0.05, 0.01, 0.69]]), np.array([-1.3, 0.01, 0.69]))
+    assert stats["voxels_free"] == 22 and stats["voxels_occupied"] == 1
+    counts = model.counts()
+    assert counts["occupied"] == 1 and counts["free"] == 22
+    cls = model.classify(np.array([[-0.39, 0.01, 0.69], [0.05, 0.01, 0.69], [0.07, 0.01, 0.69]]))
+    C = vantage.PartialModel.CLASSES
+    assert list(cls) == [C["free"], C["occupied"], C["unknown"]]
+    # hit = 0: the ray only clears, nothing is occupied.
+    model2 = vantage.PartialModel(cfg)
+    model2.integrate(np.array([[0.05, 0.01, 0.69]]), np.array([-1.3, 0.01, 0.69]), hit=np.array([0]))
+    assert model2.counts()["occupied"] == 0
+    # The row behind the occupied voxel is no longer worth anything from there.
+    s = vantage.score(model, free_flyer, looking_along_x(0.01), cfg)
+    assert s["unknown_cells"] == 0 and s["information"] == 0.0
+
+
+def test_save_and_load_keep_the_model(tmp_path, free_flyer):
+    cfg = one_ray_config()
+    model = vantage.PartialModel(cfg)
+    pts = np.array([[0.05, y, 0.69] for y in np.arange(-0.19, 0.2, 0.02)])
+    for p in pts:
+        model.integrate(p[None, :], np.array([-1.3, p[1], 0.69]))
+    for ext in (".ot", ".bt"):
+        path = str(tmp_path / ("m" + ext))
+        model.save(path)
+        assert vantage.PartialModel.load(path, cfg).counts() == model.counts()
+    assert model.counts()["occupied"] == 20
+
+
+def test_plans_are_valid_and_repeat_with_the_seed(free_flyer):
+    cfg = vantage.Config()
+    cfg.set("robot.urdf", "free_flyer").set("sensor.width", 40).set("sensor.height", 30)
+    cfg.set("utility.min_overlap", 0.0).set("planner.vertices", 300)
+    planner = vantage.Planner(cfg, free_flyer)
+    start = free_flyer.initial_state
+    r1 = planner.plan(start, seed=5)
+    assert r1.success
+    np.testing.assert_array_equal(r1.path[0], start)
+    np.testing.assert_array_equal(r1.path[-1], r1.state)
+    assert all(planner.is_valid(x) for x in r1.path)
+    assert np.all(r1.path >= free_flyer.lower_limits - 1e-9) and np.all(r1.path <= free_flyer.upper_limits + 1e-9)
+    assert planner.score(r1.state, r1.path_length)["utility"] == pytest.approx(r1.utility, rel=1e-9)
+    r2 = planner.plan(start, seed=5)
+    np.testing.assert_array_equal(r2.vertices, r1.vertices)
+    assert r2.best_index == r1.best_index
+    assert not np.array_equal(planner.plan(start, seed=6).vertices, r1.vertices)
+    # vantage.plan on the same (empty) map and seed gives the same tree.
+    r3 = vantage.plan(planner.map, free_flyer, start, cfg, seed=5)
+    np.testing.assert_array_equal(r3.vertices, r1.vertices)
+
+
+def test_the_by_hand_loop_builds_the_built_in_loops_map(tmp_path):
+    """Scanning the built-in run's states through Simulator and PartialModel gives its voxel counts."""
+    cfg = vantage.Config()
+    cfg.set("sensor.width", 60).set("sensor.height", 48).set("planner.vertices", 500)
+    cfg.set("recon.max_scans", 4).set("registration.enabled", False).set("eval.gt_density", 20000)
+    run = vantage.reconstruct(cfg, None)
+    robot = vantage.Robot.load("mobile_manipulator")
+    sim = vantage.Simulator(cfg)
+    model = vantage.PartialModel(cfg)
+    for rec in run["records"]:
+        scan = sim.scan(robot, np.array(rec["state"]))
+        model.integrate(scan.endpoints, scan.origin, scan.hit)
+        assert model.counts() == rec["voxels"], f"scan {rec['scan']}"
+
+
+def test_errors_are_vantage_errors_with_the_cli_message(free_flyer):
+    assert issubclass(vantage.Error, ValueError)
+    cfg = vantage.Config()
+    with pytest.raises(vantage.Error) as e:
+        cfg.set("planner.vertices", 0)
+    cli = os.environ.get("VANTAGE_CLI")
+    if cli:
+        out = subprocess.run([cli, "config", "--set", "planner.vertices=0"], capture_output=True, text=True)
+        assert out.returncode != 0
+        assert str(e.value) in out.stderr
+    assert cfg.get("planner.vertices") == 10000  # unchanged after the failed set
+    with pytest.raises(vantage.Error, match="unknown"):
+        cfg.set("planner.no_such_key", 1)
+    with pytest.raises(vantage.Error):
+        cfg.set("robot.urdf", "a\nplanner.vertices: 5")
+    with pytest.raises(vantage.Error):
+        vantage.Config.load("/no/such/file.yaml")
+    with pytest.raises(vantage.Error, match="no_such_robot"):
+        vantage.Robot.load("no_such_robot")
+    with pytest.raises(vantage.Error):
+        vantage.PartialModel.load("/no/such/map.ot", cfg)
+    bad = vantage.Config()
+    bad.set("utility.metric", "fig")
+    with pytest.raises(vantage.Error, match="metric"):
+        bad.set("utility.metric", "nope")
+        vantage.Planner(bad, free_flyer)
+
+
+def test_malformed_arrays_raise(free_flyer):
+    cfg = one_ray_config()
+    model = vantage.PartialModel(cfg)
+    good = free_flyer.initial_state
+    with pytest.raises(vantage.Error, match=r"shape \(6,\)"):
+        vantage.score(model, free_flyer, good[:5], cfg)
+    with pytest.raises(vantage.Error, match="not finite"):
+        vantage.score(model, free_flyer, np.array([np.nan, 0, 0.69, 0, 0, 0]), cfg)
+    with pytest.raises(TypeError):
+        vantage.score(model, free_flyer, np.array(["a"] * 6), cfg)
+    with pytest.raises(TypeError):
+        free_flyer.sensor_pose(np.zeros(6, dtype=complex))
+    with pytest.raises(vantage.Error, match="outside its limits"):
+        vantage.plan(model, free_flyer, np.array([-1.3, 0, 5.0, 0, 0, 0]), cfg)
+    with pytest.raises(vantage.Error, match=r"\(N, 3\)"):
+        model.integrate(np.zeros((4, 2)), np.zeros(3))
+    with pytest.raises(vantage.Error, match="not finite"):
+        model.integrate(np.zeros((1, 3)), np.array([np.inf, 0, 0]))
+    with pytest.raises(vantage.Error, match="one flag per point"):
+        model.integrate(np.zeros((2, 3)), np.zeros(3), hit=np.array([1]))
+    with pytest.raises(TypeError):
+        vantage.plan(model, free_flyer, good, cfg, seed="x")
+    with pytest.raises(vantage.Error):
+        vantage.plan(model, free_flyer, good, cfg, seed=-1)
+    # Integer arrays and lists are fine.
+    assert free_flyer.sensor_pose([0, 0, 1, 0, 0, 0]).shape == (4, 4)
+
+
+def test_the_gil_is_released_while_planning(free_flyer):
+    cfg = vantage.Config()
+    cfg.set("robot.urdf", "free_flyer").set("planner.vertices", 4000).set("utility.min_overlap", 0.0)
+    planner = vantage.Planner(cfg, free_flyer)
+    planner.plan(free_flyer.initial_state, seed=1)  # warm up: snapshot and distance field
+    counter = [0]
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            counter[0] += 1
+
+    t = threading.Thread(target=spin)
+    t.start()
+    time.sleep(0.05)
+    before = counter[0]
+    t0 = time.perf_counter()
+    planner.plan(free_flyer.initial_state, seed=2)
+    elapsed = time.perf_counter() - t0
+    during = counter[0] - before
+    stop.set()
+    t.join()
+    # With the GIL held, the spinning thread could not run at all while the C++ code plans.
+    assert elapsed > 0.02
+    assert during > 1000, f"only {during} increments in {elapsed:.3f} s"
+
+
+def test_an_exception_in_on_scan_stops_the_run():
+    cfg = vantage.Config()
+    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.vertices", 300)
+    cfg.set("eval.gt_density", 20000).set("utility.min_overlap", 0.0)
+    calls = []
+
+    def on_scan(rec):
+        calls.append(rec["scan"])
+        if rec["scan"] == 2:
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        vantage.reconstruct(cfg, None, on_scan=on_scan)
+    assert calls == [1, 2]
+
+
+def test_config_values_round_trip():
+    cfg = vantage.Config()
+    cfg.set("planner.step", 0.3)
+    assert cfg.get("planner.step") == 0.3
+    cfg["robot.initial_state"] = np.array([-1.7, 0, 0, 0, 1.57, -1.57, 0, 0])
+    assert cfg["robot.initial_state"] == [-1.7, 0, 0, 0, 1.57, -1.57, 0, 0]
+    cfg.set("planner.screen", False)
+    assert cfg.get("planner.screen") is False
+    cfg.set("scene.object", "sphere")
+    assert cfg.get("scene.object") == "sphere"
+    assert "planner.vertices" in cfg.keys()
+    again = vantage.Config.from_yaml(cfg.to_yaml())
+    assert again == cfg
+    assert cfg.copy() == cfg and cfg.copy() is not cfg
+
+
+def public_names(obj):
+    return {n for n in dir(obj) if not n.startswith("_")}
+
+
+def test_every_public_name_has_a_docstring():
+    missing = []
+    for name in vantage.__all__:
+        obj = getattr(vantage, name)
+        if name.startswith("__"):
+            continue
+        if not (getattr(obj, "__doc__", None) or "").strip():
+            missing.append(name)
+        if isinstance(obj, type) and name != "Error":
+            for member in public_names(obj):
+                attr = getattr(obj, member)
+                if member == "CLASSES":
+                    continue
+                if not (getattr(attr, "__doc__", None) or "").strip():
+                    missing.append(f"{name}.{member}")
+    assert not missing, f"no docstring: {missing}"
+
+
+def test_the_stub_matches_the_module():
+    stub = ast.parse((SOURCE / "python" / "vantage" / "__init__.pyi").read_text())
+    top, members = set(), {}
+    for node in stub.body:
+        if isinstance(node, ast.ClassDef):
+            top.add(node.name)
+            members[node.name] = {
+                n.name for n in node.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")
+            } | {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+        elif isinstance(node, ast.FunctionDef):
+            top.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and node.target.id == "__version__":
+            top.add("__version__")
+    assert top == set(vantage.__all__)
+    for cls, names in members.items():
+        if cls == "Error":
+            continue
+        actual = public_names(getattr(vantage, cls))
+        assert names == actual, f"{cls}: stub only {names - actual}, module only {actual - names}"
