@@ -67,6 +67,13 @@ std::vector<std::string> keysOf(const Config& c) {
   return out;
 }
 
+/// One value of every joint, in state order, as an array.
+py::array_t<double> jointValues(const PyRobot& r, double robot::Joint::*field) {
+  std::vector<double> v;
+  for (const auto& j : r.model->joints()) v.push_back(j.*field);
+  return toNumpy(v);
+}
+
 }  // namespace
 
 void bindCore(py::module_& m) {
@@ -162,28 +169,13 @@ sensor frame. Immutable.
           },
           "Joint names in state order.")
       .def_property_readonly(
-          "lower_limits",
-          [](const PyRobot& r) {
-            std::vector<double> v;
-            for (const auto& j : r.model->joints()) v.push_back(j.lower);
-            return toNumpy(v);
-          },
+          "lower_limits", [](const PyRobot& r) { return jointValues(r, &robot::Joint::lower); },
           "Lower joint limits (radians or metres; -pi for continuous joints), shape (dof,).")
       .def_property_readonly(
-          "upper_limits",
-          [](const PyRobot& r) {
-            std::vector<double> v;
-            for (const auto& j : r.model->joints()) v.push_back(j.upper);
-            return toNumpy(v);
-          },
+          "upper_limits", [](const PyRobot& r) { return jointValues(r, &robot::Joint::upper); },
           "Upper joint limits (+pi for continuous joints), shape (dof,).")
       .def_property_readonly(
-          "velocity_limits",
-          [](const PyRobot& r) {
-            std::vector<double> v;
-            for (const auto& j : r.model->joints()) v.push_back(j.max_velocity);
-            return toNumpy(v);
-          },
+          "velocity_limits", [](const PyRobot& r) { return jointValues(r, &robot::Joint::max_velocity); },
           "Joint velocity limits (rad/s or m/s), shape (dof,).")
       .def_property_readonly(
           "continuous",
