@@ -16,7 +16,8 @@ function el(name, attrs, parent) {
  * @param {(scan: number) => void} onPick called when a scan's dot is clicked
  */
 export function drawCoverageChart(container, iterations, current, onPick) {
-  const W = 310, H = 120, L = 32, R = 8, T = 8, B = 22;
+  // The legend sits in a band above the plot area (T), never over the curves.
+  const W = 310, H = 134, L = 32, R = 8, T = 22, B = 22;
   container.textContent = '';
   const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': 'coverage per scan' }, container);
   const n = iterations.length;
@@ -47,11 +48,13 @@ export function drawCoverageChart(container, iterations, current, onPick) {
     el('title', {}, dot).textContent = `scan ${scan}: ${(it.coverage * 100).toFixed(1)} %`;
     dot.addEventListener('click', () => onPick(scan));
   });
-  const legend = el('g', {}, svg);
-  el('line', { class: 'line', x1: L + 8, x2: L + 22, y1: T + 6, y2: T + 6 }, legend);
-  el('text', { x: L + 26, y: T + 9 }, legend).textContent = 'surface';
+  el('rect', { class: 'plot-area', x: L, y: T, width: W - L - R, height: H - T - B, fill: 'none' }, svg);
+  const legend = el('g', { class: 'legend' }, svg);
+  const ly = 8;
+  el('line', { class: 'line', x1: L, x2: L + 14, y1: ly, y2: ly }, legend);
+  el('text', { x: L + 18, y: ly + 3 }, legend).textContent = 'surface coverage';
   if (vox) {
-    el('line', { class: 'line2', x1: L + 72, x2: L + 86, y1: T + 6, y2: T + 6 }, legend);
-    el('text', { x: L + 90, y: T + 9 }, legend).textContent = 'voxel';
+    el('line', { class: 'line2', x1: L + 120, x2: L + 134, y1: ly, y2: ly }, legend);
+    el('text', { x: L + 138, y: ly + 3 }, legend).textContent = 'voxel coverage';
   }
 }
