@@ -5,12 +5,26 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { parsePly, parseVgrd, classifyGrid, parseVtre, topVertices, VOXEL_WBOX_BIT } from './formats.js';
 import { drawCoverageChart } from './chart.js';
+import { scanColor, scoreColor, viridis, cssGradient } from './colormaps.js';
+import { readViewState, writeViewState } from './viewstate.js';
+import { makeAxes } from './axes.js';
 
 const params = new URLSearchParams(window.location.search);
 
 const TOP_FRACTION = 0.01;     // the "best" tree vertices: the top 1 % by score
 const CACHE_SCANS = 12;        // grids and trees kept in memory
 const PLAY_PERIOD_MS = 900;
+// Defaults of the view controls (the URL may override them, see viewstate.js).
+const DEFAULT_FOV = 40;            // degrees, vertical
+const DEFAULT_VIEW_DIR = [-60, 30]; // azimuth, elevation of the default view (degrees)
+const FIT_MARGIN = 0.92;           // the fitted box spans at most this fraction of the frame
+const DEFAULTS = { voxelOpacity: 0.35, pointSizeMm: 4, treeOpacity: 0.3 };
+const urlState = readViewState(params);
+const settings = {
+  voxelOpacity: urlState.voxelOpacity ?? DEFAULTS.voxelOpacity,
+  pointSizeMm: urlState.pointSizeMm ?? DEFAULTS.pointSizeMm,
+  treeOpacity: urlState.treeOpacity ?? DEFAULTS.treeOpacity,
+};
 
 // Colours of the paper's figure 2 (occupied blue, unknown yellow, visible unknown pink).
 const COLORS = {
@@ -62,10 +76,14 @@ const renderer = new THREE.WebGLRenderer({ antialias: !lowQuality, preserveDrawi
 renderer.setPixelRatio(lowQuality ? 1 : Math.min(window.devicePixelRatio || 1, 2));
 renderer.setClearColor(0x1b1f27);
 view.appendChild(renderer.domElement);
+// A 2-D layer over the 3-D view for the scale bar and the colour keys (drawn into a saved PNG too).
+const hud = document.createElement('canvas');
+hud.id = 'hud';
+view.appendChild(hud);
 
 const scene = new THREE.Scene();
 scene.fog = null;
-const camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
+const camera = new THREE.PerspectiveCamera(DEFAULT_FOV, 1, 0.01, 200);
 camera.up.set(0, 0, 1);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.enableDamping = false;
@@ -83,13 +101,19 @@ let renderQueued = false;
 function requestRender() {
   if (renderQueued) return;
   renderQueued = true;
-  requestAnimationFrame(() => { renderQueued = false; renderer.render(scene, camera); });
+  requestAnimationFrame(() => { renderQueued = false; renderFrame(); });
 }
-controls.addEventListener('change', requestRender);
+function renderFrame() {
+  renderer.render(scene, camera);
+  drawHud();
+}
+controls.addEventListener('change', () => { requestRender(); scheduleUrlUpdate(); });
 
 function resize() {
   const w = view.clientWidth || 1, h = view.clientHeight || 1;
   renderer.setSize(w, h, false);
+  hud.width = renderer.domElement.width;
+  hud.height = renderer.domElement.height;
   camera.aspect = w / h;
   camera.updateProjectionMatrix();
   requestRender();
@@ -108,7 +132,7 @@ function setPose(obj, p) {
 function buildStatic(run) {
   const sc = run.scene || {};
   const ws = sc.workspace;
-  const group = new THREE.Group();
+  const group = layers.scene;
   const size = ws ? Math.max(ws.max[0] - ws.min[0], ws.max[1] - ws.min[1], 2) * 1.4 : 6;
   const cx = ws ? (ws.min[0] + ws.max[0]) / 2 : 0, cy = ws ? (ws.min[1] + ws.max[1]) / 2 : 0;
   if (sc.floor !== false) {
@@ -131,11 +155,8 @@ function buildStatic(run) {
   if (sc.object_box) {
     const { min, max } = sc.object_box;
     const b = new THREE.Box3(v3(min), v3(max));
-    const helper = new THREE.Box3Helper(b, 0x6b7386);
-    layers.wbox = helper;
-    group.add(helper);
+    layers.wbox.add(new THREE.Box3Helper(b, 0x6b7386));
   }
-  scene.add(group);
 }
 
 async function loadObject(run) {
@@ -150,9 +171,10 @@ async function loadObject(run) {
   const mesh = ply.indices ? new THREE.Mesh(geom, mat)
     : new THREE.Points(geom, new THREE.PointsMaterial({ color: COLORS.object, size: 2, sizeAttenuation: false }));
   mesh.renderOrder = 2;
-  mesh.visible = layers.object.visible;
   layers.object.add(mesh);
   stats.objectTriangles = ply.indices ? ply.indices.length / 3 : 0;
+  geom.computeBoundingBox();
+  if (!geom.boundingBox.isEmpty()) objectBox = geom.boundingBox.clone();
   requestRender();
 }
 
@@ -195,16 +217,28 @@ function buildRobot(robot) {
 // --- per-scan layers ------------------------------------------------------------------------
 
 const unitBox = new THREE.BoxGeometry(1, 1, 1);
+// Voxels are translucent and write no depth, and are drawn before the mesh and the cloud, so
+// that the cloud inside them keeps its colours and the mesh shows through. The opacity control
+// scales the three classes together (unknown fainter); at 1 the
+// occupied voxels are solid.
+function voxelOpacity(name, o) {
+  if (name === 'occupied') return o;
+  return name === 'unknown' ? 0.6 * o : o;
+}
+function styleVoxelMaterial(name, mat) {
+  const a = voxelOpacity(name, settings.voxelOpacity);
+  mat.opacity = a;
+  mat.transparent = a < 0.99;
+  mat.depthWrite = !mat.transparent;
+  mat.needsUpdate = true;
+}
 function makeVoxelMesh(name, capacity) {
-  const opts = {
-    occupied: { color: COLORS.occupied },
-    unknown: { color: COLORS.unknown, transparent: true, opacity: 0.4, depthWrite: false },
-    visible: { color: COLORS.visible, transparent: true, opacity: 0.85 },
-  }[name];
-  const mesh = new THREE.InstancedMesh(unitBox, new THREE.MeshLambertMaterial(opts), Math.max(1, capacity));
+  const mat = new THREE.MeshLambertMaterial({ color: COLORS[name] });
+  styleVoxelMaterial(name, mat);
+  const mesh = new THREE.InstancedMesh(unitBox, mat, Math.max(1, capacity));
   mesh.count = 0;
   mesh.frustumCulled = false;
-  mesh.renderOrder = name === 'unknown' ? 3 : 1;
+  mesh.renderOrder = 1;
   mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
   return mesh;
 }
@@ -238,11 +272,8 @@ function setVoxels(name, centres, size) {
 const cloud = {
   points: null, builtScans: 0, prefix: [0],
 };
-function scanColor(scan, total) {
-  const c = new THREE.Color();
-  c.setHSL(((scan - 1) / Math.max(1, total)) * 0.85, 0.75, 0.55);
-  return c;
-}
+/** The number of scans the cloud's colour map spans: the run's planned maximum when known. */
+const scanSpan = () => Math.max(runData.iterations.length, runData.config?.recon?.max_scans || 0);
 function rebuildCloud(scans) {
   const total = scans.reduce((s, p) => s + p.positions.length / 3, 0);
   const pos = new Float32Array(total * 3);
@@ -251,7 +282,7 @@ function rebuildCloud(scans) {
   let o = 0;
   scans.forEach((p, i) => {
     pos.set(p.positions, o * 3);
-    const c = scanColor(i + 1, Math.max(runData.iterations.length, runData.config?.recon?.max_scans || 0));
+    const c = new THREE.Color().setRGB(...scanColor(i + 1, scanSpan()), THREE.SRGBColorSpace);
     const n = p.positions.length / 3;
     for (let k = 0; k < n; k++) { col[3 * (o + k)] = c.r; col[3 * (o + k) + 1] = c.g; col[3 * (o + k) + 2] = c.b; }
     o += n;
@@ -261,8 +292,11 @@ function rebuildCloud(scans) {
   geom.setAttribute('position', new THREE.BufferAttribute(pos, 3));
   geom.setAttribute('color', new THREE.BufferAttribute(col, 3));
   if (!cloud.points) {
-    cloud.points = new THREE.Points(geom, new THREE.PointsMaterial({ size: 0.008, vertexColors: true }));
+    // Transparent (at opacity 1) only to be drawn after the voxels and the mesh.
+    cloud.points = new THREE.Points(geom, new THREE.PointsMaterial({ size: settings.pointSizeMm / 1000,
+      vertexColors: true, transparent: true }));
     cloud.points.frustumCulled = false;
+    cloud.points.renderOrder = 4;
     layers.cloud.add(cloud.points);
   } else {
     cloud.points.geometry.dispose();
@@ -270,13 +304,15 @@ function rebuildCloud(scans) {
   }
   cloud.builtScans = scans.length;
   cloud.prefix = prefix;
+  cloud.span = scanSpan();
 }
 
-// The tree: all vertices (white), the best ones (red), the chosen one (a red ring), the chosen
-// path (a line), and optionally the edges child-parent.
+// The tree: all vertices (coloured by score, faint by default), the best ones (red), the chosen
+// one (a red ball), the chosen path (a line), and optionally the edges child-parent.
 const treeLayer = {
   all: new THREE.Points(new THREE.BufferGeometry(),
-    new THREE.PointsMaterial({ color: COLORS.tree, size: 3, sizeAttenuation: false, transparent: true, opacity: 0.85 })),
+    new THREE.PointsMaterial({ vertexColors: true, size: 3, sizeAttenuation: false, transparent: true,
+      opacity: settings.treeOpacity, depthWrite: false })),
   best: new THREE.Points(new THREE.BufferGeometry(),
     new THREE.PointsMaterial({ color: COLORS.best, size: 7, sizeAttenuation: false })),
   chosen: new THREE.Mesh(new THREE.SphereGeometry(0.025, 20, 14), new THREE.MeshBasicMaterial({ color: COLORS.best })),
@@ -295,12 +331,32 @@ function setGeometry(obj, positions) {
   obj.geometry = g;
 }
 
+treeLayer.all.renderOrder = 5;
+
+/** Score range of a tree's finite scores, or null. */
+function scoreRange(tree) {
+  let lo = Infinity, hi = -Infinity;
+  for (const v of tree.scores) if (Number.isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; }
+  return lo <= hi ? { lo, hi } : null;
+}
+
 function showTree(tree) {
   const n = tree ? tree.n : 0;
   setGeometry(treeLayer.all, tree ? tree.positions : new Float32Array(0));
-  // Large trees: smaller, fainter dots so that the best ones and the path stand out.
+  state.scoreRange = tree ? scoreRange(tree) : null;
+  if (tree) {
+    const col = new Float32Array(3 * n);
+    const { lo, hi } = state.scoreRange ?? { lo: 0, hi: 0 };
+    const c = new THREE.Color();
+    for (let i = 0; i < n; i++) {
+      const v = tree.scores[i];
+      c.setRGB(...(Number.isFinite(v) ? scoreColor(v, lo, hi) : [0.5, 0.5, 0.5]), THREE.SRGBColorSpace);
+      col[3 * i] = c.r; col[3 * i + 1] = c.g; col[3 * i + 2] = c.b;
+    }
+    treeLayer.all.geometry.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  }
+  // Large trees: smaller dots so that the best ones and the path stand out.
   treeLayer.all.material.size = n > 5000 ? 2 : 3;
-  treeLayer.all.material.opacity = n > 5000 ? 0.55 : 0.85;
   const top = tree ? topVertices(tree.scores, TOP_FRACTION) : [];
   const bp = new Float32Array(top.length * 3);
   top.forEach((v, i) => bp.set(tree.positions.subarray(3 * v, 3 * v + 3), 3 * i));
@@ -370,20 +426,34 @@ function buildFrustum(run) {
 
 // --- UI: layers, figures, chart -------------------------------------------------------------
 
-const LAYER_DEFS = [
-  ['object', 'object mesh', COLORS.object, true],
-  ['robot', 'robot', COLORS.robot, true],
-  ['occupied', 'occupied voxels', COLORS.occupied, true],
-  ['unknown', 'unknown voxels', COLORS.unknown, true],
-  ['visible', 'visible unknown voxels', COLORS.visible, true],
-  ['wboxOnly', 'voxels inside W_box only', null, true],
-  ['cloud', 'object cloud P_obj (by scan)', null, true],
-  ['tree', 'tree vertices (sensor positions)', COLORS.tree, true],
-  ['best', `best vertices (top ${TOP_FRACTION * 100} %) + chosen`, COLORS.best, true],
-  ['path', 'chosen path', COLORS.path, true],
-  ['frustum', 'sensor frustum', COLORS.frustum, true],
-  ['edges', 'tree edges', 0x8d96a8, false],
+// The layer panel: groups of [name, label, swatch, on by default]; a swatch is a colour, a
+// colour map ('scan', 'score', 'axes') or null. Sliders follow their group.
+const LAYER_GROUPS = [
+  ['Scene', [
+    ['scene', 'floor and table', COLORS.table, true],
+    ['wbox', 'W_box outline', 0x6b7386, true],
+    ['object', 'object mesh', COLORS.object, true],
+    ['robot', 'robot', COLORS.robot, true],
+    ['axes', 'world axes (ticks 0.1 m)', 'axes', true],
+  ]],
+  ['Voxels by class', [
+    ['occupied', 'occupied', COLORS.occupied, true],
+    ['unknown', 'unknown', COLORS.unknown, true],
+    ['visible', 'visible unknown', COLORS.visible, true],
+    ['wboxOnly', 'inside W_box only', null, true],
+  ], ['voxelOpacity', 'opacity', 0, 1, 0.05, (v) => v.toFixed(2)]],
+  ['Cloud', [
+    ['cloud', 'object cloud P_obj (colour: scan)', 'scan', true],
+  ], ['pointSizeMm', 'point size', 1, 15, 0.5, (v) => `${v} mm`]],
+  ['Planner', [
+    ['tree', 'tree vertices (colour: score)', 'score', true],
+    ['best', `best vertices (top ${TOP_FRACTION * 100} %) + chosen`, COLORS.best, true],
+    ['path', 'chosen path', COLORS.path, true],
+    ['edges', 'tree edges', 0x8d96a8, false],
+    ['frustum', 'sensor frustum', COLORS.frustum, true],
+  ], ['treeOpacity', 'tree opacity', 0, 1, 0.05, (v) => v.toFixed(2)]],
 ];
+const LAYER_DEFS = LAYER_GROUPS.flatMap(([, defs]) => defs);
 
 const stats = { objectTriangles: 0, treeVertices: 0, bestVertices: 0, pathVertices: 0, treeEdges: 0 };
 const ui = {
@@ -391,37 +461,82 @@ const ui = {
   play: document.getElementById('play'), status: document.getElementById('status'),
   figures: document.getElementById('figures'), chart: document.getElementById('chart'),
   layers: document.getElementById('layers'), overlay: document.getElementById('overlay'), countEls: {},
+  sliders: {},
 };
 
 function hex(c) { return `#${c.toString(16).padStart(6, '0')}`; }
+const SWATCHES = {
+  scan: cssGradient((u) => scanColor(1 + 99 * u, 100)),
+  score: cssGradient(viridis),
+  axes: 'linear-gradient(90deg, #ff5a4f 33%, #4fd16a 33% 66%, #4f8dff 66%)',
+};
 
-function buildLayerUi() {
-  for (const [name, label, color, on] of LAYER_DEFS) {
-    const row = document.createElement('label');
-    const box = document.createElement('input');
-    box.type = 'checkbox';
-    box.checked = on;
-    box.dataset.layer = name;
-    box.id = `layer-${name}`;
-    row.appendChild(box);
-    const sw = document.createElement('span');
-    sw.className = 'swatch';
-    if (name === 'cloud') sw.style.background = 'linear-gradient(90deg,#e0483e,#e8d13a,#4fd18b,#4a90e2,#b05ae0)';
-    else if (color !== null) sw.style.background = hex(color);
-    else sw.style.visibility = 'hidden';
-    row.appendChild(sw);
-    row.appendChild(document.createTextNode(label));
-    const cnt = document.createElement('span');
-    cnt.className = 'count';
-    row.appendChild(cnt);
-    ui.countEls[name] = cnt;
-    ui.layers.appendChild(row);
-    box.addEventListener('change', () => {
-      if (name === 'wboxOnly') { wboxOnly = box.checked; showScan(state.scan); return; }
-      layers[name].visible = box.checked;
-      updateCountsUi();
-      requestRender();
-    });
+/** Applies a slider's value to the scene. */
+function applySetting(key) {
+  if (key === 'voxelOpacity') {
+    for (const [name, mesh] of Object.entries(voxelMeshes)) if (mesh) styleVoxelMaterial(name, mesh.material);
+  } else if (key === 'pointSizeMm') {
+    if (cloud.points) cloud.points.material.size = settings.pointSizeMm / 1000;
+  } else if (key === 'treeOpacity') {
+    treeLayer.all.material.opacity = settings.treeOpacity;
+  }
+}
+
+function buildLayerUi(initialLayers) {
+  for (const [title, defs, sliderDef] of LAYER_GROUPS) {
+    const h = document.createElement('h3');
+    h.textContent = title;
+    ui.layers.appendChild(h);
+    for (const [name, label, color, on] of defs) {
+      const row = document.createElement('label');
+      const box = document.createElement('input');
+      box.type = 'checkbox';
+      box.checked = initialLayers ? initialLayers.includes(name) : on;
+      box.dataset.layer = name;
+      box.id = `layer-${name}`;
+      row.appendChild(box);
+      const sw = document.createElement('span');
+      sw.className = 'swatch';
+      if (typeof color === 'string') { sw.style.background = SWATCHES[color]; sw.classList.add('wide'); }
+      else if (color !== null) sw.style.background = hex(color);
+      else sw.style.visibility = 'hidden';
+      row.appendChild(sw);
+      row.appendChild(document.createTextNode(label));
+      const cnt = document.createElement('span');
+      cnt.className = 'count';
+      row.appendChild(cnt);
+      ui.countEls[name] = cnt;
+      ui.layers.appendChild(row);
+      if (name === 'wboxOnly') wboxOnly = box.checked;
+      else layers[name].visible = box.checked;
+      box.addEventListener('change', () => {
+        scheduleUrlUpdate();
+        if (name === 'wboxOnly') { wboxOnly = box.checked; showScan(state.scan); return; }
+        layers[name].visible = box.checked;
+        updateCountsUi();
+        requestRender();
+      });
+    }
+    if (sliderDef) {
+      const [key, label, min, max, step, show] = sliderDef;
+      const row = document.createElement('label');
+      row.className = 'slider';
+      const input = document.createElement('input');
+      Object.assign(input, { type: 'range', min, max, step, value: settings[key], id: `setting-${key}` });
+      const out = document.createElement('span');
+      out.className = 'count';
+      out.textContent = show(settings[key]);
+      row.append(document.createTextNode(label), input, out);
+      ui.layers.appendChild(row);
+      ui.sliders[key] = input;
+      input.addEventListener('input', () => {
+        settings[key] = Number(input.value);
+        out.textContent = show(settings[key]);
+        applySetting(key);
+        requestRender();
+        scheduleUrlUpdate();
+      });
+    }
   }
 }
 let wboxOnly = true;
@@ -560,6 +675,7 @@ async function showScan(n) {
     updateFigures(it);
     drawCoverageChart(ui.chart, runData.iterations, n, (s) => showScan(s));
     updateCountsUi();
+    scheduleUrlUpdate();
     setStatus(`${runData.summary?.status ?? ''} · ${total} scans · ${grid.nx}×${grid.ny}×${grid.nz} grid, ${grid.resolution} m` +
       (grid.hasWbox ? '' : ' · no cell has the W_box bit: all cells drawn'));
     requestRender();
@@ -599,34 +715,244 @@ async function play() {
   }
 }
 
-function frameCamera(run) {
-  const box = new THREE.Box3();
+// --- camera: the default view and the presets --------------------------------------------------
+
+// The object's bounding box: the mesh's once loaded, else the scene's object box (W_box).
+let objectBox = null;
+function fallbackObjectBox(run) {
+  const ob = run.scene?.object_box;
+  return ob ? new THREE.Box3(v3(ob.min), v3(ob.max)) : new THREE.Box3(new THREE.Vector3(-0.5, -0.5, 0), new THREE.Vector3(0.5, 0.5, 1));
+}
+const boxCorners = (b) => [0, 1, 2, 3, 4, 5, 6, 7].map((i) => new THREE.Vector3(
+  i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z));
+
+function placeCamera(position, target, fov = DEFAULT_FOV) {
+  camera.fov = fov;
+  camera.position.copy(position);
+  const dist = position.distanceTo(target);
+  camera.near = Math.max(0.002, dist / 300);
+  camera.far = Math.max(50, dist * 60);
+  camera.updateProjectionMatrix();
+  controls.target.copy(target);
+  controls.update();
+  requestRender();
+  scheduleUrlUpdate();
+}
+
+/**
+ * Looks at the centre of `box` along -`dir` (dir: from the target to the camera) from the
+ * nearest distance at which every corner of the box is inside FIT_MARGIN of the frame.
+ */
+function fitBox(box, dir) {
+  const target = box.getCenter(new THREE.Vector3());
+  const d = dir.clone().normalize();
+  const f = d.clone().negate();
+  const up = Math.abs(f.z) > 0.999 ? new THREE.Vector3(0, 1, 0) : new THREE.Vector3(0, 0, 1);
+  const r = new THREE.Vector3().crossVectors(f, up).normalize();
+  const u = new THREE.Vector3().crossVectors(r, f);
+  const tanV = Math.tan(THREE.MathUtils.degToRad(DEFAULT_FOV) / 2) * FIT_MARGIN;
+  const tanH = tanV * camera.aspect;
+  let dist = 0;
+  for (const c of boxCorners(box)) {
+    const rel = c.clone().sub(target);
+    const z = rel.dot(f);
+    dist = Math.max(dist, Math.abs(rel.dot(r)) / tanH - z, Math.abs(rel.dot(u)) / tanV - z);
+  }
+  dist = Math.max(dist, 0.05);
+  placeCamera(target.clone().addScaledVector(d, dist), target);
+}
+
+function dirFromAngles(azDeg, elDeg) {
+  const az = THREE.MathUtils.degToRad(azDeg), el = THREE.MathUtils.degToRad(elDeg);
+  return new THREE.Vector3(Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el));
+}
+
+/** The whole scene: table, W_box, every robot and sensor pose of the run. */
+function sceneBox(run) {
+  const box = fallbackObjectBox(run);
   const sc = run.scene || {};
   if (sc.table_box) box.union(new THREE.Box3(v3(sc.table_box.min), v3(sc.table_box.max)));
-  if (sc.object_box) box.union(new THREE.Box3(v3(sc.object_box.min), v3(sc.object_box.max)));
   for (const it of run.iterations || []) {
     for (const p of it.link_poses || []) box.expandByPoint(v3(p));
     if (it.sensor_pose) box.expandByPoint(v3(it.sensor_pose));
   }
-  if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, 0), new THREE.Vector3(1, 1, 1));
-  const target = sc.object_box
-    ? new THREE.Box3(v3(sc.object_box.min), v3(sc.object_box.max)).getCenter(new THREE.Vector3())
-    : box.getCenter(new THREE.Vector3());
-  // Distance so that the box's bounding sphere around the target fits the vertical field of view.
-  let radius = 0;
-  for (const x of [box.min.x, box.max.x]) for (const y of [box.min.y, box.max.y]) for (const z of [box.min.z, box.max.z]) {
-    radius = Math.max(radius, target.distanceTo(new THREE.Vector3(x, y, z)));
+  return box;
+}
+
+const PRESETS = {
+  /** The default view: the object's box from the front left, above. */
+  reset: () => fitBox(objectBox, dirFromAngles(...DEFAULT_VIEW_DIR)),
+  /** The object's box from the current direction. */
+  fit: () => fitBox(objectBox, camera.position.clone().sub(controls.target)),
+  /** Everything: table, robot and sensor at every scan. */
+  all: () => fitBox(sceneBox(runData), dirFromAngles(...DEFAULT_VIEW_DIR)),
+  /** From above (x right, y up on screen). */
+  top: () => fitBox(objectBox, new THREE.Vector3(0, -1e-3, 1)),
+  /** From -y, looking along +y (x right, z up). */
+  front: () => fitBox(objectBox, new THREE.Vector3(0, -1, 0)),
+  /** From the sensor at this scan, along its +x axis, with its vertical field of view. */
+  sensor: () => {
+    const p = runData.iterations[state.scan - 1]?.sensor_pose;
+    if (!Array.isArray(p) || p.length !== 7) return false;
+    const pos = v3(p);
+    const q = new THREE.Quaternion(p[3], p[4], p[5], p[6]).normalize();
+    const fwd = new THREE.Vector3(1, 0, 0).applyQuaternion(q);
+    const centre = objectBox.getCenter(new THREE.Vector3());
+    const dist = Math.max(0.3, centre.clone().sub(pos).dot(fwd));
+    const fovV = runData.sensor?.fov_v ?? runData.config?.sensor?.fov_v ?? 0.61;
+    placeCamera(pos, pos.clone().addScaledVector(fwd, dist), THREE.MathUtils.radToDeg(fovV));
+    return true;
+  },
+};
+
+function buildViewButtons() {
+  const box = document.getElementById('view-buttons');
+  const titles = { reset: 'the default view', fit: 'fit the object from this direction', all: 'the whole scene',
+    top: 'from above', front: 'from -y', sensor: 'from the sensor at this scan' };
+  for (const name of Object.keys(PRESETS)) {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.id = `view-${name}`;
+    b.textContent = name;
+    b.title = titles[name];
+    b.addEventListener('click', () => PRESETS[name]());
+    box.appendChild(b);
   }
-  const fov = THREE.MathUtils.degToRad(camera.fov);
-  const dist = Math.max(0.5, (radius / Math.sin(fov / 2)) * 0.95);
-  const az = THREE.MathUtils.degToRad(-60), el = THREE.MathUtils.degToRad(38);
-  camera.position.set(target.x + dist * Math.cos(el) * Math.cos(az), target.y + dist * Math.cos(el) * Math.sin(az),
-    target.z + dist * Math.sin(el));
-  camera.near = dist / 200;
-  camera.far = dist * 50;
-  camera.updateProjectionMatrix();
-  controls.target.copy(target);
-  controls.update();
+  document.getElementById('save-png').addEventListener('click', () => savePng());
+}
+
+// --- the HUD: scale bar and colour keys ----------------------------------------------------------
+
+/** The scale bar's length (metres) and pixels at the orbit target's depth, for `heightPx`. */
+function scaleBar(heightPx, maxPx) {
+  const dist = camera.position.distanceTo(controls.target);
+  const pxPerM = heightPx / (2 * dist * Math.tan(THREE.MathUtils.degToRad(camera.fov) / 2));
+  const nice = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10];
+  let metres = nice[0];
+  for (const m of nice) if (m * pxPerM <= maxPx) metres = m;
+  return { metres, px: metres * pxPerM, pxPerM };
+}
+const fmtLength = (m) => (m < 1 ? `${Number((m * 100).toFixed(1))} cm` : `${m} m`);
+function fmtScore(v) {
+  const a = Math.abs(v);
+  return a === 0 ? '0' : a >= 100 ? v.toFixed(0) : a >= 1 ? v.toFixed(2) : v.toPrecision(2);
+}
+
+/** What the HUD shows now (also the test hook's `keys()`). */
+function hudContent() {
+  const k = hud.width / (view.clientWidth || 1);
+  const out = { scale: layers.axes?.visible ? { ...scaleBar(hud.height || 1, 140 * k) } : null, cloud: null, tree: null };
+  if (runData && layers.cloud?.visible && state.scan > 0) out.cloud = { scans: cloud.span ?? scanSpan(), current: state.scan };
+  if (layers.tree?.visible && state.scoreRange && stats.treeVertices > 0) out.tree = { ...state.scoreRange };
+  return out;
+}
+
+/** Draws the scale bar (bottom left) and the keys (bottom right) into a 2-D context. */
+function drawHudInto(g, W, H, k) {
+  const c = hudContent();
+  g.save();
+  g.font = `${12 * k}px system-ui, sans-serif`;
+  g.textBaseline = 'alphabetic';
+  const panel = (x, y, w, h) => { g.fillStyle = 'rgba(17, 20, 26, 0.8)'; g.fillRect(x, y, w, h); };
+  if (c.scale) {
+    const x = 14 * k, y = H - 16 * k, w = c.scale.px;
+    panel(x - 8 * k, y - 26 * k, w + 16 * k + 90 * k, 36 * k);
+    g.strokeStyle = '#e6e8ec'; g.lineWidth = 2 * k;
+    g.beginPath();
+    g.moveTo(x, y - 6 * k); g.lineTo(x, y); g.lineTo(x + w, y); g.lineTo(x + w, y - 6 * k);
+    g.stroke();
+    g.fillStyle = '#e6e8ec';
+    g.fillText(`${fmtLength(c.scale.metres)} at the view centre`, x, y - 10 * k);
+  }
+  const bars = [];
+  if (c.cloud) {
+    bars.push({ title: 'cloud: scan', map: (u) => scanColor(1 + u * (c.cloud.scans - 1), c.cloud.scans),
+      lo: '1', hi: String(c.cloud.scans), mark: c.cloud.scans > 1 ? (c.cloud.current - 1) / (c.cloud.scans - 1) : 0 });
+  }
+  if (c.tree) bars.push({ title: 'tree vertex: score', map: viridis, lo: fmtScore(c.tree.lo), hi: fmtScore(c.tree.hi) });
+  const bw = 180 * k, bh = 10 * k, rowH = 40 * k;
+  bars.forEach((b, i) => {
+    const x = W - bw - 22 * k, y = H - (bars.length - i) * rowH - 6 * k;
+    panel(x - 10 * k, y, bw + 20 * k, rowH - 4 * k);
+    g.fillStyle = '#e6e8ec';
+    g.textAlign = 'left';
+    g.fillText(b.title, x, y + 13 * k);
+    for (let p = 0; p < bw; p++) {
+      const col = b.map(p / (bw - 1));
+      g.fillStyle = `rgb(${col.map((v) => Math.round(v * 255)).join(',')})`;
+      g.fillRect(x + p, y + 17 * k, 1.5, bh);
+    }
+    g.fillStyle = '#9aa3b2';
+    g.fillText(b.lo, x, y + 17 * k + bh + 10 * k);
+    g.textAlign = 'right';
+    g.fillText(b.hi, x + bw, y + 17 * k + bh + 10 * k);
+    g.textAlign = 'left';
+    if (b.mark !== undefined) {   // the scan shown
+      const mx = x + b.mark * bw;
+      g.fillStyle = '#ffffff';
+      g.beginPath(); g.moveTo(mx, y + 17 * k); g.lineTo(mx - 4 * k, y + 12 * k); g.lineTo(mx + 4 * k, y + 12 * k); g.fill();
+    }
+  });
+  g.restore();
+}
+function drawHud() {
+  const g = hud.getContext('2d');
+  g.clearRect(0, 0, hud.width, hud.height);
+  drawHudInto(g, hud.width, hud.height, hud.width / (view.clientWidth || 1));
+}
+
+// --- saving a picture and the view ---------------------------------------------------------------
+
+/** The view as a PNG: the 3-D canvas, the HUD and the caption. Resolves to the Blob. */
+async function savePng() {
+  renderFrame();
+  const src = renderer.domElement;
+  const c = document.createElement('canvas');
+  c.width = src.width; c.height = src.height;
+  const g = c.getContext('2d');
+  g.drawImage(src, 0, 0);
+  g.drawImage(hud, 0, 0);
+  const k = src.width / (view.clientWidth || 1);
+  const caption = ui.overlay.textContent;
+  if (caption) {
+    g.font = `${15 * k}px system-ui, sans-serif`;
+    const w = g.measureText(caption).width;
+    g.fillStyle = 'rgba(17, 20, 26, 0.8)';
+    g.fillRect(14 * k, 12 * k, w + 20 * k, 28 * k);
+    g.fillStyle = '#e6e8ec';
+    g.fillText(caption, 24 * k, 31 * k);
+  }
+  const blob = await new Promise((ok) => c.toBlob(ok, 'image/png'));
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = `vantage-scan-${String(state.scan).padStart(3, '0')}.png`;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+  return blob;
+}
+
+/** The view state now, as written to the URL. */
+function viewState() {
+  const t = controls.target, p = camera.position;
+  return {
+    scan: state.scan,
+    cam: [p.x, p.y, p.z, t.x, t.y, t.z],
+    fov: camera.fov,
+    layers: LAYER_DEFS.map(([name]) => name).filter((name) => document.getElementById(`layer-${name}`)?.checked),
+    voxelOpacity: settings.voxelOpacity, pointSizeMm: settings.pointSizeMm, treeOpacity: settings.treeOpacity,
+  };
+}
+let urlTimer = null;
+let urlSyncOn = false;   // from the first drawn scan on
+function scheduleUrlUpdate() {
+  if (!urlSyncOn || urlTimer) return;
+  urlTimer = setTimeout(() => {
+    urlTimer = null;
+    const p = writeViewState(new URLSearchParams(window.location.search), viewState());
+    history.replaceState(null, '', `${window.location.pathname}?${p}`);
+  }, 150);
 }
 
 async function main() {
@@ -641,8 +967,8 @@ async function main() {
   layers.best.add(treeLayer.best, treeLayer.chosen);
   layers.path.add(treeLayer.path, treeLayer.pathDots);
   layers.edges.add(treeLayer.edges);
-  layers.edges.visible = false;
-  buildLayerUi();
+  buildLayerUi(urlState.layers);
+  buildViewButtons();
   document.getElementById('run-name').textContent = runBase.href;
   resize();
 
@@ -658,8 +984,16 @@ async function main() {
   buildStatic(runData);
   robotInfo = buildRobot(robot);
   buildFrustum(runData);
-  frameCamera(runData);
-  const objectLoad = loadObject(runData).catch((err) => { console.error(err); });
+  objectBox = fallbackObjectBox(runData);
+  layers.axes.add(makeAxes({ length: 1, tick: 0.1 }));
+  // The default view frames the object's mesh, so it is loaded first (it is small).
+  await loadObject(runData).catch((err) => { console.error(err); });
+  if (urlState.cam) {
+    const c = urlState.cam;
+    placeCamera(new THREE.Vector3(c[0], c[1], c[2]), new THREE.Vector3(c[3], c[4], c[5]), urlState.fov ?? DEFAULT_FOV);
+  } else {
+    PRESETS.reset();
+  }
 
   const total = runData.iterations.length;
   ui.slider.max = String(total);
@@ -670,9 +1004,10 @@ async function main() {
     if (e.key === 'ArrowRight') { e.preventDefault(); showScan(state.scan + 1); }
     if (e.key === 'ArrowLeft') { e.preventDefault(); showScan(state.scan - 1); }
   });
-  const first = Number(params.get('scan')) || total;
-  await Promise.all([showScan(first), objectLoad]);
-  renderer.render(scene, camera);   // the first frame compiles the shaders: ready means drawn
+  const first = urlState.scan ?? total;
+  await showScan(first);
+  renderFrame();   // the first frame compiles the shaders: ready means drawn
+  urlSyncOn = true;
   hook.ready = true;
   if (runData.summary?.status === 'running') followRun();
 }
@@ -710,7 +1045,27 @@ const hook = {
   counts,
   /** Milliseconds of the last shown scan: waiting for its files, building its layers. */
   get timing() { return state.timing; },
-  render: () => renderer.render(scene, camera),
+  render: renderFrame,
+  /** Camera position, orbit target (metres) and vertical field of view (degrees). */
+  view: () => ({ position: camera.position.toArray(), target: controls.target.toArray(), fov: camera.fov }),
+  /** The object's box corners in normalised device coordinates. */
+  objectBoxNdc: () => boxCorners(objectBox).map((c) => c.project(camera).toArray()),
+  objectBox: () => ({ min: objectBox.min.toArray(), max: objectBox.max.toArray() }),
+  preset: (name) => PRESETS[name](),
+  settings: () => ({ ...settings }),
+  viewState,
+  /** The scale bar and the colour keys drawn over the view. */
+  keys: hudContent,
+  /** Opacity, transparency and depth writing of a voxel class's material. */
+  voxelMaterial: (name) => {
+    const m = voxelMeshes[name]?.material;
+    return m ? { opacity: m.opacity, transparent: m.transparent, depthWrite: m.depthWrite } : null;
+  },
+  treeOpacity: () => (layers.tree.visible ? treeLayer.all.material.opacity : 0),
+  /** Colour (linear RGB) of tree vertex i, and of the first point of each scan of the cloud. */
+  treeColor: (i) => Array.from(treeLayer.all.geometry.getAttribute('color')?.array.subarray(3 * i, 3 * i + 3) ?? []),
+  cloudScanColors: () => cloud.prefix.slice(0, -1).map((o) => Array.from(cloud.points.geometry.getAttribute('color').array.subarray(3 * o, 3 * o + 3))),
+  savePng: async () => (await savePng()).size,
 };
 window.__vantageViewer = hook;
 
