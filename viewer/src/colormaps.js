@@ -37,9 +37,9 @@ export function viridis(t) {
   return [poly(VIRIDIS[0], t), poly(VIRIDIS[1], t), poly(VIRIDIS[2], t)];
 }
 
-// The cloud's scans use the middle of Turbo: its two ends are near black, which would vanish
-// against the dark background.
-const SCAN_T0 = 0.08, SCAN_T1 = 0.92;
+// The cloud's scans use Turbo from cyan to red: its two ends are near black (they would vanish
+// against the dark background) and its blue end is the occupied voxels' colour.
+export const SCAN_T0 = 0.2, SCAN_T1 = 0.92;
 
 /** Colour of scan `scan` (1-based) of `total` on the cloud's scan map. */
 export function scanColor(scan, total) {
