@@ -1000,7 +1000,8 @@ async function main() {
   ui.slider.addEventListener('input', () => showScan(Number(ui.slider.value)));
   ui.play.addEventListener('click', play);
   window.addEventListener('keydown', (e) => {
-    if (e.target instanceof HTMLInputElement && e.target.type !== 'range') return;
+    // ←/→ step the scans, except in a control of their own (the settings' sliders, boxes).
+    if (e.target instanceof HTMLInputElement && e.target !== ui.slider) return;
     if (e.key === 'ArrowRight') { e.preventDefault(); showScan(state.scan + 1); }
     if (e.key === 'ArrowLeft') { e.preventDefault(); showScan(state.scan - 1); }
   });
