@@ -39,7 +39,7 @@ export function viridis(t) {
 
 // The cloud's scans use Turbo from cyan to red: its two ends are near black (they would vanish
 // against the dark background) and its blue end is the occupied voxels' colour.
-export const SCAN_T0 = 0.2, SCAN_T1 = 0.92;
+export const SCAN_T0 = 0.27, SCAN_T1 = 0.92;
 
 /** Colour of scan `scan` (1-based) of `total` on the cloud's scan map. */
 export function scanColor(scan, total) {
