@@ -17,7 +17,7 @@ function el(name, attrs, parent) {
  */
 export function drawCoverageChart(container, iterations, current, onPick) {
   // The legend sits in a band above the plot area (T), never over the curves.
-  const W = 310, H = 134, L = 32, R = 8, T = 22, B = 22;
+  const W = 310, H = 124, L = 32, R = 8, T = 20, B = 20;
   container.textContent = '';
   const svg = el('svg', { viewBox: `0 0 ${W} ${H}`, role: 'img', 'aria-label': 'coverage per scan' }, container);
   const n = iterations.length;

@@ -436,17 +436,17 @@ const LAYER_GROUPS = [
     ['robot', 'robot', COLORS.robot, true],
     ['axes', 'world axes (ticks 0.1 m)', 'axes', true],
   ]],
-  ['Voxels by class', [
+  ['Voxels', [
     ['occupied', 'occupied', COLORS.occupied, true],
     ['unknown', 'unknown', COLORS.unknown, true],
     ['visible', 'visible unknown', COLORS.visible, true],
     ['wboxOnly', 'inside W_box only', null, true],
   ], ['voxelOpacity', 'opacity', 0, 1, 0.05, (v) => v.toFixed(2)]],
   ['Cloud', [
-    ['cloud', 'object cloud P_obj (colour: scan)', 'scan', true],
+    ['cloud', 'object cloud P_obj (by scan)', 'scan', true],
   ], ['pointSizeMm', 'point size', 1, 15, 0.5, (v) => `${v} mm`]],
   ['Planner', [
-    ['tree', 'tree vertices (colour: score)', 'score', true],
+    ['tree', 'tree vertices (by score)', 'score', true],
     ['best', `best vertices (top ${TOP_FRACTION * 100} %) + chosen`, COLORS.best, true],
     ['path', 'chosen path', COLORS.path, true],
     ['edges', 'tree edges', 0x8d96a8, false],
@@ -487,6 +487,7 @@ function buildLayerUi(initialLayers) {
     const h = document.createElement('h3');
     h.textContent = title;
     ui.layers.appendChild(h);
+    // The group's slider sits on its title's line.
     for (const [name, label, color, on] of defs) {
       const row = document.createElement('label');
       const box = document.createElement('input');
@@ -521,13 +522,13 @@ function buildLayerUi(initialLayers) {
       const [key, label, min, max, step, show] = sliderDef;
       const row = document.createElement('label');
       row.className = 'slider';
+      h.appendChild(row);
       const input = document.createElement('input');
       Object.assign(input, { type: 'range', min, max, step, value: settings[key], id: `setting-${key}` });
       const out = document.createElement('span');
       out.className = 'count';
       out.textContent = show(settings[key]);
       row.append(document.createTextNode(label), input, out);
-      ui.layers.appendChild(row);
       ui.sliders[key] = input;
       input.addEventListener('input', () => {
         settings[key] = Number(input.value);
@@ -888,9 +889,11 @@ function drawHudInto(g, W, H, k) {
     g.fillText(b.hi, x + bw, y + 17 * k + bh + 10 * k);
     g.textAlign = 'left';
     if (b.mark !== undefined) {   // the scan shown
-      const mx = x + b.mark * bw;
+      const mx = Math.min(x + bw - 2 * k, Math.max(x, x + b.mark * bw - k));
+      g.fillStyle = '#11141a';
+      g.fillRect(mx - k, y + 15 * k, 4 * k, bh + 4 * k);
       g.fillStyle = '#ffffff';
-      g.beginPath(); g.moveTo(mx, y + 17 * k); g.lineTo(mx - 4 * k, y + 12 * k); g.lineTo(mx + 4 * k, y + 12 * k); g.fill();
+      g.fillRect(mx, y + 16 * k, 2 * k, bh + 2 * k);
     }
   });
   g.restore();
