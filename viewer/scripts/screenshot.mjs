@@ -1,6 +1,7 @@
 // Screenshots of a run in the viewer, for documents and reports.
 // Usage: node scripts/screenshot.mjs RUN_DIR OUT_PREFIX [SCAN ...]
-// Writes OUT_PREFIX-scan-N.png (1280 x 800) for each scan given (default: the first and the last).
+// Writes OUT_PREFIX-scan-N.png (1280 x 960: the whole side panel) for each scan given (default: the
+// first and the last), at the default view.
 // Needs `npm run build` and Debian's chromium (CHROMIUM overrides /usr/bin/chromium).
 import { mkdtempSync, rmSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -25,7 +26,7 @@ const userDataDir = mkdtempSync(join(tmpdir(), 'vantage-shot-'));
 const browser = await chromium.launchPersistentContext(userDataDir, {
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
   headless: true,
-  viewport: { width: 1280, height: 800 },
+  viewport: { width: 1280, height: 960 },
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
     '--disable-background-networking', '--disable-component-update', '--disable-sync',
     '--use-gl=angle', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
