@@ -5,7 +5,7 @@ BUILD_DIR ?= build
 JOBS ?= 2
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: all setup configure build viewer demo test bench clean format
+.PHONY: all setup configure build viewer demo test bench install clean format
 
 all: build
 
@@ -37,6 +37,11 @@ bench: build
 	@for b in $(BUILD_DIR)/bench/*/vantage_bench_*; do \
 	  case "$$b" in *vantage_bench_experiment) continue;; esac; \
 	  "$$b" --benchmark_min_time=0.2 || exit 1; done
+
+# Installs the libraries, headers, CMake package, data, viewer and Python module (docs/library.md).
+PREFIX ?= /usr/local
+install: build
+	@cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')

@@ -10,6 +10,7 @@ PACKAGES=(
   liboctomap-dev libembree-dev libassimp-dev libnanoflann-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest
   nodejs npm
   chromium
 )

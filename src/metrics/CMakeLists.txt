@@ -2,7 +2,8 @@
 # (header-only use of map), and the metric registry.
 vantage_module(metrics
   SOURCES view_rays.cpp trace.cpp metric.cpp
-  PUBLIC_DEPS vantage::core)
+  PUBLIC_DEPS vantage::core
+  PRIVATE_DEPS vantage::sensor)
 # The walks' set-up must give the same bits scalar and vectorised (and as metrics::detail::walkRay):
 # no fused multiply-adds.
 set_source_files_properties(trace.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -14,6 +14,10 @@ namespace vantage::sensor {
 /// leftmost ray (+y side), row 0 the top row (+z side). The grid spans the field of view edge to
 /// edge: ray (col, row) points along normalize(1, tan(fov_h/2) (1 - 2 col/(width-1)),
 /// tan(fov_v/2) (1 - 2 row/(height-1))); a single column (row) is centred.
+/// Indices 0, stride, 2 stride, ... of an axis of n rays, and always the last (n - 1), so that the
+/// subset spans the field of view. stride >= 1, n >= 1.
+std::vector<int> strideIndices(int n, int stride);
+
 class RangeSensor {
  public:
   /// Validates `config` (sizes >= 1, 0 < fov < pi, 0 <= min_range < max_range, sigma >= 0);
@@ -51,9 +55,19 @@ class RangeSensor {
   /// subset spans the whole field of view), as ray indices in increasing order. stride >= 1.
   [[nodiscard]] std::vector<int> strideSubset(int stride) const;
 
+  /// tan(fov_h / 2) and tan(fov_v / 2): the half extents of the image on the tangent plane x = 1.
+  [[nodiscard]] double tanHalfFovH() const { return tan_half_h_; }
+  [[nodiscard]] double tanHalfFovV() const { return tan_half_v_; }
+  /// Tangent-plane coordinate of column `col` (y of the ray through x = 1): +tanHalfFovH() at
+  /// column 0, -tanHalfFovH() at the last, 0 for a single column. Row likewise (z).
+  [[nodiscard]] double tangentOfColumn(int col) const;
+  [[nodiscard]] double tangentOfRow(int row) const;
+
  private:
   SensorConfig config_;
   std::vector<Vec3f> directions_;
+  double tan_half_h_ = 0.0;
+  double tan_half_v_ = 0.0;
   double max_spacing_ = 0.0;
   double min_spacing_ = 0.0;
   double max_spacing_h_ = 0.0;

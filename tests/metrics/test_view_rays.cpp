@@ -4,6 +4,7 @@
 
 #include "vantage/core/error.h"
 #include "vantage/metrics/view_rays.h"
+#include "vantage/sensor/range_sensor.h"
 #include "hand_grid.h"
 
 namespace vantage::metrics {
@@ -79,6 +80,26 @@ TEST(ViewRays, AdaptivePicksTheLargestStrideWithinTheSpacing) {
   EXPECT_EQ(rays.forView(g, from, 0.5).stride, static_cast<int>(std::floor(0.015 / (pitch * 0.5))));
   EXPECT_EQ(rays.forView(g, Vec3(0.1, 0.1, 0.1), 1.8).stride, 16);  // 0.17 m away at most: capped at max_stride
   EXPECT_DOUBLE_EQ(distanceToBox(g.bounds(), Vec3(0.5, 0.6, 0.1)), 0.5);
+}
+
+TEST(ViewRays, TheSimulatorsRaysBitForBit) {
+  // One ray model: the planner traces exactly the directions the simulated sensor casts.
+  const SensorConfig c = sensor(17, 11, 0.77, 0.61);
+  const sensor::RangeSensor simulated(c);
+  const ViewRays rays(c, 0.75, 6);
+  for (int stride = 1; stride <= 6; ++stride) {
+    const RaySet& set = rays.atStride(stride);
+    const std::vector<int> subset = simulated.strideSubset(stride);
+    ASSERT_EQ(set.count, static_cast<int>(subset.size()));
+    for (int r = 0; r < set.count; ++r) {
+      const Vec3f& d = simulated.direction(subset[static_cast<std::size_t>(r)]);
+      EXPECT_EQ(set.dirs[3 * r], d.x());
+      EXPECT_EQ(set.dirs[3 * r + 1], d.y());
+      EXPECT_EQ(set.dirs[3 * r + 2], d.z());
+    }
+    for (int col = 0; col < set.cols; ++col)
+      EXPECT_EQ(set.tan_h[col], simulated.tangentOfColumn(sensor::strideIndices(c.width, stride)[col]));
+  }
 }
 
 TEST(ViewRays, BadSensorThrows) {
