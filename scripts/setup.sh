@@ -12,6 +12,7 @@ PACKAGES=(
   libcpp-httplib-dev
   nodejs npm
   chromium
+  slurm-wlm munge parallel
 )
 
 missing=()
