@@ -1,5 +1,6 @@
 #include "vantage/experiment/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -81,8 +82,12 @@ SampleStats sampleStats(const std::vector<double>& values) {
       sum += v;
       ++s.n;
     }
-  if (s.n == 0) return {0, kNaN, kNaN, kNaN};
+  if (s.n == 0) return {0, kNaN, kNaN, kNaN, kNaN, kNaN};
   s.mean = sum / s.n;
+  s.min = std::numeric_limits<double>::infinity();
+  s.max = -s.min;
+  for (double v : values)
+    if (!std::isnan(v)) s.min = std::min(s.min, v), s.max = std::max(s.max, v);
   if (s.n < 2) {
     s.stddev = kNaN;
     s.ci95 = kNaN;
@@ -94,6 +99,28 @@ SampleStats sampleStats(const std::vector<double>& values) {
   s.stddev = std::sqrt(ss / (s.n - 1));
   s.ci95 = studentTQuantile(0.975, s.n - 1) * s.stddev / std::sqrt(static_cast<double>(s.n));
   return s;
+}
+
+PhysicalRange physicalRange(const std::string& f) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  auto starts = [&](const char* p) { return f.rfind(p, 0) == 0; };
+  auto ends = [&](const std::string& e) { return f.size() >= e.size() && f.compare(f.size() - e.size(), e.size(), e) == 0; };
+  if (f == "coverage" || f == "voxel_coverage" || f == "coverage_increment" || f == "registration_fitness")
+    return {0.0, 1.0};
+  if (f == "unknown_volume_m3" || f == "path_length" || f == "cumulative_path_length" || f == "efficiency" ||
+      f == "best_utility" || f == "points_added" || ends("_s") || ends("_seconds") || f == "planner_seconds" ||
+      starts("voxels_") || f == "registration_rmse" || f == "registration_iterations")
+    return {0.0, kInf};
+  // Planner statistics are counts, scores and times.
+  if (starts("planner_")) return {0.0, kInf};
+  return {-kInf, kInf};
+}
+
+Band bandOf(const SampleStats& s, const PhysicalRange& range) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (s.n == 0 || std::isnan(s.mean)) return {kNaN, kNaN, false};
+  if (s.n < kMinRunsForInterval || std::isnan(s.ci95)) return {s.min, s.max, false};
+  return {std::clamp(s.mean - s.ci95, range.lo, range.hi), std::clamp(s.mean + s.ci95, range.lo, range.hi), true};
 }
 
 }  // namespace vantage::experiment

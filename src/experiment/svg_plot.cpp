@@ -159,21 +159,24 @@ std::string renderPlot(const PlotSpec& plot, int width, int height) {
   for (std::size_t s = 0; s < plot.series.size(); ++s) {
     const auto& se = plot.series[s];
     if (se.lo.size() != se.x.size() || se.hi.size() != se.x.size()) continue;
-    // One polygon per run of consecutive points with a band.
+    // One polygon per run of consecutive points with a band of the same kind.
+    auto kind = [&](std::size_t k) { return k < se.minmax.size() && se.minmax[k] != 0; };
     std::size_t i = 0;
     while (i < se.x.size()) {
       while (i < se.x.size() && (std::isnan(se.lo[i]) || std::isnan(se.hi[i]))) ++i;
       std::size_t j = i;
-      while (j < se.x.size() && !std::isnan(se.lo[j]) && !std::isnan(se.hi[j])) ++j;
+      while (j < se.x.size() && !std::isnan(se.lo[j]) && !std::isnan(se.hi[j]) && kind(j) == kind(i)) ++j;
       if (j > i + 0) {
         std::ostringstream d;
         for (std::size_t k = i; k < j; ++k)
           d << (k == i ? "M" : "L") << num(X(se.x[k])) << ',' << num(Y(se.hi[k]));
         for (std::size_t k = j; k-- > i;) d << 'L' << num(X(se.x[k])) << ',' << num(Y(se.lo[k]));
         d << 'Z';
-        o << "<path class=\"band\" d=\"" << d.str() << "\" fill=\"" << seriesColor(s)
-          << "\" fill-opacity=\"0.16\" stroke=\"" << seriesColor(s)
-          << "\" stroke-opacity=\"0.25\" stroke-width=\"0.5\"/>\n";
+        const bool mm = kind(i);
+        o << "<path class=\"band\" data-band=\"" << (mm ? "minmax" : "ci95") << "\" d=\"" << d.str()
+          << "\" fill=\"" << seriesColor(s) << "\" fill-opacity=\"" << (mm ? "0.10" : "0.16") << "\" stroke=\""
+          << seriesColor(s) << "\" stroke-opacity=\"" << (mm ? "0.6" : "0.25") << "\" stroke-width=\""
+          << (mm ? "1" : "0.5") << "\"" << (mm ? " stroke-dasharray=\"4 3\"" : "") << "/>\n";
       }
       i = j;
     }

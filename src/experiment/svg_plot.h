@@ -15,6 +15,9 @@ struct PlotSeries {
   std::vector<double> y;   ///< NaN: no point (the line breaks)
   std::vector<double> lo;  ///< band, same size as x or empty; NaN: no band there
   std::vector<double> hi;
+  /// Per point, 1 where the band is the runs' min-max rather than a confidence interval (drawn
+  /// with a dashed outline); empty: every band is an interval.
+  std::vector<char> minmax;
 };
 
 struct PlotSpec {
