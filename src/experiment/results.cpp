@@ -12,6 +12,7 @@
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
 #include "vantage/experiment/csv.h"
+#include "vantage/experiment/provenance.h"
 #include "vantage/experiment/runner.h"
 #include "vantage/experiment/stats.h"
 
@@ -25,7 +26,42 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct RunRecord {
   const RunSpec* run = nullptr;
   std::map<int, std::map<std::string, double>> scans;
+  Provenance provenance;
 };
+
+/// A run that is not in runs.csv, for failures.csv.
+struct Problem {
+  const RunSpec* run = nullptr;
+  RunState state = RunState::kMissing;
+  std::string detail;
+};
+
+std::string problemText(const Problem& p) {
+  switch (p.state) {
+    case RunState::kMissing: return "no run folder (not run yet)";
+    case RunState::kUnfinished: return "unfinished: " + p.detail;
+    case RunState::kCorrupt: return "corrupt: " + p.detail;
+    case RunState::kConfigDiffers: return "config differs from the spec: " + p.detail;
+    default: return p.detail;
+  }
+}
+
+std::string failuresText(const std::vector<RunSpec>& runs, const std::vector<Problem>& problems) {
+  std::vector<std::string> header = {"id", "config", "seed"};
+  if (!runs.empty())
+    for (const auto& p : runs.front().params) header.push_back(p.key);
+  header.push_back("status");
+  header.push_back("error");
+  std::string text = csvLine(header);
+  for (const auto& p : problems) {
+    std::vector<std::string> row = {p.run->id, p.run->config_id, std::to_string(p.run->seed)};
+    for (const auto& v : p.run->params) row.push_back(v.value);
+    row.push_back(toString(p.state));
+    row.push_back(problemText(p));
+    text += csvLine(row);
+  }
+  return text;
+}
 
 double jsonNumber(const nlohmann::json& v) {
   return v.is_number() ? v.get<double>() : kNaN;
@@ -99,11 +135,7 @@ bool carriedForward(const std::string& figure) {
 }
 
 std::size_t writeFailures(const fs::path& out_dir, const std::vector<RunSpec>& runs) {
-  std::vector<std::string> header = {"id", "config", "seed"};
-  for (const auto& k : paramHeader(runs)) header.push_back(k);
-  header.push_back("error");
-  std::string text = csvLine(header);
-  std::size_t n = 0;
+  std::vector<Problem> problems;
   for (const auto& r : runs) {
     const fs::path err = out_dir / "runs" / r.id / "error.txt";
     std::ifstream in(err, std::ios::binary);
@@ -112,14 +144,10 @@ std::size_t writeFailures(const fs::path& out_dir, const std::vector<RunSpec>& r
     ss << in.rdbuf();
     std::string msg = ss.str();
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
-    std::vector<std::string> row = {r.id, r.config_id, std::to_string(r.seed)};
-    for (const auto& p : r.params) row.push_back(p.value);
-    row.push_back(msg);
-    text += csvLine(row);
-    ++n;
+    problems.push_back({&r, RunState::kFailed, msg});
   }
-  writeFileAtomic(out_dir / "failures.csv", text);
-  return n;
+  writeFileAtomic(out_dir / "failures.csv", failuresText(runs, problems));
+  return problems.size();
 }
 
 ResultsSummary writeResults(const fs::path& out_dir) {
@@ -133,18 +161,32 @@ ResultsSummary writeResults(const fs::path& out_dir) {
   summary.runs = runs.size();
   std::set<std::string> seen_figures;
   std::vector<RunRecord> records;
+  std::vector<Problem> problems;
   for (const auto& r : runs) {
     const fs::path dir = out_dir / "runs" / r.id;
-    if (runFolderState(dir) == RunFolderState::kFinished) {
-      records.push_back(readRun(r, dir / "run.json", seen_figures));
-      ++summary.finished;
-    } else if (fs::exists(dir / "error.txt")) {
-      ++summary.failed;
-    } else {
-      ++summary.missing;
+    RunCheck check = inspectRun(r, dir);
+    if (check.state == RunState::kFinished) {
+      // A run.json whose iterations cannot be read is corrupt too: listed, not thrown.
+      std::set<std::string> figures = seen_figures;
+      try {
+        records.push_back(readRun(r, dir / "run.json", figures));
+        records.back().provenance = readProvenance(dir);
+        seen_figures = std::move(figures);
+        ++summary.finished;
+        continue;
+      } catch (const Error& e) {
+        check = {RunState::kCorrupt, e.what()};
+      }
+    }
+    problems.push_back({&r, check.state, check.detail});
+    switch (check.state) {
+      case RunState::kFailed: ++summary.failed; break;
+      case RunState::kCorrupt: ++summary.corrupt; break;
+      case RunState::kConfigDiffers: ++summary.config_differs; break;
+      default: ++summary.missing; break;
     }
   }
-  writeFailures(out_dir, runs);
+  writeFileAtomic(out_dir / "failures.csv", failuresText(runs, problems));
 
   // Figure columns: the documented ones that occur, then the others in name order.
   std::vector<std::string> figures;
@@ -162,6 +204,8 @@ ResultsSummary writeResults(const fs::path& out_dir) {
     header.insert(header.end(), params.begin(), params.end());
     header.push_back("scan");
     header.insert(header.end(), figures.begin(), figures.end());
+    header.push_back("vantage_version");
+    header.push_back("vantage_commit");
     std::string text = csvLine(header);
     for (const auto& rec : records)
       for (const auto& [scan, values] : rec.scans) {
@@ -172,6 +216,8 @@ ResultsSummary writeResults(const fs::path& out_dir) {
           const auto v = values.find(f);
           row.push_back(formatNumber(v == values.end() ? kNaN : v->second));
         }
+        row.push_back(rec.provenance.version);
+        row.push_back(rec.provenance.commit);
         text += csvLine(row);
       }
     writeFileAtomic(out_dir / "runs.csv", text);
@@ -183,7 +229,7 @@ ResultsSummary writeResults(const fs::path& out_dir) {
     header.insert(header.end(), params.begin(), params.end());
     header.push_back("scan");
     for (const auto& f : figures)
-      for (const char* s : {"_n", "_mean", "_std", "_ci95"}) header.push_back(f + s);
+      for (const char* s : {"_n", "_mean", "_std", "_ci95", "_min", "_max", "_lo", "_hi"}) header.push_back(f + s);
     std::string text = csvLine(header);
     std::vector<std::string> order;
     std::map<std::string, std::vector<const RunRecord*>> by_config;
@@ -215,10 +261,15 @@ ResultsSummary writeResults(const fs::path& out_dir) {
             if (v != it->second.end() && !std::isnan(v->second)) values.push_back(v->second);
           }
           const SampleStats s = sampleStats(values);
+          const Band band = bandOf(s, physicalRange(f));
           row.push_back(std::to_string(s.n));
           row.push_back(formatNumber(s.mean));
           row.push_back(formatNumber(s.stddev));
           row.push_back(formatNumber(s.ci95));
+          row.push_back(formatNumber(s.min));
+          row.push_back(formatNumber(s.max));
+          row.push_back(formatNumber(band.lo));
+          row.push_back(formatNumber(band.hi));
         }
         text += csvLine(row);
       }

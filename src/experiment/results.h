@@ -4,11 +4,15 @@
 ///
 /// - runs.csv: one row per run and scan: id, config, seed, every swept key, scan, every numeric
 ///   per-scan figure of run.json (the documented ones first, then any other numeric field; nested
-///   objects such as "planner" as planner_<field>), and cumulative_path_length.
+///   objects such as "planner" as planner_<field>), cumulative_path_length, and the
+///   vantage_version and vantage_commit that made the run (its provenance.json; "unknown" if none).
 /// - summary.csv: one row per configuration (the swept values without the seed) and scan, with
 ///   <figure>_n, _mean, _std, _ci95 (half-width of the 95 % confidence interval of the mean,
-///   Student's t with n - 1 degrees of freedom) for every figure.
-/// - failures.csv: the runs whose folder holds error.txt, with the message.
+///   Student's t with n - 1 degrees of freedom), _min, _max, and _lo, _hi: the band the report
+///   draws (bandOf: the interval clipped to the figure's physicalRange where n >= 5, min-max
+///   below) for every figure.
+/// - failures.csv: every run that is not in runs.csv, with its status (failed, missing,
+///   unfinished, corrupt, config_differs) and the message: nothing is dropped without a word.
 ///
 /// Runs that stopped early (fewer scans than others of their configuration): the state figures
 /// coverage, voxel_coverage, unknown_volume_m3 and cumulative_path_length carry the run's last
@@ -26,10 +30,12 @@
 namespace vantage::experiment {
 
 struct ResultsSummary {
-  std::size_t runs = 0;      ///< in the experiment
-  std::size_t finished = 0;  ///< with a finished run.json (in runs.csv)
-  std::size_t failed = 0;    ///< with error.txt (in failures.csv)
-  std::size_t missing = 0;   ///< neither (not run yet, or interrupted)
+  std::size_t runs = 0;            ///< in the experiment
+  std::size_t finished = 0;        ///< with a finished run.json of the spec's config (in runs.csv)
+  std::size_t failed = 0;          ///< with error.txt (in failures.csv)
+  std::size_t missing = 0;         ///< no folder, or no finished run.json (not run yet, or interrupted)
+  std::size_t corrupt = 0;         ///< a run.json that cannot be read as a run
+  std::size_t config_differs = 0;  ///< a finished run of another config than the spec's
 };
 
 /// Writes runs.csv, summary.csv and failures.csv in out_dir from out_dir/experiment.yaml and

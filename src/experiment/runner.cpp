@@ -12,8 +12,13 @@
 #include <sstream>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
+#include <map>
+
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
+#include "vantage/experiment/provenance.h"
 #include "vantage/experiment/results.h"
 
 namespace vantage::experiment {
@@ -45,7 +50,196 @@ std::string readText(const fs::path& p) {
   return ss.str();
 }
 
+/// "section.key" -> the value as YAML text, in configToYaml's order.
+std::vector<std::pair<std::string, std::string>> flatten(const Config& c) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const YAML::Node root = YAML::Load(configToYaml(c));
+  for (const auto& section : root) {
+    const std::string name = section.first.as<std::string>();
+    if (!section.second.IsMap()) {
+      YAML::Emitter e;
+      e << YAML::Flow << section.second;
+      out.emplace_back(name, e.c_str());
+      continue;
+    }
+    for (const auto& key : section.second) {
+      YAML::Emitter e;
+      e << YAML::Flow << key.second;
+      out.emplace_back(name + "." + key.first.as<std::string>(), e.c_str());
+    }
+  }
+  return out;
+}
+
+std::string firstLine(const std::string& text) {
+  const auto nl = text.find('\n');
+  return nl == std::string::npos ? text : text.substr(0, nl);
+}
+
 }  // namespace
+
+const char* toString(RunState s) {
+  switch (s) {
+    case RunState::kMissing: return "missing";
+    case RunState::kUnfinished: return "unfinished";
+    case RunState::kFailed: return "failed";
+    case RunState::kCorrupt: return "corrupt";
+    case RunState::kConfigDiffers: return "config_differs";
+    case RunState::kFinished: return "finished";
+  }
+  return "unknown";
+}
+
+std::string configDifference(const Config& expected, const Config& recorded) {
+  Config a = expected, b = recorded;
+  a.recon.threads = b.recon.threads = 0;  // the thread count changes no result
+  if (a.robot.initial_state.empty()) b.robot.initial_state.clear();  // the run records the robot's default
+  const auto fa = flatten(a), fb = flatten(b);
+  std::map<std::string, std::string> mb(fb.begin(), fb.end());
+  for (const auto& [key, value] : fa) {
+    const auto it = mb.find(key);
+    const std::string other = it == mb.end() ? std::string("absent") : it->second;
+    if (other != value) return key + " is " + other + " in the folder, " + value + " in the spec";
+  }
+  return "";
+}
+
+RunCheck inspectRun(const RunSpec& run, const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return {RunState::kMissing, ""};
+  if (fs::exists(dir / "error.txt", ec)) {
+    std::string msg = firstLine(readText(dir / "error.txt"));
+    return {RunState::kFailed, msg.empty() ? "error.txt without a message" : msg};
+  }
+  const fs::path file = dir / "run.json";
+  if (!fs::exists(file, ec)) return {RunState::kUnfinished, "no run.json (interrupted, or not started)"};
+  std::ifstream in(file);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return {RunState::kCorrupt, "run.json is not valid JSON"};
+  if (!j.is_object() || j.value("format", "") != "vantage-run")
+    return {RunState::kCorrupt, "run.json is not a Vantage run (\"format\" is not \"vantage-run\")"};
+  if (!j.contains("iterations") || !j["iterations"].is_array())
+    return {RunState::kCorrupt, "run.json has no \"iterations\" list"};
+  if (!j.contains("summary") || !j["summary"].is_object() || !j["summary"].contains("status") ||
+      !j["summary"]["status"].is_string() || j["summary"]["status"].get<std::string>().empty())
+    return {RunState::kCorrupt, "run.json has no \"summary.status\""};
+  if (j["summary"]["status"].get<std::string>() == "running")
+    return {RunState::kUnfinished, "run.json says it is still running (interrupted, or running now)"};
+  if (!j.contains("config") || !j["config"].is_object())
+    return {RunState::kConfigDiffers, "run.json records no config, so it cannot be told to be this run"};
+  Config recorded;
+  try {
+    recorded = parseConfig(j["config"].dump(), file.string() + ": config");
+  } catch (const Error& e) {
+    return {RunState::kConfigDiffers, std::string("its recorded config is not one this Vantage reads: ") + e.what()};
+  }
+  const std::string diff = configDifference(run.config, recorded);
+  if (!diff.empty()) return {RunState::kConfigDiffers, diff};
+  return {RunState::kFinished, ""};
+}
+
+StateCounts countStates(const std::vector<RunCheck>& checks) {
+  StateCounts c;
+  for (const auto& k : checks) {
+    switch (k.state) {
+      case RunState::kFinished: ++c.finished; break;
+      case RunState::kFailed: ++c.failed; break;
+      case RunState::kUnfinished: ++c.unfinished; break;
+      case RunState::kMissing: ++c.missing; break;
+      case RunState::kCorrupt: ++c.corrupt; break;
+      case RunState::kConfigDiffers: ++c.differs; break;
+    }
+  }
+  return c;
+}
+
+PreparedExperiment prepareExperiment(const ExperimentSpec& spec, const fs::path& out_dir, bool quick,
+                                     const std::string& only) {
+  PreparedExperiment p;
+  p.resolved = resolveSpec(spec, quick);
+  p.runs = expandRuns(p.resolved);
+  const std::string yaml = specToYaml(p.resolved);
+  const fs::path spec_file = out_dir / "experiment.yaml";
+  if (fs::exists(spec_file) && readText(spec_file) != yaml)
+    throw Error("output folder '" + out_dir.string() +
+                "' holds a different experiment (its experiment.yaml differs from '" + spec.source.string() +
+                (quick ? "' with --quick" : "'") +
+                "; --config and --set change it too); choose another output folder or delete this one");
+  fs::create_directories(out_dir);
+  if (!fs::exists(spec_file)) writeFileAtomic(spec_file, yaml);
+
+  p.checks.resize(p.runs.size());
+  std::vector<std::string> differs;
+  for (std::size_t i = 0; i < p.runs.size(); ++i) {
+    if (!only.empty() && p.runs[i].id != only) continue;
+    p.checks[i] = inspectRun(p.runs[i], out_dir / "runs" / p.runs[i].id);
+    if (p.checks[i].state == RunState::kConfigDiffers)
+      differs.push_back("runs/" + p.runs[i].id + ": " + p.checks[i].detail);
+  }
+  if (!differs.empty()) {
+    std::string msg = "'" + out_dir.string() + "': " + std::to_string(differs.size()) + " finished run folder" +
+                      (differs.size() == 1 ? " holds" : "s hold") +
+                      " another config than the spec's run of that name, so resuming would mix "
+                      "configurations; delete " + (differs.size() == 1 ? "it" : "them") +
+                      " to run them again:";
+    for (std::size_t i = 0; i < differs.size() && i < 20; ++i) msg += "\n  " + differs[i];
+    if (differs.size() > 20) msg += "\n  ... and " + std::to_string(differs.size() - 20) + " more";
+    throw Error(msg);
+  }
+  return p;
+}
+
+std::string executeRun(const RunSpec& r, const fs::path& dir, const RunFunction& run) {
+  std::string error;
+  try {
+    fs::remove_all(dir);  // a partial folder from an interrupted or failed attempt
+    fs::create_directories(dir);
+    run(r.config, dir);
+    if (runFolderState(dir) != RunFolderState::kFinished)
+      error = "the run returned without writing a finished run.json (summary.status other than 'running')";
+  } catch (const std::exception& e) {
+    error = e.what();
+    if (error.empty()) error = "exception without a message";
+  } catch (...) {
+    error = "unknown exception";
+  }
+  try {
+    if (error.empty())
+      writeProvenance(dir);
+    else
+      writeFileAtomic(dir / "error.txt", error + "\n");
+  } catch (const std::exception& e) {
+    // The outcome still carries the failure (and reaches failures.csv through it).
+    if (error.empty()) error = std::string("cannot record the run's provenance: ") + e.what();
+  }
+  return error;
+}
+
+RunOutcome runOne(const ExperimentSpec& spec, const fs::path& out_dir, bool quick, const std::string& id,
+                  const RunFunction& run) {
+  if (!run) throw Error("runOne: no run function given");
+  {
+    const auto runs = expandRuns(resolveSpec(spec, quick));
+    if (std::none_of(runs.begin(), runs.end(), [&](const RunSpec& r) { return r.id == id; }))
+      throw Error("--run: '" + spec.source.string() + "'" + (quick ? " with --quick" : "") + " has no run '" + id +
+                  "' (`vantage experiment " + spec.source.string() + (quick ? " --quick" : "") +
+                  " --list-runs` prints its run ids)");
+  }
+  const PreparedExperiment p = prepareExperiment(spec, out_dir, quick, id);
+  std::size_t i = 0;
+  while (p.runs[i].id != id) ++i;
+  RunOutcome o;
+  o.id = id;
+  if (p.checks[i].state == RunState::kFinished) {
+    o.status = RunStatus::kResumed;
+    return o;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  o.error = executeRun(p.runs[i], out_dir / "runs" / id, run);
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.status = o.error.empty() ? RunStatus::kFinished : RunStatus::kFailed;
+  return o;
+}
 
 ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_dir, const RunOptions& options,
                                const RunFunction& run, const ProgressCallback& progress) {
@@ -54,16 +248,8 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
     throw Error("--jobs: got " + std::to_string(options.jobs) + ", expected 0 (all cores) or more");
   const int jobs = options.jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.jobs;
 
-  const ExperimentSpec resolved = resolveSpec(spec, options.quick);
-  const std::vector<RunSpec> runs = expandRuns(resolved);
-  const std::string yaml = specToYaml(resolved);
-  const fs::path spec_file = out_dir / "experiment.yaml";
-  if (fs::exists(spec_file) && readText(spec_file) != yaml)
-    throw Error("output folder '" + out_dir.string() +
-                "' holds a different experiment (its experiment.yaml differs from '" + spec.source.string() +
-                (options.quick ? "' with --quick" : "'") +
-                "); choose another output folder or delete this one");
-  writeFileAtomic(spec_file, yaml);
+  const PreparedExperiment prepared = prepareExperiment(spec, out_dir, options.quick);
+  const std::vector<RunSpec>& runs = prepared.runs;
 
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] {
@@ -75,7 +261,7 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     result.runs[i].id = runs[i].id;
-    if (runFolderState(out_dir / "runs" / runs[i].id) == RunFolderState::kFinished) {
+    if (prepared.checks[i].state == RunState::kFinished) {
       result.runs[i].status = RunStatus::kResumed;
       ++result.resumed;
     } else {
@@ -116,30 +302,12 @@ ExperimentResult runExperiment(const ExperimentSpec& spec, const fs::path& out_d
         report(false);
       }
       const auto t0 = std::chrono::steady_clock::now();
-      std::string error;
-      try {
-        fs::remove_all(dir);  // a partial folder from an interrupted or failed attempt
-        fs::create_directories(dir);
-        run(r.config, dir);
-        if (runFolderState(dir) != RunFolderState::kFinished)
-          error =
-              "the run returned without writing a finished run.json (summary.status other than 'running')";
-      } catch (const std::exception& e) {
-        error = e.what();
-        if (error.empty()) error = "exception without a message";
-      } catch (...) {
-        error = "unknown exception";
-      }
+      const std::string error = executeRun(r, dir, run);
       RunOutcome& outcome = result.runs[i];
       outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!error.empty()) {
         outcome.status = RunStatus::kFailed;
         outcome.error = error;
-        try {
-          writeFileAtomic(dir / "error.txt", error + "\n");
-        } catch (const std::exception&) {
-          // The failure still reaches failures.csv through the outcome below.
-        }
       }
       std::lock_guard lock(mutex);
       --state.running;

@@ -24,6 +24,77 @@ struct RunOptions {
   bool quick = false;  ///< apply the spec's quick settings (resolveSpec)
 };
 
+enum class RunStatus { kFinished, kResumed, kFailed };
+
+struct RunOutcome {
+  std::string id;
+  RunStatus status = RunStatus::kFinished;
+  std::string error;   ///< the failure message (kFailed)
+  double seconds = 0;  ///< wall time of the run in this invocation
+};
+
+/// What a run folder holds, compared with the run the spec asks for.
+enum class RunState {
+  kMissing,      ///< no folder: not run yet
+  kUnfinished,   ///< a folder whose run.json is absent or says "running" (interrupted, or still running)
+  kFailed,       ///< error.txt: the run threw or returned without finishing
+  kCorrupt,      ///< run.json is there but not a readable run (not JSON, wrong format, no iterations)
+  kConfigDiffers,///< a finished run whose recorded config is not the spec's run (see configDifference)
+  kFinished,     ///< a finished run of exactly this run
+};
+
+/// "missing", "unfinished", "failed", "corrupt", "config_differs", "finished".
+const char* toString(RunState s);
+
+struct RunCheck {
+  RunState state = RunState::kMissing;
+  std::string detail;  ///< why (the error, the corruption, the differing key); "" for missing/finished
+};
+
+/// Inspects out_dir-relative run_dir against `run`: the config recorded in its run.json
+/// ("config") must equal run.config but for recon.threads (it changes no result) and, when the
+/// spec leaves robot.initial_state empty, robot.initial_state (the run records the robot's default).
+RunCheck inspectRun(const RunSpec& run, const std::filesystem::path& run_dir);
+
+/// "" when the two configs run the same reconstruction (as inspectRun compares them), else the
+/// first differing key: "planner.vertices is 1000 in the folder, 2500 in the spec".
+std::string configDifference(const Config& expected, const Config& recorded);
+
+/// An experiment ready to run in out_dir: the resolved spec written to out_dir/experiment.yaml
+/// (refused when the folder holds another), and the state of every run folder.
+struct PreparedExperiment {
+  ExperimentSpec resolved;
+  std::vector<RunSpec> runs;
+  std::vector<RunCheck> checks;  ///< per run, in run-list order
+};
+
+/// Resolves `spec`, writes (or checks) out_dir/experiment.yaml and inspects the run folders:
+/// all of them, or only the run `only` names. Throws vantage::Error when out_dir holds another
+/// experiment, and when a finished run folder's config differs from its run (naming every such
+/// run and its first differing key: resume never reuses a run of another config, and never
+/// deletes one without being asked).
+PreparedExperiment prepareExperiment(const ExperimentSpec& spec, const std::filesystem::path& out_dir, bool quick,
+                                     const std::string& only = "");
+
+/// Performs one run as the runner does: clears run_dir, calls `run`, checks that run.json says
+/// it finished, records error.txt when not (and returns the message) or provenance.json when it
+/// did (and returns "").
+std::string executeRun(const RunSpec& run, const std::filesystem::path& run_dir, const RunFunction& fn);
+
+/// `vantage experiment FILE --run ID`: runs exactly the run `id` of the resolved spec into
+/// out_dir/runs/<id>/ (writing experiment.yaml as runExperiment does), unless its folder already
+/// holds that run finished (status kResumed). Does not write the result tables: `vantage report`
+/// gathers them once every run is done. Throws vantage::Error for an unknown id (listing how to
+/// get the ids) or a folder of another config.
+RunOutcome runOne(const ExperimentSpec& spec, const std::filesystem::path& out_dir, bool quick,
+                  const std::string& id, const RunFunction& run);
+
+/// The counts of a prepared experiment's run states.
+struct StateCounts {
+  std::size_t finished = 0, failed = 0, unfinished = 0, missing = 0, corrupt = 0, differs = 0;
+};
+StateCounts countStates(const std::vector<RunCheck>& checks);
+
 /// Where the runner stands; passed to the progress callback after every change.
 struct Progress {
   std::size_t total = 0;    ///< runs in the experiment
@@ -37,15 +108,6 @@ struct Progress {
 };
 
 using ProgressCallback = std::function<void(const Progress&)>;
-
-enum class RunStatus { kFinished, kResumed, kFailed };
-
-struct RunOutcome {
-  std::string id;
-  RunStatus status = RunStatus::kFinished;
-  std::string error;   ///< the failure message (kFailed)
-  double seconds = 0;  ///< wall time of the run in this invocation
-};
 
 struct ExperimentResult {
   std::vector<RunOutcome> runs;  ///< in run-list order

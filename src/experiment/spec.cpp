@@ -237,6 +237,40 @@ ExperimentSpec loadExperiment(const std::filesystem::path& path) {
   return parseExperiment(ss.str(), path, path.parent_path());
 }
 
+ExperimentSpec withBaseOverrides(const ExperimentSpec& spec, const std::filesystem::path& config_file,
+                                 const std::vector<std::string>& assignments) {
+  ExperimentSpec r = spec;
+  if (!config_file.empty()) {
+    std::ifstream in(config_file);
+    if (!in) throw Error("--config: cannot read '" + config_file.string() + "'");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.base = parseConfig(ss.str(), config_file.string(), r.base);
+  }
+  for (const auto& a : assignments) {
+    const auto eq = a.find('=');
+    const std::string key = eq == std::string::npos ? a : a.substr(0, eq);
+    for (const auto& axis : spec.sweep)
+      if (axis.key == key)
+        throw Error("--set " + a + ": '" + key + "' is swept by '" + spec.source.string() +
+                    "'; a --set cannot give it one value (edit the sweep instead)");
+    if (key == "recon.seed")
+      throw Error("--set " + a + ": seeds come from the experiment's 'seeds' key, not recon.seed");
+    try {
+      applyOverride(r.base, a);
+    } catch (const Error& e) {
+      throw Error("--set " + a + ": " + e.what());
+    }
+  }
+  if (!config_file.empty() || !assignments.empty()) {
+    validateConfig(r.base, assignments.empty() ? config_file.string() : "command line (--set)");
+    // Swept values must still apply over the new base.
+    for (const auto& axis : r.sweep)
+      for (const auto& v : axis.values) checkOverride(r.base, axis.key, v, spec.source.string() + ": sweep key '" + axis.key + "'");
+  }
+  return r;
+}
+
 ExperimentSpec resolveSpec(const ExperimentSpec& spec, bool quick) {
   ExperimentSpec r = spec;
   r.quick = QuickSettings{};

@@ -77,6 +77,14 @@ ExperimentSpec loadExperiment(const std::filesystem::path& path);
 ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesystem::path& source,
                                const std::filesystem::path& base_dir);
 
+/// The spec with `vantage experiment --config FILE --set KEY=VALUE ...` applied to its base
+/// config, as `reconstruct` applies them: the keys of config_file over the base, then each
+/// assignment (section.key=value) in order; the sweep and the seeds still win. Throws
+/// vantage::Error naming the option and the key when an assignment sets a swept key or
+/// recon.seed, or the result does not validate.
+ExperimentSpec withBaseOverrides(const ExperimentSpec& spec, const std::filesystem::path& config_file,
+                                 const std::vector<std::string>& assignments);
+
 /// The spec with --quick applied (fewer seeds, scaled-down vertices, capped scans, quick.set),
 /// written so that expanding it gives exactly the quick runs. Without quick: the spec itself.
 ExperimentSpec resolveSpec(const ExperimentSpec& spec, bool quick);

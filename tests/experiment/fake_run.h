@@ -30,9 +30,7 @@ inline void writeFakeRun(const Config& c, const std::filesystem::path& dir, int 
   nlohmann::json j;
   j["format"] = "vantage-run";
   j["version"] = 1;
-  j["config"] = {{"planner", {{"planner", c.planner.planner}, {"vertices", c.planner.vertices}}},
-                 {"utility", {{"metric", c.utility.metric}}},
-                 {"recon", {{"seed", c.recon.seed}, {"max_scans", c.recon.max_scans}}}};
+  j["config"] = nlohmann::json::parse(configToJson(c));  // as the real run records it
   j["iterations"] = nlohmann::json::array();
   double prev = 0.0;
   for (int i = 1; i <= scans; ++i) {

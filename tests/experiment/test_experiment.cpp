@@ -313,6 +313,7 @@ TEST(Runner, SummaryStatisticsOfThreeSeeds) {
                 [&](const Config& c, const fs::path& d) {
                   nlohmann::json j = {{"format", "vantage-run"},
                                       {"version", 1},
+                                      {"config", nlohmann::json::parse(configToJson(c))},
                                       {"iterations", {{{"scan", 1}, {"coverage", cov.at(c.recon.seed)}}}},
                                       {"summary", {{"status", "max_scans"}}}};
                   writeFileAtomic(d / "run.json", j.dump());
