@@ -13,6 +13,8 @@
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
+#include "vantage/experiment/provenance.h"
+#include "vantage/experiment/stats.h"
 #include "vantage/experiment/svg_plot.h"
 
 namespace vantage::experiment {
@@ -98,6 +100,30 @@ ClaimResult notEvaluated(const std::string& id, const std::string& claim, const 
   return r;
 }
 
+/// The fewest runs among the configurations (coverage_n at each one's last scan); -1 when the
+/// table has no coverage_n column.
+int fewestRuns(const SummaryView& v, const std::vector<const ConfigRows*>& cs) {
+  if (v.table->column("coverage_n") < 0) return -1;
+  int fewest = -1;
+  for (const auto* c : cs) {
+    const double n = v.cell(*c, v.lastScan(*c), "coverage_n");
+    const int k = std::isnan(n) ? 0 : static_cast<int>(n);
+    fewest = fewest < 0 ? k : std::min(fewest, k);
+  }
+  return fewest;
+}
+
+/// A decided claim on too few runs becomes kTooFewRuns, keeping what the means say in the reason.
+void checkRuns(ClaimResult& r, const SummaryView& v, const std::vector<const ConfigRows*>& cs) {
+  if (r.verdict != Verdict::kHolds && r.verdict != Verdict::kFails) return;
+  const int n = fewestRuns(v, cs);
+  if (n < 0 || n >= kMinRunsForClaims) return;
+  r.reason = "too few runs to decide: n = " + std::to_string(n) + " per configuration, at least " +
+             std::to_string(kMinRunsForClaims) + " needed; on the means alone it would " +
+             (r.verdict == Verdict::kHolds ? "hold" : "not hold") + " (" + r.reason + ")";
+  r.verdict = Verdict::kTooFewRuns;
+}
+
 const char* kClaimA = "Coverage grows with K and saturates (20k close to 40k)";
 const char* kClaimB = "K = 10,000 gives the best reconstruction efficiency";
 const char* kClaimC = "ORT beats RS at equal samples";
@@ -181,6 +207,7 @@ void claimA(const SummaryView& v, std::vector<ClaimResult>& out) {
                               : "final coverage drops beyond the CI at " + drops) +
                "; " + (saturates ? "it saturates (" : "it does not saturate (") + g_top.label +
                (saturates ? " is below " : " is not below ") + g_ref.label + " nor within 0.01)";
+    checkRuns(r, v, cs);
     out.push_back(r);
   }
 }
@@ -246,6 +273,7 @@ void claimB(const SummaryView& v, std::vector<ClaimResult>& out) {
                (holds ? " is the highest"
                       : " is not the highest (K = " +
                             cs[static_cast<std::size_t>(std::max(best, 0))]->params.at(key) + " is)");
+    checkRuns(r, v, cs);
     out.push_back(r);
   }
 }
@@ -289,6 +317,7 @@ void claimC(const SummaryView& v, std::vector<ClaimResult>& out) {
     r.verdict = holds ? Verdict::kHolds : Verdict::kFails;
     r.reason = holds ? "ORT's final mean coverage is higher than RS's"
                      : "ORT's final mean coverage is not higher than RS's";
+    checkRuns(r, v, {ort, rs});
     out.push_back(r);
   }
 }
@@ -330,6 +359,9 @@ void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
     r.reason = std::string("the lowest final mean coverage of fig/vuv is ") +
                (holds ? "above" : "not above") + " the highest of sig/rsv" +
                (good.size() + bad.size() < 4 ? " (not all four metrics were swept)" : "");
+    std::vector<const ConfigRows*> both = good;
+    both.insert(both.end(), bad.begin(), bad.end());
+    checkRuns(r, v, both);
     out.push_back(r);
   }
 }
@@ -397,8 +429,25 @@ void writeReport(const fs::path& out_dir) {
       throw Error((out_dir / "experiment.yaml").string() + ": not valid YAML: " + e.msg);
     }
   }
-  std::size_t failures = 0;
-  if (fs::exists(out_dir / "failures.csv")) failures = readCsv(out_dir / "failures.csv").rows.size();
+  // Runs that are not in the results, by status (failures.csv without a status column: all failed).
+  CsvTable failures_table;
+  if (fs::exists(out_dir / "failures.csv")) failures_table = readCsv(out_dir / "failures.csv");
+  std::map<std::string, std::size_t> absent;
+  const int status_col = failures_table.column("status");
+  for (const auto& row : failures_table.rows)
+    ++absent[status_col < 0 ? std::string("failed") : row[static_cast<std::size_t>(status_col)]];
+  const std::size_t failures = absent["failed"];
+
+  // The code that made the runs (runs.csv), and the code writing this report.
+  std::set<std::string> made_by;
+  if (fs::exists(out_dir / "runs.csv")) {
+    const CsvTable runs = readCsv(out_dir / "runs.csv");
+    const int vc = runs.column("vantage_version"), cc = runs.column("vantage_commit");
+    for (const auto& row : runs.rows)
+      made_by.insert("Vantage " + (vc < 0 ? std::string("unknown") : row[static_cast<std::size_t>(vc)]) + ", commit " +
+                     (cc < 0 ? std::string("unknown") : row[static_cast<std::size_t>(cc)]));
+  }
+  const Provenance& self = currentProvenance();
 
   // Short names of the swept keys for legends.
   std::vector<std::string> short_names;
@@ -442,13 +491,23 @@ void writeReport(const fs::path& out_dir) {
     for (const auto& c : v.configs) {
       PlotSeries s;
       s.label = seriesLabel(v, c, short_names);
+      const bool has_band = table.column(d.column + "_lo") >= 0 && table.column(d.column + "_hi") >= 0;
+      const PhysicalRange range = physicalRange(d.column);
       for (const auto& [scan, row] : c.rows) {
         if (scan < d.first_scan) continue;
         const double m = v.cell(c, scan, d.column + "_mean"), ci = v.cell(c, scan, d.column + "_ci95");
+        const double n = v.cell(c, scan, d.column + "_n");
         s.x.push_back(scan);
         s.y.push_back(m);
-        s.lo.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : m - ci);
-        s.hi.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : m + ci);
+        if (has_band) {  // as summary.csv says: clipped interval, or min-max where n < 5
+          s.lo.push_back(v.cell(c, scan, d.column + "_lo"));
+          s.hi.push_back(v.cell(c, scan, d.column + "_hi"));
+          s.minmax.push_back(!std::isnan(n) && n < kMinRunsForInterval ? 1 : 0);
+        } else {  // an older summary.csv: its interval, clipped here
+          s.lo.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : std::clamp(m - ci, range.lo, range.hi));
+          s.hi.push_back(std::isnan(ci) || std::isnan(m) ? kNaN : std::clamp(m + ci, range.lo, range.hi));
+          s.minmax.push_back(0);
+        }
         any = any || !std::isnan(m);
       }
       p.series.push_back(std::move(s));
@@ -460,7 +519,9 @@ void writeReport(const fs::path& out_dir) {
     ++plot_count;
     plots_html << "<figure id=\"plot-" << d.name << "\">\n"
                << svg << "<figcaption>" << escapeXml(d.title)
-               << ": mean over the runs of each configuration, band: 95 % confidence interval of the mean"
+               << ": mean over the runs of each configuration; band: the 95 % confidence interval of the mean "
+                  "clipped to the figure's range where a configuration has at least "
+               << kMinRunsForInterval << " runs, the runs' min&ndash;max (dashed outline) where it has fewer"
                << (d.first_scan > 1 ? "; from scan 2 (scan 1 is not planned)" : "")
                << (d.figure.empty() ? "" : " (cf. " + d.figure + ")") << ". <a href=\"plots/" << d.name
                << ".svg\">plots/" << d.name << ".svg</a></figcaption>\n</figure>\n";
@@ -469,10 +530,14 @@ void writeReport(const fs::path& out_dir) {
   const auto claims = evaluateClaims(table);
   std::ostringstream claims_html;
   for (const auto& c : claims) {
-    const char* cls = c.verdict == Verdict::kHolds ? "holds" : c.verdict == Verdict::kFails ? "fails" : "na";
-    const char* text = c.verdict == Verdict::kHolds   ? "holds"
-                       : c.verdict == Verdict::kFails ? "does not hold"
-                                                      : "not evaluated";
+    const char* cls = c.verdict == Verdict::kHolds        ? "holds"
+                      : c.verdict == Verdict::kFails      ? "fails"
+                      : c.verdict == Verdict::kTooFewRuns ? "few"
+                                                          : "na";
+    const char* text = c.verdict == Verdict::kHolds        ? "holds"
+                       : c.verdict == Verdict::kFails      ? "does not hold"
+                       : c.verdict == Verdict::kTooFewRuns ? "too few runs"
+                                                           : "not evaluated";
     claims_html << "<tr class=\"claim\" data-claim=\"" << c.id << "\" data-verdict=\"" << cls << "\"><td>("
                 << c.id << ") " << escapeXml(c.claim)
                 << (c.group.empty() ? "" : "<br><span class=\"group\">" + escapeXml(c.group) + "</span>")
@@ -506,10 +571,15 @@ void writeReport(const fs::path& out_dir) {
         final_html << "<td>n/a</td>";
         continue;
       }
-      final_html << "<td>" << numberSpan(cellNumber(v, c, s, m, "")) << " &plusmn; "
-                 << numberSpan(cellNumber(v, c, s, ci, ""))
-                 << " <span class=\"n\">(n = " << escapeXml(displayNumber(v.cell(c, s, n)))
-                 << ")</span></td>";
+      const double runs_n = v.cell(c, s, n);
+      const bool few = !std::isnan(runs_n) && runs_n < kMinRunsForInterval && table.column(std::string(col) + "_min") >= 0;
+      final_html << "<td>" << numberSpan(cellNumber(v, c, s, m, ""));
+      if (few)  // an interval from so few runs says little: their range instead
+        final_html << " [" << numberSpan(cellNumber(v, c, s, std::string(col) + "_min", "")) << " &ndash; "
+                   << numberSpan(cellNumber(v, c, s, std::string(col) + "_max", "")) << "]";
+      else
+        final_html << " &plusmn; " << numberSpan(cellNumber(v, c, s, ci, ""));
+      final_html << " <span class=\"n\">(n = " << escapeXml(displayNumber(runs_n)) << ")</span></td>";
     }
     final_html << "</tr>\n";
   }
@@ -530,7 +600,7 @@ void writeReport(const fs::path& out_dir) {
           "0;color:#555;font-size:13px}\n"
           ".group{color:#666;font-size:12px}.n{color:#777;font-size:12px}\n"
           ".verdict{font-weight:bold;white-space:nowrap}.holds{color:#1a7f37}.fails{color:#b42318}.na{color:#"
-          "888;font-weight:normal}\n"
+          "888;font-weight:normal}.few{color:#9a6700}\n"
           ".plots{display:grid;grid-template-columns:repeat(auto-fill,minmax(600px,1fr));gap:16px}\n"
           "figure{margin:0;border:1px solid #e5e5e5;border-radius:4px;padding:8px;background:#fff}\n"
           "figcaption{font-size:12px;color:#555}\n"
@@ -546,7 +616,29 @@ void writeReport(const fs::path& out_dir) {
     for (std::size_t i = 0; i < v.param_keys.size(); ++i)
       html << (i ? ", " : "") << escapeXml(v.param_keys[i]);
   }
-  html << " &middot; failed runs: " << failures << "</p></header>\n";
+  html << " &middot; failed runs: " << failures;
+  for (const auto& [status, count] : absent)
+    if (status != "failed" && count > 0) html << " &middot; " << escapeXml(status) << " runs: " << count;
+  html << "</p>\n<p class=\"meta\" id=\"provenance\">Runs made with ";
+  if (made_by.empty()) html << "(no finished runs)";
+  std::size_t k = 0;
+  for (const auto& m : made_by) html << (k++ ? "; " : "") << escapeXml(m);
+  if (made_by.size() > 1) html << " (<b>mixed</b>: the folder was resumed with other code)";
+  html << " &middot; report written by Vantage " << escapeXml(self.version) << ", commit " << escapeXml(self.commit)
+       << "</p></header>\n";
+  if (!failures_table.rows.empty()) {
+    const int id_col = failures_table.column("id"), err_col = failures_table.column("error");
+    html << "<section id=\"absent\"><h2>Runs not in the results (" << failures_table.rows.size()
+         << ", failures.csv)</h2>\n<table class=\"absent\"><thead><tr><th>Run</th><th>Status</th><th>Why</th>"
+            "</tr></thead><tbody>\n";
+    for (const auto& row : failures_table.rows) {
+      const std::string st = status_col < 0 ? "failed" : row[static_cast<std::size_t>(status_col)];
+      html << "<tr class=\"absent-run\" data-status=\"" << escapeXml(st) << "\"><td>"
+           << escapeXml(id_col < 0 ? "" : row[static_cast<std::size_t>(id_col)]) << "</td><td>" << escapeXml(st)
+           << "</td><td>" << escapeXml(err_col < 0 ? "" : row[static_cast<std::size_t>(err_col)]) << "</td></tr>\n";
+    }
+    html << "</tbody></table></section>\n";
+  }
   html << "<section id=\"claims\"><h2>The paper's claims</h2>\n<table "
           "class=\"claims\"><thead><tr><th>Claim</th>"
           "<th>Measured here (from summary.csv)</th><th>Verdict</th></tr></thead><tbody>\n"

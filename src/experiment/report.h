@@ -12,7 +12,15 @@
 
 namespace vantage::experiment {
 
-enum class Verdict { kHolds, kFails, kNotEvaluated };
+enum class Verdict {
+  kHolds,
+  kFails,
+  kNotEvaluated,
+  kTooFewRuns,  ///< evaluated, but on fewer than kMinRunsForClaims runs per configuration: undecided
+};
+
+/// Runs per configuration a claim needs to be decided (the same as a band needs to be an interval).
+inline constexpr int kMinRunsForClaims = 5;
 
 /// One number a claim is judged on. `source` says where it comes from, so a reader (and the
 /// tests) can check it against summary.csv:
@@ -46,12 +54,17 @@ struct ClaimResult {
 ///  (d) FIG and VUV beat SIG and RSV (utility.metric): every one of fig/vuv present has a higher
 ///      final mean coverage than every one of sig/rsv present.
 /// "Final" is each configuration's last scan row. A claim is evaluated once per combination of
-/// the other swept keys; a claim whose key is not swept gives one kNotEvaluated result.
+/// the other swept keys; a claim whose key is not swept gives one kNotEvaluated result. When a
+/// configuration it compares has fewer than kMinRunsForClaims runs (coverage_n at its last
+/// scan), the verdict is kTooFewRuns and the reason says what the means alone would say.
 std::vector<ClaimResult> evaluateClaims(const CsvTable& summary);
 
 /// Writes out_dir/report.html and out_dir/plots/<name>.svg from out_dir/summary.csv and
-/// out_dir/experiment.yaml (failures.csv, if present, for the failure count). Throws
-/// vantage::Error naming the missing or malformed file.
+/// out_dir/experiment.yaml; failures.csv, if present, lists the runs missing from the results
+/// (failed, missing, unfinished, corrupt, of another config) in the report, and runs.csv, if
+/// present, gives the Vantage versions and commits that made the runs. Plot bands are the
+/// summary's _lo/_hi (the 95 % interval clipped to the figure's range where n >= 5, min-max
+/// below). Throws vantage::Error naming the missing or malformed file.
 void writeReport(const std::filesystem::path& out_dir);
 
 /// The text a number is shown with in the report (4 significant digits).

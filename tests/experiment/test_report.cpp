@@ -152,8 +152,8 @@ TEST(Svg, NiceTicksAndPlotElements) {
   PlotSpec p;
   p.name = "x";
   p.title = "T <1>";
-  p.series.push_back({"a", {1, 2, 3}, {0.1, 0.2, 0.3}, {0.05, 0.15, 0.25}, {0.15, 0.25, 0.35}});
-  p.series.push_back({"b", {1, 2, 3}, {0.2, NAN, 0.4}, {}, {}});
+  p.series.push_back({"a", {1, 2, 3}, {0.1, 0.2, 0.3}, {0.05, 0.15, 0.25}, {0.15, 0.25, 0.35}, {}});
+  p.series.push_back({"b", {1, 2, 3}, {0.2, NAN, 0.4}, {}, {}, {}});
   const std::string svg = renderPlot(p);
   EXPECT_NE(svg.find("T &lt;1&gt;"), std::string::npos);
   const std::regex line("class=\"line\"[^>]*d=\"([^\"]*)\""), band("class=\"band\"");
@@ -170,7 +170,7 @@ TEST(Report, NumbersEqualSummaryCsvAndEveryPlotIsDrawn) {
   const auto dir = tempDir("report");
   const auto spec = parseExperiment(
       "name: tree\nbase: {recon: {max_scans: 5}}\nsweep: {planner.vertices: [2500, 5000, 10000, 20000, "
-      "40000]}\nseeds: [1, 2, 3]\n",
+      "40000]}\nseeds: [1, 2, 3, 4, 5]\n",
       "tree.yaml", dir);
   runExperiment(spec, dir, {2, false}, [](const Config& c, const fs::path& d) { fake::writeFakeRun(c, d); });
   writeReport(dir);
