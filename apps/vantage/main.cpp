@@ -157,23 +157,92 @@ int runReconstruct(Config config, const std::string& out) {
   return 0;
 }
 
-int runExperimentCommand(const std::string& file, const std::string& out, int jobs, bool quick) {
+/// The options of `vantage experiment`.
+struct ExperimentArgs {
+  std::string file, out, executor = "local", run_id;
+  int jobs = 1, threads = -1;
+  bool quick = false, list_runs = false, status = false, no_wait = false;
+  ConfigOptions config;
+  vantage::experiment::SlurmOptions slurm;
+  CLI::Option* jobs_opt = nullptr;
+  std::vector<CLI::Option*> slurm_opts;
+};
+
+int runExperimentCommand(ExperimentArgs& a) {
   namespace ex = vantage::experiment;
-  const ex::ExperimentSpec spec = ex::loadExperiment(file);
+  namespace fs = std::filesystem;
+  if (a.list_runs + a.status + !a.run_id.empty() > 1)
+    throw vantage::Error("--list-runs, --status and --run: give one of them");
+  const bool slurm = a.executor == "slurm";
+  if (!slurm)
+    for (const auto* o : a.slurm_opts)
+      if (o->count() > 0) throw vantage::Error(o->get_name() + " needs --executor slurm");
+  if (slurm && a.jobs_opt->count() > 0)
+    throw vantage::Error("--jobs applies to --executor local; with slurm, --max-parallel limits the tasks running at once");
+  if (slurm && !a.run_id.empty())
+    throw vantage::Error("--run runs one run here; it takes no --executor slurm (the array tasks call it)");
+  if (a.out.empty() && !a.list_runs) throw vantage::Error("--out is required (the experiment folder)");
+
+  const ex::ExperimentSpec spec = ex::withBaseOverrides(ex::loadExperiment(a.file), a.config.path, a.config.overrides);
+  if (a.list_runs) {
+    for (const auto& r : ex::expandRuns(ex::resolveSpec(spec, a.quick))) std::printf("%s\n", r.id.c_str());
+    return 0;
+  }
+  if (a.status) {
+    std::printf("%s", ex::experimentStatus(a.out).c_str());
+    return 0;
+  }
+
+  // Results do not depend on the thread count. Locally, each run is single-threaded when several
+  // run at once, so the jobs share the cores instead of oversubscribing them.
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int effective_jobs = jobs > 0 ? jobs : 1;
-  // Each run is single-threaded when several run at once, so the jobs share the cores instead of
-  // oversubscribing them (results do not depend on the thread count).
-  const int threads_per_run = effective_jobs > 1 ? std::max(1, static_cast<int>(cores) / effective_jobs) : 0;
-  const ex::RunFunction run = [threads_per_run](const Config& config, const std::filesystem::path& dir) {
+  const int threads_per_run =
+      a.threads >= 0 ? a.threads : (a.jobs > 1 ? std::max(1, static_cast<int>(cores) / a.jobs) : 0);
+  const ex::RunFunction run = [threads_per_run](const Config& config, const fs::path& dir) {
     Config c = config;
-    if (c.recon.threads == 0) c.recon.threads = threads_per_run;
+    c.recon.threads = threads_per_run;
     vantage::recon::reconstructToFolder(c, dir);
   };
-  const auto result = ex::runExperiment(spec, out, {effective_jobs, quick}, run, ex::stderrProgress());
-  ex::writeReport(out);
+
+  if (!a.run_id.empty()) {
+    const auto o = ex::runOne(spec, a.out, a.quick, a.run_id, run);
+    if (o.status == ex::RunStatus::kResumed)
+      std::printf("%s: already finished in %s/runs/%s\n", o.id.c_str(), a.out.c_str(), o.id.c_str());
+    else if (o.status == ex::RunStatus::kFinished)
+      std::printf("%s: finished in %.1f s -> %s/runs/%s\n", o.id.c_str(), o.seconds, a.out.c_str(), o.id.c_str());
+    else
+      std::fprintf(stderr, "vantage: run %s failed: %s\n", o.id.c_str(), o.error.c_str());
+    return o.status == ex::RunStatus::kFailed ? 4 : 0;
+  }
+
+  ex::ExperimentResult result;
+  if (slurm) {
+    std::error_code ec;
+    a.slurm.vantage = fs::canonical("/proc/self/exe", ec);
+    if (ec) throw vantage::Error("--executor slurm: cannot find this executable's path (/proc/self/exe)");
+    a.slurm.threads = a.threads;
+    const auto sub = ex::submitSlurm(spec, a.out, a.quick, a.slurm);
+    if (sub.array_job.empty()) {
+      std::printf("%s: all %zu runs finished already; nothing submitted; wrote %s/runs.csv, summary.csv, report.html\n",
+                  spec.name.c_str(), sub.total, a.out.c_str());
+      return 0;
+    }
+    std::fprintf(stderr, "submitted %zu of %zu runs as job array %s (%zu tasks), gathering job %s\n", sub.submitted,
+                 sub.total, sub.array_job.c_str(), sub.tasks, sub.gather_job.c_str());
+    if (a.no_wait) {
+      std::printf("%s: submitted job array %s and gathering job %s; `vantage experiment %s --out %s --status` shows "
+                  "where they are\n",
+                  spec.name.c_str(), sub.array_job.c_str(), sub.gather_job.c_str(), a.file.c_str(), a.out.c_str());
+      return 0;
+    }
+    result = ex::waitForSlurm(a.out, sub, a.slurm, ex::stderrProgress());
+  } else {
+    const int jobs = a.jobs > 0 ? a.jobs : 1;
+    result = ex::runExperiment(spec, a.out, {jobs, a.quick}, run, ex::stderrProgress());
+    ex::writeReport(a.out);
+  }
   std::printf("%s: %zu runs (%zu resumed, %zu failed); wrote %s/runs.csv, summary.csv, report.html\n",
-              spec.name.c_str(), result.runs.size(), result.resumed, result.failed, out.c_str());
+              spec.name.c_str(), result.runs.size(), result.resumed, result.failed, a.out.c_str());
   return result.failed > 0 ? 4 : 0;
 }
 
@@ -235,14 +304,36 @@ int main(int argc, char** argv) {
   rec_cmd->add_option("--out", rec_out, "Run folder (default: a new folder under runs/)");
 
   // vantage experiment
-  std::string exp_file, exp_out;
-  int exp_jobs = 1;
-  bool exp_quick = false;
+  ExperimentArgs exp;
   auto* exp_cmd = app.add_subcommand("experiment", "Run a sweep of reconstructions over configs and seeds");
-  exp_cmd->add_option("file", exp_file, "Experiment YAML (see experiments/)")->required()->check(CLI::ExistingFile);
-  exp_cmd->add_option("--out", exp_out, "Experiment folder (running again resumes)")->required();
-  exp_cmd->add_option("--jobs", exp_jobs, "Runs in parallel")->check(CLI::PositiveNumber);
-  exp_cmd->add_flag("--quick", exp_quick, "Scale the experiment down (fewer seeds, vertices and scans)");
+  exp_cmd->add_option("file", exp.file, "Experiment YAML (see experiments/)")->required()->check(CLI::ExistingFile);
+  exp_cmd->add_option("--out", exp.out, "Experiment folder (running again resumes)");
+  exp.jobs_opt = exp_cmd->add_option("--jobs", exp.jobs, "Runs in parallel (--executor local)")->check(CLI::PositiveNumber);
+  exp_cmd->add_flag("--quick", exp.quick, "Scale the experiment down (fewer seeds, vertices and scans)");
+  exp.config.add(exp_cmd);
+  exp_cmd->add_option("--threads", exp.threads, "Worker threads of each run (0: all cores; default: the cores shared "
+                                                "among --jobs, or --cpus-per-task)")
+      ->check(CLI::NonNegativeNumber);
+  exp_cmd->add_option("--executor", exp.executor, "local (default) or slurm")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  exp_cmd->add_flag("--list-runs", exp.list_runs, "Print the run ids, one per line, and exit");
+  exp_cmd->add_option("--run", exp.run_id, "Run exactly this run (an id of --list-runs) into --out, then exit");
+  exp_cmd->add_flag("--status", exp.status, "Print the done, pending and failed runs of --out (and its Slurm jobs)");
+  exp.slurm_opts = {
+      exp_cmd->add_option("--partition", exp.slurm.partition, "Slurm partition (default: the cluster's)"),
+      exp_cmd->add_option("--time", exp.slurm.time, "Time limit of each array task, [D-]HH:MM:SS"),
+      exp_cmd->add_option("--cpus-per-task", exp.slurm.cpus_per_task, "CPUs of each array task (default 1)")
+          ->check(CLI::PositiveNumber),
+      exp_cmd->add_option("--max-parallel", exp.slurm.max_parallel, "Array tasks running at once (default: no limit)")
+          ->check(CLI::PositiveNumber),
+      exp_cmd->add_option("--runs-per-task", exp.slurm.runs_per_task,
+                          "Runs per array task, one after the other (default 1)")
+          ->check(CLI::PositiveNumber),
+      exp_cmd->add_option("--sbatch-arg", exp.slurm.sbatch_args, "Pass ARG to sbatch as it is (repeatable)")
+          ->allow_extra_args(false),
+      exp_cmd->add_flag("--no-wait", exp.no_wait, "Return after submitting (default: wait for the gathered results)"),
+      exp_cmd->add_option("--poll", exp.slurm.poll_s, "Seconds between looks at the folder while waiting (default 2)")
+          ->check(CLI::PositiveNumber)};
 
   // vantage report
   std::string report_dir;
@@ -319,11 +410,14 @@ int main(int argc, char** argv) {
                   export_out.c_str(), export_out.c_str());
       return 0;
     }
-    if (*exp_cmd) return runExperimentCommand(exp_file, exp_out, exp_jobs, exp_quick);
+    if (*exp_cmd) return runExperimentCommand(exp);
     if (*report_cmd) {
-      vantage::experiment::writeResults(report_dir);
+      const auto r = vantage::experiment::writeResults(report_dir);
       vantage::experiment::writeReport(report_dir);
-      std::printf("wrote %s/report.html and %s/plots/\n", report_dir.c_str(), report_dir.c_str());
+      const std::size_t absent = r.runs - r.finished;
+      std::printf("wrote %s/runs.csv, summary.csv, failures.csv, report.html and plots/ (%zu of %zu runs%s)\n",
+                  report_dir.c_str(), r.finished, r.runs,
+                  absent ? (", " + std::to_string(absent) + " listed in failures.csv").c_str() : "");
       return 0;
     }
     if (*scan_cmd) return runScan(scan_opts, scan_object, scan_poses, scan_out);
