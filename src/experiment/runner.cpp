@@ -18,6 +18,7 @@
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
+#include "vantage/experiment/csv.h"
 #include "vantage/experiment/provenance.h"
 #include "vantage/experiment/results.h"
 
@@ -63,9 +64,22 @@ std::vector<std::pair<std::string, std::string>> flatten(const Config& c) {
       continue;
     }
     for (const auto& key : section.second) {
-      YAML::Emitter e;
-      e << YAML::Flow << key.second;
-      out.emplace_back(name + "." + key.first.as<std::string>(), e.c_str());
+      std::string text;
+      if (key.second.IsScalar()) {
+        // Numbers in their shortest exact form: 0.05, not 0.050000000000000003.
+        text = key.second.Scalar();
+        std::size_t pos = 0;
+        try {
+          const double v = std::stod(text, &pos);
+          if (pos == text.size()) text = formatNumber(v);
+        } catch (const std::logic_error&) {
+        }
+      } else {
+        YAML::Emitter e;
+        e << YAML::Flow << key.second;
+        text = e.c_str();
+      }
+      out.emplace_back(name + "." + key.first.as<std::string>(), text);
     }
   }
   return out;
