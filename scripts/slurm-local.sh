@@ -18,6 +18,9 @@ here="$(cd "$(dirname "$0")" && pwd)"
 cmd="${1:-}"
 dir="${2:-${VANTAGE_SLURM_DIR:-/tmp/vantage-slurm}}"
 DAEMONS=(slurmd slurmctld munged)  # stop order
+# A Unix socket path has at most 107 bytes: a deep DIR keeps munge's socket in a short folder.
+sock_dir="$dir/munge"
+[ ${#sock_dir} -le 80 ] || sock_dir="/tmp/vantage-munge-$(printf %s "$dir" | md5sum | cut -c1-12)"
 
 die() { echo "slurm-local: $*" >&2; exit 1; }
 usage() { echo "usage: $0 start|stop|env [DIR]" >&2; exit 2; }
@@ -103,9 +106,9 @@ start_cluster() {
     exit 1
   fi
   stop_cluster  # leftovers of an earlier start that did not finish
-  rm -rf "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge"
-  mkdir -p "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge"
-  chmod 0700 "$dir/munge" "$dir/run"
+  rm -rf "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge" "$sock_dir"
+  mkdir -p "$dir/state" "$dir/spool" "$dir/log" "$dir/run" "$dir/munge" "$sock_dir"
+  chmod 0700 "$dir/munge" "$dir/run" "$sock_dir"
   # munged refuses keys, sockets and logs that others can write.
   dd if=/dev/urandom of="$dir/munge/munge.key" bs=1024 count=1 status=none
   chmod 0400 "$dir/munge/munge.key"
@@ -124,7 +127,7 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$dir/munge/munge.socket
+AuthInfo=socket=$sock_dir/munge.socket
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool
 SlurmctldPidFile=$dir/run/slurmctld.pid
@@ -153,7 +156,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
   export SLURM_CONF="$dir/slurm.conf"
 
-  munged --force --socket="$dir/munge/munge.socket" --key-file="$dir/munge/munge.key" \
+  munged --force --socket="$sock_dir/munge.socket" --key-file="$dir/munge/munge.key" \
     --pid-file="$dir/run/munged.pid" --log-file="$dir/log/munged.log" --seed-file="$dir/munge/munged.seed" \
     || { logs_tail; stop_cluster; die "munged did not start"; }
   slurmctld -f "$SLURM_CONF" || { logs_tail; stop_cluster; die "slurmctld did not start"; }
@@ -178,7 +181,10 @@ EOF
 
 case "$cmd" in
   start) start_cluster ;;
-  stop) stop_cluster; echo "slurm-local: stopped the cluster in $dir" >&2 ;;
+  stop)
+    stop_cluster
+    [ "$sock_dir" = "$dir/munge" ] || rm -rf "$sock_dir"
+    echo "slurm-local: stopped the cluster in $dir" >&2 ;;
   env) echo "export SLURM_CONF=$dir/slurm.conf" ;;
   *) usage ;;
 esac

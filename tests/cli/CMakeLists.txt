@@ -7,3 +7,21 @@ add_test(NAME cli_quick_studies COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_qui
          ${CMAKE_CURRENT_BINARY_DIR}/studies WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_errors cli_scan_plan PROPERTIES TIMEOUT 300)
 set_tests_properties(cli_quick_studies PROPERTIES TIMEOUT 900)
+
+# vantage experiment for other schedulers: --list-runs + --run (GNU parallel), --status, --config/--set/--threads.
+add_test(NAME cli_experiment_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_experiment_runs.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/experiment_runs WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_experiment_runs PROPERTIES TIMEOUT 300)
+
+# --executor slurm on a real single-node Slurm that the slurm_cluster fixture starts and stops
+# (scripts/slurm-local.sh, as root, in the build tree); serial, so nothing else shares its cores.
+set(VANTAGE_TEST_SLURM_DIR ${CMAKE_CURRENT_BINARY_DIR}/slurm-cluster)
+add_test(NAME slurm_cluster_start COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh start ${VANTAGE_TEST_SLURM_DIR})
+add_test(NAME slurm_cluster_stop COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${VANTAGE_TEST_SLURM_DIR})
+add_test(NAME cli_slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_slurm.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/slurm WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm_cluster SKIP_RETURN_CODE 77 TIMEOUT 120
+                     RUN_SERIAL TRUE)
+set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster TIMEOUT 60 RUN_SERIAL TRUE)
+set_tests_properties(cli_slurm PROPERTIES FIXTURES_REQUIRED slurm_cluster RUN_SERIAL TRUE SKIP_RETURN_CODE 77
+                     TIMEOUT 300 ENVIRONMENT "SLURM_CONF=${VANTAGE_TEST_SLURM_DIR}/slurm.conf")
