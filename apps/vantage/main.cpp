@@ -196,11 +196,14 @@ int runExperimentCommand(ExperimentArgs& a) {
   // Results do not depend on the thread count. Locally, each run is single-threaded when several
   // run at once, so the jobs share the cores instead of oversubscribing them.
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int threads_per_run =
-      a.threads >= 0 ? a.threads : (a.jobs > 1 ? std::max(1, static_cast<int>(cores) / a.jobs) : 0);
-  const ex::RunFunction run = [threads_per_run](const Config& config, const fs::path& dir) {
+  const int threads_per_run = a.jobs > 1 ? std::max(1, static_cast<int>(cores) / a.jobs) : 0;
+  const int forced_threads = a.threads;  // --threads wins over the experiment's recon.threads
+  const ex::RunFunction run = [threads_per_run, forced_threads](const Config& config, const fs::path& dir) {
     Config c = config;
-    c.recon.threads = threads_per_run;
+    if (forced_threads >= 0)
+      c.recon.threads = forced_threads;
+    else if (c.recon.threads == 0)
+      c.recon.threads = threads_per_run;
     vantage::recon::reconstructToFolder(c, dir);
   };
 
