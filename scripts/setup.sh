@@ -13,6 +13,7 @@ PACKAGES=(
   python3-dev pybind11-dev python3-numpy python3-pytest
   nodejs npm
   chromium
+  slurm-wlm munge parallel
 )
 
 missing=()
