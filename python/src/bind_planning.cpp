@@ -1,4 +1,6 @@
 // vantage.Planner, vantage.plan, vantage.score, vantage.reconstruct.
+#include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -41,9 +43,32 @@ std::uint64_t seedOf(const py::object& seed, const Config& c) {
   }
 }
 
-planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<double>& x, std::uint64_t seed) {
-  py::gil_scoped_release release;
-  return planner.plan(x, seed);
+/// Plans with the GIL released. Ctrl-C (a pending signal) ends the query early, checked about
+/// every 50 ms, and is raised as KeyboardInterrupt once the planner has returned.
+planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<double>& x, std::uint64_t seed,
+                              double time_budget_s) {
+  planning::PlanRequest request = planning::makePlanRequest(planner.config().planner, x, seed);
+  if (time_budget_s < 0 || !std::isfinite(time_budget_s))
+    raise("plan: time_budget must be a finite number >= 0 (0: none)");
+  if (time_budget_s > 0) request.time_budget_s = time_budget_s;
+  bool interrupted = false;
+  auto last = std::chrono::steady_clock::now();
+  request.should_stop = [&] {
+    if (interrupted) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(50)) return false;
+    last = now;
+    py::gil_scoped_acquire acquire;
+    interrupted = PyErr_CheckSignals() != 0;
+    return interrupted;
+  };
+  planning::PlanResult result;
+  {
+    py::gil_scoped_release release;
+    result = planner.plan(request);
+  }
+  if (interrupted) throw py::error_already_set();
+  return result;
 }
 
 nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& x, double path_length) {
@@ -167,14 +192,15 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           "Integrates one scan into the planner's map (as PartialModel.integrate).")
       .def(
           "plan",
-          [](PyPlanner& p, const py::handle& state, const py::object& seed) {
+          [](PyPlanner& p, const py::handle& state, const py::object& seed, double time_budget) {
             const auto x = toState(state, p.robot->dof(), "Planner.plan: state");
-            return planWith(*p.planner, x, seedOf(seed, p.planner->config()));
+            return planWith(*p.planner, x, seedOf(seed, p.planner->config()), time_budget);
           },
-          py::arg("state"), py::arg("seed") = py::none(),
-          "The next best view/state from `state` (default seed: recon.seed). Raises vantage.Error for a "
-          "state "
-          "out of limits; a start in collision gives status 'invalid_start'.")
+          py::arg("state"), py::arg("seed") = py::none(), py::arg("time_budget") = 0.0,
+          "The next best view/state from `state` (default seed: recon.seed; time_budget: seconds, 0: "
+          "planner.time_budget_s). Raises vantage.Error for a state out of limits; a start in collision "
+          "gives "
+          "status 'invalid_start'. Ctrl-C ends the search early and raises KeyboardInterrupt.")
       .def(
           "score",
           [](PyPlanner& p, const py::handle& state, double path_length) {
@@ -200,7 +226,7 @@ field between calls, so repeated calls are cheaper than vantage.plan().
         const auto x = toState(state, robot.model->dof(), "plan: state");
         PyPlanner p = makePlanner(c, &robot);
         p.planner->setMap(model);
-        return planWith(*p.planner, x, seedOf(seed, c));
+        return planWith(*p.planner, x, seedOf(seed, c), 0.0);
       },
       py::arg("model"), py::arg("robot"), py::arg("state"), py::arg("config"), py::arg("seed") = py::none(),
       "Plans the next best view/state on `model` for `robot` at `state` with `config` (default seed: "

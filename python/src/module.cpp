@@ -118,6 +118,7 @@ py::dict statsDict(const planning::PlanStats& s) {
   d["screen_rounds"] = s.screen_rounds;
   d["extensions_redone"] = s.extensions_redone;
   d["connect_attempts"] = s.connect_attempts;
+  d["stopped_early"] = s.stopped_early;
   d["seconds_total"] = s.seconds_total;
   d["seconds_sampling"] = s.seconds_sampling;
   d["seconds_nearest"] = s.seconds_nearest;

@@ -1,13 +1,14 @@
 #include "vantage/metrics/metric.h"
 
-#include <array>
+#include <mutex>
 
 #include "vantage/core/error.h"
 
 namespace vantage::metrics {
 
 std::string_view Fig::description() const {
-  return "frustum information gain (eq. 3): entropy of the set of unknown voxels touched by any ray, each once";
+  return "frustum information gain (eq. 3): entropy of the set of unknown voxels touched by any ray, each "
+         "once";
 }
 std::string_view Sig::description() const {
   return "scan information gain (eq. 5): entropy of every voxel each ray touches, summed over rays";
@@ -33,37 +34,65 @@ std::unique_ptr<InformationMetric> create() {
 }
 
 struct Entry {
-  std::string_view name;
-  std::unique_ptr<InformationMetric> (*make)();
+  std::string name;
+  MetricFactory make;
 };
 
-// The registry: a new metric is one class and one line here.
-constexpr std::array kRegistry = {
-    Entry{"fig", &create<Fig>},
-    Entry{"sig", &create<Sig>},
-    Entry{"vuv", &create<Vuv>},
-    Entry{"rsv", &create<Rsv>},
-    Entry{"occlusion_aware", &create<OcclusionAware>},
-    Entry{"unobserved_voxel", &create<UnobservedVoxel>},
+/// The registry: a new built-in metric is one class and one line here; registerMetric() adds
+/// more at run time.
+struct Registry {
+  std::mutex mutex;
+  std::vector<Entry> entries{
+      {"fig", &create<Fig>},
+      {"sig", &create<Sig>},
+      {"vuv", &create<Vuv>},
+      {"rsv", &create<Rsv>},
+      {"occlusion_aware", &create<OcclusionAware>},
+      {"unobserved_voxel", &create<UnobservedVoxel>},
+  };
 };
+Registry& registry() {
+  static Registry r;
+  return r;
+}
 
 }  // namespace
 
+void registerMetric(const std::string& name, MetricFactory factory) {
+  if (name.empty() || name.find_first_of(" \t\n=,") != std::string::npos)
+    throw Error("registerMetric: invalid name '" + name + "' (a non-empty word without spaces, '=' or ',')");
+  if (!factory) throw Error("registerMetric('" + name + "'): the factory is empty");
+  auto& r = registry();
+  const std::lock_guard lock(r.mutex);
+  for (const Entry& e : r.entries)
+    if (e.name == name) throw Error("registerMetric: a metric named '" + name + "' is already registered");
+  r.entries.push_back({name, std::move(factory)});
+}
+
 std::unique_ptr<InformationMetric> makeMetric(std::string_view name) {
-  for (const Entry& e : kRegistry) {
-    if (e.name == name) return e.make();
-  }
+  auto& r = registry();
+  MetricFactory make;
   std::string valid;
-  for (const Entry& e : kRegistry) {
-    if (!valid.empty()) valid += ", ";
-    valid += e.name;
+  {
+    const std::lock_guard lock(r.mutex);
+    for (const Entry& e : r.entries) {
+      if (e.name == name) make = e.make;
+      valid += (valid.empty() ? "" : ", ") + e.name;
+    }
   }
-  throw Error("unknown information metric '" + std::string(name) + "' (utility.metric); valid names: " + valid);
+  if (!make)
+    throw Error("unknown information metric '" + std::string(name) +
+                "' (utility.metric); valid names: " + valid);
+  auto metric = make();
+  if (!metric) throw Error("utility.metric: the factory of '" + std::string(name) + "' returned no metric");
+  return metric;
 }
 
 std::vector<std::string> metricNames() {
+  auto& r = registry();
+  const std::lock_guard lock(r.mutex);
   std::vector<std::string> out;
-  for (const Entry& e : kRegistry) out.emplace_back(e.name);
+  for (const Entry& e : r.entries) out.push_back(e.name);
   return out;
 }
 

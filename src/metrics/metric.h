@@ -4,6 +4,7 @@
 /// name from an explicit registry. The expensive part, the ray trace, is shared (trace.h); a
 /// metric only reads the resulting ViewStats.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -58,7 +59,9 @@ class Rsv final : public InformationMetric {
  public:
   [[nodiscard]] std::string_view name() const override { return "rsv"; }
   [[nodiscard]] std::string_view description() const override;
-  [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * static_cast<double>(s.rsv); }
+  [[nodiscard]] double value(const ViewStats& s) const override {
+    return s.ray_weight * static_cast<double>(s.rsv);
+  }
   [[nodiscard]] TraceFields fields() const override { return TraceFields::kUniqueCells; }
 };
 
@@ -78,11 +81,19 @@ class UnobservedVoxel final : public InformationMetric {
   [[nodiscard]] double value(const ViewStats& s) const override { return s.ray_weight * s.unobserved_voxel; }
 };
 
+/// Makes a new metric (registerMetric()).
+using MetricFactory = std::function<std::unique_ptr<InformationMetric>()>;
+
 /// The metric registered under `name` (case-sensitive). Throws vantage::Error naming the bad
-/// name and listing the valid ones.
+/// name and listing the valid ones. Thread safe.
 std::unique_ptr<InformationMetric> makeMetric(std::string_view name);
 
-/// Registered metric names, in registry order.
+/// Registered metric names, in registry order (the built-in ones first).
 std::vector<std::string> metricNames();
+
+/// Adds a metric under `name`, selectable from then on as utility.metric / --metric. Its value()
+/// reads the ViewStats the trace fills for its fields(). Throws vantage::Error on an empty or
+/// taken name. Thread safe.
+void registerMetric(const std::string& name, MetricFactory factory);
 
 }  // namespace vantage::metrics

@@ -28,9 +28,9 @@ class OrtPlanner final : public Planner {
 
   void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
               Clock::time_point t_start, PlanResult& result) const override {
-    const detail::Deadline deadline(t_start, request.time_budget_s);
-    const int dim = context.dimension();
     PlanStats& st = result.stats;
+    const detail::Deadline deadline(t_start, request, st);
+    const int dim = context.dimension();
 
     const long long max_failed =
         request.max_failed_extensions > 0 ? request.max_failed_extensions : 10LL * request.vertices;

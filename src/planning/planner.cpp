@@ -1,5 +1,7 @@
 #include "vantage/planning/planner.h"
 
+#include <mutex>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -13,11 +15,16 @@ namespace vantage::planning {
 
 std::string_view toString(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kSuccess: return "success";
-    case PlanStatus::kInvalidStart: return "invalid_start";
-    case PlanStatus::kNoValidState: return "no_valid_state";
-    case PlanStatus::kNoInformation: return "no_information";
-    case PlanStatus::kUnreachable: return "unreachable";
+    case PlanStatus::kSuccess:
+      return "success";
+    case PlanStatus::kInvalidStart:
+      return "invalid_start";
+    case PlanStatus::kNoValidState:
+      return "no_valid_state";
+    case PlanStatus::kNoInformation:
+      return "no_information";
+    case PlanStatus::kUnreachable:
+      return "unreachable";
   }
   return "unknown";
 }
@@ -42,28 +49,57 @@ PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> sta
 
 namespace {
 struct Entry {
-  const char* name;
-  std::unique_ptr<Planner> (*make)();
+  std::string name;
+  PlannerFactory make;
 };
-// The registry: one line per planner.
-constexpr Entry kPlanners[] = {
-    {"ort", &makeOrtPlanner},
-    {"rs", &makeRsPlanner},
+
+/// The registry: the built-in planners, one line each, then whatever registerPlanner() added.
+struct Registry {
+  std::mutex mutex;
+  std::vector<Entry> entries{{"ort", [] { return makeOrtPlanner(); }},
+                             {"rs", [] { return makeRsPlanner(); }}};
 };
+Registry& registry() {
+  static Registry r;
+  return r;
+}
 }  // namespace
 
+void registerPlanner(const std::string& name, PlannerFactory factory) {
+  if (name.empty() || name.find_first_of(" \t\n=,") != std::string::npos)
+    throw Error("registerPlanner: invalid name '" + name + "' (a non-empty word without spaces, '=' or ',')");
+  if (!factory) throw Error("registerPlanner('" + name + "'): the factory is empty");
+  auto& r = registry();
+  const std::lock_guard lock(r.mutex);
+  for (const auto& e : r.entries)
+    if (e.name == name) throw Error("registerPlanner: a planner named '" + name + "' is already registered");
+  r.entries.push_back({name, std::move(factory)});
+}
+
 std::unique_ptr<Planner> makePlanner(std::string_view name) {
-  for (const auto& e : kPlanners) {
-    if (name == e.name) return e.make();
-  }
+  auto& r = registry();
+  PlannerFactory make;
   std::string valid;
-  for (const auto& e : kPlanners) valid += std::string(valid.empty() ? "" : ", ") + "'" + e.name + "'";
-  throw Error("planner.planner: unknown planner '" + std::string(name) + "'; valid planners: " + valid);
+  {
+    const std::lock_guard lock(r.mutex);
+    for (const auto& e : r.entries) {
+      if (name == e.name) make = e.make;
+      valid += std::string(valid.empty() ? "" : ", ") + "'" + e.name + "'";
+    }
+  }
+  if (!make)
+    throw Error("planner.planner: unknown planner '" + std::string(name) + "'; valid planners: " + valid);
+  auto planner = make();
+  if (!planner)
+    throw Error("planner.planner: the factory of '" + std::string(name) + "' returned no planner");
+  return planner;
 }
 
 std::vector<std::string> plannerNames() {
+  auto& r = registry();
+  const std::lock_guard lock(r.mutex);
   std::vector<std::string> names;
-  for (const auto& e : kPlanners) names.emplace_back(e.name);
+  for (const auto& e : r.entries) names.push_back(e.name);
   return names;
 }
 
@@ -80,18 +116,21 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
   for (double v : request.start) {
     if (!std::isfinite(v)) throw Error(who + "start contains a non-finite value");
   }
-  if (request.vertices < 1) throw Error(who + "vertices is " + std::to_string(request.vertices) + "; need >= 1");
+  if (request.vertices < 1)
+    throw Error(who + "vertices is " + std::to_string(request.vertices) + "; need >= 1");
   if (!(request.step > 0.0) || !std::isfinite(request.step)) {
     throw Error(who + "step is " + std::to_string(request.step) + "; need a finite value > 0");
   }
   if (!(request.time_budget_s >= 0.0)) {
-    throw Error(who + "time_budget_s is " + std::to_string(request.time_budget_s) + "; need >= 0 (0: no limit)");
+    throw Error(who + "time_budget_s is " + std::to_string(request.time_budget_s) +
+                "; need >= 0 (0: no limit)");
   }
   if (request.max_failed_extensions < 0) {
     throw Error(who + "max_failed_extensions is " + std::to_string(request.max_failed_extensions) +
                 "; need >= 0 (0: 10 * vertices)");
   }
-  if (request.batch_size < 1) throw Error(who + "batch_size is " + std::to_string(request.batch_size) + "; need >= 1");
+  if (request.batch_size < 1)
+    throw Error(who + "batch_size is " + std::to_string(request.batch_size) + "; need >= 1");
   if (request.extension_batch < 1) {
     throw Error(who + "extension_batch is " + std::to_string(request.extension_batch) + "; need >= 1");
   }
@@ -146,8 +185,8 @@ void storeScores(const std::vector<int>& vertices, const std::vector<double>& sc
                  const char* who, PlanResult& result) {
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     if (std::isnan(scores[i])) {
-      throw Error(std::string("VertexEvaluator::") + who + " returned NaN for vertex " + std::to_string(vertices[i]) +
-                  "; scores must be numbers (0 for no information)");
+      throw Error(std::string("VertexEvaluator::") + who + " returned NaN for vertex " +
+                  std::to_string(vertices[i]) + "; scores must be numbers (0 for no information)");
     }
     result.score[vertices[i]] = scores[i];
     result.exact[vertices[i]] = exact;
@@ -228,7 +267,8 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
   for (int v = 1; v < result.vertexCount(); ++v)
     if (result.score[v] > 0.0 && !result.exact[v]) order.push_back(v);
   // Highest estimate first, ties to the earliest vertex.
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return result.score[a] > result.score[b]; });
   if (order.empty()) return order;
   const std::size_t lo = static_cast<std::size_t>(std::max(request.screen_min, min_count));
   const std::size_t hi = static_cast<std::size_t>(std::max(request.screen_max, min_count));
@@ -241,8 +281,9 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
 
 constexpr int kMaxScreenRounds = 16;
 
-void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-                      const std::vector<double>& path_length, int min_count, PlanResult& result) {
+void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator,
+                      const PlanRequest& request, const std::vector<double>& path_length, int min_count,
+                      PlanResult& result) {
   if (!screening(evaluator, request)) return;
   const auto t0 = Clock::now();
   // Round after round of candidates until one scores above 0 in full: screening is optimistic

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -31,21 +32,25 @@ std::string_view toString(PlanStatus status);
 
 /// One planning query.
 struct PlanRequest {
-  std::vector<double> start;        ///< the current robot state (dimension() values)
+  std::vector<double> start;  ///< the current robot state (dimension() values)
   /// K. ORT: vertices added to the tree besides the root (the paper's "tree size"; failed
   /// extensions do not count). RS: uniform samples drawn (valid or not).
   int vertices = 10000;
-  double step = 0.3;                ///< maximum extension, weighted state distance
-  double time_budget_s = 0.0;       ///< wall-clock limit, seconds; 0: none (then deterministic)
-  int max_failed_extensions = 0;    ///< ORT/RRT: stop after this many failures in a row; 0: 10 * K
-  int batch_size = 64;              ///< vertices per VertexEvaluator::evaluate() call (>= 1)
+  double step = 0.3;           ///< maximum extension, weighted state distance
+  double time_budget_s = 0.0;  ///< wall-clock limit, seconds; 0: none (then deterministic)
+  /// Asked between extensions (samples, RRT iterations) on the planner's thread: true ends the
+  /// query as the time budget does (the tree so far is scored and the best returned;
+  /// PlanStats::stopped_early). Empty: never. E.g. a user's cancel button or a ROS shutdown.
+  std::function<bool()> should_stop;
+  int max_failed_extensions = 0;  ///< ORT/RRT: stop after this many failures in a row; 0: 10 * K
+  int batch_size = 64;            ///< vertices per VertexEvaluator::evaluate() call (>= 1)
   /// ORT: extensions speculated together (nearest vertex, steer and edge check in parallel),
   /// then committed in order; the tree is the same for every value (1: one at a time).
   int extension_batch = 32;
-  std::uint64_t seed = 1;           ///< all random draws come from Rng(seed)
-  int rs_connect_tries = 20;        ///< RS: best samples tried for connection, in score order, per round
-  int rs_connect_rounds = 4;        ///< RS: rounds of rs_connect_tries while none connects
-  int rs_rrt_iterations = 5000;     ///< RS: iterations of each bidirectional RRT
+  std::uint64_t seed = 1;        ///< all random draws come from Rng(seed)
+  int rs_connect_tries = 20;     ///< RS: best samples tried for connection, in score order, per round
+  int rs_connect_rounds = 4;     ///< RS: rounds of rs_connect_tries while none connects
+  int rs_rrt_iterations = 5000;  ///< RS: iterations of each bidirectional RRT
   /// Two-stage scoring when the evaluator screens (VertexEvaluator::screens()): every vertex
   /// gets a screen() estimate, then the candidates get evaluate() scores and the best is chosen
   /// among them. Candidates: the vertices with the highest positive estimates, at least
@@ -76,13 +81,15 @@ struct PlanStats {
   long long extensions_redone = 0;
   /// RS: samples it tried to connect (rs_connect_tries per round, rs_connect_rounds rounds at most).
   long long connect_attempts = 0;
+  /// The time budget or PlanRequest::should_stop ended the query before K.
+  bool stopped_early = false;
   double seconds_total = 0.0;
   double seconds_sampling = 0.0;
   double seconds_nearest = 0.0;
   double seconds_steering = 0.0;
   double seconds_collision = 0.0;
-  double seconds_evaluation = 0.0;    ///< screening and evaluation together
-  double seconds_screening = 0.0;     ///< of which the screening pass
+  double seconds_evaluation = 0.0;  ///< screening and evaluation together
+  double seconds_screening = 0.0;   ///< of which the screening pass
 };
 
 /// Result of a query. Vertex 0 is always the start (score 0: the sensor is already there, so
@@ -90,26 +97,28 @@ struct PlanStats {
 /// (parent -1); the tree of the connecting RRT is not returned, only its path.
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoValidState;
-  int best = -1;                        ///< index of the chosen vertex, or -1
-  std::vector<double> best_state;       ///< its state (empty if best == -1)
-  double best_score = 0.0;              ///< its score g(x) (the highest score seen if best == -1)
+  int best = -1;                   ///< index of the chosen vertex, or -1
+  std::vector<double> best_state;  ///< its state (empty if best == -1)
+  double best_score = 0.0;         ///< its score g(x) (the highest score seen if best == -1)
   /// States from the start to the best; consecutive states are steer() edges that
   /// isMotionValid() accepted, so the robot can follow them with interpolate().
   std::vector<std::vector<double>> path;
-  double path_length = 0.0;             ///< along `path`, weighted state distance
-  double motion_time = 0.0;             ///< along `path`, seconds (PlanningContext::motionTime)
+  double path_length = 0.0;  ///< along `path`, weighted state distance
+  double motion_time = 0.0;  ///< along `path`, seconds (PlanningContext::motionTime)
   int dimension = 0;
-  std::vector<double> states;           ///< all vertices, flat, `dimension` doubles each
-  std::vector<int> parent;              ///< -1 for the root (and for RS samples)
-  std::vector<double> score;            ///< g(x) per vertex (a screening estimate where !exact[v])
+  std::vector<double> states;  ///< all vertices, flat, `dimension` doubles each
+  std::vector<int> parent;     ///< -1 for the root (and for RS samples)
+  std::vector<double> score;   ///< g(x) per vertex (a screening estimate where !exact[v])
   /// Per vertex: 1 where score[v] comes from VertexEvaluator::evaluate(), 0 where it is a
   /// screen() estimate (and for the root, which is never scored).
   std::vector<std::uint8_t> exact;
-  std::vector<Vec3f> sensor_position;   ///< sensor frame origin per vertex, world, metres
+  std::vector<Vec3f> sensor_position;  ///< sensor frame origin per vertex, world, metres
   PlanStats stats;
 
   [[nodiscard]] int vertexCount() const { return static_cast<int>(parent.size()); }
-  [[nodiscard]] const double* state(int v) const { return states.data() + static_cast<std::size_t>(v) * dimension; }
+  [[nodiscard]] const double* state(int v) const {
+    return states.data() + static_cast<std::size_t>(v) * dimension;
+  }
 };
 
 /// An NBVS planner. Implementations are stateless and const: one object may serve queries
@@ -130,8 +139,9 @@ class Planner {
   /// The planner itself. Called with a valid request and a valid start state; `result` has its
   /// dimension set and everything else empty. `t_start` is when plan() was called (for the time
   /// budget).
-  virtual void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-                      std::chrono::steady_clock::time_point t_start, PlanResult& result) const = 0;
+  virtual void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator,
+                      const PlanRequest& request, std::chrono::steady_clock::time_point t_start,
+                      PlanResult& result) const = 0;
 };
 
 /// The object reconstruction tree (paper, Algorithms 2 and 3).
@@ -139,9 +149,17 @@ std::unique_ptr<Planner> makeOrtPlanner();
 /// Random sampling + bidirectional RRT connection (the authors' earlier method).
 std::unique_ptr<Planner> makeRsPlanner();
 
-/// A planner by name ("ort", "rs"); unknown names throw vantage::Error listing the valid ones.
+/// Makes a new planner (registerPlanner()).
+using PlannerFactory = std::function<std::unique_ptr<Planner>()>;
+
+/// A planner by name ("ort", "rs", or one added with registerPlanner()); unknown names throw
+/// vantage::Error listing the valid ones. Thread safe.
 std::unique_ptr<Planner> makePlanner(std::string_view name);
-/// The registered names, in registry order.
+/// The registered names, in registry order (the built-in ones first).
 std::vector<std::string> plannerNames();
+/// Adds a planner under `name`, selectable from then on as planner.planner / --planner (call it
+/// before the config is used, e.g. at the start of main()). Throws vantage::Error on an empty or
+/// taken name. Thread safe.
+void registerPlanner(const std::string& name, PlannerFactory factory);
 
 }  // namespace vantage::planning

@@ -155,9 +155,9 @@ class RsPlanner final : public Planner {
 
   void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
               Clock::time_point t_start, PlanResult& result) const override {
-    const detail::Deadline deadline(t_start, request.time_budget_s);
-    const int dim = context.dimension();
     PlanStats& st = result.stats;
+    const detail::Deadline deadline(t_start, request, st);
+    const int dim = context.dimension();
     detail::addVertex(result, request.start.data(), -1);
     result.sensor_position[0] = context.sensorPose(request.start.data()).translation().cast<float>();
     // Before connection a sample has no tree path: its straight-line distance stands in.

@@ -10,8 +10,11 @@ namespace vantage::metrics {
 namespace {
 
 TEST(MetricRegistry, EveryNameMakesItsMetric) {
-  const std::vector<std::string> names = metricNames();
-  const std::vector<std::string> expected = {"fig", "sig", "vuv", "rsv", "occlusion_aware", "unobserved_voxel"};
+  const std::vector<std::string> all = metricNames();
+  ASSERT_GE(all.size(), 6u);
+  const std::vector<std::string> names(all.begin(), all.begin() + 6);  // the built-in ones first
+  const std::vector<std::string> expected = {
+      "fig", "sig", "vuv", "rsv", "occlusion_aware", "unobserved_voxel"};
   EXPECT_EQ(names, expected);
   for (const std::string& n : names) {
     const auto m = makeMetric(n);
@@ -19,6 +22,28 @@ TEST(MetricRegistry, EveryNameMakesItsMetric) {
     EXPECT_EQ(m->name(), n);
     EXPECT_FALSE(m->description().empty());
   }
+}
+
+/// A metric of one's own: the number of unique unknown cells a view touches.
+class UnknownCount final : public InformationMetric {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "test_unknown_count"; }
+  [[nodiscard]] std::string_view description() const override { return "unique unknown cells"; }
+  [[nodiscard]] double value(const ViewStats& s) const override { return static_cast<double>(s.unknown); }
+  [[nodiscard]] TraceFields fields() const override { return TraceFields::kUniqueCells; }
+};
+
+TEST(MetricRegistry, AMetricRegisteredAtRunTimeIsSelectableByName) {
+  registerMetric("test_unknown_count", [] { return std::make_unique<UnknownCount>(); });
+  EXPECT_EQ(metricNames().back(), "test_unknown_count");
+  const auto m = makeMetric("test_unknown_count");
+  ViewStats s;
+  s.unknown = 17;
+  EXPECT_EQ(m->value(s), 17.0);
+  EXPECT_THROW(registerMetric("test_unknown_count", [] { return std::make_unique<UnknownCount>(); }), Error);
+  EXPECT_THROW(registerMetric("fig", [] { return std::make_unique<UnknownCount>(); }), Error);
+  EXPECT_THROW(registerMetric("", [] { return std::make_unique<UnknownCount>(); }), Error);
+  EXPECT_THROW(registerMetric("no_factory", MetricFactory{}), Error);
 }
 
 TEST(MetricRegistry, UnknownNameListsTheValidOnes) {
@@ -53,7 +78,8 @@ TEST(MetricRegistry, EachMetricReadsItsOwnField) {
 TEST(MetricRegistry, MetricsOfUniqueCellsAskForTheCheaperTrace) {
   // FIG, VUV and RSV read only unique-cell counts and rsv; the others need the per-ray sums (and
   // none needs `touched`, which only kAll gathers).
-  for (const char* name : {"fig", "vuv", "rsv"}) EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kUniqueCells) << name;
+  for (const char* name : {"fig", "vuv", "rsv"})
+    EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kUniqueCells) << name;
   for (const char* name : {"sig", "occlusion_aware", "unobserved_voxel"})
     EXPECT_EQ(makeMetric(name)->fields(), TraceFields::kPerRaySums) << name;
   // Every registered metric gives the same value from either trace of the same view.

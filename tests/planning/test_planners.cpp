@@ -10,18 +10,18 @@
 
 #include <tbb/global_control.h>
 
+#include "toy_contexts.h"
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/planning/planner.h"
-#include "toy_contexts.h"
 
 namespace vantage::planning {
 namespace {
 
 using test::BoxSpace8D;
 using test::FunctionEvaluator;
-using test::ScreeningEvaluator;
 using test::PointRobot2D;
+using test::ScreeningEvaluator;
 
 // A maze-like 2-D world: two walls with gaps between the start (left) and the right side.
 PointRobot2D mazeWorld() {
@@ -58,13 +58,17 @@ void checkPath(const Context& ctx, const PlanRequest& req, const PlanResult& res
   }
   EXPECT_NEAR(res.path_length, length, 1e-9);
   double time = 0.0;
-  for (std::size_t i = 1; i < res.path.size(); ++i) time += ctx.motionTime(res.path[i - 1].data(), res.path[i].data());
+  for (std::size_t i = 1; i < res.path.size(); ++i)
+    time += ctx.motionTime(res.path[i - 1].data(), res.path[i].data());
   EXPECT_NEAR(res.motion_time, time, 1e-9);
   EXPECT_GT(res.motion_time, 0.0);
 }
 
 TEST(PlannerRegistry, NamesAndUnknown) {
-  EXPECT_EQ(plannerNames(), (std::vector<std::string>{"ort", "rs"}));
+  const auto names = plannerNames();
+  ASSERT_GE(names.size(), 2u);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 2),
+            (std::vector<std::string>{"ort", "rs"}));
   EXPECT_EQ(makePlanner("ort")->name(), "ort");
   EXPECT_EQ(makePlanner("rs")->name(), "rs");
   try {
@@ -116,7 +120,7 @@ TEST(PlanRequest, FromConfig) {
 TEST(PlanRequest, MalformedThrows) {
   const PointRobot2D ctx;
   const FunctionEvaluator eval([](const double*) { return 1.0; });
-  for (const auto& name : plannerNames()) {
+  for (const auto& name : {"ort", "rs"}) {
     auto planner = makePlanner(name);
     PlanRequest r = request2D(10);
     r.start = {1.0};
@@ -149,7 +153,9 @@ TEST(PlanRequest, MalformedThrows) {
 }
 
 // Score grows toward the upper right: the best is far from the start, behind the walls.
-double towardCorner(const double* x) { return x[0] + x[1]; }
+double towardCorner(const double* x) {
+  return x[0] + x[1];
+}
 
 TEST(Ort, PathIsValidAndEndsAtBest) {
   const PointRobot2D ctx = mazeWorld();
@@ -325,12 +331,13 @@ TEST(Ort, EvaluatorErrorInBackgroundReachesTheCaller) {
 // The candidates a screening plan must score in full, worked out from the estimates alone:
 // highest estimate first (ties to the earliest vertex), the first `lo`, then while the estimate
 // reaches keep * top, at most `hi`; only positive estimates.
-std::vector<int> expectedCandidates(const PlanResult& res, const std::function<double(const double*)>& g, int lo,
-                                    int hi, double keep) {
+std::vector<int> expectedCandidates(const PlanResult& res, const std::function<double(const double*)>& g,
+                                    int lo, int hi, double keep) {
   std::vector<int> order;
   for (int v = 1; v < res.vertexCount(); ++v)
     if (g(res.state(v)) > 0) order.push_back(v);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g(res.state(a)) > g(res.state(b)); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return g(res.state(a)) > g(res.state(b)); });
   std::vector<int> out;
   for (std::size_t i = 0; i < order.size() && static_cast<int>(i) < hi; ++i) {
     if (static_cast<int>(i) >= lo && g(res.state(order[i])) < keep * g(res.state(order.front()))) break;
@@ -469,7 +476,7 @@ TEST(Ort, WrappingSpace8D) {
 TEST(Ort, InvalidStart) {
   const PointRobot2D ctx = mazeWorld();
   const FunctionEvaluator eval(towardCorner);
-  for (const auto& name : plannerNames()) {
+  for (const auto& name : {"ort", "rs"}) {
     PlanRequest req = request2D(100);
     req.start = {3.2, 1.0};  // inside a wall
     const PlanResult res = makePlanner(name)->plan(ctx, eval, req);
@@ -482,8 +489,8 @@ TEST(Ort, InvalidStart) {
 
 TEST(Planners, EnclosedStartNoValidState) {
   // Obstacles cover the whole square except a 2 mm pocket around the start.
-  const PointRobot2D ctx({{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0},
-                          {1.001, 0.0, 10.0, 10.0}});
+  const PointRobot2D ctx(
+      {{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0}, {1.001, 0.0, 10.0, 10.0}});
   const FunctionEvaluator eval(towardCorner);
   const PlanRequest req = request2D(2000);
   const PlanResult ort = makeOrtPlanner()->plan(ctx, eval, req);
@@ -498,8 +505,8 @@ TEST(Planners, EnclosedStartNoValidState) {
 }
 
 TEST(Ort, MaxFailedExtensionsBound) {
-  const PointRobot2D ctx({{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0},
-                          {1.001, 0.0, 10.0, 10.0}});
+  const PointRobot2D ctx(
+      {{0.0, 0.0, 10.0, 0.999}, {0.0, 1.001, 10.0, 10.0}, {0.0, 0.0, 0.999, 10.0}, {1.001, 0.0, 10.0, 10.0}});
   const FunctionEvaluator eval(towardCorner);
   PlanRequest req = request2D(2000);
   req.max_failed_extensions = 37;
@@ -511,7 +518,7 @@ TEST(Ort, MaxFailedExtensionsBound) {
 TEST(Planners, AllZeroScoresNoInformation) {
   const PointRobot2D ctx = mazeWorld();
   const FunctionEvaluator eval([](const double*) { return 0.0; });
-  for (const auto& name : plannerNames()) {
+  for (const auto& name : {"ort", "rs"}) {
     const PlanResult res = makePlanner(name)->plan(ctx, eval, request2D(300));
     EXPECT_EQ(res.status, PlanStatus::kNoInformation) << name;
     EXPECT_EQ(res.best, -1);
@@ -523,10 +530,15 @@ TEST(Planners, AllZeroScoresNoInformation) {
 
 // A closed hollow box (four walls) at [6, 8]^2: samples inside are valid but unreachable.
 PointRobot2D closedBoxWorld() {
-  return PointRobot2D({{6.0, 6.0, 8.0, 6.1}, {6.0, 7.9, 8.0, 8.0}, {6.0, 6.0, 6.1, 8.0}, {7.9, 6.0, 8.0, 8.0},
+  return PointRobot2D({{6.0, 6.0, 8.0, 6.1},
+                       {6.0, 7.9, 8.0, 8.0},
+                       {6.0, 6.0, 6.1, 8.0},
+                       {7.9, 6.0, 8.0, 8.0},
                        {3.0, 0.0, 3.5, 5.0}});
 }
-bool insideClosedBox(const double* x) { return x[0] > 6.1 && x[0] < 7.9 && x[1] > 6.1 && x[1] < 7.9; }
+bool insideClosedBox(const double* x) {
+  return x[0] > 6.1 && x[0] < 7.9 && x[1] > 6.1 && x[1] < 7.9;
+}
 
 TEST(Rs, SkipsUnreachableBetterSampleAndConnectsNextBest) {
   const PointRobot2D ctx = closedBoxWorld();
@@ -579,7 +591,8 @@ TEST(Rs, FurtherRoundsConnectWhenARoundsSamplesAreAllUnreachable) {
   EXPECT_EQ(more.stats.connect_attempts, inside + 1);  // every inside sample first, then the best outside
   int best_outside = -1;
   for (int v = 1; v < more.vertexCount(); ++v)
-    if (!insideClosedBox(more.state(v)) && (best_outside < 0 || more.score[v] > more.score[best_outside])) best_outside = v;
+    if (!insideClosedBox(more.state(v)) && (best_outside < 0 || more.score[v] > more.score[best_outside]))
+      best_outside = v;
   EXPECT_EQ(more.best, best_outside);
   EXPECT_EQ(more.states, one.states);  // the same samples
 }
@@ -659,10 +672,55 @@ TEST(Rs, BatchSizeDoesNotChangeResult) {
 namespace vantage::planning {
 namespace {
 
+TEST(PlannerRegistry, APlannerRegisteredAtRunTimeIsSelectableByName) {
+  registerPlanner("test_ort_copy", [] { return makeOrtPlanner(); });
+  const auto names = plannerNames();
+  EXPECT_EQ(names.back(), "test_ort_copy");
+  const test::PointRobot2D ctx;
+  const test::FunctionEvaluator eval([](const double* x) { return x[0] + x[1]; });
+  PlanRequest req;
+  req.start = {5.0, 5.0};
+  req.vertices = 300;
+  const PlanResult a = makePlanner("test_ort_copy")->plan(ctx, eval, req);
+  const PlanResult b = makePlanner("ort")->plan(ctx, eval, req);
+  EXPECT_EQ(a.states, b.states);
+  EXPECT_THROW(registerPlanner("test_ort_copy", [] { return makeOrtPlanner(); }), Error);  // taken
+  EXPECT_THROW(registerPlanner("ort", [] { return makeRsPlanner(); }), Error);
+  EXPECT_THROW(registerPlanner("bad name", [] { return makeOrtPlanner(); }), Error);
+  EXPECT_THROW(registerPlanner("empty_factory", PlannerFactory{}), Error);
+  registerPlanner("test_null", [] { return std::unique_ptr<Planner>(); });
+  EXPECT_THROW((void)makePlanner("test_null"), Error);
+}
+
+TEST(Planners, ShouldStopEndsTheQueryWithAValidResult) {
+  const test::PointRobot2D ctx;
+  const test::FunctionEvaluator eval([](const double* x) { return x[0]; });
+  for (const auto& name : {"ort", "rs"}) {
+    PlanRequest req;
+    req.start = {5.0, 5.0};
+    req.vertices = 100000;
+    int asked = 0;
+    req.should_stop = [&asked] { return ++asked > 200; };
+    const PlanResult res = makePlanner(name)->plan(ctx, eval, req);
+    EXPECT_TRUE(res.stats.stopped_early) << name;
+    EXPECT_LT(res.stats.attempts, 1000) << name;
+    EXPECT_GT(asked, 200) << name;
+    if (res.status == PlanStatus::kSuccess) {
+      EXPECT_EQ(res.path.front(), req.start);
+      EXPECT_EQ(res.path.back(), res.best_state);
+    }
+    // Never asked to stop: the whole K, and not stopped early.
+    req.vertices = 300;
+    req.should_stop = [] { return false; };
+    const PlanResult full = makePlanner(name)->plan(ctx, eval, req);
+    EXPECT_FALSE(full.stats.stopped_early) << name;
+  }
+}
+
 TEST(Planners, TimeBudgetStopsGrowth) {
   const test::PointRobot2D ctx;
   const test::FunctionEvaluator eval([](const double* x) { return x[0]; });
-  for (const auto& name : plannerNames()) {
+  for (const auto& name : {"ort", "rs"}) {
     PlanRequest req;
     req.start = {5.0, 5.0};
     req.vertices = 100000000;  // far more than the budget allows
@@ -670,6 +728,7 @@ TEST(Planners, TimeBudgetStopsGrowth) {
     const PlanResult res = makePlanner(name)->plan(ctx, eval, req);
     EXPECT_LT(res.stats.vertices_added, req.vertices) << name;
     EXPECT_LT(res.stats.seconds_total, 5.0) << name;  // a loose bound: it did stop
+    EXPECT_TRUE(res.stats.stopped_early) << name;
   }
 }
 

@@ -60,8 +60,9 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
 /// When screening: scores screenCandidates() with one evaluate() call (marking them exact), and
 /// again with the next candidates while every full score so far is 0 and positive estimates
 /// are left, for at most 16 rounds. Otherwise nothing to do.
-void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-                      const std::vector<double>& path_length, int min_count, PlanResult& result);
+void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator,
+                      const PlanRequest& request, const std::vector<double>& path_length, int min_count,
+                      PlanResult& result);
 
 /// Highest exact score among vertices 1.., ties to the lowest index; -1 when there are none.
 int argmaxScore(const PlanResult& result);
@@ -69,17 +70,25 @@ int argmaxScore(const PlanResult& result);
 /// Fills path_length and motion_time from `path`.
 void measurePath(const PlanningContext& context, PlanResult& result);
 
-/// Wall-clock deadline of a request (never reached when time_budget_s == 0).
+/// When a query must end before K: its wall-clock budget (never when time_budget_s == 0) or the
+/// caller's PlanRequest::should_stop. Records in `stats.stopped_early` that it ended one.
 class Deadline {
  public:
-  Deadline(Clock::time_point start, double budget_s) : start_(start), budget_s_(budget_s) {}
+  Deadline(Clock::time_point start, const PlanRequest& request, PlanStats& stats)
+      : start_(start), budget_s_(request.time_budget_s), stop_(&request.should_stop), stats_(&stats) {}
   [[nodiscard]] bool reached() const {
-    return budget_s_ > 0.0 && secondsBetween(start_, Clock::now()) >= budget_s_;
+    if (stats_->stopped_early) return true;
+    const bool over =
+        (budget_s_ > 0.0 && secondsBetween(start_, Clock::now()) >= budget_s_) || (*stop_ && (*stop_)());
+    if (over) stats_->stopped_early = true;
+    return over;
   }
 
  private:
   Clock::time_point start_;
   double budget_s_;
+  const std::function<bool()>* stop_;
+  PlanStats* stats_;
 };
 
 }  // namespace vantage::planning::detail
