@@ -1,4 +1,5 @@
 // vantage.Planner, vantage.plan, vantage.score, vantage.reconstruct.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -46,11 +47,25 @@ std::uint64_t seedOf(const py::object& seed, const Config& c) {
 /// Plans with the GIL released. Ctrl-C (a pending signal) ends the query early, checked about
 /// every 50 ms, and is raised as KeyboardInterrupt once the planner has returned.
 planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<double>& x, std::uint64_t seed,
-                              double time_budget_s) {
+                              double time_budget_s, const py::kwargs& params = {}) {
   planning::PlanRequest request = planning::makePlanRequest(planner.config().planner, x, seed);
   if (time_budget_s < 0 || !std::isfinite(time_budget_s))
     raise("plan: time_budget must be a finite number >= 0 (0: none)");
   if (time_budget_s > 0) request.time_budget_s = time_budget_s;
+  const auto used = planner.planner().paramNames();
+  for (const auto& [key, value] : params) {
+    const std::string name = py::str(key);
+    if (std::find(used.begin(), used.end(), name) == used.end()) {
+      std::string valid;
+      for (auto u : used) valid += (valid.empty() ? "" : ", ") + std::string(u);
+      raise("plan: planner '" + std::string(planner.planner().name()) + "' has no parameter '" + name +
+            "'; its parameters: " + valid);
+    }
+    if (!py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value) &&
+        !py::isinstance<py::bool_>(value))
+      throw py::type_error("plan: parameter '" + name + "': expected a number");
+    planning::setParam(request, name, value.cast<double>());
+  }
   bool interrupted = false;
   auto last = std::chrono::steady_clock::now();
   request.should_stop = [&] {
@@ -192,15 +207,42 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           "Integrates one scan into the planner's map (as PartialModel.integrate).")
       .def(
           "plan",
-          [](PyPlanner& p, const py::handle& state, const py::object& seed, double time_budget) {
+          [](PyPlanner& p, const py::handle& state, const py::object& seed, double time_budget,
+             const py::kwargs& params) {
             const auto x = toState(state, p.robot->dof(), "Planner.plan: state");
-            return planWith(*p.planner, x, seedOf(seed, p.planner->config()), time_budget);
+            return planWith(*p.planner, x, seedOf(seed, p.planner->config()), time_budget, params);
           },
           py::arg("state"), py::arg("seed") = py::none(), py::arg("time_budget") = 0.0,
           "The next best view/state from `state` (default seed: recon.seed; time_budget: seconds, 0: "
           "planner.time_budget_s). Raises vantage.Error for a state out of limits; a start in collision "
           "gives "
-          "status 'invalid_start'. Ctrl-C ends the search early and raises KeyboardInterrupt.")
+          "status 'invalid_start'. Ctrl-C ends the search early and raises KeyboardInterrupt. Further "
+          "keyword "
+          "arguments set the planner's parameters by name for this call (Planner.params() lists them), e.g. "
+          "plan(state, vertices=2000, step=0.2).")
+      .def(
+          "params",
+          [](const PyPlanner& p) {
+            py::list out;
+            const auto used = p.planner->planner().paramNames();
+            const auto request = planning::makePlanRequest(p.planner->config().planner, {}, 1);
+            for (const auto& param : planning::requestParams()) {
+              if (std::find(used.begin(), used.end(), param.name) == used.end()) continue;
+              py::dict d;
+              d["name"] = std::string(param.name);
+              d["description"] = std::string(param.description);
+              d["value"] = planning::getParam(request, param.name);
+              d["min"] = param.min;
+              d["max"] = param.max;
+              d["min_exclusive"] = param.min_exclusive;
+              d["integer"] = param.integer;
+              d["note"] = std::string(param.note);
+              out.append(d);
+            }
+            return out;
+          },
+          "The parameters of this planner (planner.planner): name, description, value from the config, "
+          "range.")
       .def(
           "score",
           [](PyPlanner& p, const py::handle& state, double path_length) {

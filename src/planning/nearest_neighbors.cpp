@@ -37,13 +37,13 @@ NearestNeighbors::NearestNeighbors(std::vector<double> weights, std::vector<bool
     : dim_(static_cast<int>(weights.size())), weights_(std::move(weights)) {
   if (dim_ == 0) throw Error("NearestNeighbors: 'weights' is empty; need one weight per dimension");
   if (wraps.size() != weights_.size()) {
-    throw Error("NearestNeighbors: 'wraps' has " + std::to_string(wraps.size()) +
-                " entries, 'weights' has " + std::to_string(weights_.size()) + "; they must match");
+    throw Error("NearestNeighbors: 'wraps' has " + std::to_string(wraps.size()) + " entries, 'weights' has " +
+                std::to_string(weights_.size()) + "; they must match");
   }
   for (int i = 0; i < dim_; ++i) {
     if (!(weights_[i] > 0.0) || !std::isfinite(weights_[i])) {
-      throw Error("NearestNeighbors: weight " + std::to_string(i) + " is " +
-                  std::to_string(weights_[i]) + "; weights must be finite and > 0");
+      throw Error("NearestNeighbors: weight " + std::to_string(i) + " is " + std::to_string(weights_[i]) +
+                  "; weights must be finite and > 0");
     }
     weights2_.push_back(weights_[i] * weights_[i]);
     wraps_.push_back(wraps[i] ? 1 : 0);

@@ -25,6 +25,13 @@ using detail::secondsBetween;
 class OrtPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "ort"; }
+  [[nodiscard]] std::vector<std::string_view> paramNames() const override {
+    return {"vertices",      "step",
+            "time_budget_s", "max_failed_extensions",
+            "batch_size",    "extension_batch",
+            "screen",        "screen_keep",
+            "screen_min",    "screen_max"};
+  }
 
   void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
               Clock::time_point t_start, PlanResult& result) const override {
@@ -93,15 +100,18 @@ class OrtPlanner final : public Planner {
     // Line 2: K counts vertices added (the tree size), bounded also by failures and time.
     while (more()) {
       auto t0 = Clock::now();
-      for (int i = 0; i < b; ++i) context.sampleUniform(rng, x_rand.data() + static_cast<std::size_t>(i) * dim);  // line 3
+      for (int i = 0; i < b; ++i)
+        context.sampleUniform(rng, x_rand.data() + static_cast<std::size_t>(i) * dim);  // line 3
       st.seconds_sampling += secondsBetween(t0, Clock::now());
       // Algorithm 3, lines 1-2 for the whole batch: x_near, NewState = steer + edge check.
       if (b == 1) {
         speculate(0);
       } else {
         // Isolated: this thread must not pick up a background scoring task while it waits.
-        tbb::this_task_arena::isolate(
-            [&] { tbb::parallel_for(0, b, [&](int i) { speculate(i); }, tbb::simple_partitioner()); });
+        tbb::this_task_arena::isolate([&] {
+          tbb::parallel_for(
+              0, b, [&](int i) { speculate(i); }, tbb::simple_partitioner());
+        });
       }
       const int batch_first = result.vertexCount();
       for (int i = 0; i < b && more(); ++i) {
@@ -179,6 +189,8 @@ class OrtPlanner final : public Planner {
 
 }  // namespace
 
-std::unique_ptr<Planner> makeOrtPlanner() { return std::make_unique<OrtPlanner>(); }
+std::unique_ptr<Planner> makeOrtPlanner() {
+  return std::make_unique<OrtPlanner>();
+}
 
 }  // namespace vantage::planning

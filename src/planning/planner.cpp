@@ -1,6 +1,9 @@
 #include "vantage/planning/planner.h"
 
+#include <limits>
 #include <mutex>
+#include <sstream>
+#include <variant>
 
 #include <algorithm>
 #include <cmath>
@@ -103,6 +106,104 @@ std::vector<std::string> plannerNames() {
   return names;
 }
 
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kIntMax = std::numeric_limits<int>::max();
+
+/// Where each tunable lives in a PlanRequest.
+using Field = std::variant<int PlanRequest::*, double PlanRequest::*, bool PlanRequest::*>;
+struct ParamEntry {
+  PlannerParam param;
+  Field field;
+};
+
+// The one table of the request's tunables and their ranges.
+const std::vector<ParamEntry>& paramTable() {
+  static const std::vector<ParamEntry> table = {
+      {{"vertices", "K: ORT vertices added besides the root / RS samples drawn", 1, kIntMax},
+       &PlanRequest::vertices},
+      {{"step", "largest extension, weighted state distance", 0, kInf, true, false}, &PlanRequest::step},
+      {{"time_budget_s", "wall-clock limit, seconds", 0, kInf, false, false, "0: no limit"},
+       &PlanRequest::time_budget_s},
+      {{"max_failed_extensions", "stop after this many failed extensions in a row", 0, kIntMax, false, true,
+        "0: 10 * vertices"},
+       &PlanRequest::max_failed_extensions},
+      {{"batch_size", "vertices per evaluate() call", 1, kIntMax}, &PlanRequest::batch_size},
+      {{"extension_batch", "ORT: extensions speculated together (the tree is the same for every value)", 1,
+        kIntMax},
+       &PlanRequest::extension_batch},
+      {{"rs_connect_tries", "RS: best samples tried for connection per round", 1, kIntMax},
+       &PlanRequest::rs_connect_tries},
+      {{"rs_connect_rounds", "RS: rounds of rs_connect_tries while none connects", 1, kIntMax},
+       &PlanRequest::rs_connect_rounds},
+      {{"rs_rrt_iterations", "RS: iterations of each bidirectional RRT", 1, kIntMax},
+       &PlanRequest::rs_rrt_iterations},
+      {{"screen", "two-stage scoring when the evaluator screens (0 or 1)", 0, 1}, &PlanRequest::screen},
+      {{"screen_keep", "candidates: estimates at least this fraction of the best", 0, 1, false, false},
+       &PlanRequest::screen_keep},
+      {{"screen_min", "candidates: at least this many", 1, kIntMax}, &PlanRequest::screen_min},
+      {{"screen_max", "candidates: at most this many", 1, kIntMax}, &PlanRequest::screen_max},
+  };
+  return table;
+}
+
+const ParamEntry& entryOf(std::string_view name) {
+  for (const auto& e : paramTable())
+    if (e.param.name == name) return e;
+  std::string valid;
+  for (const auto& e : paramTable())
+    valid += std::string(valid.empty() ? "" : ", ") + std::string(e.param.name);
+  throw Error("unknown planner parameter '" + std::string(name) + "'; valid parameters: " + valid);
+}
+
+std::string number(double v) {
+  if (v == kIntMax) return "2^31 - 1";
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+void checkParam(const PlannerParam& p, double v, const std::string& who) {
+  const bool low = p.min_exclusive ? !(v > p.min) : !(v >= p.min);
+  if (!std::isfinite(v) || low || v > p.max || (p.integer && v != std::floor(v))) {
+    std::string need = p.min_exclusive ? "> " + number(p.min) : ">= " + number(p.min);
+    if (p.max < kInf && p.max != kIntMax) need = "a value in [" + number(p.min) + ", " + number(p.max) + "]";
+    if (p.integer)
+      need = (p.max == 1 ? "0 or 1" : "a whole number " + need);
+    else
+      need = "a finite value " + need;
+    if (!p.note.empty()) need += " (" + std::string(p.note) + ")";
+    throw Error(who + std::string(p.name) + " is " + number(v) + "; need " + need);
+  }
+}
+
+}  // namespace
+
+const std::vector<PlannerParam>& requestParams() {
+  static const std::vector<PlannerParam> params = [] {
+    std::vector<PlannerParam> out;
+    for (const auto& e : paramTable()) out.push_back(e.param);
+    return out;
+  }();
+  return params;
+}
+
+double getParam(const PlanRequest& request, std::string_view name) {
+  return std::visit([&](auto member) { return static_cast<double>(request.*member); }, entryOf(name).field);
+}
+
+void setParam(PlanRequest& request, std::string_view name, double value) {
+  const ParamEntry& e = entryOf(name);
+  checkParam(e.param, value, "planner parameter ");
+  std::visit(
+      [&](auto member) {
+        using T = std::remove_reference_t<decltype(request.*member)>;
+        request.*member = static_cast<T>(value);
+      },
+      e.field);
+}
+
 namespace detail {
 
 void validateRequest(const PlanningContext& context, const PlanRequest& request, std::string_view planner) {
@@ -116,39 +217,10 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
   for (double v : request.start) {
     if (!std::isfinite(v)) throw Error(who + "start contains a non-finite value");
   }
-  if (request.vertices < 1)
-    throw Error(who + "vertices is " + std::to_string(request.vertices) + "; need >= 1");
-  if (!(request.step > 0.0) || !std::isfinite(request.step)) {
-    throw Error(who + "step is " + std::to_string(request.step) + "; need a finite value > 0");
-  }
-  if (!(request.time_budget_s >= 0.0)) {
-    throw Error(who + "time_budget_s is " + std::to_string(request.time_budget_s) +
-                "; need >= 0 (0: no limit)");
-  }
-  if (request.max_failed_extensions < 0) {
-    throw Error(who + "max_failed_extensions is " + std::to_string(request.max_failed_extensions) +
-                "; need >= 0 (0: 10 * vertices)");
-  }
-  if (request.batch_size < 1)
-    throw Error(who + "batch_size is " + std::to_string(request.batch_size) + "; need >= 1");
-  if (request.extension_batch < 1) {
-    throw Error(who + "extension_batch is " + std::to_string(request.extension_batch) + "; need >= 1");
-  }
-  if (request.rs_connect_tries < 1) {
-    throw Error(who + "rs_connect_tries is " + std::to_string(request.rs_connect_tries) + "; need >= 1");
-  }
-  if (!(request.screen_keep >= 0.0 && request.screen_keep <= 1.0)) {
-    throw Error(who + "screen_keep is " + std::to_string(request.screen_keep) + "; need a value in [0, 1]");
-  }
-  if (request.screen_min < 1 || request.screen_max < request.screen_min) {
+  for (const PlannerParam& p : requestParams()) checkParam(p, getParam(request, p.name), who);
+  if (request.screen_max < request.screen_min) {
     throw Error(who + "screen_min is " + std::to_string(request.screen_min) + " and screen_max " +
                 std::to_string(request.screen_max) + "; need 1 <= screen_min <= screen_max");
-  }
-  if (request.rs_connect_rounds < 1) {
-    throw Error(who + "rs_connect_rounds is " + std::to_string(request.rs_connect_rounds) + "; need >= 1");
-  }
-  if (request.rs_rrt_iterations < 1) {
-    throw Error(who + "rs_rrt_iterations is " + std::to_string(request.rs_rrt_iterations) + "; need >= 1");
   }
   if (static_cast<int>(context.distanceWeights().size()) != dim ||
       static_cast<int>(context.wrapsAround().size()) != dim) {

@@ -62,6 +62,28 @@ struct PlanRequest {
   int screen_max = 128;
 };
 
+/// One tunable of a PlanRequest, declared as data (in the manner of OMPL's declareParam): its
+/// name (the PlanRequest member and, where there is one, the key of the config's planner
+/// section), what it does, and its allowed range. Planners name the ones they read
+/// (Planner::paramNames()), so that a sweep or a binding can list and set them by name.
+struct PlannerParam {
+  std::string_view name;
+  std::string_view description;
+  double min = 0.0;  ///< smallest allowed value (exclusive when min_exclusive)
+  double max = 0.0;  ///< largest allowed value (infinity: none)
+  bool min_exclusive = false;
+  bool integer = true;    ///< whole numbers only (flags are 0 or 1)
+  std::string_view note;  ///< what a special value means, e.g. "0: no limit"
+};
+/// Every numeric tunable of a PlanRequest, with its range; PlanRequest checks use exactly these.
+const std::vector<PlannerParam>& requestParams();
+/// The value of the tunable `name` of `request` (throws vantage::Error on an unknown name,
+/// listing the valid ones).
+double getParam(const PlanRequest& request, std::string_view name);
+/// Sets the tunable `name` of `request`; throws vantage::Error naming the parameter and its
+/// range when `value` is outside it or not a whole number where one is required.
+void setParam(PlanRequest& request, std::string_view name, double value);
+
 /// A request from the planner section of the config.
 PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> start, std::uint64_t seed);
 
@@ -127,6 +149,8 @@ class Planner {
  public:
   virtual ~Planner() = default;
   [[nodiscard]] virtual std::string_view name() const = 0;
+  /// The request parameters (requestParams()) this planner reads; the others it ignores.
+  [[nodiscard]] virtual std::vector<std::string_view> paramNames() const = 0;
   /// Plans from request.start. Throws vantage::Error on a malformed request (start of the wrong
   /// dimension, vertices < 1, step <= 0, batch_size < 1, ...); every expected failure is a
   /// PlanStatus. Always returns: bounded by K, the time budget and max_failed_extensions.

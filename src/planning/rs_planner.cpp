@@ -82,7 +82,8 @@ class Connector {
     std::copy_n(tree.state(near), dim_, a_.data());
     auto t1 = Clock::now();
     st_.seconds_nearest += secondsBetween(t0, t1);
-    const bool moved = c_.steer(a_.data(), target, r_.step, n_.data()) && c_.distance(a_.data(), n_.data()) > 0.0;
+    const bool moved =
+        c_.steer(a_.data(), target, r_.step, n_.data()) && c_.distance(a_.data(), n_.data()) > 0.0;
     auto t2 = Clock::now();
     st_.seconds_steering += secondsBetween(t1, t2);
     if (!moved) {
@@ -152,6 +153,20 @@ class Connector {
 class RsPlanner final : public Planner {
  public:
   [[nodiscard]] std::string_view name() const override { return "rs"; }
+  [[nodiscard]] std::vector<std::string_view> paramNames() const override {
+    return {"vertices",
+            "step",
+            "time_budget_s",
+            "max_failed_extensions",
+            "batch_size",
+            "rs_connect_tries",
+            "rs_connect_rounds",
+            "rs_rrt_iterations",
+            "screen",
+            "screen_keep",
+            "screen_min",
+            "screen_max"};
+  }
 
   void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
               Clock::time_point t_start, PlanResult& result) const override {
@@ -201,7 +216,8 @@ class RsPlanner final : public Planner {
     std::vector<int> order;
     for (int v = 1; v < result.vertexCount(); ++v)
       if (result.exact[v]) order.push_back(v);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return result.score[a] > result.score[b]; });
     result.best_score = order.empty() ? 0.0 : result.score[order.front()];
     if (!(result.best_score > 0.0)) {
       result.status = PlanStatus::kNoInformation;
@@ -220,15 +236,18 @@ class RsPlanner final : public Planner {
         int untried = 0;
         for (int v : order) untried += !tried[v] && result.score[v] > 0.0;
         if (untried < request.rs_connect_tries) {
-          detail::refineCandidates(context, evaluator, request, path_length, request.rs_connect_tries, result);
+          detail::refineCandidates(context, evaluator, request, path_length, request.rs_connect_tries,
+                                   result);
         }
         order.clear();
         for (int v = 1; v < result.vertexCount(); ++v)
           if (result.exact[v]) order.push_back(v);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return result.score[a] > result.score[b]; });
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return result.score[a] > result.score[b]; });
       }
       int tries = 0;
-      for (std::size_t i = 0; i < order.size() && tries < request.rs_connect_tries && !deadline.reached(); ++i) {
+      for (std::size_t i = 0; i < order.size() && tries < request.rs_connect_tries && !deadline.reached();
+           ++i) {
         const int v = order[i];
         if (!(result.score[v] > 0.0)) break;
         if (tried[v]) continue;
@@ -253,6 +272,8 @@ class RsPlanner final : public Planner {
 
 }  // namespace
 
-std::unique_ptr<Planner> makeRsPlanner() { return std::make_unique<RsPlanner>(); }
+std::unique_ptr<Planner> makeRsPlanner() {
+  return std::make_unique<RsPlanner>();
+}
 
 }  // namespace vantage::planning

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -730,6 +731,56 @@ TEST(Planners, TimeBudgetStopsGrowth) {
     EXPECT_LT(res.stats.seconds_total, 5.0) << name;  // a loose bound: it did stop
     EXPECT_TRUE(res.stats.stopped_early) << name;
   }
+}
+
+}  // namespace
+}  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+TEST(PlannerParams, EachPlannerNamesTheParametersItReads) {
+  std::set<std::string> all;
+  for (const auto& p : requestParams()) all.insert(std::string(p.name));
+  for (const auto& name : {"ort", "rs"}) {
+    for (auto p : makePlanner(name)->paramNames()) EXPECT_EQ(all.count(std::string(p)), 1u) << name << ": " << p;
+  }
+  const auto ort = makePlanner("ort")->paramNames(), rs = makePlanner("rs")->paramNames();
+  EXPECT_NE(std::find(ort.begin(), ort.end(), "extension_batch"), ort.end());
+  EXPECT_EQ(std::find(ort.begin(), ort.end(), "rs_connect_tries"), ort.end());
+  EXPECT_NE(std::find(rs.begin(), rs.end(), "rs_connect_tries"), rs.end());
+  EXPECT_EQ(std::find(rs.begin(), rs.end(), "extension_batch"), rs.end());
+}
+
+TEST(PlannerParams, SetAndGetByNameWithTheRangeChecked) {
+  PlanRequest r;
+  setParam(r, "vertices", 1234);
+  EXPECT_EQ(r.vertices, 1234);
+  EXPECT_EQ(getParam(r, "vertices"), 1234.0);
+  setParam(r, "step", 0.25);
+  EXPECT_EQ(r.step, 0.25);
+  setParam(r, "screen", 0);
+  EXPECT_FALSE(r.screen);
+  setParam(r, "rs_connect_rounds", 7);
+  EXPECT_EQ(r.rs_connect_rounds, 7);
+  auto message = [&](const char* name, double v) {
+    try {
+      setParam(r, name, v);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("vertices", 0).find("vertices is 0; need a whole number >= 1"), std::string::npos)
+      << message("vertices", 0);
+  EXPECT_NE(message("vertices", 2.5).find("whole number"), std::string::npos);
+  EXPECT_NE(message("step", 0).find("step is 0; need a finite value > 0"), std::string::npos) << message("step", 0);
+  EXPECT_NE(message("screen_keep", 1.5).find("in [0, 1]"), std::string::npos) << message("screen_keep", 1.5);
+  EXPECT_NE(message("screen", 2).find("0 or 1"), std::string::npos);
+  EXPECT_NE(message("time_budget_s", -1).find("0: no limit"), std::string::npos);
+  EXPECT_NE(message("nope", 1).find("valid parameters: vertices, step"), std::string::npos) << message("nope", 1);
+  EXPECT_EQ(r.vertices, 1234);  // failed calls change nothing
+  EXPECT_EQ(r.step, 0.25);
 }
 
 }  // namespace

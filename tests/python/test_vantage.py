@@ -329,3 +329,21 @@ def test_ctrl_c_and_the_time_budget_end_a_long_plan(free_flyer):
     assert time.perf_counter() - t0 < 20.0  # it stopped long before 5 million vertices
     with pytest.raises(vantage.Error, match="time_budget"):
         planner.plan(free_flyer.initial_state, time_budget=-1)
+
+
+def test_planner_parameters_by_name(free_flyer):
+    cfg = vantage.Config()
+    cfg.set("robot.urdf", "free_flyer").set("utility.min_overlap", 0.0).set("planner.vertices", 100)
+    planner = vantage.Planner(cfg, free_flyer)
+    params = {p["name"]: p for p in planner.params()}
+    assert params["vertices"]["value"] == 100 and params["vertices"]["min"] == 1
+    assert "extension_batch" in params and "rs_connect_tries" not in params  # the ORT's own
+    r = planner.plan(free_flyer.initial_state, seed=3, vertices=250)
+    assert r.stats["vertices_added"] == 250
+    with pytest.raises(vantage.Error, match="has no parameter 'rs_connect_tries'"):
+        planner.plan(free_flyer.initial_state, rs_connect_tries=5)
+    with pytest.raises(vantage.Error, match="vertices is 0"):
+        planner.plan(free_flyer.initial_state, vertices=0)
+    cfg.set("planner.planner", "rs")
+    rs = {p["name"] for p in vantage.Planner(cfg, free_flyer).params()}
+    assert "rs_connect_tries" in rs and "extension_batch" not in rs
