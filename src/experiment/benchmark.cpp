@@ -81,7 +81,8 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
   if (a.size() < 2) return 1.0;
   const auto ra = ranks(a), rb = ranks(b);
   const double n = static_cast<double>(a.size());
-  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n, mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n,
+               mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
   double sab = 0, saa = 0, sbb = 0;
   for (std::size_t i = 0; i < ra.size(); ++i) {
     sab += (ra[i] - ma) * (rb[i] - mb);
@@ -94,16 +95,18 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
 
 /// The paper-style per-view evaluation: per ray OctoMap castRay to the first occupied voxel (or
 /// max range), computeRayKeys of the traversed voxels into one KeySet, then FIG over the set.
-double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::RaySet& rays, double max_range,
-                  double unknown_min, double unknown_max, const Aabb& box) {
+double octomapFig(const octomap::OcTree& tree, const Pose& pose, const metrics::RaySet& rays,
+                  double max_range, double unknown_min, double unknown_max, const Aabb& box) {
   const Vec3 o = pose.translation();
-  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+  const octomap::point3d origin(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                                static_cast<float>(o.z()));
   octomap::KeySet keys;
   octomap::KeyRay ray;
   for (int r = 0; r < rays.count; ++r) {
     const Vec3 d =
         pose.linear() * Vec3(rays.dirs[3 * r], rays.dirs[3 * r + 1], rays.dirs[3 * r + 2]).cast<double>();
-    const octomap::point3d dir(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z()));
+    const octomap::point3d dir(static_cast<float>(d.x()), static_cast<float>(d.y()),
+                               static_cast<float>(d.z()));
     octomap::point3d end;
     const bool hit = tree.castRay(origin, dir, end, true, max_range);
     if (!hit) end = origin + dir * static_cast<float>(max_range);
@@ -166,27 +169,30 @@ struct Bench {
     const metrics::ViewRays rays(config.sensor, config.utility.ray_spacing);
     std::vector<double> path(static_cast<std::size_t>(n), 0.0);
     for (int v = 1; v < n; ++v)
-      path[v] = path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
+      path[v] =
+          path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
     std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
     std::vector<char> flip(n, 0);
     tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
-    tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16), [&](const tbb::blocked_range<int>& range) {
-      auto& s = scratch.local();
-      for (int v = range.begin(); v < range.end(); ++v) {
-        const Pose pose = context->sensorPose(r.state(v));
-        // The metric's own fields, as the evaluator traces them (a unique-cell metric skips free space).
-        const auto fast =
-            metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kAdaptive, metric->fields());
-        const auto full =
-            metrics::trace(*grid, pose, rays, config.map.max_range, s, metrics::RayChoice::kFull, metric->fields());
-        i_fast[v] = metric->value(fast);
-        i_full[v] = metric->value(full);
-        // g = r d I in cascade, as the evaluator computes it.
-        const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
-        if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v]) * i_full[v];
-        flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16),
+                      [&](const tbb::blocked_range<int>& range) {
+                        auto& s = scratch.local();
+                        for (int v = range.begin(); v < range.end(); ++v) {
+                          const Pose pose = context->sensorPose(r.state(v));
+                          // The metric's own fields, as the evaluator traces them (a unique-cell metric skips
+                          // free space).
+                          const auto fast = metrics::trace(*grid, pose, rays, config.map.max_range, s,
+                                                           metrics::RayChoice::kAdaptive, metric->fields());
+                          const auto full = metrics::trace(*grid, pose, rays, config.map.max_range, s,
+                                                           metrics::RayChoice::kFull, metric->fields());
+                          i_fast[v] = metric->value(fast);
+                          i_full[v] = metric->value(full);
+                          // g = r d I in cascade, as the evaluator computes it.
+                          const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
+                          if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v]) * i_full[v];
+                          flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
+                        }
+                      });
     AgreementCall c;
     c.source = source;
     c.vertices = n;
@@ -196,7 +202,8 @@ struct Bench {
     c.met = c.ratio >= kAgreementTarget;
     c.registration_flips = std::count(flip.begin(), flip.end(), 1);
     if (n > 1) {
-      const int best_full_v = static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
+      const int best_full_v =
+          static_cast<int>(std::max_element(g_full.begin() + 1, g_full.end()) - g_full.begin());
       c.best_full_fast_score = r.score[best_full_v];
       c.chosen_fast_score = r.best > 0 ? r.score[r.best] : 0.0;
       if (r.stats.screened > 0) {  // two-stage scoring: the exact scores are the candidates'
@@ -211,7 +218,8 @@ struct Bench {
         c.screen_spearman = spearman(est, full);
       }
     }
-    std::vector<double> a(i_fast.begin() + std::min(1, n), i_fast.end()), b(i_full.begin() + std::min(1, n), i_full.end());
+    std::vector<double> a(i_fast.begin() + std::min(1, n), i_fast.end()),
+        b(i_full.begin() + std::min(1, n), i_full.end());
     c.spearman = spearman(a, b);
     const double top = b.empty() ? 0.0 : *std::max_element(b.begin(), b.end());
     double sum = 0;
@@ -265,60 +273,45 @@ PlanTiming timePlans(const Bench& b, int vertices, int repeats, bool full_rays, 
 }
 
 int orDefault(int v, int normal, int quick, bool is_quick, const char* name) {
-  if (v < 0) throw Error(std::string("bench: ") + name + " must be >= 0 (0: default), got " + std::to_string(v));
+  if (v < 0)
+    throw Error(std::string("bench: ") + name + " must be >= 0 (0: default), got " + std::to_string(v));
   return v > 0 ? v : (is_quick ? quick : normal);
 }
 
-}  // namespace
+/// What runBenchmark() runs: the options with their defaults filled in, checked.
+struct Settings {
+  std::vector<int> ks, ks_full;
+  int repeats = 0, full_repeats = 0, planned = 0, setup_k = 0, n_views = 0, n_base = 0;
+};
 
-BenchReport runBenchmark(const BenchOptions& options) {
-  Stopwatch wall;
-  Bench b;
-  b.opt = options;
-  b.config = options.config;
-  validateConfig(b.config, "bench config");
+Settings resolve(const BenchOptions& options, const Config& config) {
+  Settings set;
   const bool q = options.quick;
-  std::vector<int> ks = options.vertices.empty() ? (q ? std::vector<int>{200, 400}
-                                                      : std::vector<int>{2500, 5000, 10000, 20000, 40000})
-                                                 : options.vertices;
-  std::vector<int> ks_full = options.full_rays_vertices.empty()
-                                 ? (q ? std::vector<int>{200} : std::vector<int>{2500, 5000, 10000, 20000})
-                                 : options.full_rays_vertices;
-  for (const auto* list : {&ks, &ks_full})
+  set.ks = options.vertices.empty()
+               ? (q ? std::vector<int>{200, 400} : std::vector<int>{2500, 5000, 10000, 20000, 40000})
+               : options.vertices;
+  set.ks_full = options.full_rays_vertices.empty()
+                    ? (q ? std::vector<int>{200} : std::vector<int>{2500, 5000, 10000, 20000})
+                    : options.full_rays_vertices;
+  for (const auto* list : {&set.ks, &set.ks_full})
     for (int k : *list)
       if (k < 1) throw Error("bench: every K must be >= 1, got " + std::to_string(k));
-  const int repeats = orDefault(options.repeats, 3, 1, q, "repeats");
-  const int full_repeats = orDefault(options.full_rays_repeats, 3, 1, q, "full_rays_repeats");
-  const int planned = orDefault(options.planned_scans, 3, 1, q, "planned_scans");
-  const int setup_k = orDefault(options.setup_vertices, b.config.planner.vertices, 200, q, "setup_vertices");
-  const int n_views = orDefault(options.views, 100, 10, q, "views");
-  const int n_base = orDefault(options.baseline_views, 10, 1, q, "baseline_views");
+  set.repeats = orDefault(options.repeats, 3, 1, q, "repeats");
+  set.full_repeats = orDefault(options.full_rays_repeats, 3, 1, q, "full_rays_repeats");
+  set.planned = orDefault(options.planned_scans, 3, 1, q, "planned_scans");
+  set.setup_k = orDefault(options.setup_vertices, config.planner.vertices, 200, q, "setup_vertices");
+  set.n_views = orDefault(options.views, 100, 10, q, "views");
+  set.n_base = orDefault(options.baseline_views, 10, 1, q, "baseline_views");
 
-  std::unique_ptr<tbb::global_control> threads;
-  if (options.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    static_cast<std::size_t>(options.threads));
+  return set;
+}
 
-  BenchReport rep;
-  rep.nproc = static_cast<int>(std::thread::hardware_concurrency());
-  rep.cpu_model = cpuModel();
-  rep.threads = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-  rep.quick = q;
-  rep.metric = b.config.utility.metric;
-  rep.sensor_rays = b.config.sensor.width * b.config.sensor.height;
-
-  // The World and robot as the reconstruction loop builds them.
-  const auto data = options.data_dir.empty() ? dataDir() : options.data_dir;
-  b.planner = std::make_unique<nbv::ViewPlanner>(b.config, robot::loadRobot(b.config.robot.urdf, data));
-  b.world = std::make_unique<recon::World>(b.config, data);
-  b.x = b.config.robot.initial_state.empty() ? b.planner->robot().defaultState() : b.config.robot.initial_state;
-  Rng rng(options.seed);
-  Rng sim_rng = rng.split(1);
-
-  // The initial scan and `planned` planned scans; each planning call is checked for agreement.
+/// Stage 1: the initial scan and `planned` planned scans, as the loop takes them; each planning
+/// call is checked for agreement, and the loop's per-scan stages are timed.
+void setupScans(Bench& b, const Settings& set, Rng& rng, Rng& sim_rng, BenchReport& rep) {
   b.observe(sim_rng);
-  for (int s = 0; s < planned; ++s) {
-    planning::PlanResult r = b.plan(setup_k, false, rng.split(100 + s).next());
+  for (int s = 0; s < set.planned; ++s) {
+    planning::PlanResult r = b.plan(set.setup_k, false, rng.split(100 + s).next());
     if (r.status != planning::PlanStatus::kSuccess) break;
     rep.calls.push_back(b.check(r, "scan " + std::to_string(s + 2)));
     b.x = r.best_state;
@@ -332,17 +325,22 @@ BenchReport runBenchmark(const BenchOptions& options) {
     rep.per_scan_total_s += st.median_s;
     rep.per_scan.push_back(st);
   }
+}
 
-  // Planning sweeps on the map after those scans.
-  const std::uint64_t sweep_seed = rng.split(1000).next();
+/// Stage 2: planning sweeps over K on the map after those scans (fast path and full rays).
+/// Returns the largest tree, whose vertices give the views of the per-view timing.
+planning::PlanResult planningSweeps(const Bench& b, const Settings& set, std::uint64_t sweep_seed,
+                                    BenchReport& rep) {
   planning::PlanResult views_tree;
-  for (int k : ks) {
+  for (int k : set.ks) {
     planning::PlanResult first;
-    rep.planning.push_back(timePlans(b, k, repeats, false, sweep_seed, &first));
-    if (first.status == planning::PlanStatus::kSuccess) rep.calls.push_back(b.check(first, "sweep " + std::to_string(k)));
+    rep.planning.push_back(timePlans(b, k, set.repeats, false, sweep_seed, &first));
+    if (first.status == planning::PlanStatus::kSuccess)
+      rep.calls.push_back(b.check(first, "sweep " + std::to_string(k)));
     if (views_tree.vertexCount() < first.vertexCount()) views_tree = std::move(first);
   }
-  for (int k : ks_full) rep.planning_full_rays.push_back(timePlans(b, k, full_repeats, true, sweep_seed, nullptr));
+  for (int k : set.ks_full)
+    rep.planning_full_rays.push_back(timePlans(b, k, set.full_repeats, true, sweep_seed, nullptr));
   double t20 = 0, t40 = 0;
   for (const auto& p : rep.planning) {
     if (p.vertices == 20000) t20 = p.median_s;
@@ -350,188 +348,256 @@ BenchReport runBenchmark(const BenchOptions& options) {
   }
   rep.cost_ratio_40k_20k = t20 > 0 && t40 > 0 ? t40 / t20 : 0.0;
 
-  // Accuracy summary.
-  if (!rep.calls.empty()) {
-    int met = 0;
-    double err = 0, rho = 0;
-    rep.rank_correlation_min = 1.0;
-    for (const auto& c : rep.calls) {
-      met += c.met;
-      err += c.mean_error;
-      rho += c.spearman;
-      rep.fast_path_max_error = std::max(rep.fast_path_max_error, c.max_error);
-      rep.rank_correlation_min = std::min(rep.rank_correlation_min, c.spearman);
-    }
-    const double n = static_cast<double>(rep.calls.size());
-    rep.nbvs_agreement = met / n;
-    int screened = 0, recalled = 0;
-    for (const auto& c : rep.calls) {
-      screened += c.candidates > 0;
-      recalled += c.candidates > 0 && c.best_full_was_candidate;
-    }
-    rep.screen_recall = screened ? static_cast<double>(recalled) / screened : 0.0;
-    rep.fast_path_mean_error = err / n;
-    rep.rank_correlation = rho / n;
-  }
+  return views_tree;
+}
 
-  // Per-view timing on tree vertices that see the grid (a deterministic sample).
-  const metrics::ViewRays rays(b.config.sensor, b.config.utility.ray_spacing);
-  const double max_range = b.config.map.max_range;
+/// Stage 3: the accuracy of the fast path over the checked planning calls.
+void summarizeAccuracy(BenchReport& rep) {
+  if (rep.calls.empty()) return;
+  int met = 0;
+  double err = 0, rho = 0;
+  rep.rank_correlation_min = 1.0;
+  for (const auto& c : rep.calls) {
+    met += c.met;
+    err += c.mean_error;
+    rho += c.spearman;
+    rep.fast_path_max_error = std::max(rep.fast_path_max_error, c.max_error);
+    rep.rank_correlation_min = std::min(rep.rank_correlation_min, c.spearman);
+  }
+  const double n = static_cast<double>(rep.calls.size());
+  rep.nbvs_agreement = met / n;
+  int screened = 0, recalled = 0;
+  for (const auto& c : rep.calls) {
+    screened += c.candidates > 0;
+    recalled += c.candidates > 0 && c.best_full_was_candidate;
+  }
+  rep.screen_recall = screened ? static_cast<double>(recalled) / screened : 0.0;
+  rep.fast_path_mean_error = err / n;
+  rep.rank_correlation = rho / n;
+}
+
+/// Stage 4: up to `count` views of the tree's vertices that see unknown cells (deterministic).
+std::vector<Pose> sampleViews(const Bench& b, const planning::PlanResult& views_tree,
+                              const metrics::ViewRays& rays, int count) {
   std::vector<Pose> views;
   {
     metrics::TraceScratch s;
     const int n = views_tree.vertexCount();
-    for (int v = 1; v < n && static_cast<int>(views.size()) < n_views; ++v) {
+    for (int v = 1; v < n && static_cast<int>(views.size()) < count; ++v) {
       const Pose pose = b.context->sensorPose(views_tree.state(v));
-      if (metrics::trace(*b.grid, pose, rays.full(), max_range, s, metrics::TraceFields::kUniqueCells).unknown > 0) {
+      if (metrics::trace(*b.grid, pose, rays.full(), b.config.map.max_range, s,
+                         metrics::TraceFields::kUniqueCells)
+              .unknown > 0) {
         views.push_back(pose);
       }
     }
   }
+  return views;
+}
+
+/// Stage 5: per-view time of every metric (fast path, full rays, screening), of the plain
+/// reference walk, and of the AVX-512 trace against the scalar code, on the same views.
+void timeViews(const Bench& b, const std::vector<Pose>& views, const metrics::ViewRays& rays,
+               BenchReport& rep) {
+  const double max_range = b.config.map.max_range;
+  metrics::TraceScratch s;
+  double rays_sum = 0, screen_rays_sum = 0, steps_fast = 0, steps_full = 0, visits_fast = 0, visits_full = 0;
+  std::unique_ptr<metrics::ViewRays> screen_rays;
+  if (b.config.utility.screen_spacing > 0)
+    screen_rays = std::make_unique<metrics::ViewRays>(b.config.sensor, b.config.utility.screen_spacing);
+  for (const std::string& name : metrics::metricNames()) {
+    const auto metric = metrics::makeMetric(name);
+    ViewTiming vt;
+    vt.metric = name;
+    std::vector<double> fast_v(views.size()), full_v(views.size()), screen_v(views.size());
+    for (int pass = 0; pass < (screen_rays ? 3 : 2); ++pass) {
+      const auto choice = pass == 1 ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
+      const metrics::ViewRays& set = pass == 2 ? *screen_rays : rays;
+      auto& out = pass == 0 ? fast_v : pass == 1 ? full_v : screen_v;
+      std::vector<double> times;
+      for (int round = 0; round < 3; ++round) {
+        Stopwatch w;
+        for (std::size_t i = 0; i < views.size(); ++i) {
+          const auto st = metrics::trace(*b.grid, views[i], set, max_range, s, choice, metric->fields());
+          out[i] = metric->value(st);
+          if (round == 0 && name == rep.metric) {
+            if (pass == 0) rays_sum += static_cast<double>(st.rays);
+            if (pass == 2) screen_rays_sum += static_cast<double>(st.rays);
+            if (pass < 2) (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
+            if (pass < 2) (pass == 0 ? visits_fast : visits_full) += static_cast<double>(st.visits);
+          }
+        }
+        times.push_back(w.seconds() / static_cast<double>(views.size()));
+      }
+      (pass == 0 ? vt.fast_us : pass == 1 ? vt.full_us : vt.screen_us) = 1e6 * median(times);
+    }
+    double e = 0;
+    int c = 0;
+    for (std::size_t i = 0; i < views.size(); ++i)
+      if (full_v[i] > 0) {
+        e += std::abs(fast_v[i] - full_v[i]) / full_v[i];
+        ++c;
+      }
+    vt.mean_error = c ? e / c : 0.0;
+    rep.per_view.push_back(vt);
+  }
+  // The plain reference walk on the same views and ray sets, side by side (the configured metric).
+  {
+    const auto metric = metrics::makeMetric(rep.metric);
+    std::vector<double> t_fast, t_full;
+    double sink = 0;
+    for (int round = 0; round < 3; ++round) {
+      Stopwatch w;
+      for (const Pose& v : views)
+        sink += metric->value(
+            metrics::tracePlain(*b.grid, v, rays.forView(*b.grid, v.translation(), max_range), max_range, s));
+      t_fast.push_back(w.seconds() / static_cast<double>(views.size()));
+      w = Stopwatch();
+      for (const Pose& v : views)
+        sink += metric->value(metrics::tracePlain(*b.grid, v, rays.full(), max_range, s));
+      t_full.push_back(w.seconds() / static_cast<double>(views.size()));
+    }
+    rep.plain_fast_us = 1e6 * median(t_fast);
+    rep.plain_full_us = 1e6 * median(t_full);
+    if (!(sink >= 0)) rep.plain_fast_us = -1;  // keeps the loop alive; metrics are never negative
+  }
+  // The vectorised trace against the scalar code, alternated on the same views (same results).
+  {
+    const auto metric = metrics::makeMetric(rep.metric);
+    rep.avx512 = metrics::detail::avx512Available();
+    metrics::TraceScratch scalar;
+    scalar.use_avx512 = false;
+    std::vector<double> t_vec, t_scalar;
+    double sink = 0;
+    for (int round = 0; round < 3; ++round) {
+      for (const bool vec : {true, false}) {
+        if (vec && !rep.avx512) continue;
+        Stopwatch w;
+        for (const Pose& v : views) {
+          sink += metric->value(
+              metrics::trace(*b.grid, v, rays.full(), max_range, vec ? s : scalar, metric->fields()));
+        }
+        (vec ? t_vec : t_scalar).push_back(w.seconds() / static_cast<double>(views.size()));
+      }
+    }
+    rep.avx512_full_us = t_vec.empty() ? 0.0 : 1e6 * median(t_vec);
+    rep.scalar_full_us = 1e6 * median(t_scalar);
+    if (!(sink >= 0)) rep.scalar_full_us = -1;
+  }
+  rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
+  rep.screen_rays_per_view = screen_rays_sum / static_cast<double>(views.size());
+  rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
+  rep.full_steps_per_view = steps_full / static_cast<double>(views.size());
+  rep.fast_visits_per_view = visits_fast / static_cast<double>(views.size());
+  rep.full_visits_per_view = visits_full / static_cast<double>(views.size());
+  for (const auto& v : rep.per_view)
+    if (v.metric == rep.metric) {
+      rep.fast_ns_per_step = rep.fast_steps_per_view > 0 ? 1e3 * v.fast_us / rep.fast_steps_per_view : 0.0;
+      rep.full_ns_per_step = rep.full_steps_per_view > 0 ? 1e3 * v.full_us / rep.full_steps_per_view : 0.0;
+    }
+}
+
+/// Stage 6: the paper-style OctoMap evaluation (castRay + computeRayKeys per ray) against the
+/// dense trace at equal rays, on views spread over the sample.
+void compareWithOctomap(const Bench& b, const std::vector<Pose>& views, const metrics::ViewRays& rays,
+                        int n_base, BenchReport& rep) {
+  const double max_range = b.config.map.max_range;
+  metrics::TraceScratch s;
+  // Paper-style baseline on the same octree and the first views. castRay stops at nodes the
+  // tree calls occupied; with the threshold at map.unknown_max that is exactly Vantage's
+  // occupied class (p > unknown_max), so both evaluate the same FIG.
+  octomap::OcTree tree(map::detail::octreeOf(b.planner->map()));
+  tree.setOccupancyThres(b.config.map.unknown_max);
+  const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
+  std::vector<double> tb, tfull, tfast;
+  double diff = 0, fig_sum = 0;
+  for (int ib = 0; ib < nb; ++ib) {
+    // Views spread evenly over the timed sample.
+    const std::size_t i = static_cast<std::size_t>(ib) * views.size() / static_cast<std::size_t>(nb);
+    std::vector<double> f0;
+    double fig_oct = 0;
+    for (int round = 0; round < 3; ++round) {
+      Stopwatch w;
+      fig_oct = octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min,
+                           b.config.map.unknown_max, b.config.map.object_box);
+      f0.push_back(w.seconds());
+    }
+    tb.push_back(median(f0));
+    Stopwatch w;
+    std::vector<double> f1, f2;
+    double fig_dense = 0;
+    for (int round = 0; round < 5; ++round) {
+      w = Stopwatch();
+      fig_dense = metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kFull,
+                                 metrics::TraceFields::kUniqueCells)
+                      .fig;
+      f1.push_back(w.seconds());
+      w = Stopwatch();
+      (void)metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kAdaptive,
+                           metrics::TraceFields::kUniqueCells);
+      f2.push_back(w.seconds());
+    }
+    tfull.push_back(median(f1));
+    tfast.push_back(median(f2));
+    diff += std::abs(fig_oct - fig_dense);
+    fig_sum += fig_dense;
+  }
+  rep.baseline_views = nb;
+  // Mean per view over the baseline views (each time itself a median: 3 runs of the baseline,
+  // 5 of the dense traces).
+  const auto mean = [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  };
+  rep.baseline_us = 1e6 * mean(tb);
+  rep.dense_full_us = 1e6 * mean(tfull);
+  rep.dense_fast_us = 1e6 * mean(tfast);
+  rep.speedup_vs_baseline = rep.dense_full_us > 0 ? rep.baseline_us / rep.dense_full_us : 0.0;
+  rep.speedup_fast_vs_baseline = rep.dense_fast_us > 0 ? rep.baseline_us / rep.dense_fast_us : 0.0;
+  rep.baseline_fig_relative_difference = fig_sum > 0 ? diff / fig_sum : 0.0;
+}
+
+}  // namespace
+
+BenchReport runBenchmark(const BenchOptions& options) {
+  Stopwatch wall;
+  Bench b;
+  b.opt = options;
+  b.config = options.config;
+  validateConfig(b.config, "bench config");
+  const Settings set = resolve(options, b.config);
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (options.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                    static_cast<std::size_t>(options.threads));
+
+  BenchReport rep;
+  rep.nproc = static_cast<int>(std::thread::hardware_concurrency());
+  rep.cpu_model = cpuModel();
+  rep.threads =
+      static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  rep.quick = options.quick;
+  rep.metric = b.config.utility.metric;
+  rep.sensor_rays = b.config.sensor.width * b.config.sensor.height;
+
+  // The World and robot as the reconstruction loop builds them.
+  const auto data = options.data_dir.empty() ? dataDir() : options.data_dir;
+  b.planner = std::make_unique<nbv::ViewPlanner>(b.config, robot::loadRobot(b.config.robot.urdf, data));
+  b.world = std::make_unique<recon::World>(b.config, data);
+  b.x =
+      b.config.robot.initial_state.empty() ? b.planner->robot().defaultState() : b.config.robot.initial_state;
+  Rng rng(options.seed);
+  Rng sim_rng = rng.split(1);
+
+  setupScans(b, set, rng, sim_rng, rep);
+  const planning::PlanResult views_tree = planningSweeps(b, set, rng.split(1000).next(), rep);
+  summarizeAccuracy(rep);
+  const metrics::ViewRays rays(b.config.sensor, b.config.utility.ray_spacing);
+  const std::vector<Pose> views = sampleViews(b, views_tree, rays, set.n_views);
   rep.timed_views = static_cast<int>(views.size());
   if (!views.empty()) {
-    metrics::TraceScratch s;
-    double rays_sum = 0, screen_rays_sum = 0, steps_fast = 0, steps_full = 0, visits_fast = 0, visits_full = 0;
-    std::unique_ptr<metrics::ViewRays> screen_rays;
-    if (b.config.utility.screen_spacing > 0)
-      screen_rays = std::make_unique<metrics::ViewRays>(b.config.sensor, b.config.utility.screen_spacing);
-    for (const std::string& name : metrics::metricNames()) {
-      const auto metric = metrics::makeMetric(name);
-      ViewTiming vt;
-      vt.metric = name;
-      std::vector<double> fast_v(views.size()), full_v(views.size()), screen_v(views.size());
-      for (int pass = 0; pass < (screen_rays ? 3 : 2); ++pass) {
-        const auto choice = pass == 1 ? metrics::RayChoice::kFull : metrics::RayChoice::kAdaptive;
-        const metrics::ViewRays& set = pass == 2 ? *screen_rays : rays;
-        auto& out = pass == 0 ? fast_v : pass == 1 ? full_v : screen_v;
-        std::vector<double> times;
-        for (int round = 0; round < 3; ++round) {
-          Stopwatch w;
-          for (std::size_t i = 0; i < views.size(); ++i) {
-            const auto st = metrics::trace(*b.grid, views[i], set, max_range, s, choice, metric->fields());
-            out[i] = metric->value(st);
-            if (round == 0 && name == rep.metric) {
-              if (pass == 0) rays_sum += static_cast<double>(st.rays);
-              if (pass == 2) screen_rays_sum += static_cast<double>(st.rays);
-              if (pass < 2) (pass == 0 ? steps_fast : steps_full) += static_cast<double>(st.steps);
-              if (pass < 2) (pass == 0 ? visits_fast : visits_full) += static_cast<double>(st.visits);
-            }
-          }
-          times.push_back(w.seconds() / static_cast<double>(views.size()));
-        }
-        (pass == 0 ? vt.fast_us : pass == 1 ? vt.full_us : vt.screen_us) = 1e6 * median(times);
-      }
-      double e = 0;
-      int c = 0;
-      for (std::size_t i = 0; i < views.size(); ++i)
-        if (full_v[i] > 0) {
-          e += std::abs(fast_v[i] - full_v[i]) / full_v[i];
-          ++c;
-        }
-      vt.mean_error = c ? e / c : 0.0;
-      rep.per_view.push_back(vt);
-    }
-    // The plain reference walk on the same views and ray sets, side by side (the configured metric).
-    {
-      const auto metric = metrics::makeMetric(rep.metric);
-      std::vector<double> t_fast, t_full;
-      double sink = 0;
-      for (int round = 0; round < 3; ++round) {
-        Stopwatch w;
-        for (const Pose& v : views)
-          sink += metric->value(metrics::tracePlain(*b.grid, v, rays.forView(*b.grid, v.translation(), max_range),
-                                                    max_range, s));
-        t_fast.push_back(w.seconds() / static_cast<double>(views.size()));
-        w = Stopwatch();
-        for (const Pose& v : views) sink += metric->value(metrics::tracePlain(*b.grid, v, rays.full(), max_range, s));
-        t_full.push_back(w.seconds() / static_cast<double>(views.size()));
-      }
-      rep.plain_fast_us = 1e6 * median(t_fast);
-      rep.plain_full_us = 1e6 * median(t_full);
-      if (!(sink >= 0)) rep.plain_fast_us = -1;  // keeps the loop alive; metrics are never negative
-    }
-    // The vectorised trace against the scalar code, alternated on the same views (same results).
-    {
-      const auto metric = metrics::makeMetric(rep.metric);
-      rep.avx512 = metrics::detail::avx512Available();
-      metrics::TraceScratch scalar;
-      scalar.use_avx512 = false;
-      std::vector<double> t_vec, t_scalar;
-      double sink = 0;
-      for (int round = 0; round < 3; ++round) {
-        for (const bool vec : {true, false}) {
-          if (vec && !rep.avx512) continue;
-          Stopwatch w;
-          for (const Pose& v : views) {
-            sink += metric->value(metrics::trace(*b.grid, v, rays.full(), max_range, vec ? s : scalar, metric->fields()));
-          }
-          (vec ? t_vec : t_scalar).push_back(w.seconds() / static_cast<double>(views.size()));
-        }
-      }
-      rep.avx512_full_us = t_vec.empty() ? 0.0 : 1e6 * median(t_vec);
-      rep.scalar_full_us = 1e6 * median(t_scalar);
-      if (!(sink >= 0)) rep.scalar_full_us = -1;
-    }
-    rep.fast_rays_per_view = rays_sum / static_cast<double>(views.size());
-    rep.screen_rays_per_view = screen_rays_sum / static_cast<double>(views.size());
-    rep.fast_steps_per_view = steps_fast / static_cast<double>(views.size());
-    rep.full_steps_per_view = steps_full / static_cast<double>(views.size());
-    rep.fast_visits_per_view = visits_fast / static_cast<double>(views.size());
-    rep.full_visits_per_view = visits_full / static_cast<double>(views.size());
-    for (const auto& v : rep.per_view)
-      if (v.metric == rep.metric) {
-        rep.fast_ns_per_step = rep.fast_steps_per_view > 0 ? 1e3 * v.fast_us / rep.fast_steps_per_view : 0.0;
-        rep.full_ns_per_step = rep.full_steps_per_view > 0 ? 1e3 * v.full_us / rep.full_steps_per_view : 0.0;
-      }
-
-    // Paper-style baseline on the same octree and the first views. castRay stops at nodes the
-    // tree calls occupied; with the threshold at map.unknown_max that is exactly Vantage's
-    // occupied class (p > unknown_max), so both evaluate the same FIG.
-    octomap::OcTree tree(map::detail::octreeOf(b.planner->map()));
-    tree.setOccupancyThres(b.config.map.unknown_max);
-    const int nb = std::min<int>(n_base, static_cast<int>(views.size()));
-    std::vector<double> tb, tfull, tfast;
-    double diff = 0, fig_sum = 0;
-    for (int ib = 0; ib < nb; ++ib) {
-      // Views spread evenly over the timed sample.
-      const std::size_t i = static_cast<std::size_t>(ib) * views.size() / static_cast<std::size_t>(nb);
-      std::vector<double> f0;
-      double fig_oct = 0;
-      for (int round = 0; round < 3; ++round) {
-        Stopwatch w;
-        fig_oct = octomapFig(tree, views[i], rays.full(), max_range, b.config.map.unknown_min, b.config.map.unknown_max,
-                             b.config.map.object_box);
-        f0.push_back(w.seconds());
-      }
-      tb.push_back(median(f0));
-      Stopwatch w;
-      std::vector<double> f1, f2;
-      double fig_dense = 0;
-      for (int round = 0; round < 5; ++round) {
-        w = Stopwatch();
-        fig_dense = metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kFull, metrics::TraceFields::kUniqueCells).fig;
-        f1.push_back(w.seconds());
-        w = Stopwatch();
-        (void)metrics::trace(*b.grid, views[i], rays, max_range, s, metrics::RayChoice::kAdaptive, metrics::TraceFields::kUniqueCells);
-        f2.push_back(w.seconds());
-      }
-      tfull.push_back(median(f1));
-      tfast.push_back(median(f2));
-      diff += std::abs(fig_oct - fig_dense);
-      fig_sum += fig_dense;
-    }
-    rep.baseline_views = nb;
-    // Mean per view over the baseline views (each time itself a median: 3 runs of the baseline,
-    // 5 of the dense traces).
-    const auto mean = [](const std::vector<double>& v) {
-      return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-    };
-    rep.baseline_us = 1e6 * mean(tb);
-    rep.dense_full_us = 1e6 * mean(tfull);
-    rep.dense_fast_us = 1e6 * mean(tfast);
-    rep.speedup_vs_baseline = rep.dense_full_us > 0 ? rep.baseline_us / rep.dense_full_us : 0.0;
-    rep.speedup_fast_vs_baseline = rep.dense_fast_us > 0 ? rep.baseline_us / rep.dense_fast_us : 0.0;
-    rep.baseline_fig_relative_difference = fig_sum > 0 ? diff / fig_sum : 0.0;
+    timeViews(b, views, rays, rep);
+    compareWithOctomap(b, views, rays, set.n_base, rep);
   }
   rep.wall_s = wall.seconds();
   return rep;
@@ -542,10 +608,19 @@ std::string benchReportJson(const BenchReport& r) {
   const auto plans = [](const std::vector<PlanTiming>& v) {
     json a = json::array();
     for (const auto& p : v)
-      a.push_back({{"vertices", p.vertices}, {"median_s", p.median_s}, {"min_s", p.min_s}, {"max_s", p.max_s},
-                   {"repeats", p.repeats}, {"nearest_s", p.nearest_s}, {"steering_s", p.steering_s},
-                   {"collision_s", p.collision_s}, {"evaluation_s", p.evaluation_s}, {"attempts", p.attempts},
-                   {"evaluated", p.evaluated}, {"screening_s", p.screening_s}, {"screened", p.screened}});
+      a.push_back({{"vertices", p.vertices},
+                   {"median_s", p.median_s},
+                   {"min_s", p.min_s},
+                   {"max_s", p.max_s},
+                   {"repeats", p.repeats},
+                   {"nearest_s", p.nearest_s},
+                   {"steering_s", p.steering_s},
+                   {"collision_s", p.collision_s},
+                   {"evaluation_s", p.evaluation_s},
+                   {"attempts", p.attempts},
+                   {"evaluated", p.evaluated},
+                   {"screening_s", p.screening_s},
+                   {"screened", p.screened}});
     return a;
   };
   json j;
@@ -559,7 +634,10 @@ std::string benchReportJson(const BenchReport& r) {
   j["cost_ratio_40k_20k"] = r.cost_ratio_40k_20k;
   json pv = json::array();
   for (const auto& v : r.per_view)
-    pv.push_back({{"metric", v.metric}, {"fast_us", v.fast_us}, {"full_us", v.full_us}, {"screen_us", v.screen_us},
+    pv.push_back({{"metric", v.metric},
+                  {"fast_us", v.fast_us},
+                  {"full_us", v.full_us},
+                  {"screen_us", v.screen_us},
                   {"mean_error", v.mean_error}});
   j["per_view"] = pv;
   j["timed_views"] = r.timed_views;
@@ -569,7 +647,8 @@ std::string benchReportJson(const BenchReport& r) {
   j["visits_per_view"] = {{"fast", r.fast_visits_per_view}, {"full", r.full_visits_per_view}};
   j["ns_per_step"] = {{"fast", r.fast_ns_per_step}, {"full", r.full_ns_per_step}};
   j["plain_walk_us"] = {{"adaptive_rays", r.plain_fast_us}, {"full_rays", r.plain_full_us}};
-  j["simd"] = {{"avx512", r.avx512}, {"avx512_full_us", r.avx512_full_us}, {"scalar_full_us", r.scalar_full_us}};
+  j["simd"] = {
+      {"avx512", r.avx512}, {"avx512_full_us", r.avx512_full_us}, {"scalar_full_us", r.scalar_full_us}};
   j["baseline"] = {{"views", r.baseline_views},
                    {"octomap_us", r.baseline_us},
                    {"dense_full_us", r.dense_full_us},
@@ -579,10 +658,17 @@ std::string benchReportJson(const BenchReport& r) {
   j["speedup_fast_vs_baseline"] = r.speedup_fast_vs_baseline;
   json calls = json::array();
   for (const auto& c : r.calls)
-    calls.push_back({{"source", c.source}, {"vertices", c.vertices}, {"ratio", c.ratio}, {"met", c.met},
-                     {"spearman", c.spearman}, {"mean_error", c.mean_error}, {"max_error", c.max_error},
-                     {"registration_flips", c.registration_flips}, {"chosen_fast_score", c.chosen_fast_score},
-                     {"best_full_fast_score", c.best_full_fast_score}, {"candidates", c.candidates},
+    calls.push_back({{"source", c.source},
+                     {"vertices", c.vertices},
+                     {"ratio", c.ratio},
+                     {"met", c.met},
+                     {"spearman", c.spearman},
+                     {"mean_error", c.mean_error},
+                     {"max_error", c.max_error},
+                     {"registration_flips", c.registration_flips},
+                     {"chosen_fast_score", c.chosen_fast_score},
+                     {"best_full_fast_score", c.best_full_fast_score},
+                     {"candidates", c.candidates},
                      {"best_full_was_candidate", c.best_full_was_candidate},
                      {"screen_spearman", c.screen_spearman}});
   j["agreement_calls"] = calls;
@@ -593,7 +679,8 @@ std::string benchReportJson(const BenchReport& r) {
   j["rank_correlation"] = r.rank_correlation;
   j["rank_correlation_min"] = r.rank_correlation_min;
   json ps = json::array();
-  for (const auto& s : r.per_scan) ps.push_back({{"stage", s.stage}, {"median_s", s.median_s}, {"max_s", s.max_s}});
+  for (const auto& s : r.per_scan)
+    ps.push_back({{"stage", s.stage}, {"median_s", s.median_s}, {"max_s", s.max_s}});
   j["per_scan"] = ps;
   j["per_scan_total_s"] = r.per_scan_total_s;
   j["wall_s"] = r.wall_s;
@@ -607,10 +694,11 @@ std::string benchReportTable(const BenchReport& r) {
     std::snprintf(buf, sizeof buf, fmt, args...);
     o << buf << "\n";
   };
-  line("Vantage planning benchmark%s: %d cores (%s), %d TBB threads, metric %s, after %d scans", r.quick ? " (quick)" : "",
-       r.nproc, r.cpu_model.c_str(), r.threads, r.metric.c_str(), r.scans_before);
+  line("Vantage planning benchmark%s: %d cores (%s), %d TBB threads, metric %s, after %d scans",
+       r.quick ? " (quick)" : "", r.nproc, r.cpu_model.c_str(), r.threads, r.metric.c_str(), r.scans_before);
   o << "\nORT planning (median s; nn / steer / collision / eval (of which screening) medians)\n";
-  line("%8s %10s %10s | %8s %8s %8s %8s %8s", "K", "fast", "full rays", "nn", "steer", "coll", "eval", "screen");
+  line("%8s %10s %10s | %8s %8s %8s %8s %8s", "K", "fast", "full rays", "nn", "steer", "coll", "eval",
+       "screen");
   for (const auto& p : r.planning) {
     double full = 0;
     for (const auto& f : r.planning_full_rays)
@@ -630,44 +718,57 @@ std::string benchReportTable(const BenchReport& r) {
   for (const auto& p : r.planning_full_rays)
     if (p.vertices == 20000) line("K = 20,000 full rays: %.3f s (target <= 8 s)", p.median_s);
 
-  line("\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average, "
-       "screening %.0f)", r.timed_views, r.fast_rays_per_view, r.sensor_rays, r.screen_rays_per_view);
+  line(
+      "\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average, "
+      "screening %.0f)",
+      r.timed_views, r.fast_rays_per_view, r.sensor_rays, r.screen_rays_per_view);
   line("%18s %10s %10s %10s %12s", "metric", "fast", "full rays", "screening", "fast error");
   for (const auto& v : r.per_view)
-    line("%18s %10.1f %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, v.screen_us, 100 * v.mean_error);
+    line("%18s %10.1f %10.1f %10.1f %11.2f%%", v.metric.c_str(), v.fast_us, v.full_us, v.screen_us,
+         100 * v.mean_error);
   line("plain reference walk (tracePlain) on the same views: adaptive rays %.1f us, full rays %.1f us",
        r.plain_fast_us, r.plain_full_us);
   if (r.avx512) {
     line("AVX-512 against the scalar code on the same views (%s, full rays): %.1f us against %.1f us, %.2fx",
-         r.metric.c_str(), r.avx512_full_us, r.scalar_full_us, r.avx512_full_us > 0 ? r.scalar_full_us / r.avx512_full_us : 0.0);
+         r.metric.c_str(), r.avx512_full_us, r.scalar_full_us,
+         r.avx512_full_us > 0 ? r.scalar_full_us / r.avx512_full_us : 0.0);
   } else {
-    line("no AVX-512 on this CPU (or VANTAGE_DISABLE_AVX512 set): the scalar code ran, %.1f us per view (%s, full rays)",
-         r.scalar_full_us, r.metric.c_str());
+    line(
+        "no AVX-512 on this CPU (or VANTAGE_DISABLE_AVX512 set): the scalar code ran, %.1f us per view (%s, "
+        "full rays)",
+        r.scalar_full_us, r.metric.c_str());
   }
   line("cell steps per view: fast %.0f, full %.0f; ns per step (trace time / steps): fast %.2f, full %.2f",
        r.fast_steps_per_view, r.full_steps_per_view, r.fast_ns_per_step, r.full_ns_per_step);
   line("cells the walk visited per view (the rest skipped as free space): fast %.0f, full %.0f",
        r.fast_visits_per_view, r.full_visits_per_view);
-  line("Paper-style OctoMap baseline (castRay + computeRayKeys + KeySet, full rays, FIG), %d views:", r.baseline_views);
+  line("Paper-style OctoMap baseline (castRay + computeRayKeys + KeySet, full rays, FIG), %d views:",
+       r.baseline_views);
   line("  octomap %.0f us, dense full rays %.1f us, dense fast path %.1f us", r.baseline_us, r.dense_full_us,
        r.dense_fast_us);
-  line("  speedup at equal rays %.0fx (target >= 100x), fast path %.0fx; FIG difference %.2f%%", r.speedup_vs_baseline,
-       r.speedup_fast_vs_baseline, 100 * r.baseline_fig_relative_difference);
+  line("  speedup at equal rays %.0fx (target >= 100x), fast path %.0fx; FIG difference %.2f%%",
+       r.speedup_vs_baseline, r.speedup_fast_vs_baseline, 100 * r.baseline_fig_relative_difference);
 
   line("\nFast path vs full rays over %zu planning calls", r.calls.size());
   for (const auto& c : r.calls)
-    line("  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%, r flips %lld, fast score "
-         "of chosen %.1f / of full best %.1f; screening: %lld scored in full, full best among them %s, rho %.3f",
-         c.source.c_str(), c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error,
-         100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score, c.candidates,
-         c.candidates ? (c.best_full_was_candidate ? "yes" : "no") : "-", c.screen_spearman);
+    line(
+        "  %-12s %6d vertices: NBVS ratio %.4f %s, rho %.5f, error mean %.2f%% max %.1f%%, r flips %lld, "
+        "fast score "
+        "of chosen %.1f / of full best %.1f; screening: %lld scored in full, full best among them %s, rho "
+        "%.3f",
+        c.source.c_str(), c.vertices, c.ratio, c.met ? "ok" : "MISS", c.spearman, 100 * c.mean_error,
+        100 * c.max_error, c.registration_flips, c.chosen_fast_score, c.best_full_fast_score, c.candidates,
+        c.candidates ? (c.best_full_was_candidate ? "yes" : "no") : "-", c.screen_spearman);
   line("  screening recall (full-ray best among the vertices scored in full) %.3f", r.screen_recall);
-  line("  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f min %.5f",
-       r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
-       r.rank_correlation_min);
+  line(
+      "  nbvs_agreement %.3f (target >= 0.95), mean error %.2f%% (target <= 2%%), max %.1f%%, rho mean %.5f "
+      "min %.5f",
+      r.nbvs_agreement, 100 * r.fast_path_mean_error, 100 * r.fast_path_max_error, r.rank_correlation,
+      r.rank_correlation_min);
 
   o << "\nPer scan outside planning (median / max ms)\n";
-  for (const auto& s : r.per_scan) line("  %-15s %8.1f %8.1f", s.stage.c_str(), 1e3 * s.median_s, 1e3 * s.max_s);
+  for (const auto& s : r.per_scan)
+    line("  %-15s %8.1f %8.1f", s.stage.c_str(), 1e3 * s.median_s, 1e3 * s.max_s);
   line("  %-15s %8.1f (target < 60 ms)", "total", 1e3 * r.per_scan_total_s);
   line("\nwall %.1f s", r.wall_s);
   return o.str();
