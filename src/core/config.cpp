@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "vantage/core/error.h"
+#include "vantage/core/format.h"
 
 namespace vantage {
 namespace {
@@ -109,12 +110,9 @@ std::string where(const std::string& source, const Field& f) {
   return source + ": key '" + f.section + "." + f.key + "'";
 }
 
-std::string formatNumber(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+// The shortest text that reads back to the same double (0.3, not 0.29999999999999999), so a
+// written config.yaml re-runs the exact values.
+std::string formatNumber(double v) { return formatShortest(v); }
 
 std::string rangeText(const Field& f) {
   std::string lo = f.lo == -kInf ? "-inf" : formatNumber(f.lo);

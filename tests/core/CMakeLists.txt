@@ -1,1 +1,2 @@
-vantage_test(test_core SOURCES test_config.cpp test_rng.cpp test_io.cpp test_paths.cpp DEPS vantage::core)
+vantage_test(test_core SOURCES test_config.cpp test_format.cpp test_rng.cpp test_io.cpp test_paths.cpp DEPS vantage::core
+           nlohmann_json::nlohmann_json)

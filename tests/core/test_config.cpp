@@ -105,7 +105,7 @@ TEST(Config, CollisionCheckKeys) {
   EXPECT_NE(choice.find("continuous, discrete"), std::string::npos) << choice;
   const std::string range = errorOf("robot:\n  collision_tolerance: 0\n");
   EXPECT_NE(range.find("robot.collision_tolerance"), std::string::npos) << range;
-  EXPECT_NE(range.find("(0, 0.10000000000000001]"), std::string::npos) << range;
+  EXPECT_NE(range.find("(0, 0.1]"), std::string::npos) << range;  // the limit as written, not 17 digits
   EXPECT_NE(vantage::configToJson(d).find("\"collision_check\":\"continuous\""), std::string::npos);
 }
 
