@@ -18,6 +18,7 @@
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
 #include "vantage/core/timer.h"
+#include "vantage/map/detail/octomap_output.h"
 #include "vantage/map/detail/octree_access.h"
 
 namespace vantage::map {
@@ -429,9 +430,13 @@ void PartialModel::save(const std::filesystem::path& path) const {
   const std::string ext = path.extension().string();
   const octomap::OcTree& tree = *impl_->tree;
   if (ext == ".ot") {
-    writeViaTempFile(path, [&](const std::filesystem::path& tmp) { return tree.write(tmp.string()); });
+    writeViaTempFile(path, [&](const std::filesystem::path& tmp) {
+      return detail::quietOctomap([&] { return tree.write(tmp.string()); });
+    });
   } else if (ext == ".bt") {
-    writeViaTempFile(path, [&](const std::filesystem::path& tmp) { return tree.writeBinaryConst(tmp.string()); });
+    writeViaTempFile(path, [&](const std::filesystem::path& tmp) {
+      return detail::quietOctomap([&] { return tree.writeBinaryConst(tmp.string()); });
+    });
   } else {
     throw Error("cannot save the partial model to '" + path.string() + "': extension '" + ext +
                 "' is not supported; allowed: .ot (full probabilities), .bt (compact, maximum likelihood)");
@@ -447,9 +452,13 @@ PartialModel PartialModel::load(const std::filesystem::path& path, const MapConf
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error("cannot load a partial model from '" + path.string() + "': no such file");
   std::unique_ptr<octomap::OcTree> tree;
+  std::string octomap_says;  // OctoMap's own warnings and errors, captured with its progress lines
   if (ext == ".ot") {
-    std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path.string()));
-    if (!any) throw Error("cannot read '" + path.string() + "' as an OctoMap .ot file (corrupt or not an octree)");
+    std::unique_ptr<octomap::AbstractOcTree> any(
+        detail::quietOctomap([&] { return octomap::AbstractOcTree::read(path.string()); }, &octomap_says));
+    if (!any)
+      throw Error("cannot read '" + path.string() + "' as an OctoMap .ot file (corrupt or not an octree)" +
+                  detail::octomapSaid(octomap_says));
     auto* occ = dynamic_cast<octomap::OcTree*>(any.get());
     if (!occ)
       throw Error("'" + path.string() + "' holds an OctoMap tree of type '" + any->getTreeType() + "'; an OcTree is required");
@@ -457,9 +466,11 @@ PartialModel PartialModel::load(const std::filesystem::path& path, const MapConf
     tree.reset(occ);
   } else {
     tree = std::make_unique<octomap::OcTree>(config.resolution);
-    if (!tree->readBinary(path.string()))
-      throw Error("cannot read '" + path.string() + "' as an OctoMap .bt file (corrupt or not a binary octree)");
+    if (!detail::quietOctomap([&] { return tree->readBinary(path.string()); }, &octomap_says))
+      throw Error("cannot read '" + path.string() + "' as an OctoMap .bt file (corrupt or not a binary octree)" +
+                  detail::octomapSaid(octomap_says));
   }
+  detail::writeThrough(octomap_says);
   return adopt(std::move(tree), config, std::move(known_occupied), "'" + path.string() + "'");
 }
 
