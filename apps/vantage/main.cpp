@@ -1,6 +1,9 @@
 // vantage: the command-line tool. Each subcommand parses its arguments and calls the library.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <climits>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -30,8 +33,10 @@ struct ConfigOptions {
   std::vector<std::string> overrides;
 
   void add(CLI::App* cmd) {
-    cmd->add_option("--config", path, "YAML config file (keys as `vantage config` prints them)")->check(CLI::ExistingFile);
-    cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)");
+    cmd->add_option("--config", path, "YAML config file (keys as `vantage config` prints them)")
+        ->check(CLI::ExistingFile)
+        ->default_str("none: the built-in defaults");
+    cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)")->default_str("none");
   }
   [[nodiscard]] Config load() const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
@@ -251,9 +256,81 @@ int runExperimentCommand(ExperimentArgs& a) {
 
 }  // namespace
 
+namespace {
+
+/// The exit codes of every subcommand (README.md, "Exit codes"; the footer of `vantage --help`).
+/// runPlan and runExperimentCommand return 3 and 4 of this table.
+enum ExitCode : int {
+  kExitDone = 0,           ///< finished (also --help, --version, and `view` stopped by Ctrl-C)
+  kExitInternal = 1,       ///< an internal error (a bug): not bad input
+  kExitBadInput = 2,       ///< bad input: unknown option, value out of range, bad config, missing file
+  kExitNoPlan = 3,         ///< `plan`: no valid next view/state was found
+  kExitRunsFailed = 4,     ///< `experiment`: some runs failed (recorded in the results; the rest ran)
+  kExitInterrupted = 130,  ///< interrupted by Ctrl-C (SIGINT, as the shell reports it: 128 + 2)
+};
+
+constexpr const char* kExitCodeHelp =
+    "Exit codes: 0 done; 1 internal error; 2 bad input (usage, option, config, files); 3 plan: no valid\n"
+    "view/state found; 4 experiment: some runs failed; 130 interrupted (Ctrl-C).";
+
+/// CLI11's own outcomes mapped onto the table: --help and --version are done (0), every parse
+/// error is bad input (2, where CLI11 would exit 105, 106, 109, 114, ...), with CLI11's message.
+int exitOnParseError(const CLI::App& app, const CLI::ParseError& e) {
+  const int cli11 = app.exit(e);  // prints the help, the version, or the error with "Run with --help"
+  return cli11 == static_cast<int>(CLI::ExitCodes::Success) ? kExitDone : kExitBadInput;
+}
+
+/// A whole number in [lo, hi], with a message that prints the limit as written ("must be at
+/// least 1"); CLI11's PositiveNumber and Range print theirs as doubles (DBL_MAX in 309 digits).
+CLI::Validator wholeNumber(long long lo, long long hi, const std::string& description) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto r = std::from_chars(text.data(), end, v);
+        if (r.ec == std::errc::result_out_of_range) return "'" + text + "' is out of range";
+        if (r.ec != std::errc() || r.ptr != end) return "'" + text + "' is not a whole number";
+        const bool open_above = hi == INT_MAX || hi == LLONG_MAX;  // the type's limit, not the option's
+        if (v < lo && open_above) return "must be at least " + std::to_string(lo) + ", got " + text;
+        if (v > hi && open_above) return "must be at most " + std::to_string(hi) + ", got " + text;
+        if (v < lo || v > hi)
+          return "must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + text;
+        return "";
+      },
+      description);
+}
+/// A number above 0 (seconds and the like), with a message that says so.
+CLI::Validator positiveNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        const char* end = text.data() + text.size();
+        const auto r = std::from_chars(text.data(), end, v);
+        if (r.ec != std::errc() || r.ptr != end || !std::isfinite(v)) return "'" + text + "' is not a number";
+        if (!(v > 0)) return "must be above 0, got " + text;
+        return "";
+      },
+      "POSITIVE");
+}
+const CLI::Validator kPositive = wholeNumber(1, INT_MAX, "POSITIVE");
+const CLI::Validator kNonNegative = wholeNumber(0, INT_MAX, "NONNEGATIVE");
+const CLI::Validator kNonNegativeLong = wholeNumber(0, LLONG_MAX, "NONNEGATIVE");
+const CLI::Validator kPositiveReal = positiveNumber();
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"Vantage: next-best-view/state planning for 3-D object reconstruction"};
+  // The name, not argv[0] (the binary's full path), in every usage line; defaults in every help.
+  CLI::App app{"Vantage: next-best-view/state planning for 3-D object reconstruction", "vantage"};
+  app.footer(kExitCodeHelp);  // before the subcommands: they inherit it
+  app.option_defaults()->always_capture_default();
   app.require_subcommand(1);
+  const Config defaults;  // what an option left out means, for the help
+  const auto key = [](const auto& value, const char* config_key) {
+    std::ostringstream s;
+    s << value << " (" << config_key << ")";
+    return s.str();
+  };
   app.set_version_flag("--version", "vantage 0.1.0");
 
   // vantage config
@@ -267,11 +344,14 @@ int main(int argc, char** argv) {
   std::vector<double> scan_poses;
   auto* scan_cmd = app.add_subcommand("scan", "Take simulated scans from sensor poses and integrate them");
   scan_opts.add(scan_cmd);
-  scan_cmd->add_option("--object", scan_object, "bunny, sphere, box, torus, cylinder, or a mesh file");
+  scan_cmd->add_option("--object", scan_object, "bunny, sphere, box, torus, cylinder, or a mesh file")
+      ->default_str(key(defaults.scene.object, "scene.object"));
   scan_cmd->add_option("--pose", scan_poses, "Sensor pose X Y Z ROLL PITCH YAW (m, rad); repeat for more scans")
       ->expected(6, 6 * 1000)
-      ->required();
-  scan_cmd->add_option("--out", scan_out, "Folder for scan.ply, map.ot, summary.json");
+      ->required()
+      ->default_str("");  // required: no default to show (not the captured "[]")
+  scan_cmd->add_option("--out", scan_out, "Folder for scan.ply, map.ot, summary.json")
+      ->default_str("none: nothing written");
 
   // vantage plan
   ConfigOptions plan_opts;
@@ -282,12 +362,19 @@ int main(int argc, char** argv) {
   plan_opts.add(plan_cmd);
   plan_cmd->add_option("--map", plan_map, "Partial model (.ot or .bt)")->required()->check(CLI::ExistingFile);
   plan_cmd->add_option("--state", plan_state, "Current robot state, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"")->required();
-  plan_cmd->add_option("--planner", plan_planner, "ort or rs");
-  plan_cmd->add_option("--metric", plan_metric, "Information metric: " + join(vantage::metrics::metricNames()));
-  plan_cmd->add_option("--robot", plan_robot, "mobile_manipulator, free_flyer, or a URDF file");
-  plan_cmd->add_option("--vertices", plan_vertices, "K: tree vertices (ORT) or samples (RS)")->check(CLI::PositiveNumber);
-  plan_cmd->add_option("--seed", plan_seed, "Seed of the planner's random draws")->check(CLI::NonNegativeNumber);
-  plan_cmd->add_option("--out", plan_out, "Folder for plan.json");
+  plan_cmd->add_option("--planner", plan_planner, "Planner: " + join(vantage::planning::plannerNames()))
+      ->default_str(key(defaults.planner.planner, "planner.planner"));
+  plan_cmd->add_option("--metric", plan_metric, "Information metric: " + join(vantage::metrics::metricNames()))
+      ->default_str(key(defaults.utility.metric, "utility.metric"));
+  plan_cmd->add_option("--robot", plan_robot, "mobile_manipulator, free_flyer, or a URDF file")
+      ->default_str(key(defaults.robot.urdf, "robot.urdf"));
+  plan_cmd->add_option("--vertices", plan_vertices, "K: tree vertices (ORT) or samples (RS)")
+      ->check(kPositive)
+      ->default_str(key(defaults.planner.vertices, "planner.vertices"));
+  plan_cmd->add_option("--seed", plan_seed, "Seed of the planner's random draws")
+      ->check(kNonNegativeLong)
+      ->default_str(key(defaults.recon.seed, "recon.seed"));
+  plan_cmd->add_option("--out", plan_out, "Folder for plan.json")->default_str("none: nothing written");
 
   // vantage reconstruct
   ConfigOptions rec_opts;
@@ -296,47 +383,64 @@ int main(int argc, char** argv) {
   long long rec_seed = -1;
   auto* rec_cmd = app.add_subcommand("reconstruct", "Reconstruct an object: the whole loop (paper, Algorithm 1)");
   rec_opts.add(rec_cmd);
-  rec_cmd->add_option("--object", rec_object, "bunny, sphere, box, torus, cylinder, or a mesh file");
-  rec_cmd->add_option("--robot", rec_robot, "mobile_manipulator, free_flyer, or a URDF file");
-  rec_cmd->add_option("--planner", rec_planner, "Planner: " + join(vantage::planning::plannerNames()));
-  rec_cmd->add_option("--metric", rec_metric, "Information metric: " + join(vantage::metrics::metricNames()));
-  rec_cmd->add_option("--vertices", rec_vertices, "K: tree vertices (ORT) or samples (RS)")->check(CLI::PositiveNumber);
-  rec_cmd->add_option("--scans", rec_scans, "Maximum number of scans")->check(CLI::PositiveNumber);
-  rec_cmd->add_option("--seed", rec_seed, "Seed of every random draw")->check(CLI::NonNegativeNumber);
-  rec_cmd->add_option("--threads", rec_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  rec_cmd->add_option("--out", rec_out, "Run folder (default: a new folder under runs/)");
+  rec_cmd->add_option("--object", rec_object, "bunny, sphere, box, torus, cylinder, or a mesh file")
+      ->default_str(key(defaults.scene.object, "scene.object"));
+  rec_cmd->add_option("--robot", rec_robot, "mobile_manipulator, free_flyer, or a URDF file")
+      ->default_str(key(defaults.robot.urdf, "robot.urdf"));
+  rec_cmd->add_option("--planner", rec_planner, "Planner: " + join(vantage::planning::plannerNames()))
+      ->default_str(key(defaults.planner.planner, "planner.planner"));
+  rec_cmd->add_option("--metric", rec_metric, "Information metric: " + join(vantage::metrics::metricNames()))
+      ->default_str(key(defaults.utility.metric, "utility.metric"));
+  rec_cmd->add_option("--vertices", rec_vertices, "K: tree vertices (ORT) or samples (RS)")
+      ->check(kPositive)
+      ->default_str(key(defaults.planner.vertices, "planner.vertices"));
+  rec_cmd->add_option("--scans", rec_scans, "Maximum number of scans")
+      ->check(kPositive)
+      ->default_str(key(defaults.recon.max_scans, "recon.max_scans"));
+  rec_cmd->add_option("--seed", rec_seed, "Seed of every random draw")
+      ->check(kNonNegativeLong)
+      ->default_str(key(defaults.recon.seed, "recon.seed"));
+  rec_cmd->add_option("--threads", rec_threads, "Worker threads (0: all cores)")
+      ->check(kNonNegative)
+      ->default_str(key(defaults.recon.threads, "recon.threads"));
+  rec_cmd->add_option("--out", rec_out, "Run folder")->default_str("a new folder runs/YYYYMMDD-HHMMSS");
 
   // vantage experiment
   ExperimentArgs exp;
   auto* exp_cmd = app.add_subcommand("experiment", "Run a sweep of reconstructions over configs and seeds");
   exp_cmd->add_option("file", exp.file, "Experiment YAML (see experiments/)")->required()->check(CLI::ExistingFile);
-  exp_cmd->add_option("--out", exp.out, "Experiment folder (running again resumes)");
-  exp.jobs_opt = exp_cmd->add_option("--jobs", exp.jobs, "Runs in parallel (--executor local)")->check(CLI::PositiveNumber);
-  exp_cmd->add_flag("--quick", exp.quick, "Scale the experiment down (fewer seeds, vertices and scans)");
+  exp_cmd->add_option("--out", exp.out, "Experiment folder (running again resumes; needed but with --list-runs)")
+      ->default_str("none");
+  exp.jobs_opt = exp_cmd->add_option("--jobs", exp.jobs, "Runs in parallel (--executor local)")->check(kPositive);
+  exp_cmd->add_flag("--quick", exp.quick, "Scale the experiment down (fewer seeds, vertices and scans) (default: off)");
   exp.config.add(exp_cmd);
-  exp_cmd->add_option("--threads", exp.threads, "Worker threads of each run (0: all cores; default: the cores shared "
-                                                "among --jobs, or --cpus-per-task)")
-      ->check(CLI::NonNegativeNumber);
-  exp_cmd->add_option("--executor", exp.executor, "local (default) or slurm")
-      ->check(CLI::IsMember({"local", "slurm"}));
-  exp_cmd->add_flag("--list-runs", exp.list_runs, "Print the run ids, one per line, and exit");
-  exp_cmd->add_option("--run", exp.run_id, "Run exactly this run (an id of --list-runs) into --out, then exit");
-  exp_cmd->add_flag("--status", exp.status, "Print the done, pending and failed runs of --out (and its Slurm jobs)");
+  exp_cmd->add_option("--threads", exp.threads, "Worker threads of each run (0: all cores)")
+      ->check(kNonNegative)
+      ->default_str("the cores shared among --jobs, or --cpus-per-task");
+  exp_cmd->add_option("--executor", exp.executor, "local or slurm")->check(CLI::IsMember({"local", "slurm"}));
+  exp_cmd->add_flag("--list-runs", exp.list_runs, "Print the run ids, one per line, and exit (default: off)");
+  exp_cmd->add_option("--run", exp.run_id, "Run exactly this run (an id of --list-runs) into --out, then exit")
+      ->default_str("none: every run");
+  exp_cmd->add_flag("--status", exp.status,
+                    "Print the done, pending and failed runs of --out (and its Slurm jobs) (default: off)");
   exp.slurm_opts = {
-      exp_cmd->add_option("--partition", exp.slurm.partition, "Slurm partition (default: the cluster's)"),
-      exp_cmd->add_option("--time", exp.slurm.time, "Time limit of each array task, [D-]HH:MM:SS"),
-      exp_cmd->add_option("--cpus-per-task", exp.slurm.cpus_per_task, "CPUs of each array task (default 1)")
-          ->check(CLI::PositiveNumber),
-      exp_cmd->add_option("--max-parallel", exp.slurm.max_parallel, "Array tasks running at once (default: no limit)")
-          ->check(CLI::PositiveNumber),
-      exp_cmd->add_option("--runs-per-task", exp.slurm.runs_per_task,
-                          "Runs per array task, one after the other (default 1)")
-          ->check(CLI::PositiveNumber),
+      exp_cmd->add_option("--partition", exp.slurm.partition, "Slurm partition")->default_str("the cluster's"),
+      exp_cmd->add_option("--time", exp.slurm.time, "Time limit of each array task, [D-]HH:MM:SS")
+          ->default_str("the partition's"),
+      exp_cmd->add_option("--cpus-per-task", exp.slurm.cpus_per_task, "CPUs of each array task")->check(kPositive),
+      exp_cmd->add_option("--max-parallel", exp.slurm.max_parallel, "Array tasks running at once")
+          ->check(kPositive)
+          ->default_str("no limit"),
+      exp_cmd->add_option("--runs-per-task", exp.slurm.runs_per_task, "Runs per array task, one after the other")
+          ->check(kPositive)
+          ->default_str("1, or more to stay within MaxArraySize"),
       exp_cmd->add_option("--sbatch-arg", exp.slurm.sbatch_args, "Pass ARG to sbatch as it is (repeatable)")
-          ->allow_extra_args(false),
-      exp_cmd->add_flag("--no-wait", exp.no_wait, "Return after submitting (default: wait for the gathered results)"),
-      exp_cmd->add_option("--poll", exp.slurm.poll_s, "Seconds between looks at the folder while waiting (default 2)")
-          ->check(CLI::PositiveNumber)};
+          ->allow_extra_args(false)
+          ->default_str("none"),
+      exp_cmd->add_flag("--no-wait", exp.no_wait,
+                        "Return after submitting (default: off, wait for the gathered results)"),
+      exp_cmd->add_option("--poll", exp.slurm.poll_s, "Seconds between looks at the folder while waiting")
+          ->check(kPositiveReal)};
 
   // vantage report
   std::string report_dir;
@@ -351,33 +455,39 @@ int main(int argc, char** argv) {
   std::vector<int> bench_vertices, bench_full;
   auto* bench_cmd = app.add_subcommand("bench", "Benchmark NBVS planning on the default scene after the first scans");
   bench_opts.add(bench_cmd);
-  bench_cmd->add_flag("--quick", bench_quick, "A small run (few K, one repeat, few views)");
-  bench_cmd->add_option("--out", bench_out, "Write the report as JSON to this file");
-  bench_cmd->add_option("--threads", bench_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  bench_cmd->add_option("--repeats", bench_repeats, "Planning calls per K (median)")->check(CLI::PositiveNumber);
-  bench_cmd->add_option("--vertices", bench_vertices, "K values of the fast path (default 2500 ... 40000)")
-      ->delimiter(',');
-  bench_cmd->add_option("--full-rays-vertices", bench_full, "K values with full rays")->delimiter(',');
+  bench_cmd->add_flag("--quick", bench_quick, "A small run (few K, one repeat, few views) (default: off)");
+  bench_cmd->add_option("--out", bench_out, "Write the report as JSON to this file")->default_str("none: table only");
+  bench_cmd->add_option("--threads", bench_threads, "Worker threads (0: all cores)")->check(kNonNegative);
+  bench_cmd->add_option("--repeats", bench_repeats, "Planning calls per K (median)")
+      ->check(kPositive)
+      ->default_str("3 (--quick: 1)");
+  bench_cmd->add_option("--vertices", bench_vertices, "K values of the fast path, comma-separated")
+      ->delimiter(',')
+      ->default_str("2500,5000,10000,20000,40000 (--quick: 200,400)");
+  bench_cmd->add_option("--full-rays-vertices", bench_full, "K values with full rays, comma-separated")
+      ->delimiter(',')
+      ->default_str("2500,5000,10000,20000 (--quick: 200)");
   bench_cmd->add_option("--planned-scans", bench_planned,
-                        "Planned scans before the sweeps, each planning call checked for agreement (default 3)")
-      ->check(CLI::PositiveNumber);
+                        "Planned scans before the sweeps, each planning call checked for agreement")
+      ->check(kPositive)
+      ->default_str("3 (--quick: 1)");
 
   // vantage view / export-view
   std::string view_run, view_viewer, export_out;
   int view_port = 8080;
   auto* view_cmd = app.add_subcommand("view", "Serve the 3-D viewer and a run on 127.0.0.1 (Ctrl-C stops it)");
   view_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
-  view_cmd->add_option("--port", view_port, "Port (0: any free port)")->check(CLI::Range(0, 65535));
-  view_cmd->add_option("--viewer", view_viewer, "Built viewer folder (default: viewer/dist)");
+  view_cmd->add_option("--port", view_port, "Port (0: any free port)")->check(wholeNumber(0, 65535, "0..65535"));
+  view_cmd->add_option("--viewer", view_viewer, "Built viewer folder")->default_str("the built viewer/dist");
   auto* export_cmd = app.add_subcommand("export-view", "Write a static copy of the viewer and a run");
   export_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
   export_cmd->add_option("out", export_out, "Output folder")->required();
-  export_cmd->add_option("--viewer", view_viewer, "Built viewer folder (default: viewer/dist)");
+  export_cmd->add_option("--viewer", view_viewer, "Built viewer folder")->default_str("the built viewer/dist");
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return exitOnParseError(app, e);
   }
   try {
     if (*config_cmd) {
@@ -441,7 +551,7 @@ int main(int argc, char** argv) {
     }
   } catch (const vantage::Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
-    return 2;
+    return kExitBadInput;
   }
-  return 0;
+  return kExitDone;
 }

@@ -25,3 +25,7 @@ set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm_cluster
 set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster TIMEOUT 60 RUN_SERIAL TRUE)
 set_tests_properties(cli_slurm PROPERTIES FIXTURES_REQUIRED slurm_cluster RUN_SERIAL TRUE SKIP_RETURN_CODE 77
                      TIMEOUT 300 ENVIRONMENT "SLURM_CONF=${VANTAGE_TEST_SLURM_DIR}/slurm.conf")
+
+add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/usage WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_usage PROPERTIES TIMEOUT 300)
