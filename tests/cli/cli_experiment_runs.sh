@@ -87,5 +87,5 @@ expect_error 2 "--jobs applies to --executor local" -- "$V" experiment "$X" --ou
 expect_error 2 "--time: got '1h'" -- "$V" experiment "$X" --out "$out/x" --executor slurm --time 1h
 expect_error 2 "--out is required" -- "$V" experiment "$X" --run planner=ort_metric=vuv_seed=1
 expect_error 2 "--status: .* holds no experiment yet" -- "$V" experiment "$X" --out "$out/nothing" --status
-expect_error 105 "executor" -- "$V" experiment "$X" --out "$out/x" --executor pbs
+expect_error 2 "executor" -- "$V" experiment "$X" --out "$out/x" --executor pbs
 echo "cli_experiment_runs: all checks passed"
