@@ -1,4 +1,4 @@
-#include "vantage/experiment/provenance.h"
+#include "vantage/experiment/detail/provenance.h"
 
 #include <dlfcn.h>
 

@@ -12,7 +12,7 @@
 #include "vantage/nbv/view_planner.h"
 #include "vantage/planning/planner.h"
 #include "vantage/recon/observation.h"
-#include "vantage/recon/run_writer.h"
+#include "vantage/recon/detail/run_writer.h"
 #include "vantage/recon/world.h"
 #include "vantage/registration/object_cloud.h"
 #include "vantage/robot/robot_model.h"

@@ -1,4 +1,4 @@
-#include "vantage/recon/run_writer.h"
+#include "vantage/recon/detail/run_writer.h"
 
 #include <nlohmann/json.hpp>
 
@@ -11,7 +11,7 @@
 #include "vantage/core/ply.h"
 #include "vantage/map/partial_model.h"
 #include "vantage/planning/planner.h"
-#include "vantage/recon/colors.h"
+#include "vantage/recon/detail/colors.h"
 #include "vantage/robot/robot_model.h"
 #include "vantage/sim/scene.h"
 

@@ -8,7 +8,7 @@
 #include "vantage/core/ply.h"
 #include "vantage/core/rng.h"
 #include "vantage/core/scene_layout.h"
-#include "vantage/recon/colors.h"
+#include "vantage/recon/detail/colors.h"
 #include "vantage/recon/world.h"
 
 namespace vantage::recon {
