@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -133,17 +134,35 @@ std::string nodeText(const YAML::Node& n) {
   return e.c_str();
 }
 
+/// A YAML number, strictly: the whole scalar is a decimal number (no hex, no "inf"/"nan", no
+/// trailing text), finite.
 double scalarAsDouble(const YAML::Node& n, const std::string& source, const Field& f) {
   if (!n.IsScalar()) badValue(source, f, nodeText(n), "a number");
-  try {
-    std::size_t pos = 0;
-    const std::string& s = n.Scalar();
-    const double v = std::stod(s, &pos);
-    if (pos != s.size() || !std::isfinite(v)) badValue(source, f, s, "a number");
-    return v;
-  } catch (const std::logic_error&) {
-    badValue(source, f, n.Scalar(), "a number");
-  }
+  const std::string& s = n.Scalar();
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (first != last && *first == '+') ++first;
+  double v = 0.0;
+  const auto [end, ec] = std::from_chars(first, last, v, std::chars_format::general);
+  if (first == last || ec != std::errc() || end != last || !std::isfinite(v)) badValue(source, f, s, "a finite decimal number");
+  return v;
+}
+
+/// A YAML integer, strictly: optional sign and decimal digits only (no "1e3", "0x10" or "1.0"),
+/// within [lo, hi] (given as the range in the message).
+template <class T>
+T scalarAsInteger(const YAML::Node& n, const std::string& source, const Field& f, const std::string& range) {
+  const std::string expected = "a whole number (decimal digits) in " + range;
+  if (!n.IsScalar()) badValue(source, f, nodeText(n), expected);
+  const std::string& s = n.Scalar();
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (first != last && *first == '+') ++first;
+  if (std::is_unsigned_v<T> && first != last && *first == '-') badValue(source, f, s, expected);
+  T v{};
+  const auto [end, ec] = std::from_chars(first, last, v, 10);
+  if (first == last || ec != std::errc() || end != last) badValue(source, f, s, expected);
+  return v;
 }
 
 Vec3 readVec3(const YAML::Node& n, const std::string& source, const Field& f) {
@@ -158,13 +177,9 @@ void readField(const YAML::Node& n, const Field& f, const std::string& source) {
         if constexpr (std::is_same_v<T, double>) {
           *p = scalarAsDouble(n, source, f);
         } else if constexpr (std::is_same_v<T, int>) {
-          const double v = scalarAsDouble(n, source, f);
-          if (v != std::floor(v) || std::abs(v) > 2e9) badValue(source, f, nodeText(n), "a whole number");
-          *p = static_cast<int>(v);
+          *p = scalarAsInteger<int>(n, source, f, rangeText(f));
         } else if constexpr (std::is_same_v<T, std::uint64_t>) {
-          const double v = scalarAsDouble(n, source, f);
-          if (v < 0 || v != std::floor(v)) badValue(source, f, nodeText(n), "a whole number >= 0");
-          *p = std::stoull(n.Scalar());
+          *p = scalarAsInteger<std::uint64_t>(n, source, f, "[0, 18446744073709551615]");
         } else if constexpr (std::is_same_v<T, bool>) {
           const std::string s = n.IsScalar() ? n.Scalar() : nodeText(n);
           if (s == "true" || s == "yes" || s == "on") *p = true;
@@ -234,36 +249,68 @@ namespace {
 void validateRanges(const Config& config, const std::string& source);
 void validateRelations(const Config& c, const std::string& source);
 
-// Reads the keys of `yaml_text` over `base` and checks each value's range; the rules between
-// keys are left to the caller (an override may be one of several that only together agree).
-Config parseKeys(const std::string& yaml_text, const std::string& source, Config base) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
-  }
+/// The text of a map key; keys must be plain scalars (a key that is itself a list or a map,
+/// e.g. `[a]: 1`, is an error naming where it was found).
+std::string keyText(const YAML::Node& key, const std::string& source, const std::string& where) {
+  if (!key.IsScalar()) throw Error(source + ": " + where + " has a key '" + nodeText(key) + "' that is not a plain name");
+  return key.Scalar();
+}
+
+const Field* findField(const std::vector<Field>& table, const std::string& section, const std::string& key) {
+  for (const auto& f : table)
+    if (section == f.section && key == f.key) return &f;
+  return nullptr;
+}
+
+bool knownSection(const std::vector<Field>& table, const std::string& section) {
+  for (const auto& f : table)
+    if (section == f.section) return true;
+  return false;
+}
+
+// Reads the keys of `root` over `base` and checks each value's range; the rules between keys
+// are left to the caller (an override may be one of several that only together agree).
+Config parseNode(const YAML::Node& root, const std::string& source, Config base) {
   if (root.IsNull()) return base;
   if (!root.IsMap()) throw Error(source + ": expected a map of sections at the top level");
   auto table = fields(base);
+  std::set<std::string> sections;
   for (const auto& section : root) {
-    const std::string name = section.first.as<std::string>();
-    bool known = false;
-    for (const auto& f : table) known = known || name == f.section;
-    if (!known) throw Error(source + ": unknown section '" + name + "' (sections: " + knownSections(table) + ")");
-    if (!section.second.IsMap()) throw Error(source + ": section '" + name + "' must be a map of keys");
+    const std::string name = keyText(section.first, source, "the top level");
+    if (!knownSection(table, name)) throw Error(source + ": unknown section '" + name + "' (sections: " + knownSections(table) + ")");
+    if (!sections.insert(name).second)
+      throw Error(source + ": section '" + name + "' appears twice; merge its keys into one section");
+    if (section.second.IsNull()) continue;  // "planner:" with no keys
+    if (!section.second.IsMap()) throw Error(source + ": section '" + name + "' must be a map of keys, got '" + nodeText(section.second) + "'");
+    std::set<std::string> keys;
     for (const auto& item : section.second) {
-      const std::string key = item.first.as<std::string>();
-      const Field* field = nullptr;
-      for (const auto& f : table)
-        if (name == f.section && key == f.key) field = &f;
+      const std::string key = keyText(item.first, source, "section '" + name + "'");
+      const Field* field = findField(table, name, key);
       if (!field)
         throw Error(source + ": unknown key '" + name + "." + key + "' (keys of '" + name + "': " + knownKeys(table, name) + ")");
+      if (!keys.insert(key).second) throw Error(where(source, *field) + " appears twice; keep one value");
       readField(item.second, *field, source);
     }
   }
   validateRanges(base, source);
   return base;
+}
+
+YAML::Node loadYaml(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+}
+
+Config parseKeys(const std::string& yaml_text, const std::string& source, Config base) {
+  const YAML::Node root = loadYaml(yaml_text, source);
+  try {
+    return parseNode(root, source, std::move(base));
+  } catch (const YAML::Exception& e) {  // yaml-cpp's conversions: name the source at least
+    throw Error(source + ": unexpected YAML structure (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
 }
 }  // namespace
 
@@ -330,12 +377,108 @@ void validateRelations(const Config& c, const std::string& source) {
   require((c.map.object_box.min.array() >= c.map.workspace.min.array()).all() &&
               (c.map.object_box.max.array() <= c.map.workspace.max.array()).all(),
           "key 'map.object_box' must lie inside 'map.workspace'");
+  // OctoMap addresses cells with 16-bit keys centred on the origin: W_box must lie within
+  // +-32768 cells of it.
+  for (int a = 0; a < 3; ++a) {
+    const double reach = std::max(std::abs(c.map.object_box.min[a]), std::abs(c.map.object_box.max[a]));
+    require(reach / c.map.resolution < 32000.0,
+            "key 'map.object_box' reaches " + formatNumber(reach) + " m from the origin, beyond the octree's 32000 cells of " +
+                formatNumber(c.map.resolution) + " m (map.resolution); move the box closer or coarsen the map");
+  }
   require(c.sensor.min_range < c.sensor.max_range, "key 'sensor.min_range' must be below 'sensor.max_range'");
   require(c.planner.screen_min <= c.planner.screen_max, "key 'planner.screen_min' (" +
           std::to_string(c.planner.screen_min) + ") must not exceed 'planner.screen_max' (" +
           std::to_string(c.planner.screen_max) + ")");
 }
 }  // namespace
+
+namespace {
+
+// Limits of the estimates, chosen for a 24 GB, 2-core machine that also runs other work: no
+// single run should plan to take more than about a third of the memory (8 GB) or hours of
+// work, and the defaults stay far below each limit (factor in brackets).
+// - Grid cells: measured about 75 bytes per W_box cell after two scans at 5 mm (2.8 million cells,
+//   234 MB peak) and about 1.5 microseconds per cell and scan (snapshot, free cubes, distance
+//   field); the octree grows towards 100 bytes per cell as the box is observed. 2e7 cells: about
+//   2 GB and 30 s per scan. (Default: 41,600 cells, x480.)
+// - Ray-cell updates per scan: each sensor ray clears up to map.max_range / resolution cells in
+//   the octree (about 0.1 microseconds each). 2e8: about 20 s per scan. (Default 2.3e6, x90.)
+// - Rays x vertices: every tree vertex is scored by tracing a view; the screened, distance-adapted
+//   path traces a fraction of the sensor's rays, full rays trace all. 1e10: minutes per planning
+//   call at worst. (Default 176 x 144 x 10,000 = 2.5e8, x40.)
+// - Tree vertices: states, sensor poses, scores and nearest-neighbour index, about 250 bytes
+//   each, and the tree growth. 2e6: about 0.5 GB. (Default 10,000, x200.)
+// - Ground-truth points: 12 bytes each plus the k-d tree and the coverage marks (about 40 bytes),
+//   sampled and indexed at about 1 microsecond each. 2e7: about 0.8 GB and 20 s. (Default: about
+//   40,000 on the bunny, x500.)
+constexpr double kMaxGridCells = 2e7;
+constexpr double kMaxRayCellUpdates = 2e8;
+constexpr double kMaxRayVertexProducts = 1e10;
+constexpr double kMaxTreeVertices = 2e6;
+constexpr double kMaxGroundTruthPoints = 2e7;
+
+std::string humanBytes(double bytes) {
+  std::ostringstream s;
+  s.precision(2);
+  s << std::fixed;
+  if (bytes >= 1e9) s << bytes / 1e9 << " GB";
+  else s << bytes / 1e6 << " MB";
+  return s.str();
+}
+
+std::string humanSeconds(double seconds) {
+  std::ostringstream s;
+  s.precision(1);
+  s << std::fixed;
+  if (seconds >= 3600) s << seconds / 3600 << " h";
+  else if (seconds >= 60) s << seconds / 60 << " min";
+  else s << seconds << " s";
+  return s.str();
+}
+
+std::string shortNumber(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<CostEstimate> estimateCosts(const Config& c, double object_area_m2) {
+  std::vector<CostEstimate> out;
+  const double res = c.map.resolution;
+  double cells = 1.0;
+  for (int a = 0; a < 3; ++a) cells *= std::ceil(std::max(0.0, c.map.object_box.max[a] - c.map.object_box.min[a]) / res) + 2.0;
+  out.push_back({"grid cells of W_box", "map.resolution, map.object_box", cells, kMaxGridCells,
+                 "about " + humanBytes(100.0 * cells) + " and " + humanSeconds(1.5e-6 * cells) + " per scan"});
+  const double rays = static_cast<double>(c.sensor.width) * c.sensor.height;
+  const double updates = rays * std::ceil(c.map.max_range / res);
+  out.push_back({"ray-cell updates per scan", "sensor.width, sensor.height, map.max_range, map.resolution", updates,
+                 kMaxRayCellUpdates, "about " + humanSeconds(1e-7 * updates) + " per scan"});
+  const double vertices = c.planner.vertices;
+  out.push_back({"sensor rays x tree vertices per planning call", "sensor.width, sensor.height, planner.vertices", rays * vertices,
+                 kMaxRayVertexProducts, "up to " + humanSeconds(rays * vertices / 2e7) + " per planning call with every ray traced"});
+  out.push_back({"tree vertices", "planner.vertices", vertices, kMaxTreeVertices, "about " + humanBytes(250.0 * vertices)});
+  if (object_area_m2 >= 0.0) {
+    const double points = c.eval.gt_density * object_area_m2;
+    out.push_back({"ground-truth points (eval.gt_density x " + shortNumber(object_area_m2) + " m^2 of object surface)",
+                   "eval.gt_density, scene.object, scene.object_height", points, kMaxGroundTruthPoints,
+                   "about " + humanBytes(40.0 * points) + " and " + humanSeconds(1e-6 * points)});
+  }
+  return out;
+}
+
+void checkCosts(const Config& config, bool force, double object_area_m2, const std::string& source) {
+  if (force) return;
+  std::string over;
+  for (const auto& e : estimateCosts(config, object_area_m2))
+    if (!(e.value <= e.limit))
+      over += "\n  " + e.name + ": " + shortNumber(e.value) + " (" + e.cost + "), limit " + shortNumber(e.limit) + "; set by " + e.keys;
+  if (!over.empty())
+    throw Error(source + ": the run would exceed this machine's limits:" + over +
+                "\n  lower these values, or add --force to run anyway");
+}
 
 std::string configToYaml(const Config& config) {
   Config c = config;
@@ -376,14 +519,41 @@ std::string configToJson(const Config& config) {
 }
 
 void applyOverride(Config& config, const std::string& assignment) {
+  std::string shown;  // control characters spelled out, so the message stays on one line
+  for (char ch : assignment) {
+    if (ch == '\n') shown += "\\n";
+    else if (ch == '\r') shown += "\\r";
+    else if (ch == '\0') shown += "\\0";
+    else shown += ch;
+  }
+  const std::string where = "--set '" + shown + "'";
+  for (char ch : assignment)
+    if (ch == '\n' || ch == '\r' || ch == '\0')
+      throw Error(where + ": the value must be on one line (found a line break or NUL); set one key per --set");
   const auto eq = assignment.find('=');
   const auto dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-    throw Error("--set '" + assignment + "': expected section.key=value, e.g. planner.vertices=5000");
+    throw Error(where + ": expected section.key=value, e.g. planner.vertices=5000");
   const std::string section = assignment.substr(0, dot);
   const std::string key = assignment.substr(dot + 1, eq - dot - 1);
   const std::string value = assignment.substr(eq + 1);
-  config = parseKeys(section + ":\n  " + key + ": " + value + "\n", "--set '" + assignment + "'", config);
+  auto table = fields(config);
+  if (!knownSection(table, section))
+    throw Error(where + ": unknown section '" + section + "' (sections: " + knownSections(table) + ")");
+  const Field* field = findField(table, section, key);
+  if (!field)
+    throw Error(where + ": unknown key '" + section + "." + key + "' (keys of '" + section + "': " + knownKeys(table, section) + ")");
+  // The value is parsed as a YAML node of its own, so it can never reach another key.
+  const YAML::Node node = loadYaml(value, where);
+  Config updated = config;
+  try {
+    auto updated_table = fields(updated);
+    readField(node, *findField(updated_table, section, key), where);
+  } catch (const YAML::Exception& e) {
+    throw Error(where + ": unexpected YAML value: " + e.msg);
+  }
+  validateRanges(updated, where);
+  config = std::move(updated);
 }
 
 }  // namespace vantage

@@ -183,6 +183,27 @@ std::string configToYaml(const Config& config);
 /// The full effective config as a JSON object (the same keys as the YAML), e.g. for run.json.
 std::string configToJson(const Config& config);
 
+/// One quantity that a run's memory or time grows with, estimated from the config before any
+/// work is done (checkCosts()).
+struct CostEstimate {
+  std::string name;    ///< what is counted, e.g. "grid cells of W_box"
+  std::string keys;    ///< the keys it grows with, e.g. "map.resolution, map.object_box"
+  double value = 0.0;  ///< the estimate
+  double limit = 0.0;  ///< the largest value allowed without --force
+  std::string cost;    ///< what the estimate means on this machine, e.g. "about 1.2 GB"
+};
+
+/// The estimates of a run with `config`: grid cells (resolution and W_box), ray-cell updates per
+/// scan (sensor rays times map.max_range / resolution), rays times tree vertices per planning
+/// call, tree vertices, and, when `object_area_m2` >= 0 (the scene object's surface after
+/// scaling, square metres), ground-truth points (eval.gt_density times the surface). The limits
+/// fit a 24 GB, 2-core machine with room for other work (docs in config.cpp).
+std::vector<CostEstimate> estimateCosts(const Config& config, double object_area_m2 = -1.0);
+
+/// Throws vantage::Error naming `source`, every estimate above its limit, the keys it grows with
+/// and "--force", unless `force`.
+void checkCosts(const Config& config, bool force, double object_area_m2 = -1.0, const std::string& source = "config");
+
 /// Sets one value from a "section.key=value" override (as the CLI's --set); throws on unknown
 /// keys and values out of range. Rules between keys (e.g. screen_min <= screen_max) are not
 /// checked here, since several overrides may only together agree: call validateConfig() after
