@@ -31,10 +31,25 @@ TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Affine3d& transf
 /// Concatenation of two meshes.
 TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b);
 
-/// Loads every mesh of a file (PLY, OBJ, STL and the other formats assimp reads), triangulated
-/// and merged into one. Throws vantage::Error naming the file if it is missing, unreadable, of
-/// an unsupported format (with assimp's reason) or holds no triangles.
+/// Loads every mesh of a file (PLY, OBJ, STL and the other formats assimp reads), triangulated,
+/// placed by the file's node transforms and merged into one. Untrusted files are safe: the counts
+/// a PLY, OFF or STL header declares are checked against the file's size first, assimp runs in a
+/// child process limited in memory (a few hundred MB plus 40 times the file's size) and time
+/// (6 s plus 0.5 s per MB of CPU), and the result is checked (finite vertices, every face index
+/// in range, at most 20 million triangles). Throws vantage::Error naming the file if it is
+/// missing, unreadable, larger than 1 GB, of an unsupported format (with assimp's reason),
+/// inconsistent, beyond those limits, crashes the importer or holds no triangles.
 TriangleMesh loadMesh(const std::filesystem::path& path);
+
+/// The surface of the scene object `name_or_path` (as resolveObject) scaled to `height` along z,
+/// square units: what the ground truth is sampled over.
+double objectSurfaceArea(const std::string& name_or_path, double height, const std::filesystem::path& data_dir);
+
+namespace detail {
+/// assimp's import as loadMesh does it, in this process and without its limits (for fuzzing the
+/// importer's side, and tests). Throws vantage::Error.
+TriangleMesh importMeshInProcess(const std::filesystem::path& path);
+}  // namespace detail
 
 /// Icosphere centred at the origin: an icosahedron subdivided `subdivisions` times (20 * 4^s
 /// faces), vertices on the sphere of `radius`.
