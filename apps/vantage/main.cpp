@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -18,11 +20,21 @@
 #include "vantage/recon/plan_job.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/scan_job.h"
+#include "vantage/sim/mesh.h"
 #include "vantage/view/view.h"
 
 namespace {
 
 using vantage::Config;
+
+// Exit codes (README, "Exit codes"): 0 done, 2 bad input (a file, key or argument; the message
+// names it), 3 planning found no valid state, 4 some runs of an experiment failed, 70 internal
+// error (a bug or the machine running out of memory: not the input's fault).
+constexpr int kExitBadInput = 2;
+constexpr int kExitInternal = 70;
+
+/// --force (any subcommand): run even when an estimate exceeds the machine's limits.
+bool g_force = false;
 
 /// Options every run-like subcommand shares: a config file, --set overrides.
 struct ConfigOptions {
@@ -36,7 +48,9 @@ struct ConfigOptions {
   [[nodiscard]] Config load() const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
     for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
-    vantage::validateConfig(config, overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)");
+    const std::string source = overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)";
+    vantage::validateConfig(config, source);
+    vantage::checkCosts(config, g_force, -1.0, source);
     return config;
   }
 };
@@ -117,8 +131,44 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   return r.status == vantage::planning::PlanStatus::kSuccess ? 0 : 3;
 }
 
-int runReconstruct(Config config, const std::string& out) {
+/// Reads a whole (small) file; empty when it cannot be read.
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// An existing, non-empty --out is used only for the same run (its config.yaml is this config)
+/// or, with --overwrite, cleared first. Never clears /, the home folder, or the current folder
+/// and its parents.
+void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(out_dir, ec))) return;
+  if (!fs::is_directory(out_dir, ec))
+    throw vantage::Error("--out '" + out_dir.string() + "' exists and is not a folder: choose another --out");
+  if (fs::is_empty(out_dir, ec)) return;
+  if (readText(out_dir / "config.yaml") == vantage::configToYaml(config)) return;  // the same run again
+  if (!overwrite)
+    throw vantage::Error("--out '" + out_dir.string() + "' is not empty and holds another run (or other files): " +
+                         "choose a new folder, or add --overwrite to clear it first");
+  const fs::path target = fs::weakly_canonical(fs::absolute(out_dir));
+  const fs::path cwd = fs::weakly_canonical(fs::current_path());
+  const char* home = std::getenv("HOME");
+  const bool protected_dir = target == target.root_path() || (home != nullptr && target == fs::weakly_canonical(home)) ||
+                             std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end()).first == target.end();
+  if (protected_dir)
+    throw vantage::Error("--out '" + out_dir.string() + "' --overwrite: refusing to clear '" + target.string() +
+                         "' (the root, home or current folder, or one of its parents): choose a run folder of its own");
+  for (const auto& entry : fs::directory_iterator(out_dir)) fs::remove_all(entry.path());
+}
+
+int runReconstruct(Config config, const std::string& out, bool overwrite) {
   vantage::validateConfig(config, "command line");
+  vantage::checkCosts(config, g_force,
+                      g_force ? -1.0 : vantage::sim::objectSurfaceArea(config.scene.object, config.scene.object_height, vantage::dataDir()),
+                      "command line");
   std::string out_dir = out;
   if (out_dir.empty()) {
     char name[64];
@@ -126,6 +176,7 @@ int runReconstruct(Config config, const std::string& out) {
     std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
     out_dir = name;
   }
+  prepareRunFolder(out_dir, config, overwrite);
   vantage::recon::Reconstruction recon(config, {out_dir, true});
   const bool tty = ::isatty(STDOUT_FILENO);
   std::printf("reconstructing '%s' with %s, planner %s (K = %d), metric %s, seed %llu -> %s\n",
@@ -183,6 +234,12 @@ int main(int argc, char** argv) {
   CLI::App app{"Vantage: next-best-view/state planning for 3-D object reconstruction"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "vantage 0.1.0");
+  app.add_flag("--force", g_force,
+               "Run even when an estimate of memory or time (grid cells, ground-truth points, rays x vertices, runs) "
+               "exceeds this machine's limits");
+  app.fallthrough();  // --force is accepted after the subcommand too
+  app.footer("Exit codes: 0 done, 2 bad input (the message names the file, key or argument), 3 no valid plan, "
+             "4 failed experiment runs, 70 internal error.");
 
   // vantage config
   ConfigOptions config_opts;
@@ -233,6 +290,8 @@ int main(int argc, char** argv) {
   rec_cmd->add_option("--seed", rec_seed, "Seed of every random draw")->check(CLI::NonNegativeNumber);
   rec_cmd->add_option("--threads", rec_threads, "Worker threads (0: all cores)")->check(CLI::NonNegativeNumber);
   rec_cmd->add_option("--out", rec_out, "Run folder (default: a new folder under runs/)");
+  bool rec_overwrite = false;
+  rec_cmd->add_flag("--overwrite", rec_overwrite, "Clear a non-empty --out that holds another run first");
 
   // vantage experiment
   std::string exp_file, exp_out;
@@ -283,7 +342,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);  // prints the message (or --help) and names the argument
+    return rc == 0 ? 0 : kExitBadInput;
   }
   try {
     if (*config_cmd) {
@@ -340,11 +400,20 @@ int main(int argc, char** argv) {
       if (rec_scans > 0) config.recon.max_scans = rec_scans;
       if (rec_seed >= 0) config.recon.seed = static_cast<std::uint64_t>(rec_seed);
       if (rec_threads >= 0) config.recon.threads = rec_threads;
-      return runReconstruct(config, rec_out);
+      return runReconstruct(config, rec_out, rec_overwrite);
     }
   } catch (const vantage::Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
-    return 2;
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "vantage: internal error: out of memory (a setting beyond what this machine holds, run with --force?)\n";
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    std::cerr << "vantage: internal error: " << e.what() << " (please report it with the command line)\n";
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << "vantage: internal error: unknown exception (please report it with the command line)\n";
+    return kExitInternal;
   }
   return 0;
 }
