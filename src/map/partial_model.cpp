@@ -438,6 +438,152 @@ void PartialModel::save(const std::filesystem::path& path) const {
   }
 }
 
+namespace {
+
+// OctoMap reads whatever a file declares: a truncated .ot loads as a smaller tree, and flipped
+// child bits make it grow a tree far past the file's end (gigabytes) or past the 16 levels of
+// its keys. So the file is walked first, without building anything: the header's id, size and
+// res, then every node (.ot: float log-odds and a child mask per node; .bt: two bytes of 2-bit
+// child codes per inner node), checking the depth, that the data ends exactly at the end of the
+// file, and that the nodes walked are the nodes the header declares.
+constexpr std::uintmax_t kMaxOctreeFileBytes = std::uintmax_t{1} << 30;  // 1 GB
+constexpr std::uint64_t kMaxOctreeNodes = 100'000'000;                   // about 4 GB as an OcTree
+constexpr int kOctreeDepth = 16;
+
+struct OctreeHeader {
+  std::string id;
+  std::uint64_t size = 0;
+  double res = 0.0;
+  std::size_t data_start = 0;
+};
+
+[[noreturn]] void corrupt(const std::filesystem::path& path, const std::string& what) {
+  throw Error("cannot load a partial model from '" + path.string() + "': " + what);
+}
+
+OctreeHeader readOctreeHeader(const std::filesystem::path& path, const std::string& text, const std::string& magic) {
+  const auto first_end = text.find('\n');
+  std::string first = text.substr(0, first_end);
+  if (!first.empty() && first.back() == '\r') first.pop_back();
+  if (first_end == std::string::npos || first.rfind(magic, 0) != 0)
+    corrupt(path, "not an OctoMap file (expected the first line '" + magic + "')");
+  OctreeHeader h;
+  bool has_size = false, has_res = false;
+  std::size_t pos = first_end + 1;
+  for (int lines = 0;; ++lines) {
+    if (pos >= text.size() || lines > 1000) corrupt(path, "the header has no 'data' line (truncated or not an octree)");
+    const auto end = text.find('\n', pos);
+    if (end == std::string::npos) corrupt(path, "the header has no 'data' line (truncated or not an octree)");
+    std::istringstream line(text.substr(pos, end - pos));
+    pos = end + 1;
+    std::string word;
+    line >> word;
+    if (word == "data") break;
+    if (word.empty() || word[0] == '#') continue;
+    std::string value;
+    line >> value;
+    if (word == "id") {
+      h.id = value;
+    } else if (word == "size") {
+      if (value.empty() || value.size() > 18 || value.find_first_not_of("0123456789") != std::string::npos)
+        corrupt(path, "the header's size '" + value + "' is not a node count");
+      h.size = std::stoull(value);
+      has_size = true;
+    } else if (word == "res") {
+      char* stop = nullptr;
+      h.res = std::strtod(value.c_str(), &stop);
+      if (value.empty() || *stop != '\0' || !std::isfinite(h.res) || !(h.res > 0.0))
+        corrupt(path, "the header's res '" + value + "' is not a positive resolution");
+      has_res = true;
+    }
+  }
+  if (h.id.empty() || !has_size || !has_res) corrupt(path, "the header lacks id, size or res");
+  h.data_start = pos;
+  return h;
+}
+
+/// Walks the nodes of an .ot (binary = false) or .bt body; returns the number of nodes.
+std::uint64_t walkOctree(const std::filesystem::path& path, const std::string& text, std::size_t pos, bool binary,
+                         std::uint64_t declared) {
+  struct Frame {
+    int depth;
+  };
+  std::vector<Frame> stack{{0}};
+  std::uint64_t nodes = binary ? 1 : 0;  // .bt: children are counted where their parent declares them
+  const auto truncated = [&] {
+    corrupt(path, "the file ends after " + std::to_string(nodes) + " of the " + std::to_string(declared) +
+                      " nodes its header declares (truncated or corrupt)");
+  };
+  while (!stack.empty()) {
+    const Frame f = stack.back();
+    stack.pop_back();
+    int count = 0;  // children to walk
+    if (!binary) {
+      if (text.size() - pos < 5) truncated();
+      float value;
+      std::memcpy(&value, text.data() + pos, 4);
+      if (!std::isfinite(value)) corrupt(path, "node " + std::to_string(nodes) + " has a log-odds value that is not finite");
+      const auto mask = static_cast<unsigned char>(text[pos + 4]);
+      pos += 5;
+      ++nodes;
+      for (int i = 0; i < 8; ++i)
+        if (mask & (1u << i)) ++count;
+    } else {
+      if (text.size() - pos < 2) truncated();
+      const auto lo = static_cast<unsigned char>(text[pos]), hi = static_cast<unsigned char>(text[pos + 1]);
+      pos += 2;
+      for (int i = 0; i < 8; ++i) {
+        const unsigned code = ((i < 4 ? lo : hi) >> (2 * (i % 4))) & 3u;
+        if (code != 0) ++nodes;
+        if (code == 3) ++count;
+      }
+    }
+    if (count > 0 && f.depth >= kOctreeDepth)
+      corrupt(path, "a node at depth " + std::to_string(f.depth) + " has children; an OcTree has " + std::to_string(kOctreeDepth) +
+                        " levels (corrupt)");
+    if (nodes > declared || nodes > kMaxOctreeNodes)
+      corrupt(path, "the file holds more nodes than its header declares (" + std::to_string(declared) + ") (corrupt)");
+    // Depth first, children in order: push them in reverse.
+    for (int c = count; c-- > 0;) stack.push_back({f.depth + 1});
+  }
+  if (pos != text.size())
+    corrupt(path, std::to_string(text.size() - pos) + " bytes follow the " + std::to_string(nodes) + " nodes of the tree (corrupt)");
+  if (nodes != declared)
+    corrupt(path, "the header declares " + std::to_string(declared) + " nodes but the file holds " + std::to_string(nodes) +
+                      " (truncated or corrupt)");
+  return nodes;
+}
+
+/// Checks an .ot or .bt file before OctoMap reads it. Throws vantage::Error naming the file.
+void checkOctreeFile(const std::filesystem::path& path, bool binary, const MapConfig& config) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec) corrupt(path, ec.message());
+  if (bytes > kMaxOctreeFileBytes) corrupt(path, std::to_string(bytes) + " bytes, more than the 1 GB an octree file may have here");
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(bytes), '\0');
+  if (!in.read(text.data(), static_cast<std::streamsize>(bytes))) corrupt(path, "cannot read it");
+  const OctreeHeader h = readOctreeHeader(path, text, binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file");
+  if (h.id != "OcTree") corrupt(path, "it holds an OctoMap tree of type '" + h.id + "'; an OcTree is required");
+  if (std::abs(h.res - config.resolution) > 1e-9)
+    throw Error("'" + path.string() + "' has resolution " + fmt(h.res) + " m but map.resolution is " + fmt(config.resolution) +
+                " m; they must match");
+  if (h.size > kMaxOctreeNodes)
+    corrupt(path, "the header declares " + std::to_string(h.size) + " nodes; at most " + std::to_string(kMaxOctreeNodes) + " are read");
+  // Each node takes 5 bytes in an .ot; in a .bt each inner node 2 bytes for up to 8 children.
+  const long double least = binary ? 2.0L * (static_cast<long double>(h.size) - 1) / 8.0L : 5.0L * static_cast<long double>(h.size);
+  if (least > static_cast<long double>(bytes - h.data_start))
+    corrupt(path, "the header declares " + std::to_string(h.size) + " nodes but only " + std::to_string(bytes - h.data_start) +
+                      " bytes of data follow (truncated)");
+  if (h.size == 0) {
+    if (bytes != h.data_start) corrupt(path, "an empty tree followed by data (corrupt)");
+    return;
+  }
+  walkOctree(path, text, h.data_start, binary, h.size);
+}
+
+}  // namespace
+
 PartialModel PartialModel::load(const std::filesystem::path& path, const MapConfig& config, std::vector<Aabb> known_occupied) {
   validate(config);
   const std::string ext = path.extension().string();
@@ -446,6 +592,7 @@ PartialModel PartialModel::load(const std::filesystem::path& path, const MapConf
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error("cannot load a partial model from '" + path.string() + "': no such file");
+  checkOctreeFile(path, ext == ".bt", config);
   std::unique_ptr<octomap::OcTree> tree;
   if (ext == ".ot") {
     std::unique_ptr<octomap::AbstractOcTree> any(octomap::AbstractOcTree::read(path.string()));
