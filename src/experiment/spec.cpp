@@ -3,12 +3,16 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "vantage/core/error.h"
+#include "vantage/core/paths.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::experiment {
 namespace {
@@ -20,20 +24,37 @@ std::string nodeText(const YAML::Node& n) {
   return e.c_str();
 }
 
+// Runs an experiment may have: without --force (checkExperimentCosts), and at all (the list of
+// runs is built in memory at load time, about 2 KB per run). A default 25-scan run takes about
+// 10 s of this 2-core machine; 2,000 of them about 6 h. The hard cap keeps the run list near
+// 2 GB, a spec with {count: 1e12} fails at once instead of filling the memory.
+constexpr double kMaxRuns = 2000;
+constexpr double kMaxRunsHard = 1'000'000;
+constexpr double kSecondsPerDefaultRun = 10.0;
+
+/// An integer scalar, strictly: optional sign and decimal digits (no "1e3", "0x10", "1.0").
 long long parseInteger(const YAML::Node& n, const std::string& where, long long lo) {
-  if (!n.IsScalar())
-    throw Error(where + ": got '" + nodeText(n) + "', expected an integer >= " + std::to_string(lo));
+  const std::string expected = "expected a whole number (decimal digits) >= " + std::to_string(lo);
+  if (!n.IsScalar()) throw Error(where + ": got '" + nodeText(n) + "', " + expected);
   const std::string& s = n.Scalar();
-  std::size_t pos = 0;
+  const char* first = s.data();
+  const char* last = s.data() + s.size();
+  if (first != last && *first == '+') ++first;
   long long v = 0;
-  try {
-    v = std::stoll(s, &pos);
-  } catch (const std::logic_error&) {
-    pos = std::string::npos;
-  }
-  if (pos != s.size() || v < lo)
-    throw Error(where + ": got '" + s + "', expected an integer >= " + std::to_string(lo));
+  const auto [end, ec] = std::from_chars(first, last, v, 10);
+  if (first == last || ec != std::errc() || end != last || v < lo) throw Error(where + ": got '" + s + "', " + expected);
   return v;
+}
+
+/// A map key as text; keys must be plain scalars.
+std::string keyText(const YAML::Node& key, const std::string& where) {
+  if (!key.IsScalar()) throw Error(where + ": the key '" + nodeText(key) + "' is not a plain name");
+  return key.Scalar();
+}
+
+/// Throws when `key` was seen before in the same map.
+void once(std::set<std::string>& seen, const std::string& key, const std::string& where) {
+  if (!seen.insert(key).second) throw Error(where + ": key '" + key + "' appears twice; keep one value");
 }
 
 /// Keeps characters that are safe in a file name on every platform; the rest become '-'.
@@ -54,8 +75,10 @@ std::vector<std::uint64_t> parseSeeds(const YAML::Node& n, const std::string& so
           parseInteger(n[i], source + ": key 'seeds[" + std::to_string(i) + "]'", 0)));
   } else if (n.IsMap()) {
     long long count = -1, first = 1;
+    std::set<std::string> keys;
     for (const auto& item : n) {
-      const std::string key = item.first.as<std::string>();
+      const std::string key = keyText(item.first, source + ": key 'seeds'");
+      once(keys, key, source + ": key 'seeds'");
       if (key == "count")
         count = parseInteger(item.second, source + ": key 'seeds.count'", 1);
       else if (key == "first")
@@ -66,6 +89,11 @@ std::vector<std::uint64_t> parseSeeds(const YAML::Node& n, const std::string& so
     if (count < 0)
       throw Error(source +
                   ": key 'seeds' is a map without 'count'; write {count: 10, first: 1} or a list [1, 2, 3]");
+    if (static_cast<double>(count) > kMaxRunsHard)
+      throw Error(source + ": key 'seeds.count' is " + std::to_string(count) + "; at most " +
+                  std::to_string(static_cast<long long>(kMaxRunsHard)) + " runs can be listed");
+    if (first > std::numeric_limits<long long>::max() - count)
+      throw Error(source + ": key 'seeds': first + count exceeds the largest seed");
     for (long long i = 0; i < count; ++i) seeds.push_back(static_cast<std::uint64_t>(first + i));
   } else {
     throw Error(source + ": key 'seeds': got '" + nodeText(n) +
@@ -100,8 +128,10 @@ QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const C
   QuickSettings q;
   if (!n.IsDefined() || n.IsNull()) return q;
   if (!n.IsMap()) throw Error(source + ": key 'quick' must be a map (seeds, max_vertices, max_scans, set)");
+  std::set<std::string> keys;
   for (const auto& item : n) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = keyText(item.first, source + ": key 'quick'");
+    once(keys, key, source + ": key 'quick'");
     const std::string where = source + ": key 'quick." + key + "'";
     if (key == "seeds") {
       q.seeds = static_cast<int>(parseInteger(item.second, where, 1));
@@ -111,8 +141,10 @@ QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const C
       q.max_scans = static_cast<int>(parseInteger(item.second, where, 1));
     } else if (key == "set") {
       if (!item.second.IsMap()) throw Error(where + " must be a map \"section.key\": value");
+      std::set<std::string> set_keys;
       for (const auto& s : item.second) {
-        const std::string k = s.first.as<std::string>();
+        const std::string k = keyText(s.first, where);
+        once(set_keys, k, where);
         const std::string w = source + ": key 'quick.set." + k + "'";
         checkKeyShape(k, w);
         for (const auto& axis : sweep)
@@ -142,8 +174,23 @@ int parseVertices(const std::string& text) {
 
 }  // namespace
 
+namespace {
+ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::filesystem::path& source_path,
+                                   const std::filesystem::path& base_dir);
+}  // namespace
+
 ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesystem::path& source_path,
                                const std::filesystem::path& base_dir) {
+  try {
+    return parseExperimentNode(yaml_text, source_path, base_dir);
+  } catch (const YAML::Exception& e) {  // yaml-cpp's own conversions: name the file at least
+    throw Error(source_path.string() + ": unexpected YAML structure (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+}
+
+namespace {
+ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::filesystem::path& source_path,
+                                   const std::filesystem::path& base_dir) {
   const std::string source = source_path.string();
   YAML::Node root;
   try {
@@ -155,8 +202,10 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
     throw Error(source + ": expected a map with name, base or base_config, sweep, seeds, quick");
   static const std::set<std::string> kKeys = {"name",  "description", "base_config", "base",
                                               "sweep", "seeds",       "quick"};
+  std::set<std::string> top_keys;
   for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = keyText(item.first, source);
+    once(top_keys, key, source);
     if (!kKeys.count(key))
       throw Error(source + ": unknown key '" + key +
                   "' (allowed: name, description, base_config, base, sweep, seeds, quick)");
@@ -200,7 +249,7 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
     std::set<std::string> keys;
     for (const auto& item : sw) {
       SweepAxis axis;
-      axis.key = item.first.as<std::string>();
+      axis.key = keyText(item.first, source + ": key 'sweep'");
       const std::string where = source + ": sweep key '" + axis.key + "'";
       checkKeyShape(axis.key, where);
       if (axis.key == "recon.seed")
@@ -225,8 +274,40 @@ ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesyst
     throw Error(source + ": key 'seeds' is missing; give a list [1, 2, 3] or {count: 10, first: 1}");
   spec.seeds = parseSeeds(root["seeds"], source);
   spec.quick = parseQuick(root["quick"], source, spec.base, spec.sweep);
+  double runs = static_cast<double>(spec.seeds.size());
+  for (const auto& axis : spec.sweep) runs *= static_cast<double>(axis.values.size());
+  if (runs > kMaxRunsHard)
+    throw Error(source + ": the sweep and seeds give " + std::to_string(static_cast<long long>(runs)) + " runs; at most " +
+                std::to_string(static_cast<long long>(kMaxRunsHard)) + " can be listed (split the experiment)");
   expandRuns(spec);  // id clashes are reported at load time
   return spec;
+}
+}  // namespace
+
+void checkExperimentCosts(const ExperimentSpec& spec, bool force) {
+  if (force) return;
+  const std::string source = spec.source.string();
+  const std::vector<RunSpec> runs = expandRuns(spec);
+  double seconds = 0.0;
+  for (const auto& run : runs)
+    seconds += kSecondsPerDefaultRun * std::max(0.05, run.config.planner.vertices / 10000.0) * (run.config.recon.max_scans / 25.0);
+  if (static_cast<double>(runs.size()) > kMaxRuns)
+    throw Error(source + ": " + std::to_string(runs.size()) + " runs (about " +
+                std::to_string(static_cast<long long>(std::ceil(seconds / 3600.0))) + " h on this machine at about " +
+                std::to_string(static_cast<int>(kSecondsPerDefaultRun)) + " s per default run), more than the limit of " +
+                std::to_string(static_cast<long long>(kMaxRuns)) + "; fewer seeds or swept values, --quick, or --force to run anyway");
+  // Each distinct configuration once (the seed changes nothing of the estimates).
+  std::set<std::string> seen;
+  for (const auto& run : runs) {
+    if (!seen.insert(run.config_id).second) continue;
+    double area = -1.0;
+    try {
+      area = sim::objectSurfaceArea(run.config.scene.object, run.config.scene.object_height, dataDir());
+    } catch (const Error&) {
+      area = -1.0;  // the run itself reports a bad object
+    }
+    checkCosts(run.config, false, area, source + ": run '" + run.config_id + "'");
+  }
 }
 
 ExperimentSpec loadExperiment(const std::filesystem::path& path) {

@@ -77,6 +77,12 @@ ExperimentSpec loadExperiment(const std::filesystem::path& path);
 ExperimentSpec parseExperiment(const std::string& yaml_text, const std::filesystem::path& source,
                                const std::filesystem::path& base_dir);
 
+/// Refuses, unless `force`, a (resolved) spec whose runs exceed this machine's limits: more than
+/// 2,000 runs, or a configuration whose estimates exceed checkCosts()'s limits. Throws
+/// vantage::Error naming the file, the estimate and --force. (At load time a spec listing more
+/// than 1,000,000 runs is refused in any case.)
+void checkExperimentCosts(const ExperimentSpec& spec, bool force);
+
 /// The spec with --quick applied (fewer seeds, scaled-down vertices, capped scans, quick.set),
 /// written so that expanding it gives exactly the quick runs. Without quick: the spec itself.
 ExperimentSpec resolveSpec(const ExperimentSpec& spec, bool quick);
