@@ -211,6 +211,7 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
 int runExperimentCommand(const std::string& file, const std::string& out, int jobs, bool quick) {
   namespace ex = vantage::experiment;
   const ex::ExperimentSpec spec = ex::loadExperiment(file);
+  ex::checkExperimentCosts(ex::resolveSpec(spec, quick), g_force);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int effective_jobs = jobs > 0 ? jobs : 1;
   // Each run is single-threaded when several run at once, so the jobs share the cores instead of
