@@ -29,6 +29,49 @@ Pose toPose(const urdf::Pose& p) {
   throw Error("robot URDF '" + source + "': " + what);
 }
 
+// Limits for untrusted URDF: TinyXML parses nested elements recursively (a deep file would
+// overflow the stack), and the kinematic chains take links^2 memory.
+constexpr std::size_t kMaxUrdfBytes = 16u << 20;
+constexpr int kMaxXmlDepth = 200;
+constexpr std::size_t kMaxLinks = 1000;
+
+/// The deepest element nesting of `xml`, roughly (comments, CDATA and declarations skipped).
+int xmlDepth(const std::string& xml) {
+  int depth = 0, deepest = 0;
+  for (std::size_t i = 0; i + 1 < xml.size(); ++i) {
+    if (xml[i] != '<') continue;
+    if (xml.compare(i, 4, "<!--") == 0) {
+      const auto end = xml.find("-->", i + 4);
+      if (end == std::string::npos) break;
+      i = end + 2;
+    } else if (xml[i + 1] == '!' || xml[i + 1] == '?') {
+      const auto end = xml.find('>', i);
+      if (end == std::string::npos) break;
+      i = end;
+    } else if (xml[i + 1] == '/') {
+      --depth;
+    } else {
+      const auto end = xml.find('>', i);
+      if (end == std::string::npos) break;
+      if (xml[end - 1] != '/') deepest = std::max(deepest, ++depth);
+      i = end;
+    }
+  }
+  return deepest;
+}
+
+void requireFinitePose(const std::string& source, const urdf::Pose& p, const std::string& what) {
+  const double v[] = {p.position.x, p.position.y, p.position.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w};
+  for (double x : v)
+    if (!std::isfinite(x)) fail(source, what + " has a value that is not a finite number (xyz or rpy)");
+  const double n = p.rotation.x * p.rotation.x + p.rotation.y * p.rotation.y + p.rotation.z * p.rotation.z + p.rotation.w * p.rotation.w;
+  if (!(n > 1e-12)) fail(source, what + " has a degenerate rotation");
+}
+
+void requireFinite(const std::string& source, double v, const std::string& what) {
+  if (!std::isfinite(v)) fail(source, what + " is " + std::to_string(v) + ": expected a finite number");
+}
+
 std::vector<double> parseNumbers(const std::string& text, const std::string& source,
                                  const std::string& what) {
   std::vector<double> values;
@@ -176,6 +219,11 @@ Pose RobotModel::linkPose(int link, const double* q) const {
 RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   // XML first, for a message with the line, and for what urdfdom drops: the file order of the
   // joints (urdfdom keeps them in a map by name) and the vantage extension elements.
+  if (urdf_xml.size() > kMaxUrdfBytes)
+    fail(source, std::to_string(urdf_xml.size()) + " bytes; a robot description has at most " + std::to_string(kMaxUrdfBytes >> 20) + " MB");
+  if (urdf_xml.find('\0') != std::string::npos) fail(source, "the file holds a NUL byte: not an XML text file");
+  if (xmlDepth(urdf_xml) > kMaxXmlDepth)
+    fail(source, "elements nested more than " + std::to_string(kMaxXmlDepth) + " deep: not a robot description");
   TiXmlDocument doc;
   doc.Parse(urdf_xml.c_str());
   if (doc.Error()) {
@@ -198,6 +246,9 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   }
   if (!urdf_model)
     fail(source, "invalid URDF: " + (urdf_errors.empty() ? std::string("rejected by urdfdom") : urdf_errors));
+  // urdfdom reports some errors and goes on without the element (a collision origin of "nan" drops
+  // the collision shape): an error is an error.
+  if (!urdf_errors.empty()) fail(source, "invalid URDF: " + urdf_errors);
   const urdf::LinkConstSharedPtr urdf_root = urdf_model->getRoot();
   if (!urdf_root) fail(source, "no root link");
 
@@ -234,6 +285,7 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
       const char* values = el->Attribute("values");
       if (values == nullptr) fail(source, "<vantage:initial_state> needs a values attribute");
       initial = parseNumbers(values, source, "<vantage:initial_state values>");
+      for (double v : initial) requireFinite(source, v, "a value of <vantage:initial_state values>");
       has_initial = true;
     }
   }
@@ -262,6 +314,7 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
                          "prismatic, fixed");
     }
     const Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
+    if (!axis.allFinite()) fail(source, "joint '" + jname + "' has an axis that is not finite");
     if (axis.norm() < 1e-9) fail(source, "joint '" + jname + "' has a zero axis");
     j.axis = axis.normalized();
     if (j.type == JointType::kContinuous) {
@@ -271,12 +324,14 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
       if (!uj->limits) fail(source, "joint '" + jname + "' needs <limit lower upper velocity>");
       j.lower = uj->limits->lower;
       j.upper = uj->limits->upper;
+      requireFinite(source, j.lower, "joint '" + jname + "' <limit lower>");
+      requireFinite(source, j.upper, "joint '" + jname + "' <limit upper>");
       if (!(j.upper > j.lower)) {
         fail(source, "joint '" + jname + "' has limits [" + std::to_string(j.lower) + ", " +
                          std::to_string(j.upper) + "]; upper must exceed lower");
       }
     }
-    if (!uj->limits || !(uj->limits->velocity > 0.0)) {
+    if (!uj->limits || !(uj->limits->velocity > 0.0) || !std::isfinite(uj->limits->velocity)) {
       fail(source, "joint '" + jname +
                        "' needs a positive velocity limit (<limit velocity=\"...\">, rad/s or m/s) for the "
                        "motion time");
@@ -292,17 +347,26 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   while (!stack.empty()) {
     const urdf::LinkConstSharedPtr ul = stack.back();
     stack.pop_back();
+    if (model.links_.size() >= kMaxLinks) fail(source, "more than " + std::to_string(kMaxLinks) + " links");
     Link l;
     l.name = ul->name;
     if (ul->parent_joint) {
       const urdf::JointConstSharedPtr uj = ul->parent_joint;
-      l.parent = link_index.at(uj->parent_link_name);
+      const auto parent = link_index.find(uj->parent_link_name);
+      if (parent == link_index.end()) fail(source, "joint '" + uj->name + "' has a parent link that is not reached from the root");
+      l.parent = parent->second;
+      requireFinitePose(source, uj->parent_to_joint_origin_transform, "joint '" + uj->name + "' <origin>");
       l.origin = toPose(uj->parent_to_joint_origin_transform);
-      if (uj->type != urdf::Joint::FIXED) l.joint = joint_index.at(uj->name);
+      if (uj->type != urdf::Joint::FIXED) {
+        const auto joint = joint_index.find(uj->name);
+        if (joint == joint_index.end()) fail(source, "joint '" + uj->name + "' is not a moving joint of the file");
+        l.joint = joint->second;
+      }
     }
     for (const urdf::CollisionSharedPtr& c : ul->collision_array) {
       if (!c || !c->geometry) continue;
       CollisionShape s;
+      requireFinitePose(source, c->origin, "link '" + ul->name + "' <collision><origin>");
       s.origin = toPose(c->origin);
       switch (c->geometry->type) {
         case urdf::Geometry::SPHERE:
@@ -325,6 +389,8 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
         default:
           fail(source, "link '" + ul->name + "' has mesh collision geometry; allowed: box, cylinder, sphere");
       }
+      if (!std::isfinite(s.radius) || !std::isfinite(s.length) || !s.size.allFinite())
+        fail(source, "link '" + ul->name + "' has collision dimensions that are not finite numbers");
       if (s.radius < 0 || s.length < 0 || (s.size.array() < 0).any()) {
         fail(source, "link '" + ul->name + "' has negative collision dimensions");
       }
@@ -401,6 +467,12 @@ RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::pat
   if (name_or_path == "mobile_manipulator" || name_or_path == "free_flyer") {
     path = data_dir / "robots" / (name_or_path + ".urdf");
   }
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw Error("robot URDF '" + path.string() + "': not a regular file");
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxUrdfBytes)
+    throw Error("robot URDF '" + path.string() + "': larger than " + std::to_string(kMaxUrdfBytes >> 20) +
+                " MB; a robot description is far smaller");
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw Error("robot URDF '" + path.string() +
