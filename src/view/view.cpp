@@ -27,6 +27,8 @@ namespace {
 
 constexpr const char* kHost = "127.0.0.1";
 constexpr const char* kBuildCommand = "cd viewer && npm ci && npm run build";
+constexpr time_t kConnectionTimeoutSeconds = 2;  // to send a request, or take a response
+constexpr std::size_t kWorkerThreads = 128;
 
 void requireRun(const fs::path& run_dir) {
   std::error_code ec;
@@ -167,6 +169,12 @@ RunServer::RunServer(const fs::path& run_dir, const fs::path& viewer_dist, int p
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
   svr.set_keep_alive_timeout(1);  // stop() waits for idle keep-alive connections this long at most
+  // Slow or half-open connections: each holds a worker only this long, and there are enough
+  // workers (idle threads are cheap) that dozens of them do not delay a normal request.
+  svr.set_read_timeout(kConnectionTimeoutSeconds, 0);
+  svr.set_write_timeout(kConnectionTimeoutSeconds, 0);
+  svr.set_payload_max_length(1 << 16);  // GET and HEAD only: no request needs a body
+  svr.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
   Impl* impl = impl_.get();
   svr.Get(R"(/.*)", [impl](const httplib::Request& req, httplib::Response& res) {
     try {
@@ -241,18 +249,27 @@ namespace {
 bool isWriterTemp(const fs::path& p) { return p.filename().string().find(".tmp.") != std::string::npos; }
 
 /// Copies the tree `from` into the (existing) folder `to`, skipping `skip` (top-level names)
-/// and the run writer's temporary files. Symbolic links are followed.
-void copyTree(const fs::path& from, const fs::path& to, const std::vector<std::string>& skip = {}) {
+/// and the run writer's temporary files. The server's rule: only regular files whose real path
+/// lies inside `root` (canonical) are copied; a symbolic link to a file inside is copied as that
+/// file, links to folders are not followed (no cycles), and links leading outside, sockets,
+/// FIFOs and devices are skipped.
+void copyTree(const fs::path& from, const fs::path& to, const fs::path& root, const std::vector<std::string>& skip = {}) {
   for (const auto& entry : fs::directory_iterator(from)) {
     const std::string name = entry.path().filename().string();
     if (std::find(skip.begin(), skip.end(), name) != skip.end() || isWriterTemp(entry.path())) continue;
     const fs::path target = to / name;
-    if (entry.is_directory()) {
+    std::error_code ec;
+    const fs::file_status link = entry.symlink_status(ec);
+    if (ec) continue;
+    if (fs::is_directory(link)) {
       fs::create_directory(target);
-      copyTree(entry.path(), target);
-    } else if (entry.is_regular_file()) {
-      fs::copy_file(entry.path(), target, fs::copy_options::overwrite_existing);
+      copyTree(entry.path(), target, root);
+      continue;
     }
+    if (!fs::is_regular_file(link) && !fs::is_symlink(link)) continue;
+    const fs::path real = fs::canonical(entry.path(), ec);
+    if (ec || !within(real, root) || !fs::is_regular_file(fs::status(real, ec))) continue;
+    fs::copy_file(real, target, fs::copy_options::overwrite_existing);
   }
 }
 
@@ -295,11 +312,18 @@ void exportView(const fs::path& run_dir, const fs::path& viewer_dist, const fs::
   const fs::path tmp = siblingTemp(out, "tmp");
   try {
     fs::create_directory(tmp);
-    copyTree(dist, tmp, {"run"});
+    copyTree(dist, tmp, dist, {"run"});
     fs::create_directory(tmp / "run");
     // run.json first: scans written meanwhile are extra files, never missing ones.
-    fs::copy_file(run / "run.json", tmp / "run" / "run.json");
-    copyTree(run, tmp / "run", {"run.json"});
+    std::error_code link_ec;
+    const fs::path run_json = fs::canonical(run / "run.json", link_ec);
+    if (link_ec || !within(run_json, run) || !fs::is_regular_file(run_json, link_ec))
+      throw Error("view: '" + (run / "run.json").string() + "' is not a regular file inside the run folder");
+    fs::copy_file(run_json, tmp / "run" / "run.json");
+    copyTree(run, tmp / "run", run, {"run.json"});
+  } catch (const Error&) {
+    fs::remove_all(tmp, ec);
+    throw;
   } catch (const fs::filesystem_error& e) {
     fs::remove_all(tmp, ec);
     throw Error(std::string("view: cannot write the export to '") + out_dir.string() + "': " + e.what());

@@ -20,7 +20,8 @@ std::string mimeType(const std::filesystem::path& file);
 /// `run_dir` at `/run/`. GET and HEAD only; a directory serves its `index.html`; a path that
 /// leaves its root (`..` segments, also percent-encoded, or a symbolic link pointing outside)
 /// gets 403; a missing file 404. Responses say `Cache-Control: no-cache` so that a running run
-/// is seen as it grows.
+/// is seen as it grows. A connection that does not send its request (or take its response)
+/// within 2 s is closed; 128 workers serve connections side by side.
 class RunServer {
  public:
   /// Checks both folders and binds 127.0.0.1:`port` (0: any free port). Throws vantage::Error
@@ -57,7 +58,9 @@ void serveRun(const std::filesystem::path& run_dir, const std::filesystem::path&
 /// `out_dir`. The copy is made in a temporary folder beside `out_dir` and renamed into place, so
 /// `out_dir` is either absent or complete. run.json is copied first, so a run that is still
 /// going gives a consistent copy (every scan it lists is there). Temporary files of the run
-/// writer (`*.tmp.*`) are skipped. An existing `out_dir` is replaced only if it is empty or a
+/// writer (`*.tmp.*`) are skipped, and so is anything the server would not serve: only regular
+/// files whose real path is inside the run folder (or the viewer's folder) are copied, symbolic
+/// links to folders are not followed, links leading outside are skipped. An existing `out_dir` is replaced only if it is empty or a
 /// previous export (index.html and run/run.json); otherwise vantage::Error, as for a missing
 /// run.json or index.html, or an `out_dir` inside `run_dir` or `viewer_dist`.
 void exportView(const std::filesystem::path& run_dir, const std::filesystem::path& viewer_dist,
