@@ -1,5 +1,7 @@
 #include "vantage/core/ply.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -64,25 +66,37 @@ double readBinary(const char* p, const std::string& t) {
 }  // namespace
 
 PointCloud readPointCloudPly(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error("cannot open point cloud '" + path.string() + "': no such file, or not a regular file");
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw Error("cannot open point cloud '" + path.string() + "': " + ec.message());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open point cloud '" + path.string() + "': no such file or not readable");
   std::string line;
   std::getline(in, line);
   if (line.rfind("ply", 0) != 0) throw Error("'" + path.string() + "' is not a PLY file (no 'ply' magic line)");
+  bool header_done = false;
+  int header_lines = 0;
   std::string format;
   std::size_t vertex_count = 0;
   bool in_vertex = false;
   std::vector<Property> props;
   while (std::getline(in, line)) {
+    if (++header_lines > 10000 || line.size() > 4096)
+      throw Error("'" + path.string() + "': the PLY header is not a header (over 10,000 lines or a line over 4 KB)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
     std::string word;
     ls >> word;
     if (word == "format") ls >> format;
     else if (word == "element") {
-      std::string name;
-      std::size_t count = 0;
-      ls >> name >> count;
+      std::string name, count_text;
+      ls >> name >> count_text;
+      if (name.empty() || count_text.empty() || count_text.size() > 18 ||
+          count_text.find_first_not_of("0123456789") != std::string::npos)
+        throw Error("'" + path.string() + "': expected 'element NAME COUNT' with a whole number COUNT, got '" + line + "'");
+      const std::size_t count = std::stoull(count_text);
       in_vertex = name == "vertex";
       if (in_vertex) vertex_count = count;
       else if (vertex_count == 0) throw Error("'" + path.string() + "': elements before 'vertex' are not supported");
@@ -92,8 +106,12 @@ PointCloud readPointCloudPly(const std::filesystem::path& path) {
       if (p.type == "list") throw Error("'" + path.string() + "': list properties on vertices are not supported");
       ls >> p.name;
       props.push_back(p);
-    } else if (word == "end_header") break;
+    } else if (word == "end_header") {
+      header_done = true;
+      break;
+    }
   }
+  if (!header_done) throw Error("'" + path.string() + "': the PLY header has no 'end_header' (truncated)");
   int ix = -1, iy = -1, iz = -1;
   for (int i = 0; i < static_cast<int>(props.size()); ++i) {
     if (props[i].name == "x") ix = i;
@@ -101,6 +119,12 @@ PointCloud readPointCloudPly(const std::filesystem::path& path) {
     if (props[i].name == "z") iz = i;
   }
   if (ix < 0 || iy < 0 || iz < 0) throw Error("'" + path.string() + "': vertices need x, y and z properties");
+  // Each vertex takes at least a byte per property (ascii: a digit and a separator): a count the
+  // file cannot hold is an error, not an allocation.
+  const std::uintmax_t least_bytes = (format == "ascii" ? 2 : 1) * props.size();
+  if (vertex_count > file_bytes / std::max<std::uintmax_t>(1, least_bytes))
+    throw Error("'" + path.string() + "': the header declares " + std::to_string(vertex_count) + " vertices, more than its " +
+                std::to_string(file_bytes) + " bytes can hold (truncated or corrupt)");
   PointCloud cloud;
   cloud.reserve(vertex_count);
   if (format == "ascii") {
@@ -130,6 +154,8 @@ PointCloud readPointCloudPly(const std::filesystem::path& path) {
   } else {
     throw Error("'" + path.string() + "': PLY format '" + format + "' is not supported (ascii or binary_little_endian)");
   }
+  for (std::size_t v = 0; v < cloud.size(); ++v)
+    if (!cloud[v].allFinite()) throw Error("'" + path.string() + "': vertex " + std::to_string(v) + " is not finite");
   return cloud;
 }
 
