@@ -321,6 +321,12 @@ Config parseConfig(const std::string& yaml_text, const std::string& source, Conf
 }
 
 Config loadConfig(const std::filesystem::path& path) {
+  constexpr std::uintmax_t kMaxConfigBytes = 1u << 20;  // a config is a few KB
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw Error("config file '" + path.string() + "' is not a regular file");
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxConfigBytes)
+    throw Error("config file '" + path.string() + "' is larger than 1 MB: not a Vantage config");
   std::ifstream in(path);
   if (!in) throw Error("cannot open config file '" + path.string() + "': no such file or not readable");
   std::stringstream ss;

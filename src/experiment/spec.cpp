@@ -311,6 +311,11 @@ void checkExperimentCosts(const ExperimentSpec& spec, bool force) {
 }
 
 ExperimentSpec loadExperiment(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw Error("experiment file '" + path.string() + "' is not a regular file");
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > (1u << 20))
+    throw Error("experiment file '" + path.string() + "' is larger than 1 MB: not an experiment");
   std::ifstream in(path);
   if (!in) throw Error("cannot read experiment file '" + path.string() + "'");
   std::stringstream ss;
