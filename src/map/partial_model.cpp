@@ -662,6 +662,10 @@ void writeGridFile(const DenseGrid& grid, const std::filesystem::path& path) {
 }
 
 DenseGrid readGridFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error("cannot open grid file '" + path.string() + "': not a regular file");
+  if (std::filesystem::file_size(path, ec) > kMaxOctreeFileBytes)
+    throw Error("grid file '" + path.string() + "' is larger than 1 GB: more cells than a run here has");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error("cannot open grid file '" + path.string() + "'");
   std::string in((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -680,9 +684,10 @@ DenseGrid readGridFile(const std::filesystem::path& path) {
   g.nz = getLE<std::int32_t>(in, pos);
   for (int a = 0; a < 3; ++a) g.origin[a] = getLE<double>(in, pos);
   g.resolution = getLE<double>(in, pos);
-  if (g.nx < 0 || g.ny < 0 || g.nz < 0 || !(g.resolution > 0.0))
-    throw Error("grid file '" + path.string() + "' has a bad header (negative size or non-positive resolution)");
-  if (in.size() - kHeader != g.size())
+  if (g.nx < 0 || g.ny < 0 || g.nz < 0 || !(g.resolution > 0.0) || !std::isfinite(g.resolution) || !g.origin.allFinite())
+    throw Error("grid file '" + path.string() + "' has a bad header (negative size, non-positive resolution or a non-finite origin)");
+  // The product in floating point first: nx * ny * nz of three int32 can wrap a size_t.
+  if (static_cast<double>(g.nx) * g.ny * g.nz != static_cast<double>(in.size() - kHeader) || in.size() - kHeader != g.size())
     throw Error("grid file '" + path.string() + "' should hold " + std::to_string(g.size()) + " cells after its header, it holds " +
                 std::to_string(in.size() - kHeader) + " bytes (truncated or corrupt)");
   g.cls.resize(g.size());
