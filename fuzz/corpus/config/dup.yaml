@@ -1,0 +1,3 @@
+planner:
+  vertices: 1
+  vertices: 2

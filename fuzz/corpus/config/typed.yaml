@@ -1,0 +1,2 @@
+scene:
+  object: {a: [1, 2]}

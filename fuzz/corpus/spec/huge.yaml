@@ -1,0 +1,2 @@
+name: h
+seeds: {count: 1000000000000, first: 1}
