@@ -1,11 +1,13 @@
 # Vantage: the two commands that do everything on a fresh Debian 12 machine.
 #   make demo   install what is missing, build, reconstruct the default object
 #   make test   install what is missing, build, run the whole test suite
+#   make test-sanitize   the test suite again in an ASan + UBSan build (build-asan; CI runs it)
+#   make fuzz   each libFuzzer target for FUZZ_SECONDS (build-fuzz, clang)
 BUILD_DIR ?= build
 JOBS ?= 2
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
-.PHONY: all setup configure build viewer demo test bench clean format
+.PHONY: all setup configure build viewer demo test test-sanitize fuzz bench clean format
 
 all: build
 
@@ -31,6 +33,45 @@ demo: build
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
+# The whole test suite in an AddressSanitizer + UndefinedBehaviorSanitizer build of its own
+# (build-asan, ccache'd). Left out: the benchmarks, the Python module (its tests run inside a
+# Python that is not instrumented), the viewer's browser tests and the long study runs, which
+# check no C++ the other tests miss. Any sanitizer report fails the test that triggered it.
+ASAN_BUILD_DIR ?= build-asan
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+test-sanitize: setup
+	@test -f $(ASAN_BUILD_DIR)/CMakeCache.txt || cmake -S . -B $(ASAN_BUILD_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="$(SANITIZE_FLAGS)" -DVANTAGE_BUILD_BENCH=OFF -DVANTAGE_BUILD_PYTHON=OFF
+	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
+	@cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS) --timeout 900 -LE 'viewer|python|slow' -E 'cli_quick_studies'
+
+# Fuzzing: every target of fuzz/ for FUZZ_SECONDS each, one after the other, with libFuzzer
+# (Debian's clang; the library built with -fsanitize=fuzzer-no-link,address,undefined in
+# build-fuzz). New inputs go to build-fuzz/corpus/<target>, crashes to build-fuzz/crashes/;
+# copy a crasher into fuzz/corpus/<target>/ once fixed, and CTest replays it from then on.
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD_DIR ?= build-fuzz
+FUZZ_TARGETS ?= config set ply mesh urdf spec grid octree
+FUZZ_FLAGS := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+fuzz: setup
+	@test -f $(FUZZ_BUILD_DIR)/CMakeCache.txt || cmake -S . -B $(FUZZ_BUILD_DIR) $(GENERATOR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_FLAGS="$(FUZZ_FLAGS)" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+	  -DVANTAGE_LIBFUZZER=ON -DVANTAGE_BUILD_TESTS=OFF -DVANTAGE_BUILD_BENCH=OFF -DVANTAGE_BUILD_PYTHON=OFF
+	@cmake --build $(FUZZ_BUILD_DIR) -j $(JOBS) --target vantage_fuzz_all
+	@mkdir -p $(FUZZ_BUILD_DIR)/crashes
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD_DIR)/corpus/$$t; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=0 \
+	  $(FUZZ_BUILD_DIR)/fuzz/vantage_fuzz_$$t $(FUZZ_BUILD_DIR)/corpus/$$t fuzz/corpus/$$t \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+	    -artifact_prefix=$(FUZZ_BUILD_DIR)/crashes/$$t- -print_final_stats=1 || exit 1; \
+	done
+
 # The planning benchmark (docs/performance.md), then every module's micro-benchmarks.
 bench: build
 	@$(BUILD_DIR)/apps/vantage/vantage bench --out $(BUILD_DIR)/bench.json
@@ -42,4 +83,4 @@ format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) $(FUZZ_BUILD_DIR)

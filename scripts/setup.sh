@@ -10,6 +10,7 @@ PACKAGES=(
   liboctomap-dev libembree-dev libassimp-dev libnanoflann-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev
+  clang libclang-rt-14-dev
   nodejs npm
   chromium
 )
