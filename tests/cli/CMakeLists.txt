@@ -7,3 +7,6 @@ add_test(NAME cli_quick_studies COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_qui
          ${CMAKE_CURRENT_BINARY_DIR}/studies WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_errors cli_scan_plan PROPERTIES TIMEOUT 300)
 set_tests_properties(cli_quick_studies PROPERTIES TIMEOUT 900)
+add_test(NAME cli_robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_robustness.sh $<TARGET_FILE:vantage>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_robustness PROPERTIES TIMEOUT 600)

@@ -1,1 +1,1 @@
-vantage_test(test_core SOURCES test_config.cpp test_rng.cpp test_io.cpp test_paths.cpp DEPS vantage::core)
+vantage_test(test_core SOURCES test_config.cpp test_rng.cpp test_io.cpp test_paths.cpp test_robustness.cpp DEPS vantage::core)

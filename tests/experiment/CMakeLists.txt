@@ -1,4 +1,4 @@
-vantage_test(test_experiment SOURCES test_experiment.cpp test_report.cpp test_benchmark.cpp
+vantage_test(test_experiment SOURCES test_experiment.cpp test_report.cpp test_benchmark.cpp test_spec_robustness.cpp
   DEPS vantage::experiment nlohmann_json::nlohmann_json)
 
 # A sample experiment (fake runs) with its report, opened in headless Chromium.

@@ -5,6 +5,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/time.h>
 #include <unistd.h>
 
@@ -398,4 +399,60 @@ TEST(ViewDist, EnvironmentOverridesTheBuiltInFolder) {
   EXPECT_EQ(vantage::viewerDir(), fs::path("/somewhere/dist"));
   if (old) ::setenv("VANTAGE_VIEWER_DIR", saved.c_str(), 1);
   else ::unsetenv("VANTAGE_VIEWER_DIR");
+}
+
+// Issue 14: the export copies what the server would serve, nothing else.
+TEST(ViewExport, CopiesOnlyRegularFilesInsideTheRun) {
+  Fixture fx;
+  fs::create_directory_symlink("/etc", fx.run / "etc-link");
+  fs::create_symlink(fx.root / "secret.txt", fx.run / "secret-link.txt");
+  fs::create_symlink(fx.run / "robot.json", fx.run / "robot-link.json");   // inside: served, so copied
+  fs::create_directory_symlink(fx.run, fx.run / "scans" / "loop");          // a cycle
+  ASSERT_EQ(::mkfifo((fx.run / "fifo").c_str(), 0600), 0);
+  const fs::path out = fx.root / "export";
+  exportView(fx.run, fx.dist, out);
+  EXPECT_TRUE(fs::is_regular_file(out / "run" / "run.json"));
+  EXPECT_TRUE(fs::is_regular_file(out / "run" / "scans" / "001" / "grid.vgrd"));
+  EXPECT_TRUE(fs::is_regular_file(out / "run" / "robot-link.json"));
+  EXPECT_FALSE(fs::exists(out / "run" / "etc-link"));
+  EXPECT_FALSE(fs::exists(out / "run" / "secret-link.txt"));
+  EXPECT_FALSE(fs::exists(out / "run" / "scans" / "loop"));
+  EXPECT_FALSE(fs::exists(out / "run" / "fifo"));
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    EXPECT_FALSE(fs::is_symlink(e.symlink_status())) << e.path();
+    if (e.is_regular_file()) EXPECT_NE(readFile(e.path()), kSecret) << e.path();
+  }
+}
+
+TEST(ViewExport, RunJsonLinkedOutsideIsRefused) {
+  Fixture fx;
+  fs::remove(fx.run / "run.json");
+  writeFile(fx.root / "other.json", "{}");
+  fs::create_symlink(fx.root / "other.json", fx.run / "run.json");
+  EXPECT_NE(errorOf([&] { exportView(fx.run, fx.dist, fx.root / "export"); }).find("run.json"), std::string::npos);
+  EXPECT_FALSE(fs::exists(fx.root / "export"));
+}
+
+// Issue 14: 50 half-open connections (connected, nothing sent) must not hold up a normal request.
+TEST(ViewServer, SlowConnectionsDoNotDelayOthers) {
+  Fixture fx;
+  Running s(fx.run, fx.dist);
+  std::vector<int> idle;
+  for (int i = 0; i < 50; ++i) idle.push_back(connectLoopback(s.port()));
+  for (int fd : idle) {
+    const char partial[] = "GET /run/run.json HTTP/1.1\r\n";
+    if (fd >= 0) ::send(fd, partial, sizeof partial - 1, MSG_NOSIGNAL);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Response r = fetch(s.port(), "/run/run.json");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.status, 200);
+  EXPECT_LT(seconds, 1.0);
+  // The server closes connections that stay silent: reading one of them ends within a few s.
+  const auto t0 = std::chrono::steady_clock::now();
+  char buf[256];
+  if (!idle.empty() && idle[0] >= 0) (void)::recv(idle[0], buf, sizeof buf, 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 4.5);
+  for (int fd : idle)
+    if (fd >= 0) ::close(fd);
 }
