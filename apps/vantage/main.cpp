@@ -45,12 +45,13 @@ struct ConfigOptions {
     cmd->add_option("--config", path, "YAML config file (keys as `vantage config` prints them)")->check(CLI::ExistingFile);
     cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)");
   }
-  [[nodiscard]] Config load() const {
+  /// `check_costs`: refuse settings beyond the machine (checkCosts) unless --force.
+  [[nodiscard]] Config load(bool check_costs = true) const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
     for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
     const std::string source = overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)";
     vantage::validateConfig(config, source);
-    vantage::checkCosts(config, g_force, -1.0, source);
+    if (check_costs) vantage::checkCosts(config, g_force, -1.0, source);
     return config;
   }
 };
@@ -348,7 +349,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*config_cmd) {
-      std::cout << vantage::configToYaml(config_opts.load());
+      std::cout << vantage::configToYaml(config_opts.load(false));
       return 0;
     }
     if (*bench_cmd) {
