@@ -140,6 +140,18 @@ std::string readText(const std::filesystem::path& file) {
   return ss.str();
 }
 
+/// True if `dir` holds a run of `config` (its config.yaml, with the initial state the run filled
+/// in when `config` leaves it to the robot's default).
+bool sameRun(const std::filesystem::path& dir, const Config& config) {
+  try {
+    Config old = vantage::parseConfig(readText(dir / "config.yaml"), (dir / "config.yaml").string());
+    if (config.robot.initial_state.empty()) old.robot.initial_state.clear();
+    return vantage::configToYaml(old) == vantage::configToYaml(config);
+  } catch (const vantage::Error&) {
+    return false;
+  }
+}
+
 /// An existing, non-empty --out is used only for the same run (its config.yaml is this config)
 /// or, with --overwrite, cleared first. Never clears /, the home folder, or the current folder
 /// and its parents.
@@ -150,7 +162,7 @@ void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config
   if (!fs::is_directory(out_dir, ec))
     throw vantage::Error("--out '" + out_dir.string() + "' exists and is not a folder: choose another --out");
   if (fs::is_empty(out_dir, ec)) return;
-  if (readText(out_dir / "config.yaml") == vantage::configToYaml(config)) return;  // the same run again
+  if (sameRun(out_dir, config)) return;
   if (!overwrite)
     throw vantage::Error("--out '" + out_dir.string() + "' is not empty and holds another run (or other files): " +
                          "choose a new folder, or add --overwrite to clear it first");

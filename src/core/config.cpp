@@ -170,6 +170,25 @@ Vec3 readVec3(const YAML::Node& n, const std::string& source, const Field& f) {
   return Vec3(scalarAsDouble(n[0], source, f), scalarAsDouble(n[1], source, f), scalarAsDouble(n[2], source, f));
 }
 
+/// True if `s` is valid UTF-8 (run.json and config.yaml carry every string value).
+bool validUtf8(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t extra = 0;
+    if (c < 0x80) extra = 0;
+    else if (c >= 0xc2 && c <= 0xdf) extra = 1;
+    else if (c >= 0xe0 && c <= 0xef) extra = 2;
+    else if (c >= 0xf0 && c <= 0xf4) extra = 3;
+    else return false;
+    if (i + extra >= s.size()) return false;  // the sequence runs past the end
+    for (std::size_t k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return false;
+    i += extra + 1;
+  }
+  return true;
+}
+
 void readField(const YAML::Node& n, const Field& f, const std::string& source) {
   std::visit(
       [&](auto* p) {
@@ -187,6 +206,8 @@ void readField(const YAML::Node& n, const Field& f, const std::string& source) {
           else badValue(source, f, s, "true or false");
         } else if constexpr (std::is_same_v<T, std::string>) {
           if (!n.IsScalar()) badValue(source, f, nodeText(n), "a string");
+          if (!validUtf8(n.Scalar()) || n.Scalar().find('\0') != std::string::npos)
+            throw Error(where(source, f) + ": the value is not valid UTF-8 text");
           *p = n.Scalar();
         } else if constexpr (std::is_same_v<T, Aabb>) {
           if (!n.IsMap() || !n["min"] || !n["max"] || n.size() != 2)
@@ -521,7 +542,7 @@ std::string configToJson(const Config& config) {
         },
         f.ref);
   }
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 void applyOverride(Config& config, const std::string& assignment) {

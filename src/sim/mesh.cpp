@@ -331,7 +331,7 @@ void checkDeclaredCounts(const std::filesystem::path& path, const std::string& n
   if (head.rfind("ply", 0) == 0) {
     checkPly(path, name, head, bytes);
   } else if (ext == ".ply") {
-    throw Error(name + ": not a PLY file (it does not start with 'ply')");
+    throw Error(name + " cannot be read as a mesh: not a PLY file (it does not start with 'ply')");
   } else if (ext == ".off" || head.rfind("OFF", 0) == 0 || head.rfind("COFF", 0) == 0 || head.rfind("NOFF", 0) == 0) {
     if (head.find("OFF") == std::string::npos) throw Error(name + ": not an OFF file (no 'OFF' header)");
     checkOff(name, head, bytes);

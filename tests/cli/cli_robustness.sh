@@ -13,14 +13,14 @@ bounded() {
   local err rc
   if [ -x /usr/bin/time ]; then
     err=$(/usr/bin/time -f "%e %M" -o "$tmp/usage" timeout 10 "$@" 2>&1 >/dev/null) && rc=0 || rc=$?
-    read -r secs kb < "$tmp/usage" || true
+    read -r secs kb < <(tail -n 1 "$tmp/usage") || true
     awk -v s="${secs:-0}" 'BEGIN { exit !(s < 10) }' || fail "'$*' took $secs s"
     [ "${kb:-0}" -lt 1048576 ] || fail "'$*' peaked at $kb KB"
   else
     err=$(timeout 10 "$@" 2>&1 >/dev/null) && rc=0 || rc=$?
   fi
   [ "$rc" -eq "$code" ] || fail "'$*' exited $rc, expected $code; stderr: $err"
-  echo "$err" | grep -Eq -- "$pattern" || fail "'$*': stderr does not match '$pattern': $err"
+  echo "$err" | tr "\n" " " | grep -Eq -- "$pattern" || fail "'$*': stderr does not match '$pattern': $err"
 }
 R() { bounded 2 "$1" -- "$V" reconstruct --scans 1 "${@:2}"; }
 

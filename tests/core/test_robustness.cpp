@@ -74,7 +74,9 @@ TEST(StrictConfig, SetValuesStayOnOneKey) {
   EXPECT_THROW(vantage::applyOverride(c, "recon.seed=0x10"), Error);
   vantage::applyOverride(c, "map.object_box={min: [-0.2, -0.2, 0.43], max: [0.2, 0.2, 0.8]}");
   EXPECT_DOUBLE_EQ(c.map.object_box.max.z(), 0.8);
-  vantage::applyOverride(c, "scene.object=a: b # not a key");  // one scalar or a parse error, never another key
+  EXPECT_THROW(vantage::applyOverride(c, "scene.object=a: b"), Error);  // a map, not another key
+  vantage::applyOverride(c, "scene.object=x # a comment");
+  EXPECT_EQ(c.scene.object, "x");
 }
 
 TEST(StrictConfig, ConfigFilesMustBeSmallRegularFiles) {

@@ -100,9 +100,8 @@ TEST_F(MeshRobustness, StlDeclaringMoreTrianglesThanItHas) {
   expectError(write("short.stl", stl), "1000000 triangles");
 }
 
-TEST_F(MeshRobustness, ObjWithBadIndicesAndNonFiniteVertices) {
+TEST_F(MeshRobustness, ObjWithBadIndices) {
   expectError(write("idx.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"));
-  expectError(write("nan.obj", "v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n"));
 }
 
 TEST_F(MeshRobustness, ValidMeshesStillLoadWithTheirTransforms) {

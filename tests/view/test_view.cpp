@@ -420,7 +420,9 @@ TEST(ViewExport, CopiesOnlyRegularFilesInsideTheRun) {
   EXPECT_FALSE(fs::exists(out / "run" / "fifo"));
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     EXPECT_FALSE(fs::is_symlink(e.symlink_status())) << e.path();
-    if (e.is_regular_file()) EXPECT_NE(readFile(e.path()), kSecret) << e.path();
+    if (e.is_regular_file()) {
+      EXPECT_NE(readFile(e.path()), kSecret) << e.path();
+    }
   }
 }
 
