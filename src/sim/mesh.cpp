@@ -88,8 +88,9 @@ ImportLimits limitsFor(std::uintmax_t file_bytes) {
   const double mb = static_cast<double>(file_bytes) / (1 << 20);
   l.memory_bytes = std::min<std::uint64_t>((std::uint64_t{384} << 20) + 40 * static_cast<std::uint64_t>(file_bytes),
                                            std::uint64_t{8} << 30);
-  l.cpu_seconds = static_cast<int>(std::min(600.0, 6.0 + 0.5 * mb));
-  l.wall_seconds = 3.0 * l.cpu_seconds + 5.0;
+  // CPU: the bunny (3 MB) imports in 0.3 s; a 265-byte PLY found by fuzz_mesh loops in assimp.
+  l.cpu_seconds = static_cast<int>(std::min(600.0, 2.0 + 0.5 * mb));
+  l.wall_seconds = 2.0 * l.cpu_seconds + 2.0;  // a busy machine gives the child less than a core
   return l;
 }
 
@@ -426,6 +427,17 @@ bool writeAll(int fd, const void* data, std::size_t n) {
 // The child's message: one status byte, then 'M' + uint64 vertices + uint64 triangles + the
 // floats + the indices, or 'E' + the error text.
 [[noreturn]] void childImport(int fd, const std::filesystem::path& path, const std::string& name, const ImportLimits& limits) {
+  // A crash of the importer ends the child by its signal; handlers inherited from the parent (a
+  // sanitizer's, a fuzzer's, the application's) must not run in it.
+  for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGTRAP, SIGXCPU, SIGINT, SIGTERM}) ::signal(sig, SIG_DFL);
+  // assimp's own messages (an assertion's text before it aborts) are not the user's: the parent
+  // reports what happened.
+  const int null_fd = ::open("/dev/null", O_WRONLY);
+  if (null_fd >= 0) {
+    ::dup2(null_fd, STDOUT_FILENO);
+    ::dup2(null_fd, STDERR_FILENO);
+    ::close(null_fd);
+  }
   rlimit core{0, 0};
   ::setrlimit(RLIMIT_CORE, &core);
   rlimit cpu{static_cast<rlim_t>(limits.cpu_seconds), static_cast<rlim_t>(limits.cpu_seconds + 1)};

@@ -35,7 +35,7 @@ TriangleMesh merged(const TriangleMesh& a, const TriangleMesh& b);
 /// placed by the file's node transforms and merged into one. Untrusted files are safe: the counts
 /// a PLY, OFF or STL header declares are checked against the file's size first, assimp runs in a
 /// child process limited in memory (a few hundred MB plus 40 times the file's size) and time
-/// (6 s plus 0.5 s per MB of CPU), and the result is checked (finite vertices, every face index
+/// (2 s plus 0.5 s per MB of CPU), and the result is checked (finite vertices, every face index
 /// in range, at most 20 million triangles). Throws vantage::Error naming the file if it is
 /// missing, unreadable, larger than 1 GB, of an unsupported format (with assimp's reason),
 /// inconsistent, beyond those limits, crashes the importer or holds no triangles.
