@@ -152,7 +152,7 @@ double scalarAsDouble(const YAML::Node& n, const std::string& source, const Fiel
 /// within [lo, hi] (given as the range in the message).
 template <class T>
 T scalarAsInteger(const YAML::Node& n, const std::string& source, const Field& f, const std::string& range) {
-  const std::string expected = "a whole number (decimal digits) in " + range;
+  const std::string expected = "a number: a whole number (decimal digits) in " + range;
   if (!n.IsScalar()) badValue(source, f, nodeText(n), expected);
   const std::string& s = n.Scalar();
   const char* first = s.data();

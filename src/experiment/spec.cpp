@@ -52,6 +52,13 @@ std::string keyText(const YAML::Node& key, const std::string& where) {
   return key.Scalar();
 }
 
+/// The spec with only its first seed: one run per configuration.
+ExperimentSpec withFirstSeed(const ExperimentSpec& spec) {
+  ExperimentSpec one = spec;
+  if (!spec.seeds.empty()) one.seeds.assign(spec.seeds.begin(), spec.seeds.begin() + 1);
+  return one;
+}
+
 /// Throws when `key` was seen before in the same map.
 void once(std::set<std::string>& seen, const std::string& key, const std::string& where) {
   if (!seen.insert(key).second) throw Error(where + ": key '" + key + "' appears twice; keep one value");
@@ -279,7 +286,10 @@ ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::file
   if (runs > kMaxRunsHard)
     throw Error(source + ": the sweep and seeds give " + std::to_string(static_cast<long long>(runs)) + " runs; at most " +
                 std::to_string(static_cast<long long>(kMaxRunsHard)) + " can be listed (split the experiment)");
-  expandRuns(spec);  // id clashes are reported at load time
+  // Id clashes are reported at load time. Seeds are unique, so two runs clash only when two
+  // configurations do: expanding the configurations with one seed finds every clash without
+  // listing all runs (a million seeds would take a gigabyte).
+  expandRuns(withFirstSeed(spec));
   return spec;
 }
 }  // namespace
@@ -287,12 +297,15 @@ ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::file
 void checkExperimentCosts(const ExperimentSpec& spec, bool force) {
   if (force) return;
   const std::string source = spec.source.string();
-  const std::vector<RunSpec> runs = expandRuns(spec);
+  const std::vector<RunSpec> runs = expandRuns(withFirstSeed(spec));  // one per configuration
+  const double seeds = static_cast<double>(spec.seeds.size());
+  const double total = seeds * static_cast<double>(runs.size());
   double seconds = 0.0;
   for (const auto& run : runs)
-    seconds += kSecondsPerDefaultRun * std::max(0.05, run.config.planner.vertices / 10000.0) * (run.config.recon.max_scans / 25.0);
-  if (static_cast<double>(runs.size()) > kMaxRuns)
-    throw Error(source + ": " + std::to_string(runs.size()) + " runs (about " +
+    seconds += seeds * kSecondsPerDefaultRun * std::max(0.05, run.config.planner.vertices / 10000.0) *
+               (run.config.recon.max_scans / 25.0);
+  if (total > kMaxRuns)
+    throw Error(source + ": " + std::to_string(static_cast<long long>(total)) + " runs (about " +
                 std::to_string(static_cast<long long>(std::ceil(seconds / 3600.0))) + " h on this machine at about " +
                 std::to_string(static_cast<int>(kSecondsPerDefaultRun)) + " s per default run), more than the limit of " +
                 std::to_string(static_cast<long long>(kMaxRuns)) + "; fewer seeds or swept values, --quick, or --force to run anyway");
