@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  clang libclang-rt-14-dev
   nodejs npm
   chromium
   slurm-wlm munge parallel

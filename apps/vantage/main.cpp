@@ -5,6 +5,8 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -21,11 +23,15 @@
 #include "vantage/nbv/plan_job.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/scan_job.h"
+#include "vantage/sim/mesh.h"
 #include "vantage/view/view.h"
 
 namespace {
 
 using vantage::Config;
+
+/// --force (any subcommand): run even when an estimate exceeds the machine's limits.
+bool g_force = false;
 
 /// Options every run-like subcommand shares: a config file, --set overrides.
 struct ConfigOptions {
@@ -38,10 +44,13 @@ struct ConfigOptions {
         ->default_str("none: the built-in defaults");
     cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)")->default_str("none");
   }
-  [[nodiscard]] Config load() const {
+  /// `check_costs`: refuse settings beyond the machine (checkCosts) unless --force.
+  [[nodiscard]] Config load(bool check_costs = true) const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
     for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
-    vantage::validateConfig(config, overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)");
+    const std::string source = overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)";
+    vantage::validateConfig(config, source);
+    if (check_costs) vantage::checkCosts(config, g_force, -1.0, source);
     return config;
   }
 };
@@ -122,8 +131,56 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   return r.status == vantage::planning::PlanStatus::kSuccess ? 0 : 3;
 }
 
-int runReconstruct(Config config, const std::string& out) {
+/// Reads a whole (small) file; empty when it cannot be read.
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// True if `dir` holds a run of `config` (its config.yaml, with the initial state the run filled
+/// in when `config` leaves it to the robot's default).
+bool sameRun(const std::filesystem::path& dir, const Config& config) {
+  try {
+    Config old = vantage::parseConfig(readText(dir / "config.yaml"), (dir / "config.yaml").string());
+    if (config.robot.initial_state.empty()) old.robot.initial_state.clear();
+    return vantage::configToYaml(old) == vantage::configToYaml(config);
+  } catch (const vantage::Error&) {
+    return false;
+  }
+}
+
+/// An existing, non-empty --out is used only for the same run (its config.yaml is this config)
+/// or, with --overwrite, cleared first. Never clears /, the home folder, or the current folder
+/// and its parents.
+void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(out_dir, ec))) return;
+  if (!fs::is_directory(out_dir, ec))
+    throw vantage::Error("--out '" + out_dir.string() + "' exists and is not a folder: choose another --out");
+  if (fs::is_empty(out_dir, ec)) return;
+  if (sameRun(out_dir, config)) return;
+  if (!overwrite)
+    throw vantage::Error("--out '" + out_dir.string() + "' is not empty and holds another run (or other files): " +
+                         "choose a new folder, or add --overwrite to clear it first");
+  const fs::path target = fs::weakly_canonical(fs::absolute(out_dir));
+  const fs::path cwd = fs::weakly_canonical(fs::current_path());
+  const char* home = std::getenv("HOME");
+  const bool protected_dir = target == target.root_path() || (home != nullptr && target == fs::weakly_canonical(home)) ||
+                             std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end()).first == target.end();
+  if (protected_dir)
+    throw vantage::Error("--out '" + out_dir.string() + "' --overwrite: refusing to clear '" + target.string() +
+                         "' (the root, home or current folder, or one of its parents): choose a run folder of its own");
+  for (const auto& entry : fs::directory_iterator(out_dir)) fs::remove_all(entry.path());
+}
+
+int runReconstruct(Config config, const std::string& out, bool overwrite) {
   vantage::validateConfig(config, "command line");
+  vantage::checkCosts(config, g_force,
+                      g_force ? -1.0 : vantage::sim::objectSurfaceArea(config.scene.object, config.scene.object_height, vantage::dataDir()),
+                      "command line");
   std::string out_dir = out;
   if (out_dir.empty()) {
     char name[64];
@@ -131,6 +188,7 @@ int runReconstruct(Config config, const std::string& out) {
     std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
     out_dir = name;
   }
+  prepareRunFolder(out_dir, config, overwrite);
   vantage::recon::Reconstruction recon(config, {out_dir, true});
   const bool tty = ::isatty(STDOUT_FILENO);
   std::printf("reconstructing '%s' with %s, planner %s (K = %d), metric %s, seed %llu -> %s\n",
@@ -189,6 +247,7 @@ int runExperimentCommand(ExperimentArgs& a) {
   if (a.out.empty() && !a.list_runs) throw vantage::Error("--out is required (the experiment folder)");
 
   const ex::ExperimentSpec spec = ex::withBaseOverrides(ex::loadExperiment(a.file), a.config.path, a.config.overrides);
+  ex::checkExperimentCosts(ex::resolveSpec(spec, a.quick), g_force);
   if (a.list_runs) {
     for (const auto& r : ex::expandRuns(ex::resolveSpec(spec, a.quick))) std::printf("%s\n", r.id.c_str());
     return 0;
@@ -262,7 +321,7 @@ namespace {
 /// runPlan and runExperimentCommand return 3 and 4 of this table.
 enum ExitCode : int {
   kExitDone = 0,           ///< finished (also --help, --version, and `view` stopped by Ctrl-C)
-  kExitInternal = 1,       ///< an internal error (a bug): not bad input
+  kExitInternal = 70,      ///< an internal error (a bug, or out of memory): not bad input (EX_SOFTWARE)
   kExitBadInput = 2,       ///< bad input: unknown option, value out of range, bad config, missing file
   kExitNoPlan = 3,         ///< `plan`: no valid next view/state was found
   kExitRunsFailed = 4,     ///< `experiment`: some runs failed (recorded in the results; the rest ran)
@@ -270,7 +329,7 @@ enum ExitCode : int {
 };
 
 constexpr const char* kExitCodeHelp =
-    "Exit codes: 0 done; 1 internal error; 2 bad input (usage, option, config, files); 3 plan: no valid\n"
+    "Exit codes: 0 done; 70 internal error; 2 bad input (usage, option, config, files); 3 plan: no valid\n"
     "view/state found; 4 experiment: some runs failed; 130 interrupted (Ctrl-C).";
 
 /// CLI11's own outcomes mapped onto the table: --help and --version are done (0), every parse
@@ -332,6 +391,12 @@ int main(int argc, char** argv) {
     return s.str();
   };
   app.set_version_flag("--version", "vantage 0.1.0");
+  app.add_flag("--force", g_force,
+               "Run even when an estimate of memory or time (grid cells, ground-truth points, rays x vertices, runs) "
+               "exceeds this machine's limits");
+  app.fallthrough();  // --force is accepted after the subcommand too
+  app.footer("Exit codes: 0 done, 2 bad input (the message names the file, key or argument), 3 no valid plan, "
+             "4 failed experiment runs, 70 internal error.");
 
   // vantage config
   ConfigOptions config_opts;
@@ -404,6 +469,8 @@ int main(int argc, char** argv) {
       ->check(kNonNegative)
       ->default_str(key(defaults.recon.threads, "recon.threads"));
   rec_cmd->add_option("--out", rec_out, "Run folder")->default_str("a new folder runs/YYYYMMDD-HHMMSS");
+  bool rec_overwrite = false;
+  rec_cmd->add_flag("--overwrite", rec_overwrite, "Clear a non-empty --out that holds another run first");
 
   // vantage experiment
   ExperimentArgs exp;
@@ -491,7 +558,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*config_cmd) {
-      std::cout << vantage::configToYaml(config_opts.load());
+      std::cout << vantage::configToYaml(config_opts.load(false));
       return 0;
     }
     if (*bench_cmd) {
@@ -547,11 +614,20 @@ int main(int argc, char** argv) {
       if (rec_scans > 0) config.recon.max_scans = rec_scans;
       if (rec_seed >= 0) config.recon.seed = static_cast<std::uint64_t>(rec_seed);
       if (rec_threads >= 0) config.recon.threads = rec_threads;
-      return runReconstruct(config, rec_out);
+      return runReconstruct(config, rec_out, rec_overwrite);
     }
   } catch (const vantage::Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "vantage: internal error: out of memory (a setting beyond what this machine holds, run with --force?)\n";
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    std::cerr << "vantage: internal error: " << e.what() << " (please report it with the command line)\n";
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << "vantage: internal error: unknown exception (please report it with the command line)\n";
+    return kExitInternal;
   }
   return kExitDone;
 }

@@ -29,3 +29,7 @@ set_tests_properties(cli_slurm PROPERTIES FIXTURES_REQUIRED slurm_cluster RUN_SE
 add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<TARGET_FILE:vantage>
          ${CMAKE_CURRENT_BINARY_DIR}/usage WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_usage PROPERTIES TIMEOUT 300)
+
+add_test(NAME cli_robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_robustness.sh $<TARGET_FILE:vantage>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_robustness PROPERTIES TIMEOUT 600)

@@ -12,7 +12,7 @@ commands="config scan plan reconstruct experiment report bench view export-view"
 "$V" --help > "$out/help.txt" || fail "--help exited $?"
 head -3 "$out/help.txt" | grep -Eq "^Usage: vantage \[OPTIONS\] SUBCOMMAND" || fail "usage line: $(head -3 "$out/help.txt")"
 grep -q "/" <(grep "^Usage:" "$out/help.txt") && fail "the usage line shows a path: $(grep "^Usage:" "$out/help.txt")"
-grep -q "Exit codes: 0 done; 1 internal error; 2 bad input" "$out/help.txt" || fail "--help has no exit-code table"
+grep -q "Exit codes: 0 done; 70 internal error; 2 bad input" "$out/help.txt" || fail "--help has no exit-code table"
 for c in $commands; do
   "$V" "$c" --help > "$out/help-$c.txt" || fail "$c --help exited $?"
   grep -Eq "^Usage: vantage $c( |$)" "$out/help-$c.txt" || fail "$c: usage line: $(grep -m1 Usage "$out/help-$c.txt")"
