@@ -35,8 +35,9 @@ test: build
 
 # The whole test suite in an AddressSanitizer + UndefinedBehaviorSanitizer build of its own
 # (build-asan, ccache'd). Left out: the benchmarks, the Python module (its tests run inside a
-# Python that is not instrumented), the browser tests (viewer, report) and the long study runs, which
-# check no C++ the other tests miss. Any sanitizer report fails the test that triggered it.
+# Python that is not instrumented), the browser tests (viewer, report), the long study runs, which
+# check no C++ the other tests miss, and the installed-package tests (an uninstrumented consumer
+# cannot load instrumented libraries, and debug info names the source tree by design). Any sanitizer report fails the test that triggered it.
 ASAN_BUILD_DIR ?= build-asan
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 test-sanitize: setup
@@ -46,7 +47,7 @@ test-sanitize: setup
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
 	@cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:allocator_may_return_null=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS) --timeout 900 -LE 'viewer' -E 'cli_quick_studies|experiment_report_browser'
+	  ctest --output-on-failure -j $(JOBS) --timeout 900 -LE 'viewer' -E 'cli_quick_studies|experiment_report_browser|cmake_export'
 
 # Fuzzing: every target of fuzz/ for FUZZ_SECONDS each, one after the other, with libFuzzer
 # (Debian's clang; the library built with -fsanitize=fuzzer-no-link,address,undefined in

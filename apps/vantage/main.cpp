@@ -393,10 +393,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "vantage 0.1.0");
   app.add_flag("--force", g_force,
                "Run even when an estimate of memory or time (grid cells, ground-truth points, rays x vertices, runs) "
-               "exceeds this machine's limits");
+               "exceeds this machine's limits (default: off)");
   app.fallthrough();  // --force is accepted after the subcommand too
-  app.footer("Exit codes: 0 done, 2 bad input (the message names the file, key or argument), 3 no valid plan, "
-             "4 failed experiment runs, 70 internal error.");
 
   // vantage config
   ConfigOptions config_opts;
@@ -470,7 +468,7 @@ int main(int argc, char** argv) {
       ->default_str(key(defaults.recon.threads, "recon.threads"));
   rec_cmd->add_option("--out", rec_out, "Run folder")->default_str("a new folder runs/YYYYMMDD-HHMMSS");
   bool rec_overwrite = false;
-  rec_cmd->add_flag("--overwrite", rec_overwrite, "Clear a non-empty --out that holds another run first");
+  rec_cmd->add_flag("--overwrite", rec_overwrite, "Clear a non-empty --out that holds another run first (default: off)");
 
   // vantage experiment
   ExperimentArgs exp;

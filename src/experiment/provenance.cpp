@@ -51,7 +51,7 @@ Provenance compute() {
   const std::string top = capture(git + "rev-parse --show-toplevel 2>/dev/null");
   // Only Vantage's own checkout counts: a build or an install inside another repository does not.
   std::error_code ec;
-  if (top.empty() || !fs::exists(fs::path(top) / "src" / "experiment" / "provenance.h", ec)) return p;
+  if (top.empty() || !fs::exists(fs::path(top) / "cmake" / "VantageConfig.cmake.in", ec)) return p;
   const std::string head = capture(git + "rev-parse HEAD 2>/dev/null");
   if (head.empty()) return p;
   const std::string changes = capture(git + "status --porcelain --untracked-files=no 2>/dev/null");

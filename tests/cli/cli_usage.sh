@@ -65,11 +65,12 @@ for map in map.ot map.bt; do
   grep -Eq "$octomap" "$out/plan-$map.txt" && fail "plan --map $map prints OctoMap's output: $(grep -E "$octomap" "$out/plan-$map.txt")"
   grep -q "^status " "$out/plan-$map.txt" || fail "plan's own output is missing: $(cat "$out/plan-$map.txt")"
 done
-# A file OctoMap rejects: OctoMap's reason is in Vantage's message, not loose on stderr.
+# A file that is no octree: one line of Vantage's, naming the file and what was expected; nothing
+# of OctoMap's on stderr.
 printf '# Not an octree\nid OcTree\n' > "$out/bad.ot"
 err=$("$V" plan --map "$out/bad.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" 2>&1 >/dev/null) && fail "plan read bad.ot"
 [ "$(echo "$err" | wc -l)" -eq 1 ] || fail "bad.ot: more than Vantage's one-line error: $err"
-echo "$err" | grep -q "^vantage: error: .*bad.ot.*OctoMap said: .*header" || fail "bad.ot: $err"
+echo "$err" | grep -q "^vantage: error: .*bad.ot.*not an OctoMap file" || fail "bad.ot: $err"
 
 # --- numbers in their shortest exact form: YAML (vantage config, the run's config.yaml), JSON
 "$V" config > "$out/config.yaml"

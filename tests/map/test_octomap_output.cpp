@@ -61,7 +61,9 @@ TEST(OctomapOutput, SaveAndLoadPrintNothing) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(OctomapOutput, OctomapsReasonGoesIntoTheError) {
+// The files are checked before OctoMap reads them (PartialModel::load walks the header and every
+// node), so a bad file is refused with Vantage's own reason, and OctoMap prints nothing.
+TEST(OctomapOutput, ABadFileIsOneQuietErrorNamingIt) {
   const auto dir = tempDir("error");
   std::ofstream(dir / "junk.ot") << "# Octomap OcTree file\nid NoSuchTree\nsize 1\nres 0.1\ndata\n";
   std::ofstream(dir / "junk.bt") << "not a binary octree at all\n";
@@ -79,10 +81,9 @@ TEST(OctomapOutput, OctomapsReasonGoesIntoTheError) {
   }
   EXPECT_EQ(GetCapturedStderr(), "");
   EXPECT_NE(ot_message.find("junk.ot"), std::string::npos) << ot_message;
-  EXPECT_NE(ot_message.find("OctoMap said: ERROR: Could not create octree of type NoSuchTree"),
-            std::string::npos)
-      << ot_message;
-  EXPECT_NE(bt_message.find("OctoMap said: "), std::string::npos) << bt_message;
+  EXPECT_NE(ot_message.find("'NoSuchTree'; an OcTree is required"), std::string::npos) << ot_message;
+  EXPECT_NE(bt_message.find("junk.bt"), std::string::npos) << bt_message;
+  EXPECT_NE(bt_message.find("not an OctoMap file"), std::string::npos) << bt_message;
   EXPECT_EQ(bt_message.find('\n'), std::string::npos) << bt_message;  // one line
   std::filesystem::remove_all(dir);
 }
