@@ -1,6 +1,7 @@
 // vantage: the command-line tool. Each subcommand parses its arguments and calls the library.
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -10,7 +11,6 @@
 #include <iostream>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/config.h"
@@ -19,11 +19,10 @@
 #include "vantage/experiment/benchmark.h"
 #include "vantage/experiment/experiment.h"
 #include "vantage/metrics/metric.h"
-#include "vantage/planning/planner.h"
 #include "vantage/nbv/plan_job.h"
+#include "vantage/planning/planner.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/scan_job.h"
-#include "vantage/sim/mesh.h"
 #include "vantage/view/view.h"
 
 namespace {
@@ -42,13 +41,15 @@ struct ConfigOptions {
     cmd->add_option("--config", path, "YAML config file (keys as `vantage config` prints them)")
         ->check(CLI::ExistingFile)
         ->default_str("none: the built-in defaults");
-    cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)")->default_str("none");
+    cmd->add_option("--set", overrides, "Override one key: section.key=value (repeatable)")
+        ->default_str("none");
   }
   /// `check_costs`: refuse settings beyond the machine (checkCosts) unless --force.
   [[nodiscard]] Config load(bool check_costs = true) const {
     Config config = path.empty() ? Config{} : vantage::loadConfig(path);
     for (const auto& assignment : overrides) vantage::applyOverride(config, assignment);
-    const std::string source = overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)";
+    const std::string source =
+        overrides.empty() ? (path.empty() ? "defaults" : path) : "command line (--set)";
     vantage::validateConfig(config, source);
     if (check_costs) vantage::checkCosts(config, g_force, -1.0, source);
     return config;
@@ -74,10 +75,13 @@ std::vector<double> parseState(const std::string& text, const std::string& optio
       out.push_back(std::stod(token, &pos));
       if (pos != token.size()) throw std::invalid_argument(token);
     } catch (const std::exception&) {
-      throw vantage::Error(option + ": '" + token + "' is not a number (expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\")");
+      throw vantage::Error(
+          option + ": '" + token +
+          "' is not a number (expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\")");
     }
   }
-  if (out.empty()) throw vantage::Error(option + ": expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"");
+  if (out.empty())
+    throw vantage::Error(option + ": expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"");
   return out;
 }
 
@@ -89,25 +93,27 @@ int runScan(const ConfigOptions& opts, const std::string& object, const std::vec
     throw vantage::Error("--pose: expected X Y Z ROLL PITCH YAW (metres, radians), once per scan");
   std::vector<vantage::Pose> poses;
   for (std::size_t i = 0; i < pose_values.size(); i += 6)
-    poses.push_back(vantage::poseFromXyzRpy(pose_values[i], pose_values[i + 1], pose_values[i + 2], pose_values[i + 3],
-                                            pose_values[i + 4], pose_values[i + 5]));
+    poses.push_back(vantage::poseFromXyzRpy(pose_values[i], pose_values[i + 1], pose_values[i + 2],
+                                            pose_values[i + 3], pose_values[i + 4], pose_values[i + 5]));
   const auto r = vantage::recon::runScanJob(config, poses, out);
   std::printf("%-6s %10s\n", "scan", "points");
-  for (std::size_t i = 0; i < r.points_per_scan.size(); ++i) std::printf("%-6zu %10zu\n", i + 1, r.points_per_scan[i]);
+  for (std::size_t i = 0; i < r.points_per_scan.size(); ++i)
+    std::printf("%-6zu %10zu\n", i + 1, r.points_per_scan[i]);
   std::printf("\nobject points      %zu\n", r.object_points);
-  std::printf("surface coverage   %.2f %%  (%zu ground-truth points, %.0f mm threshold)\n", 100.0 * r.coverage,
-              r.ground_truth_points, 1000.0 * config.eval.coverage_threshold);
+  std::printf("surface coverage   %.2f %%  (%zu ground-truth points, %.0f mm threshold)\n",
+              100.0 * r.coverage, r.ground_truth_points, 1000.0 * config.eval.coverage_threshold);
   std::printf("voxel coverage     %.2f %%\n", 100.0 * r.voxel_coverage);
-  std::printf("voxels in W_box    occupied %zu, free %zu, unknown %zu (visible unknown %zu)\n", r.counts.occupied,
-              r.counts.free, r.counts.unknown, r.counts.visible_unknown);
+  std::printf("voxels in W_box    occupied %zu, free %zu, unknown %zu (visible unknown %zu)\n",
+              r.counts.occupied, r.counts.free, r.counts.unknown, r.counts.visible_unknown);
   std::printf("unknown volume     %.4f m^3\n", r.unknown_volume_m3);
-  if (!out.empty()) std::printf("\nwrote %s/scan.ply, %s/map.ot, %s/summary.json\n", out.c_str(), out.c_str(), out.c_str());
+  if (!out.empty())
+    std::printf("\nwrote %s/scan.ply, %s/map.ot, %s/summary.json\n", out.c_str(), out.c_str(), out.c_str());
   return 0;
 }
 
 int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::string& state_text,
-            const std::string& planner, const std::string& metric, int vertices, long long seed, const std::string& robot,
-            const std::string& out) {
+            const std::string& planner, const std::string& metric, int vertices, long long seed,
+            const std::string& robot, const std::string& out) {
   Config config = opts.load();
   if (!planner.empty()) config.planner.planner = planner;
   if (!metric.empty()) config.utility.metric = metric;
@@ -124,63 +130,17 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   if (!r.best_state.empty()) {
     std::printf("best state ");
     for (double v : r.best_state) std::printf(" %.4f", v);
-    std::printf("\npath        %zu states, length %.3f, motion %.2f s\n", r.path.size(), r.path_length, r.motion_time);
+    std::printf("\npath        %zu states, length %.3f, motion %.2f s\n", r.path.size(), r.path_length,
+                r.motion_time);
   }
   std::printf("time        %.3f s\n", r.stats.seconds_total);
   if (!out.empty()) std::printf("wrote %s/plan.json\n", out.c_str());
   return r.status == vantage::planning::PlanStatus::kSuccess ? 0 : 3;
 }
 
-/// Reads a whole (small) file; empty when it cannot be read.
-std::string readText(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// True if `dir` holds a run of `config` (its config.yaml, with the initial state the run filled
-/// in when `config` leaves it to the robot's default).
-bool sameRun(const std::filesystem::path& dir, const Config& config) {
-  try {
-    Config old = vantage::parseConfig(readText(dir / "config.yaml"), (dir / "config.yaml").string());
-    if (config.robot.initial_state.empty()) old.robot.initial_state.clear();
-    return vantage::configToYaml(old) == vantage::configToYaml(config);
-  } catch (const vantage::Error&) {
-    return false;
-  }
-}
-
-/// An existing, non-empty --out is used only for the same run (its config.yaml is this config)
-/// or, with --overwrite, cleared first. Never clears /, the home folder, or the current folder
-/// and its parents.
-void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config, bool overwrite) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(out_dir, ec))) return;
-  if (!fs::is_directory(out_dir, ec))
-    throw vantage::Error("--out '" + out_dir.string() + "' exists and is not a folder: choose another --out");
-  if (fs::is_empty(out_dir, ec)) return;
-  if (sameRun(out_dir, config)) return;
-  if (!overwrite)
-    throw vantage::Error("--out '" + out_dir.string() + "' is not empty and holds another run (or other files): " +
-                         "choose a new folder, or add --overwrite to clear it first");
-  const fs::path target = fs::weakly_canonical(fs::absolute(out_dir));
-  const fs::path cwd = fs::weakly_canonical(fs::current_path());
-  const char* home = std::getenv("HOME");
-  const bool protected_dir = target == target.root_path() || (home != nullptr && target == fs::weakly_canonical(home)) ||
-                             std::mismatch(target.begin(), target.end(), cwd.begin(), cwd.end()).first == target.end();
-  if (protected_dir)
-    throw vantage::Error("--out '" + out_dir.string() + "' --overwrite: refusing to clear '" + target.string() +
-                         "' (the root, home or current folder, or one of its parents): choose a run folder of its own");
-  for (const auto& entry : fs::directory_iterator(out_dir)) fs::remove_all(entry.path());
-}
-
 int runReconstruct(Config config, const std::string& out, bool overwrite) {
   vantage::validateConfig(config, "command line");
-  vantage::checkCosts(config, g_force,
-                      g_force ? -1.0 : vantage::sim::objectSurfaceArea(config.scene.object, config.scene.object_height, vantage::dataDir()),
-                      "command line");
+  vantage::recon::checkRunCosts(config, g_force, "command line");
   std::string out_dir = out;
   if (out_dir.empty()) {
     char name[64];
@@ -188,16 +148,16 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
     std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
     out_dir = name;
   }
-  prepareRunFolder(out_dir, config, overwrite);
+  vantage::recon::prepareRunFolder(out_dir, config, overwrite);
   vantage::recon::Reconstruction recon(config, {out_dir, true});
   const bool tty = ::isatty(STDOUT_FILENO);
   std::printf("reconstructing '%s' with %s, planner %s (K = %d), metric %s, seed %llu -> %s\n",
               recon.config().scene.object.c_str(), recon.config().robot.urdf.c_str(),
               recon.config().planner.planner.c_str(), recon.config().planner.vertices,
-              recon.config().utility.metric.c_str(), static_cast<unsigned long long>(recon.config().recon.seed),
-              out_dir.c_str());
-  std::printf("%5s %9s %8s %8s %8s %9s %8s %10s\n", "scan", "coverage", "dc", "t_plan", "t_mov", "t_update", "path",
-              "utility");
+              recon.config().utility.metric.c_str(),
+              static_cast<unsigned long long>(recon.config().recon.seed), out_dir.c_str());
+  std::printf("%5s %9s %8s %8s %8s %9s %8s %10s\n", "scan", "coverage", "dc", "t_plan", "t_mov", "t_update",
+              "path", "utility");
   std::fflush(stdout);
   vantage::recon::ProgressSink progress;
   progress.planning_started = [&](int scan) {
@@ -212,10 +172,12 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
     std::fflush(stdout);
   };
   const auto s = recon.run(progress);
-  std::printf("\nstopped: %s after %d scans; final coverage %.2f %%; path length %.2f; planning %.1f s, motion %.1f s, "
-              "updates %.1f s; wall %.1f s\n",
-              vantage::recon::toString(s.reason).c_str(), s.scans, 100.0 * s.final_coverage, s.total_path_length,
-              s.total_plan_s, s.total_move_s, s.total_update_s, s.wall_s);
+  std::printf(
+      "\nstopped: %s after %d scans; final coverage %.2f %%; path length %.2f; planning %.1f s, motion %.1f "
+      "s, "
+      "updates %.1f s; wall %.1f s\n",
+      vantage::recon::toString(s.reason).c_str(), s.scans, 100.0 * s.final_coverage, s.total_path_length,
+      s.total_plan_s, s.total_move_s, s.total_update_s, s.wall_s);
   std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
   return 0;
 }
@@ -241,12 +203,14 @@ int runExperimentCommand(ExperimentArgs& a) {
     for (const auto* o : a.slurm_opts)
       if (o->count() > 0) throw vantage::Error(o->get_name() + " needs --executor slurm");
   if (slurm && a.jobs_opt->count() > 0)
-    throw vantage::Error("--jobs applies to --executor local; with slurm, --max-parallel limits the tasks running at once");
+    throw vantage::Error(
+        "--jobs applies to --executor local; with slurm, --max-parallel limits the tasks running at once");
   if (slurm && !a.run_id.empty())
     throw vantage::Error("--run runs one run here; it takes no --executor slurm (the array tasks call it)");
   if (a.out.empty() && !a.list_runs) throw vantage::Error("--out is required (the experiment folder)");
 
-  const ex::ExperimentSpec spec = ex::withBaseOverrides(ex::loadExperiment(a.file), a.config.path, a.config.overrides);
+  const ex::ExperimentSpec spec =
+      ex::withBaseOverrides(ex::loadExperiment(a.file), a.config.path, a.config.overrides);
   ex::checkExperimentCosts(ex::resolveSpec(spec, a.quick), g_force);
   if (a.list_runs) {
     for (const auto& r : ex::expandRuns(ex::resolveSpec(spec, a.quick))) std::printf("%s\n", r.id.c_str());
@@ -276,7 +240,8 @@ int runExperimentCommand(ExperimentArgs& a) {
     if (o.status == ex::RunStatus::kResumed)
       std::printf("%s: already finished in %s/runs/%s\n", o.id.c_str(), a.out.c_str(), o.id.c_str());
     else if (o.status == ex::RunStatus::kFinished)
-      std::printf("%s: finished in %.1f s -> %s/runs/%s\n", o.id.c_str(), o.seconds, a.out.c_str(), o.id.c_str());
+      std::printf("%s: finished in %.1f s -> %s/runs/%s\n", o.id.c_str(), o.seconds, a.out.c_str(),
+                  o.id.c_str());
     else
       std::fprintf(stderr, "vantage: run %s failed: %s\n", o.id.c_str(), o.error.c_str());
     return o.status == ex::RunStatus::kFailed ? 4 : 0;
@@ -290,16 +255,19 @@ int runExperimentCommand(ExperimentArgs& a) {
     a.slurm.threads = a.threads;
     const auto sub = ex::submitSlurm(spec, a.out, a.quick, a.slurm);
     if (sub.array_job.empty()) {
-      std::printf("%s: all %zu runs finished already; nothing submitted; wrote %s/runs.csv, summary.csv, report.html\n",
-                  spec.name.c_str(), sub.total, a.out.c_str());
+      std::printf(
+          "%s: all %zu runs finished already; nothing submitted; wrote %s/runs.csv, summary.csv, "
+          "report.html\n",
+          spec.name.c_str(), sub.total, a.out.c_str());
       return 0;
     }
-    std::fprintf(stderr, "submitted %zu of %zu runs as job array %s (%zu tasks), gathering job %s\n", sub.submitted,
-                 sub.total, sub.array_job.c_str(), sub.tasks, sub.gather_job.c_str());
+    std::fprintf(stderr, "submitted %zu of %zu runs as job array %s (%zu tasks), gathering job %s\n",
+                 sub.submitted, sub.total, sub.array_job.c_str(), sub.tasks, sub.gather_job.c_str());
     if (a.no_wait) {
-      std::printf("%s: submitted job array %s and gathering job %s; `vantage experiment %s --out %s --status` shows "
-                  "where they are\n",
-                  spec.name.c_str(), sub.array_job.c_str(), sub.gather_job.c_str(), a.file.c_str(), a.out.c_str());
+      std::printf(
+          "%s: submitted job array %s and gathering job %s; `vantage experiment %s --out %s --status` shows "
+          "where they are\n",
+          spec.name.c_str(), sub.array_job.c_str(), sub.gather_job.c_str(), a.file.c_str(), a.out.c_str());
       return 0;
     }
     result = ex::waitForSlurm(a.out, sub, a.slurm, ex::stderrProgress());
@@ -391,9 +359,10 @@ int main(int argc, char** argv) {
     return s.str();
   };
   app.set_version_flag("--version", "vantage 0.1.0");
-  app.add_flag("--force", g_force,
-               "Run even when an estimate of memory or time (grid cells, ground-truth points, rays x vertices, runs) "
-               "exceeds this machine's limits (default: off)");
+  app.add_flag(
+      "--force", g_force,
+      "Run even when an estimate of memory or time (grid cells, ground-truth points, rays x vertices, runs) "
+      "exceeds this machine's limits (default: off)");
   app.fallthrough();  // --force is accepted after the subcommand too
 
   // vantage config
@@ -409,7 +378,8 @@ int main(int argc, char** argv) {
   scan_opts.add(scan_cmd);
   scan_cmd->add_option("--object", scan_object, "bunny, sphere, box, torus, cylinder, or a mesh file")
       ->default_str(key(defaults.scene.object, "scene.object"));
-  scan_cmd->add_option("--pose", scan_poses, "Sensor pose X Y Z ROLL PITCH YAW (m, rad); repeat for more scans")
+  scan_cmd
+      ->add_option("--pose", scan_poses, "Sensor pose X Y Z ROLL PITCH YAW (m, rad); repeat for more scans")
       ->expected(6, 6 * 1000)
       ->required()
       ->default_str("");  // required: no default to show (not the captured "[]")
@@ -424,10 +394,12 @@ int main(int argc, char** argv) {
   auto* plan_cmd = app.add_subcommand("plan", "Plan one next best view/state on a saved map");
   plan_opts.add(plan_cmd);
   plan_cmd->add_option("--map", plan_map, "Partial model (.ot or .bt)")->required()->check(CLI::ExistingFile);
-  plan_cmd->add_option("--state", plan_state, "Current robot state, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"")->required();
+  plan_cmd->add_option("--state", plan_state, "Current robot state, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"")
+      ->required();
   plan_cmd->add_option("--planner", plan_planner, "Planner: " + join(vantage::planning::plannerNames()))
       ->default_str(key(defaults.planner.planner, "planner.planner"));
-  plan_cmd->add_option("--metric", plan_metric, "Information metric: " + join(vantage::metrics::metricNames()))
+  plan_cmd
+      ->add_option("--metric", plan_metric, "Information metric: " + join(vantage::metrics::metricNames()))
       ->default_str(key(defaults.utility.metric, "utility.metric"));
   plan_cmd->add_option("--robot", plan_robot, "mobile_manipulator, free_flyer, or a URDF file")
       ->default_str(key(defaults.robot.urdf, "robot.urdf"));
@@ -444,7 +416,8 @@ int main(int argc, char** argv) {
   std::string rec_object, rec_robot, rec_planner, rec_metric, rec_out;
   int rec_vertices = 0, rec_scans = 0, rec_threads = -1;
   long long rec_seed = -1;
-  auto* rec_cmd = app.add_subcommand("reconstruct", "Reconstruct an object: the whole loop (paper, Algorithm 1)");
+  auto* rec_cmd =
+      app.add_subcommand("reconstruct", "Reconstruct an object: the whole loop (paper, Algorithm 1)");
   rec_opts.add(rec_cmd);
   rec_cmd->add_option("--object", rec_object, "bunny, sphere, box, torus, cylinder, or a mesh file")
       ->default_str(key(defaults.scene.object, "scene.object"));
@@ -468,35 +441,45 @@ int main(int argc, char** argv) {
       ->default_str(key(defaults.recon.threads, "recon.threads"));
   rec_cmd->add_option("--out", rec_out, "Run folder")->default_str("a new folder runs/YYYYMMDD-HHMMSS");
   bool rec_overwrite = false;
-  rec_cmd->add_flag("--overwrite", rec_overwrite, "Clear a non-empty --out that holds another run first (default: off)");
+  rec_cmd->add_flag("--overwrite", rec_overwrite,
+                    "Clear a non-empty --out that holds another run first (default: off)");
 
   // vantage experiment
   ExperimentArgs exp;
   auto* exp_cmd = app.add_subcommand("experiment", "Run a sweep of reconstructions over configs and seeds");
-  exp_cmd->add_option("file", exp.file, "Experiment YAML (see experiments/)")->required()->check(CLI::ExistingFile);
-  exp_cmd->add_option("--out", exp.out, "Experiment folder (running again resumes; needed but with --list-runs)")
+  exp_cmd->add_option("file", exp.file, "Experiment YAML (see experiments/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  exp_cmd
+      ->add_option("--out", exp.out, "Experiment folder (running again resumes; needed but with --list-runs)")
       ->default_str("none");
-  exp.jobs_opt = exp_cmd->add_option("--jobs", exp.jobs, "Runs in parallel (--executor local)")->check(kPositive);
-  exp_cmd->add_flag("--quick", exp.quick, "Scale the experiment down (fewer seeds, vertices and scans) (default: off)");
+  exp.jobs_opt =
+      exp_cmd->add_option("--jobs", exp.jobs, "Runs in parallel (--executor local)")->check(kPositive);
+  exp_cmd->add_flag("--quick", exp.quick,
+                    "Scale the experiment down (fewer seeds, vertices and scans) (default: off)");
   exp.config.add(exp_cmd);
   exp_cmd->add_option("--threads", exp.threads, "Worker threads of each run (0: all cores)")
       ->check(kNonNegative)
       ->default_str("the cores shared among --jobs, or --cpus-per-task");
   exp_cmd->add_option("--executor", exp.executor, "local or slurm")->check(CLI::IsMember({"local", "slurm"}));
   exp_cmd->add_flag("--list-runs", exp.list_runs, "Print the run ids, one per line, and exit (default: off)");
-  exp_cmd->add_option("--run", exp.run_id, "Run exactly this run (an id of --list-runs) into --out, then exit")
+  exp_cmd
+      ->add_option("--run", exp.run_id, "Run exactly this run (an id of --list-runs) into --out, then exit")
       ->default_str("none: every run");
   exp_cmd->add_flag("--status", exp.status,
                     "Print the done, pending and failed runs of --out (and its Slurm jobs) (default: off)");
   exp.slurm_opts = {
-      exp_cmd->add_option("--partition", exp.slurm.partition, "Slurm partition")->default_str("the cluster's"),
+      exp_cmd->add_option("--partition", exp.slurm.partition, "Slurm partition")
+          ->default_str("the cluster's"),
       exp_cmd->add_option("--time", exp.slurm.time, "Time limit of each array task, [D-]HH:MM:SS")
           ->default_str("the partition's"),
-      exp_cmd->add_option("--cpus-per-task", exp.slurm.cpus_per_task, "CPUs of each array task")->check(kPositive),
+      exp_cmd->add_option("--cpus-per-task", exp.slurm.cpus_per_task, "CPUs of each array task")
+          ->check(kPositive),
       exp_cmd->add_option("--max-parallel", exp.slurm.max_parallel, "Array tasks running at once")
           ->check(kPositive)
           ->default_str("no limit"),
-      exp_cmd->add_option("--runs-per-task", exp.slurm.runs_per_task, "Runs per array task, one after the other")
+      exp_cmd
+          ->add_option("--runs-per-task", exp.slurm.runs_per_task, "Runs per array task, one after the other")
           ->check(kPositive)
           ->default_str("1, or more to stay within MaxArraySize"),
       exp_cmd->add_option("--sbatch-arg", exp.slurm.sbatch_args, "Pass ARG to sbatch as it is (repeatable)")
@@ -509,7 +492,8 @@ int main(int argc, char** argv) {
 
   // vantage report
   std::string report_dir;
-  auto* report_cmd = app.add_subcommand("report", "Write DIR/report.html and plots from an experiment folder");
+  auto* report_cmd =
+      app.add_subcommand("report", "Write DIR/report.html and plots from an experiment folder");
   report_cmd->add_option("dir", report_dir, "Experiment folder")->required()->check(CLI::ExistingDirectory);
 
   // vantage bench
@@ -518,10 +502,12 @@ int main(int argc, char** argv) {
   bool bench_quick = false;
   int bench_threads = 0, bench_repeats = 0, bench_planned = 0;
   std::vector<int> bench_vertices, bench_full;
-  auto* bench_cmd = app.add_subcommand("bench", "Benchmark NBVS planning on the default scene after the first scans");
+  auto* bench_cmd =
+      app.add_subcommand("bench", "Benchmark NBVS planning on the default scene after the first scans");
   bench_opts.add(bench_cmd);
   bench_cmd->add_flag("--quick", bench_quick, "A small run (few K, one repeat, few views) (default: off)");
-  bench_cmd->add_option("--out", bench_out, "Write the report as JSON to this file")->default_str("none: table only");
+  bench_cmd->add_option("--out", bench_out, "Write the report as JSON to this file")
+      ->default_str("none: table only");
   bench_cmd->add_option("--threads", bench_threads, "Worker threads (0: all cores)")->check(kNonNegative);
   bench_cmd->add_option("--repeats", bench_repeats, "Planning calls per K (median)")
       ->check(kPositive)
@@ -532,22 +518,30 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--full-rays-vertices", bench_full, "K values with full rays, comma-separated")
       ->delimiter(',')
       ->default_str("2500,5000,10000,20000 (--quick: 200)");
-  bench_cmd->add_option("--planned-scans", bench_planned,
-                        "Planned scans before the sweeps, each planning call checked for agreement")
+  bench_cmd
+      ->add_option("--planned-scans", bench_planned,
+                   "Planned scans before the sweeps, each planning call checked for agreement")
       ->check(kPositive)
       ->default_str("3 (--quick: 1)");
 
   // vantage view / export-view
   std::string view_run, view_viewer, export_out;
   int view_port = 8080;
-  auto* view_cmd = app.add_subcommand("view", "Serve the 3-D viewer and a run on 127.0.0.1 (Ctrl-C stops it)");
-  view_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
-  view_cmd->add_option("--port", view_port, "Port (0: any free port)")->check(wholeNumber(0, 65535, "0..65535"));
+  auto* view_cmd =
+      app.add_subcommand("view", "Serve the 3-D viewer and a run on 127.0.0.1 (Ctrl-C stops it)");
+  view_cmd->add_option("run", view_run, "Run folder (with run.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  view_cmd->add_option("--port", view_port, "Port (0: any free port)")
+      ->check(wholeNumber(0, 65535, "0..65535"));
   view_cmd->add_option("--viewer", view_viewer, "Built viewer folder")->default_str("the built viewer/dist");
   auto* export_cmd = app.add_subcommand("export-view", "Write a static copy of the viewer and a run");
-  export_cmd->add_option("run", view_run, "Run folder (with run.json)")->required()->check(CLI::ExistingDirectory);
+  export_cmd->add_option("run", view_run, "Run folder (with run.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   export_cmd->add_option("out", export_out, "Output folder")->required();
-  export_cmd->add_option("--viewer", view_viewer, "Built viewer folder")->default_str("the built viewer/dist");
+  export_cmd->add_option("--viewer", view_viewer, "Built viewer folder")
+      ->default_str("the built viewer/dist");
 
   try {
     app.parse(argc, argv);
@@ -578,12 +572,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*view_cmd) {
-      vantage::view::serveRun(view_run, view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer), view_port,
-                              std::cout);
+      vantage::view::serveRun(view_run,
+                              view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer),
+                              view_port, std::cout);
       return 0;
     }
     if (*export_cmd) {
-      vantage::view::exportView(view_run, view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer), export_out);
+      vantage::view::exportView(
+          view_run, view_viewer.empty() ? vantage::viewerDir() : std::filesystem::path(view_viewer),
+          export_out);
       std::printf("wrote %s (serve it with any static file server, e.g. python3 -m http.server -d %s)\n",
                   export_out.c_str(), export_out.c_str());
       return 0;
@@ -593,15 +590,16 @@ int main(int argc, char** argv) {
       const auto r = vantage::experiment::writeResults(report_dir);
       vantage::experiment::writeReport(report_dir);
       const std::size_t absent = r.runs - r.finished;
-      std::printf("wrote %s/runs.csv, summary.csv, failures.csv, report.html and plots/ (%zu of %zu runs%s)\n",
-                  report_dir.c_str(), r.finished, r.runs,
-                  absent ? (", " + std::to_string(absent) + " listed in failures.csv").c_str() : "");
+      std::printf(
+          "wrote %s/runs.csv, summary.csv, failures.csv, report.html and plots/ (%zu of %zu runs%s)\n",
+          report_dir.c_str(), r.finished, r.runs,
+          absent ? (", " + std::to_string(absent) + " listed in failures.csv").c_str() : "");
       return 0;
     }
     if (*scan_cmd) return runScan(scan_opts, scan_object, scan_poses, scan_out);
     if (*plan_cmd)
-      return runPlan(plan_opts, plan_map, plan_state, plan_planner, plan_metric, plan_vertices, plan_seed, plan_robot,
-                     plan_out);
+      return runPlan(plan_opts, plan_map, plan_state, plan_planner, plan_metric, plan_vertices, plan_seed,
+                     plan_robot, plan_out);
     if (*rec_cmd) {
       Config config = rec_opts.load();
       if (!rec_object.empty()) config.scene.object = rec_object;
@@ -618,7 +616,8 @@ int main(int argc, char** argv) {
     std::cerr << "vantage: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::bad_alloc&) {
-    std::cerr << "vantage: internal error: out of memory (a setting beyond what this machine holds, run with --force?)\n";
+    std::cerr << "vantage: internal error: out of memory (a setting beyond what this machine holds, run with "
+                 "--force?)\n";
     return kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "vantage: internal error: " << e.what() << " (please report it with the command line)\n";

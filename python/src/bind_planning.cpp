@@ -287,9 +287,13 @@ field between calls, so repeated calls are cheaper than vantage.plan().
       "g(x) and its factors at `state` on `model` (see Planner.score).");
   m.def(
       "reconstruct",
-      [](const Config& c, const py::object& out_dir, const py::object& on_scan, bool write_scan_files) {
+      [](const Config& c, const py::object& out_dir, const py::object& on_scan, bool write_scan_files,
+         bool overwrite, bool force) {
         std::filesystem::path dir;
         if (!out_dir.is_none()) dir = py::str(out_dir).cast<std::string>();
+        validateConfig(c, "reconstruct: config");
+        recon::checkRunCosts(c, force, "reconstruct: config");
+        if (!dir.empty()) recon::prepareRunFolder(dir, c, overwrite);
         if (!on_scan.is_none() && !PyCallable_Check(on_scan.ptr()))
           throw py::type_error("reconstruct: on_scan must be callable");
         std::optional<recon::Reconstruction> run;
@@ -315,10 +319,11 @@ field between calls, so repeated calls are cheaper than vantage.plan().
         return out;
       },
       py::arg("config"), py::arg("out_dir") = py::none(), py::arg("on_scan") = py::none(),
-      py::arg("write_scan_files") = true,
+      py::arg("write_scan_files") = true, py::arg("overwrite") = false, py::arg("force") = false,
       R"doc(Runs Vantage's whole simulated reconstruction loop (the paper's Algorithm 1) for `config`.
 Writes the run folder `out_dir` (run.json, cloud.ply, map.ot, ...; None: nothing) as `vantage
-reconstruct --out` does. `on_scan(record)` is called after every scan with that scan's record (a
+reconstruct --out` does: a folder holding another run is an error unless `overwrite` (which clears
+it first), and a config beyond this machine's limits is refused unless `force`. `on_scan(record)` is called after every scan with that scan's record (a
 dict as in run.json: 'scan', 'coverage', 't_plan_s', 'state', ...); an exception it raises stops
 the run. Returns the summary ('status', 'scans', 'final_coverage', ...) with 'records'.
 The GIL is released while the loop runs.)doc");

@@ -176,4 +176,6 @@ def reconstruct(
     out_dir: Optional[StrPath] = None,
     on_scan: Optional[Callable[[Dict[str, Any]], Any]] = None,
     write_scan_files: bool = True,
+    overwrite: bool = False,
+    force: bool = False,
 ) -> Dict[str, Any]: ...

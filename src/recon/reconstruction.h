@@ -106,6 +106,18 @@ std::string toJson(const IterationRecord& record);
 /// The summary of a finished run as run.json holds it, as a JSON object.
 std::string toJson(const RunSummary& summary);
 
+/// Gets `run_dir` ready for a run of `config`: a missing or empty folder is fine, and so is one
+/// holding the same run (its config.yaml is this config); another run's folder is an error unless
+/// `overwrite`, which clears it first. Never clears /, the home folder, or the current folder and
+/// its parents. Throws vantage::Error naming the folder. The CLI's --overwrite and Python's
+/// reconstruct(overwrite=True) both come here.
+void prepareRunFolder(const std::filesystem::path& run_dir, const Config& config, bool overwrite);
+
+/// Refuses, unless `force`, a config whose estimated memory or time exceeds this machine's limits
+/// (vantage::checkCosts, with the ground truth's size from the object's surface). Throws
+/// vantage::Error with the estimate, the keys to change and --force; `source` names the config.
+void checkRunCosts(const Config& config, bool force, const std::string& source = "config");
+
 /// Runs one reconstruction of `config` into `run_dir` (the experiment runner's unit of work).
 RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir);
 

@@ -347,3 +347,22 @@ def test_planner_parameters_by_name(free_flyer):
     cfg.set("planner.planner", "rs")
     rs = {p["name"] for p in vantage.Planner(cfg, free_flyer).params()}
     assert "rs_connect_tries" in rs and "extension_batch" not in rs
+
+
+def test_reconstruct_keeps_another_runs_folder_unless_overwrite(tmp_path):
+    cfg = vantage.Config()
+    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.vertices", 200)
+    cfg.set("eval.gt_density", 20000).set("utility.min_overlap", 0.0).set("recon.max_scans", 2)
+    out = tmp_path / "run"
+    vantage.reconstruct(cfg, out)
+    (out / "stale.txt").write_text("from before")
+    vantage.reconstruct(cfg, out)  # the same run again: fine
+    other = cfg.copy().set("recon.seed", 2)
+    with pytest.raises(vantage.Error, match="holds another run"):
+        vantage.reconstruct(other, out)
+    assert (out / "stale.txt").exists()  # nothing was touched
+    vantage.reconstruct(other, out, overwrite=True)
+    assert not (out / "stale.txt").exists() and (out / "run.json").exists()
+    huge = cfg.copy().set("planner.vertices", 5_000_000)
+    with pytest.raises(vantage.Error, match="--force"):
+        vantage.reconstruct(huge, None)
