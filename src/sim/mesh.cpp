@@ -291,7 +291,10 @@ void checkOff(const std::string& name, const std::string& head, std::uintmax_t b
   std::istringstream in(head);
   std::string line;
   std::getline(in, line);  // the magic line; the counts may follow on it
-  std::string rest = line.substr(line.find("OFF") + 3);
+  const auto magic = line.find("OFF");
+  if (magic == std::string::npos)
+    throw Error(name + ": not an OFF file (the first line must be the 'OFF' header, e.g. 'OFF' or 'COFF')");
+  std::string rest = line.substr(magic + 3);
   std::vector<std::string> tokens;
   auto take = [&](const std::string& text) {
     std::istringstream ts(text.substr(0, text.find('#')));

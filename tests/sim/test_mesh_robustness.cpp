@@ -87,6 +87,9 @@ TEST_F(MeshRobustness, PlyCutInsideItsHeader) {
 
 TEST_F(MeshRobustness, OffDeclaringMoreThanItHas) {
   expectError(write("few.off", "OFF\n100 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), "declares 100 vertices");
+  // Found by fuzz_mesh: an .off whose first line has no 'OFF' (the magic on a later line) was an
+  // out-of-range substring, an internal error instead of bad input.
+  expectError(write("late-magic.off", std::string("\x01\nFOFFOF\n3\n3\n")), "not an OFF file");
   // assimp's test file invalid/OutOfMemory.off: 353,535,235,358 vertices in 309 bytes.
   expectError(write("OutOfMemory.off", "OFF\n353535235358 1 0\n" + std::string(280, '0') + "\n"), "353535235358");
   EXPECT_EQ(loadMesh(write("ok.off", "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")).triangles.size(), 4u);
