@@ -32,6 +32,7 @@ struct Field {
   double hi = kInf;
   bool lo_open = false;  ///< lo itself is not allowed
   std::vector<std::string> choices = {};
+  bool* auto_flag = nullptr;  ///< an Aabb key that also takes the value "auto" (sets this flag)
 };
 
 std::vector<Field> fields(Config& c) {
@@ -40,6 +41,8 @@ std::vector<Field> fields(Config& c) {
       {"scene", "object_height", &c.scene.object_height, 0.0, 10.0, true},
       {"scene", "object_x", &c.scene.object_x, -100, 100},
       {"scene", "object_y", &c.scene.object_y, -100, 100},
+      {"scene", "object_up", &c.scene.object_up, -kInf, kInf, false, {"z", "y", "x", "-z", "-y", "-x"}},
+      {"scene", "object_scale", &c.scene.object_scale, -kInf, kInf, false, {"height", "fit", "none"}},
       {"scene", "object_yaw", &c.scene.object_yaw, -7, 7},
       {"scene", "table_size_x", &c.scene.table_size_x, 0.0, 100, true},
       {"scene", "table_size_y", &c.scene.table_size_y, 0.0, 100, true},
@@ -62,7 +65,7 @@ std::vector<Field> fields(Config& c) {
       {"map", "clamp_max", &c.map.clamp_max, 0.5, 1.0, true},
       {"map", "integrate_misses", &c.map.integrate_misses},
       {"map", "workspace", &c.map.workspace},
-      {"map", "object_box", &c.map.object_box},
+      {"map", "object_box", &c.map.object_box, -kInf, kInf, false, {}, &c.map.object_box_auto},
       {"eval", "gt_density", &c.eval.gt_density, 0.0, 1e9, true},
       {"eval", "coverage_threshold", &c.eval.coverage_threshold, 0.0, 1.0, true},
       {"eval", "gt_seed", &c.eval.gt_seed},
@@ -208,10 +211,16 @@ void readField(const YAML::Node& n, const Field& f, const std::string& source) {
             throw Error(where(source, f) + ": the value is not valid UTF-8 text");
           *p = n.Scalar();
         } else if constexpr (std::is_same_v<T, Aabb>) {
+          if (f.auto_flag && n.IsScalar() && n.Scalar() == "auto") {
+            *f.auto_flag = true;
+            return;
+          }
           if (!n.IsMap() || !n["min"] || !n["max"] || n.size() != 2)
-            badValue(source, f, nodeText(n), "a map {min: [x, y, z], max: [x, y, z]}");
+            badValue(source, f, nodeText(n),
+                     f.auto_flag ? "a map {min: [x, y, z], max: [x, y, z]} or auto" : "a map {min: [x, y, z], max: [x, y, z]}");
           p->min = readVec3(n["min"], source, f);
           p->max = readVec3(n["max"], source, f);
+          if (f.auto_flag) *f.auto_flag = false;
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
           if (!n.IsSequence()) badValue(source, f, nodeText(n), "a list of numbers");
           p->clear();
@@ -229,6 +238,10 @@ void writeField(YAML::Emitter& e, const Field& f) {
         if constexpr (std::is_same_v<T, double>) {
           e << formatNumber(*p);
         } else if constexpr (std::is_same_v<T, Aabb>) {
+          if (f.auto_flag && *f.auto_flag) {
+            e << "auto";
+            return;
+          }
           e << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value << YAML::BeginSeq;
           for (int i = 0; i < 3; ++i) e << formatNumber(p->min[i]);
           e << YAML::EndSeq << YAML::Key << "max" << YAML::Value << YAML::BeginSeq;
@@ -533,6 +546,10 @@ std::string configToJson(const Config& config) {
         [&](auto* p) {
           using T = std::remove_pointer_t<decltype(p)>;
           if constexpr (std::is_same_v<T, Aabb>) {
+            if (f.auto_flag && *f.auto_flag) {
+              slot = "auto";  // as the YAML; the resolved box is run.json's scene.object_box
+              return;
+            }
             slot = {{"min", {p->min.x(), p->min.y(), p->min.z()}}, {"max", {p->max.x(), p->max.y(), p->max.z()}}};
           } else {
             slot = *p;

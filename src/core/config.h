@@ -17,7 +17,14 @@ namespace vantage {
 struct SceneConfig {
   /// "bunny", "sphere", "box", "torus", or the path of a mesh file (PLY, OBJ, STL, ... via assimp).
   std::string object = "bunny";
-  double object_height = 0.30;  ///< the object is scaled to this height, metres
+  double object_height = 0.30;  ///< the object is scaled to this height, metres (object_scale "height")
+  /// Which axis of the mesh file points up in the world: "z" (default), "y" (common for OBJ),
+  /// "x", "-z", "-y" or "-x". Applied as a rotation before object_yaw.
+  std::string object_up = "z";
+  /// How the object is sized: "height" (uniformly to object_height), "fit" (the largest uniform
+  /// scale at which it fits map.object_box with a margin of one voxel and the table top; with
+  /// map.object_box auto: the table top and map.workspace), "none" (the file's units, metres).
+  std::string object_scale = "height";
   double object_x = 0.0;        ///< object centre on the table, metres
   double object_y = 0.0;
   double object_yaw = 0.0;      ///< rotation about world z, radians
@@ -51,6 +58,9 @@ struct MapConfig {
   bool integrate_misses = true;  ///< a ray with no return clears free space up to max_range
   Aabb workspace{Vec3(-1.8, -1.8, 0.0), Vec3(1.8, 1.8, 2.0)};
   Aabb object_box{Vec3(-0.4, -0.4, 0.43), Vec3(0.4, 0.4, 0.95)};  ///< W_box
+  /// `map.object_box: auto`: W_box follows the placed object (sim::resolveObjectBox fills
+  /// object_box where the scene is built). Written back as "auto" by configToYaml.
+  bool object_box_auto = false;
 };
 
 /// Evaluation against the ground truth.

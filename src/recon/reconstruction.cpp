@@ -47,9 +47,12 @@ struct Reconstruction::Impl {
   Impl(const Config& c, RunOptions o) : config(c), options(std::move(o)) {
     validateConfig(config);
     const auto data = dataDir();
-    // Names are checked first (by the planner), so that a typo fails at once and before anything is written.
-    planner = std::make_unique<nbv::ViewPlanner>(config, robot::loadRobot(config.robot.urdf, data));
+    // The robot's name is checked first; the world settles W_box (map.object_box: auto) before the
+    // planner's map is made from it.
+    robot::RobotModel robot = robot::loadRobot(config.robot.urdf, data);
     world = std::make_unique<World>(config, data);
+    config = world->config;
+    planner = std::make_unique<nbv::ViewPlanner>(config, std::move(robot));
     if (config.robot.initial_state.empty()) config.robot.initial_state = planner->robot().defaultState();
     world->config = config;
     checkInitialState();

@@ -18,7 +18,7 @@ ScanJobResult runScanJob(const Config& config, const std::vector<Pose>& sensor_p
   validateConfig(config);
   if (sensor_poses.empty()) throw Error("scan: give at least one --pose X Y Z ROLL PITCH YAW");
   World world(config, dataDir());
-  map::PartialModel model(config.map, knownObstacles(config.scene));
+  map::PartialModel model(world.config.map, knownObstacles(config.scene));
   Rng rng(config.recon.seed);
   ScanJobResult result;
   PointCloud all_points;

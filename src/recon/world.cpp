@@ -16,7 +16,8 @@ constexpr double kTableClearance = 0.004;
 }  // namespace
 
 World::World(const Config& c, const std::filesystem::path& data_dir) : config(c) {
-  scene = sim::buildScene(config.scene, data_dir);
+  scene = sim::buildScene(config, data_dir);
+  config = sim::resolveObjectBox(config, scene);  // W_box settled once, before a map sees it
   simulator = std::make_unique<sim::Simulator>(scene, config.sensor);
   std::vector<std::uint8_t> observable;
   if (config.eval.gt_max_incidence > 0.0) {

@@ -16,9 +16,13 @@
 namespace vantage::recon {
 
 struct World {
-  /// Builds everything from `config`; objects are looked up under `data_dir`.
+  /// Builds everything from `config`; objects are looked up under `data_dir`. Throws
+  /// vantage::Error when the placed object does not fit W_box or the table
+  /// (sim::resolveObjectBox).
   World(const Config& config, const std::filesystem::path& data_dir);
 
+  /// The config as built: map.object_box resolved (map.object_box: auto filled in) and checked.
+  /// Maps and planners of this world take this one.
   Config config;
   sim::Scene scene;
   std::unique_ptr<sim::Simulator> simulator;

@@ -37,11 +37,34 @@ struct Scene {
 /// Edge of the floor square centred at the origin, metres.
 inline constexpr double kFloorSize = 20.0;
 
-/// Builds the scene: the object (resolveObject(config.object, data_dir)) is scaled uniformly to
-/// object_height, rotated by object_yaw about z, its xy bounding-box centre put at
-/// (object_x, object_y) and its lowest point on the table top (z = table_height); the table is a
-/// box table_size_x x table_size_y centred at the origin from z = 0 to table_height; the floor a
-/// 20 m square at z = 0. Throws vantage::Error naming the scene key for bad values.
+/// The rotation taking the mesh file's up axis `up` ("z", "y", "x", "-z", "-y", "-x";
+/// scene.object_up) to world +z: a proper rotation (determinant +1). Throws vantage::Error
+/// naming scene.object_up for any other value.
+Eigen::Matrix3d objectUpRotation(const std::string& up);
+
+/// Builds the scene: the object (resolveObject(config.scene.object, data_dir)) is turned so that
+/// its up axis (object_up) points along world +z, rotated by object_yaw about z, scaled uniformly
+/// (object_scale: to object_height, to fit W_box and the table, or not at all), its xy
+/// bounding-box centre put at (object_x, object_y) and its lowest point on the table top
+/// (z = table_height); the table is a box table_size_x x table_size_y centred at the origin from
+/// z = 0 to table_height; the floor a 20 m square at z = 0. Only "fit" reads config.map (W_box,
+/// the resolution; with map.object_box_auto the workspace). Throws vantage::Error naming the
+/// scene key for bad values. Whether the object fits is checked by resolveObjectBox().
+Scene buildScene(const Config& config, const std::filesystem::path& data_dir);
+
+/// buildScene() with the default map section.
 Scene buildScene(const SceneConfig& config, const std::filesystem::path& data_dir);
+
+/// Margin of the automatic W_box (map.object_box: auto) around the placed object, on every side
+/// but the bottom (which is the table top), metres: a quarter of the object's largest extent, at
+/// least two voxels.
+double autoObjectBoxMargin(const Aabb& object_bounds, double resolution);
+
+/// `config` with W_box settled for `scene` (built from it): with map.object_box_auto, object_box
+/// becomes the object's bounding box grown by autoObjectBoxMargin() (bottom at the table top),
+/// clipped to map.workspace. Then checks that the placed object fits: its bounding box inside
+/// object_box with at least one voxel (map.resolution) to spare on every side but the bottom, and
+/// its footprint on the table top. Throws vantage::Error naming both sizes and the keys to change.
+Config resolveObjectBox(const Config& config, const Scene& scene);
 
 }  // namespace vantage::sim

@@ -175,3 +175,36 @@ TEST(Config, JsonHasEveryKey) {
   EXPECT_NE(j.find("\"vertices\":1234"), std::string::npos) << j;
   EXPECT_NE(j.find("\"object_box\":{\"max\":[0.4,0.4,0.95],\"min\":[-0.4,-0.4,0.43]}"), std::string::npos) << j;
 }
+
+namespace vantage {
+namespace {
+
+TEST(Config, ObjectBoxAutoRoundTrips) {
+  const Config c = parseConfig("map:\n  object_box: auto\nscene:\n  object_up: y\n  object_scale: fit\n", "test");
+  EXPECT_TRUE(c.map.object_box_auto);
+  EXPECT_EQ(c.scene.object_up, "y");
+  EXPECT_EQ(c.scene.object_scale, "fit");
+  const std::string yaml = configToYaml(c);
+  EXPECT_NE(yaml.find("object_box: auto"), std::string::npos) << yaml;
+  const Config again = parseConfig(yaml, "written");
+  EXPECT_TRUE(again.map.object_box_auto);
+  EXPECT_EQ(configToYaml(again), yaml);
+  // A box given later turns auto off.
+  Config box = c;
+  applyOverride(box, "map.object_box={min: [-0.3, -0.3, 0.43], max: [0.3, 0.3, 0.9]}");
+  EXPECT_FALSE(box.map.object_box_auto);
+  EXPECT_DOUBLE_EQ(box.map.object_box.max.z(), 0.9);
+  EXPECT_FALSE(Config{}.map.object_box_auto);
+  try {
+    (void)parseConfig("map:\n  object_box: automatic\n", "test");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("map.object_box"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("or auto"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)parseConfig("scene:\n  object_up: up\n", "test"), Error);
+  EXPECT_THROW((void)parseConfig("scene:\n  object_scale: fill\n", "test"), Error);
+}
+
+}  // namespace
+}  // namespace vantage
