@@ -13,7 +13,7 @@
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
-#include "vantage/experiment/detail/provenance.h"
+#include "vantage/core/provenance.h"
 #include "vantage/experiment/stats.h"
 #include "vantage/experiment/svg_plot.h"
 

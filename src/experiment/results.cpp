@@ -12,7 +12,7 @@
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
 #include "vantage/experiment/csv.h"
-#include "vantage/experiment/detail/provenance.h"
+#include "vantage/core/provenance.h"
 #include "vantage/experiment/runner.h"
 #include "vantage/experiment/stats.h"
 

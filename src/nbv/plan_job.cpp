@@ -4,6 +4,7 @@
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
+#include "vantage/core/provenance.h"
 #include "vantage/nbv/state_check.h"
 #include "vantage/nbv/view_planner.h"
 
@@ -23,6 +24,15 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
     j["planner"] = config.planner.planner;
     j["metric"] = config.utility.metric;
     j["status"] = std::string(planning::toString(result.status));
+    std::vector<std::string> joints;
+    for (const auto& joint : planner.robot().joints()) joints.push_back(joint.name);
+    j["robot"] = planner.robot().name();
+    j["joints"] = joints;  // the order of every state below
+    const Provenance& made_by = currentProvenance();
+    j["provenance"] = {{"vantage_version", made_by.version},
+                       {"vantage_commit", made_by.commit},
+                       {"date", utcNowIso8601()},
+                       {"host", made_by.host}};
     j["best"] = result.best;
     j["best_state"] = result.best_state;
     j["best_score"] = result.best_score;

@@ -9,6 +9,7 @@
 #include "vantage/core/error.h"
 #include "vantage/core/planning_context.h"
 #include "vantage/core/ply.h"
+#include "vantage/core/provenance.h"
 #include "vantage/map/partial_model.h"
 #include "vantage/planning/planner.h"
 #include "vantage/recon/detail/colors.h"
@@ -146,6 +147,7 @@ RunWriter::RunWriter(std::filesystem::path dir, const Config& config, const sim:
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw Error("--out '" + dir_.string() + "': cannot create the folder: " + ec.message());
   for (const auto& j : robot.joints()) joint_names_.push_back(j.name);
+  started_ = utcNowIso8601();
   writeFileAtomic(dir_ / "robot.json", robotJson(robot).dump() + "\n");
   writeMeshPly(dir_ / "object.ply", scene.object);
   writeFileAtomic(dir_ / "config.yaml", configToYaml(config_));
@@ -196,6 +198,11 @@ void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunS
   j["format"] = "vantage-run";
   j["version"] = 1;
   j["state"] = state;
+  const Provenance& made_by = currentProvenance();
+  j["provenance"] = {{"vantage_version", made_by.version},
+                     {"vantage_commit", made_by.commit},
+                     {"date", started_},
+                     {"host", made_by.host}};
   j["config"] = json::parse(configToJson(config_));
   j["scene"] = {{"object_mesh", "object.ply"},
                 {"table_box", boxJson(table_box_)},

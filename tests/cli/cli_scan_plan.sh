@@ -27,6 +27,13 @@ best = p["vertices"][p["best"]]
 assert abs(best["score"] - p["best_score"]) < 1e-9
 assert max(v["score"] for v in p["vertices"]) == p["best_score"]
 assert p["path"][0] == [-1.7, 0, 0, 0, 1.57, -1.57, 0, 0] and p["path"][-1] == p["best_state"]
+# The joints name every state's values, in order; what made the plan.
+assert p["robot"] == "mobile_manipulator", p["robot"]
+assert len(p["joints"]) == len(p["best_state"]) == 8, p["joints"]
+assert "arm_joint1" in p["joints"] and len(set(p["joints"])) == 8, p["joints"]
+prov = p["provenance"]
+assert prov["vantage_version"] and prov["vantage_commit"] and prov["host"], prov
+assert len(prov["date"]) == 20 and prov["date"].endswith("Z") and prov["date"][10] == "T", prov
 PY
 # Same seed, same plan.
 "$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" --vertices 300 --seed 3 --out "$out/plan2" > /dev/null

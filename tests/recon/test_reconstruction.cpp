@@ -13,6 +13,7 @@
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
+#include "vantage/core/provenance.h"
 #include "vantage/map/partial_model.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/world.h"
@@ -198,6 +199,28 @@ TEST(Reconstruction, RunFolderComplete) {
   const auto j = readJson(run.dir / "run.json");
   EXPECT_EQ(j.at("state"), "finished");
   EXPECT_EQ(j.at("format"), "vantage-run");
+}
+
+TEST(Reconstruction, RunJsonRecordsWhatMadeIt) {
+  const auto& run = TinyRun::get();
+  const auto j = readJson(run.dir / "run.json");
+  const auto& p = j.at("provenance");
+  EXPECT_EQ(p.at("vantage_version"), vantage::version());
+  EXPECT_EQ(p.at("vantage_commit"), currentProvenance().commit);
+  EXPECT_NE(p.at("host").get<std::string>(), "");
+  EXPECT_EQ(p.at("host"), currentProvenance().host);
+  // UTC, ISO 8601 to the second: YYYY-MM-DDTHH:MM:SSZ.
+  const std::string date = p.at("date");
+  ASSERT_EQ(date.size(), 20u) << date;
+  EXPECT_EQ(date[4], '-');
+  EXPECT_EQ(date[10], 'T');
+  EXPECT_EQ(date.back(), 'Z');
+  EXPECT_LE(date, utcNowIso8601());
+  EXPECT_GE(date.substr(0, 4), "2024");
+  // In a git checkout (as the test build is, unless exported), the commit is its HEAD.
+  if (currentProvenance().commit != "unknown") {
+    EXPECT_GE(currentProvenance().commit.size(), 40u) << currentProvenance().commit;
+  }
 }
 
 TEST(Reconstruction, SameSeedSameRecordsForOneAndTwoThreads) {

@@ -42,6 +42,7 @@ class RunWriter {
   std::string robot_name_;
   std::vector<std::string> joint_names_;
   Aabb table_box_;
+  std::string started_;  ///< UTC, ISO 8601: when the run began (run.json provenance.date)
   std::vector<PointCloud> scan_points_;
 };
 

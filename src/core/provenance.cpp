@@ -1,8 +1,10 @@
-#include "vantage/experiment/detail/provenance.h"
+#include "vantage/core/provenance.h"
 
 #include <dlfcn.h>
+#include <unistd.h>
 
 #include <array>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,7 +12,7 @@
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/paths.h"
 
-namespace vantage::experiment {
+namespace vantage {
 namespace fs = std::filesystem;
 namespace {
 
@@ -45,6 +47,8 @@ fs::path libraryDir() {
 Provenance compute() {
   Provenance p;
   p.version = vantage::version();
+  std::array<char, 256> name{};
+  if (::gethostname(name.data(), name.size() - 1) == 0 && name[0] != '\0') p.host = name.data();
   const fs::path dir = libraryDir();
   if (dir.empty() || capture("command -v git >/dev/null 2>&1 && echo yes") != "yes") return p;
   const std::string git = "git -C " + quoted(dir.string()) + " ";
@@ -60,6 +64,15 @@ Provenance compute() {
 }
 
 }  // namespace
+
+std::string utcNowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  ::gmtime_r(&now, &utc);
+  std::array<char, 32> buf{};
+  std::strftime(buf.data(), buf.size(), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buf.data();
+}
 
 const Provenance& currentProvenance() {
   static const Provenance p = compute();
@@ -85,4 +98,4 @@ Provenance readProvenance(const fs::path& run_dir) {
   return p;
 }
 
-}  // namespace vantage::experiment
+}  // namespace vantage
