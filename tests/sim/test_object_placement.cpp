@@ -18,9 +18,21 @@ namespace {
 namespace fs = std::filesystem;
 const fs::path kData = fs::path(VANTAGE_SOURCE_DIR) / "data";
 
+fs::path testDir() {
+  return fs::temp_directory_path() / ("vantage_object_placement_" + std::to_string(::getpid()));
+}
+
+/// Removes the test's meshes when the test program ends.
+struct RemoveTestDir {
+  ~RemoveTestDir() {
+    std::error_code ec;
+    fs::remove_all(testDir(), ec);
+  }
+} remove_test_dir;
+
 /// Writes an axis-aligned box of extents (sx, sy, sz) metres, its min corner at the origin, as an OBJ.
 fs::path writeBoxObj(const std::string& name, double sx, double sy, double sz) {
-  const fs::path dir = fs::temp_directory_path() / ("vantage_object_placement_" + std::to_string(::getpid()));
+  const fs::path dir = testDir();
   fs::create_directories(dir);
   const fs::path path = dir / (name + ".obj");
   std::ofstream out(path);
