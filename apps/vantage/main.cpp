@@ -21,6 +21,7 @@
 #include "vantage/metrics/metric.h"
 #include "vantage/nbv/plan_job.h"
 #include "vantage/planning/planner.h"
+#include "vantage/recon/integrate_job.h"
 #include "vantage/recon/reconstruction.h"
 #include "vantage/recon/scan_job.h"
 #include "vantage/view/view.h"
@@ -121,6 +122,7 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   if (vertices > 0) config.planner.vertices = vertices;
   if (seed >= 0) config.recon.seed = static_cast<std::uint64_t>(seed);
   vantage::validateConfig(config, "command line");
+  config = vantage::recon::settledConfig(config, vantage::dataDir());  // map.object_box: auto
   const auto state = parseState(state_text, "--state");
   const auto r = vantage::nbv::runPlanJob(config, map_path, state, out);
   std::printf("status      %s\n", std::string(vantage::planning::toString(r.status)).c_str());
@@ -136,6 +138,57 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   std::printf("time        %.3f s\n", r.stats.seconds_total);
   if (!out.empty()) std::printf("wrote %s/plan.json\n", out.c_str());
   return r.status == vantage::planning::PlanStatus::kSuccess ? 0 : 3;
+}
+
+/// The numbers of an option such as --sensor-pose "x y z qx qy qz qw" (spaces or commas).
+std::vector<double> parseNumbers(const std::string& text, const std::string& option, const std::string& expected) {
+  std::vector<double> out;
+  std::string cleaned = text;
+  for (char& c : cleaned)
+    if (c == ',' || c == '[' || c == ']' || c == '(' || c == ')') c = ' ';
+  std::istringstream in(cleaned);
+  std::string token;
+  while (in >> token) {
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(v))
+      throw vantage::Error(option + ": '" + token + "' is not a finite number (expected " + expected + ")");
+    out.push_back(v);
+  }
+  return out;
+}
+
+struct IntegrateArgs {
+  ConfigOptions config;
+  std::string map, cloud, misses, sensor_pose, state, frame = "sensor", out;
+};
+
+int runIntegrate(const IntegrateArgs& a) {
+  const Config config = a.config.load();
+  vantage::recon::IntegrateRequest r;
+  r.map = a.map;
+  r.cloud = a.cloud;
+  r.misses = a.misses;
+  r.out = a.out;
+  r.world_frame = a.frame == "world";
+  if (!a.sensor_pose.empty())
+    r.sensor_pose = parseNumbers(a.sensor_pose, "--sensor-pose", "x y z qx qy qz qw");
+  if (!a.state.empty()) {
+    r.state = parseNumbers(a.state, "--state", "the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"");
+    if (r.state.empty()) throw vantage::Error("--state: expected the joint values, e.g. \"-1.7 0 0 0 1.57 -1.57 0 0\"");
+  }
+  if (!a.sensor_pose.empty() && r.sensor_pose.empty())
+    throw vantage::Error("--sensor-pose: expected 7 numbers \"x y z qx qy qz qw\"");
+  const auto res = vantage::recon::runIntegrateJob(config, r);
+  const auto& t = res.sensor_pose.translation();
+  std::printf("map         %s\n", res.new_map ? "new (all unknown)" : a.map.c_str());
+  std::printf("sensor at   %.4f %.4f %.4f\n", t.x(), t.y(), t.z());
+  std::printf("rays        %zu points, %zu misses; %zu reached W_box, %zu skipped\n", res.points, res.misses,
+              res.stats.rays_in_box, res.stats.rays_skipped);
+  std::printf("voxels      occupied %zu, free %zu, unknown %zu (visible unknown %zu)\n", res.counts.occupied,
+              res.counts.free, res.counts.unknown, res.counts.visible_unknown);
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
 }
 
 int runReconstruct(Config config, const std::string& out, bool overwrite) {
@@ -411,6 +464,24 @@ int main(int argc, char** argv) {
       ->default_str(key(defaults.recon.seed, "recon.seed"));
   plan_cmd->add_option("--out", plan_out, "Folder for plan.json")->default_str("none: nothing written");
 
+  // vantage integrate
+  IntegrateArgs integ;
+  auto* integ_cmd = app.add_subcommand("integrate", "Integrate one scan (a point cloud and where the sensor was) into a map");
+  integ.config.add(integ_cmd);
+  integ_cmd->add_option("--map", integ.map, "Partial model to update (.ot or .bt)")
+      ->default_str("none, or a file that does not exist: start all unknown");
+  integ_cmd->add_option("--cloud", integ.cloud, "The scan's returns: PLY with x y z per vertex (metres)")->required();
+  integ_cmd->add_option("--misses", integ.misses,
+                        "Rays without a return: PLY, one point along each ray (e.g. at the range limit); they only clear")
+      ->default_str("none");
+  auto* pose_opt = integ_cmd->add_option("--sensor-pose", integ.sensor_pose,
+                                         "Sensor pose \"x y z qx qy qz qw\" (m; sensor frame to world)");
+  auto* state_opt = integ_cmd->add_option("--state", integ.state, "Robot state; the sensor pose by forward kinematics");
+  pose_opt->excludes(state_opt);
+  integ_cmd->add_option("--frame", integ.frame, "Frame of the points: sensor or world")
+      ->check(CLI::IsMember({"sensor", "world"}));
+  integ_cmd->add_option("--out", integ.out, "Updated map (.ot or .bt), written atomically; may be --map")->required();
+
   // vantage reconstruct
   ConfigOptions rec_opts;
   std::string rec_object, rec_robot, rec_planner, rec_metric, rec_out;
@@ -596,6 +667,7 @@ int main(int argc, char** argv) {
           absent ? (", " + std::to_string(absent) + " listed in failures.csv").c_str() : "");
       return 0;
     }
+    if (*integ_cmd) return runIntegrate(integ);
     if (*scan_cmd) return runScan(scan_opts, scan_object, scan_poses, scan_out);
     if (*plan_cmd)
       return runPlan(plan_opts, plan_map, plan_state, plan_planner, plan_metric, plan_vertices, plan_seed,

@@ -33,3 +33,12 @@ set_tests_properties(cli_usage PROPERTIES TIMEOUT 300)
 add_test(NAME cli_robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_robustness.sh $<TARGET_FILE:vantage>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_robustness PROPERTIES TIMEOUT 600)
+
+# vantage integrate: a run's scans recorded as clouds plus poses (through the Python module) and
+# replayed rebuild the loop's map voxel for voxel; bad clouds, poses and states are exit code 2.
+if(VANTAGE_PYTHON_BUILT)
+  add_test(NAME cli_integrate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_integrate.sh $<TARGET_FILE:vantage>
+           ${CMAKE_CURRENT_BINARY_DIR}/integrate ${VANTAGE_PYTHON_EXECUTABLE} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_integrate PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1")
+endif()

@@ -1,0 +1,61 @@
+#pragma once
+/// @file
+/// `vantage integrate`: one real (or recorded) scan into a saved partial model, the map update of
+/// a real robot's loop (scan, integrate, plan, drive the path, repeat; docs/real-robot.md).
+
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "vantage/core/config.h"
+#include "vantage/core/types.h"
+#include "vantage/map/partial_model.h"
+
+namespace vantage::recon {
+
+struct IntegrateRequest {
+  /// The partial model to update (.ot or .bt); empty or not existing: start all unknown.
+  std::filesystem::path map;
+  /// The returns of the scan, a PLY with x, y, z per vertex (ascii or binary little endian, float
+  /// or double), metres; non-finite points are skipped.
+  std::filesystem::path cloud;
+  /// Optional: rays without a return, each as a point along its ray (a PLY as `cloud`), e.g. at
+  /// the sensor's range limit. They only clear space, up to the point or map.max_range, whichever
+  /// is nearer; skipped if map.integrate_misses is off.
+  std::filesystem::path misses;
+  /// Where the sensor was: x y z qx qy qz qw (metres; the sensor frame to the world, the quaternion
+  /// normalized), or, if empty, the robot's joint values `state` through its forward kinematics.
+  std::vector<double> sensor_pose;
+  std::vector<double> state;
+  /// The points are in the world frame (only the pose's position is used), not the sensor frame.
+  bool world_frame = false;
+  /// Where the updated map goes (.ot or .bt), written atomically; may equal `map`.
+  std::filesystem::path out;
+};
+
+struct IntegrateResult {
+  Pose sensor_pose = Pose::Identity();  ///< sensor frame -> world
+  std::size_t points = 0;               ///< vertices read from the cloud
+  std::size_t misses = 0;               ///< vertices read from the misses file
+  bool new_map = false;                 ///< started all unknown
+  map::IntegrationStats stats;
+  map::VoxelCounts counts;              ///< voxel classes inside W_box after the scan
+};
+
+/// The sensor pose of x y z qx qy qz qw (7 finite numbers, the quaternion of norm > 0, normalized).
+/// Throws vantage::Error prefixed with `what` (e.g. "--sensor-pose").
+Pose poseFromXyzQuaternion(const std::vector<double>& values, const std::string& what);
+
+/// Reads the map (or starts all unknown: the table known, W_box unknown, as nbv::ViewPlanner),
+/// the cloud and the misses, puts them in the world frame, integrates them as one scan (points
+/// beyond map.max_range clear up to it, as Vantage's own loop), and writes `out`. W_box follows
+/// the config as the loop's (settledConfig: map.object_box auto included). Throws vantage::Error
+/// naming the option (--map, --cloud, --misses, --sensor-pose, --state, --out) on bad input.
+IntegrateResult runIntegrateJob(const Config& config, const IntegrateRequest& request);
+
+/// `config` with W_box as Vantage's loop settles it: with map.object_box auto, around the
+/// configured object (scene.*, built as the simulator would); otherwise unchanged (a real
+/// object need not be the configured one).
+Config settledConfig(const Config& config, const std::filesystem::path& data_dir);
+
+}  // namespace vantage::recon

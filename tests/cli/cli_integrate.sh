@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# vantage integrate: a run's scans, recorded as clouds plus poses (examples/python/record_scans.py)
+# and replayed through `vantage integrate`, rebuild the built-in loop's map voxel for voxel
+# (registration off); `vantage plan` plans on the result; bad input is exit code 2 naming the option.
+# Needs the Python module (PYTHONPATH) for the recording.
+set -euo pipefail
+source "$(dirname "$0")/lib.sh"
+V="$1"; out="$2"; PY="${3:-python3}"
+here="$(cd "$(dirname "$0")/../.." && pwd)"
+rm -rf "$out"; mkdir -p "$out"
+
+"$V" reconstruct --scans 4 --vertices 500 --seed 5 --set registration.enabled=false --out "$out/run" > "$out/run.txt"
+"$PY" "$here/examples/python/record_scans.py" --run "$out/run" --out "$out/seq" > "$out/record.txt"
+scans=$(ls "$out/seq" | wc -l)
+[ "$scans" -eq 4 ] || fail "recorded $scans scans, expected 4"
+
+# Replay with the states (forward kinematics) and, separately, with the recorded sensor poses.
+for k in $(ls "$out/seq"); do
+  "$V" integrate --config "$out/run/config.yaml" --map "$out/by_state.ot" --cloud "$out/seq/$k/cloud.ply" \
+    --misses "$out/seq/$k/misses.ply" --state "$(cat "$out/seq/$k/state.txt")" --frame world \
+    --out "$out/by_state.ot" > "$out/integrate_$k.txt"
+  "$V" integrate --config "$out/run/config.yaml" --map "$out/by_pose.ot" --cloud "$out/seq/$k/cloud.ply" \
+    --misses "$out/seq/$k/misses.ply" --sensor-pose "$(cat "$out/seq/$k/pose.txt")" --frame world \
+    --out "$out/by_pose.ot" > /dev/null
+done
+grep -q "new (all unknown)" "$out/integrate_001.txt" || fail "the first integrate did not start all unknown"
+grep -q "map         $out/by_state.ot" "$out/integrate_002.txt" || fail "the second integrate did not update the map"
+
+# Voxel for voxel: every W_box voxel's probability equal (and the files byte for byte).
+"$PY" - "$out/run" "$out/by_state.ot" "$out/by_pose.ot" <<'PYEOF'
+import sys, numpy as np, vantage
+run, *maps = sys.argv[1:]
+cfg = vantage.Config.load(run + "/config.yaml")
+loop = vantage.PartialModel.load(run + "/map.ot", cfg)
+lo, hi = np.asarray(loop.object_box[0]), np.asarray(loop.object_box[1])
+res = cfg.get("map.resolution")
+axes = [np.arange(np.floor(lo[i] / res), np.ceil(hi[i] / res)) * res + res / 2 for i in range(3)]
+centres = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+p_loop = loop.probability(centres)
+counts = loop.counts()
+assert counts["occupied"] > 100 and counts["free"] > 1000, counts
+for path in maps:
+    m = vantage.PartialModel.load(path, cfg)
+    p = m.probability(centres)
+    differ = int(np.sum(p != p_loop))
+    assert differ == 0, "%s: %d of %d voxels differ from the loop's map" % (path, differ, len(centres))
+    assert m.counts() == counts, (m.counts(), counts)
+print("replay equals the loop's map: %d voxels, %s" % (len(centres), counts))
+PYEOF
+cmp -s "$out/run/map.ot" "$out/by_state.ot" || fail "the replayed map.ot differs from the loop's byte for byte"
+
+# The real robot's next step: plan on the replayed map from the last state.
+last=$(ls "$out/seq" | tail -1)
+rc=0; "$V" plan --config "$out/run/config.yaml" --map "$out/by_state.ot" --state "$(cat "$out/seq/$last/state.txt")" \
+  --vertices 300 --out "$out/plan" > "$out/plan.txt" || rc=$?
+[ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || fail "plan on the replayed map exited $rc"
+[ -s "$out/plan/plan.json" ] || fail "plan wrote no plan.json"
+
+# A cloud in the sensor frame goes through the pose: a sensor at (0, -1, 0.6) turned 90 degrees
+# about z sees its +x axis along world +y, so the two points land in W_box; unturned, they miss it.
+printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 0 0\n1.2 0.1 0\n' > "$out/two.ply"
+"$V" integrate --cloud "$out/two.ply" --sensor-pose "0 -1 0.6 0 0 0.7071068 0.7071068" --out "$out/two.ot" > "$out/two.txt"
+grep -q "occupied 2," "$out/two.txt" || fail "two points ahead of the turned sensor did not give 2 occupied voxels: $(cat "$out/two.txt")"
+"$V" integrate --cloud "$out/two.ply" --sensor-pose "0 -1 0.6 0 0 0 1" --out "$out/far.ot" > "$out/far.txt"
+grep -q "occupied 0," "$out/far.txt" || fail "the unturned sensor's points landed in W_box: $(cat "$out/far.txt")"
+# --frame world: the same points taken as world coordinates (x = 1 m lies outside W_box).
+"$V" integrate --cloud "$out/two.ply" --sensor-pose "0 -1 0.6 0 0 0.7071068 0.7071068" --frame world --out "$out/w.ot" > "$out/w.txt"
+grep -q "occupied 0," "$out/w.txt" || fail "--frame world still moved the points by the pose: $(cat "$out/w.txt")"
+
+# Bad input: exit code 2, naming the argument.
+echo "not a ply" > "$out/bad.ply"
+c=(--cloud "$out/two.ply" --out "$out/x.ot")
+expect_error 2 "^vantage: error: --cloud: .*not a PLY" -- "$V" integrate --cloud "$out/bad.ply" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
+expect_error 2 "--cloud: cannot open" -- "$V" integrate --cloud "$out/none.ply" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
+expect_error 2 "--sensor-pose: expected 7 numbers.*got 6" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 1"
+expect_error 2 "--sensor-pose: the quaternion .* norm 0" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 0"
+expect_error 2 "--sensor-pose: 'nan' is not a finite number" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 nan 0 0 0 1"
+expect_error 2 "--sensor-pose: 'x' is not a finite number" -- "$V" integrate "${c[@]}" --sensor-pose "x 0 0 0 0 0 1"
+expect_error 2 "--state: .*got 2 values" -- "$V" integrate "${c[@]}" --state "1 2"
+expect_error 2 "--state: 'nan' is not a finite number" -- "$V" integrate "${c[@]}" --state "-1.7 0 0 0 1.57 -1.57 0 nan"
+expect_error 2 "exactly one of --sensor-pose" -- "$V" integrate "${c[@]}"
+expect_error 2 "excludes" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 1" --state "-1.7 0 0 0 1.57 -1.57 0 0"
+expect_error 2 "--out: .* must end in .ot" -- "$V" integrate --cloud "$out/two.ply" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.txt"
+expect_error 2 "--frame" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 1" --frame camera
+expect_error 2 "^vantage: error: --map: .*resolution" -- "$V" integrate --map "$out/by_state.ot" --set map.resolution=0.04 "${c[@]}" --sensor-pose "0 0 0 0 0 0 1"
+[ ! -e "$out/x.ot" ] || fail "a failed integrate wrote its --out"
+echo "cli_integrate: all checks passed"
