@@ -153,6 +153,10 @@ seeded with recon.seed, in the order Vantage's own loop draws them.
           "ground_truth", [](const PySimulator& s) { return toNumpy(s.world->ground_truth); },
           "The ground-truth surface points (G, 3).")
       .def_property_readonly(
+          "config", [](const PySimulator& s) { return s.world->config; },
+          "The config as the scene was built: map.object_box settled (map.object_box: auto filled in); "
+          "give this one to PartialModel, Planner and plan so that their W_box is the simulator's.")
+      .def_property_readonly(
           "object_mesh_bounds",
           [](const PySimulator& s) {
             const Aabb b = s.world->scene.object.bounds();

@@ -366,3 +366,20 @@ def test_reconstruct_keeps_another_runs_folder_unless_overwrite(tmp_path):
     huge = cfg.copy().set("planner.vertices", 5_000_000)
     with pytest.raises(vantage.Error, match="--force"):
         vantage.reconstruct(huge, None)
+
+
+def test_the_simulators_config_settles_the_automatic_object_box():
+    cfg = vantage.Config()
+    cfg.set("scene.object", "sphere")
+    cfg.set("map.object_box", "auto")
+    assert cfg.get("map.object_box") == "auto"
+    sim = vantage.Simulator(cfg)
+    assert sim.config.get("map.object_box") == "auto"  # written back as auto
+    lo, hi = sim.object_mesh_bounds
+    box = vantage.PartialModel(sim.config).object_box  # the voxels of W_box
+    margin = max(0.25 * float(np.max(hi - lo)), 2 * cfg.get("map.resolution"))
+    assert np.all(box[0][:2] <= lo[:2] - margin + 0.02) and np.all(box[1] >= hi + margin - 0.02), (box, lo, hi)
+    assert abs(box[0][2] - cfg.get("scene.table_height")) < 0.02
+    # Smaller than the default box (0.8 x 0.8 x 0.52 m) around a 0.3 m sphere.
+    default_box = vantage.PartialModel(cfg).object_box
+    assert np.all(box[1] - box[0] < default_box[1] - default_box[0])
