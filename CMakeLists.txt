@@ -52,6 +52,7 @@ find_package(embree 3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(PNG REQUIRED)  # libpng: depth images (core/depth_image.h)
 
 include(cmake/VantageModule.cmake)
 

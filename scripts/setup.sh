@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libtbb-dev
   liboctomap-dev libembree-dev libassimp-dev libnanoflann-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcpp-httplib-dev
+  libcpp-httplib-dev libpng-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   clang libclang-rt-14-dev
   nodejs npm

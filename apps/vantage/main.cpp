@@ -160,7 +160,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
 
 struct IntegrateArgs {
   ConfigOptions config;
-  std::string map, cloud, misses, sensor_pose, state, frame = "sensor", out;
+  std::string map, cloud, misses, sensor_pose, state, frame = "sensor", out, depth, intrinsics;
+  double depth_scale = 0.001;
 };
 
 int runIntegrate(const IntegrateArgs& a) {
@@ -171,6 +172,14 @@ int runIntegrate(const IntegrateArgs& a) {
   r.misses = a.misses;
   r.out = a.out;
   r.world_frame = a.frame == "world";
+  r.depth = a.depth;
+  r.depth_scale = a.depth_scale;
+  if (!a.depth.empty()) {
+    const auto k = parseNumbers(a.intrinsics, "--intrinsics", "fx fy cx cy, pixels");
+    if (k.size() != 4 || !(k[0] > 0) || !(k[1] > 0))
+      throw vantage::Error("--intrinsics: expected 4 numbers \"fx fy cx cy\" (pixels, fx and fy > 0) with --depth");
+    r.intrinsics = {k[0], k[1], k[2], k[3]};
+  }
   if (!a.sensor_pose.empty())
     r.sensor_pose = parseNumbers(a.sensor_pose, "--sensor-pose", "x y z qx qy qz qw");
   if (!a.state.empty()) {
@@ -470,7 +479,14 @@ int main(int argc, char** argv) {
   integ.config.add(integ_cmd);
   integ_cmd->add_option("--map", integ.map, "Partial model to update (.ot or .bt)")
       ->default_str("none, or a file that does not exist: start all unknown");
-  integ_cmd->add_option("--cloud", integ.cloud, "The scan's returns: PLY with x y z per vertex (metres)")->required();
+  auto* cloud_opt = integ_cmd->add_option("--cloud", integ.cloud, "The scan's returns: PLY with x y z per vertex (metres)");
+  auto* depth_opt = integ_cmd->add_option("--depth", integ.depth,
+                                          "Instead of --cloud: a 16-bit grayscale PNG depth image (sensor frame; 0: no value)");
+  cloud_opt->excludes(depth_opt);
+  integ_cmd->add_option("--intrinsics", integ.intrinsics, "With --depth: \"fx fy cx cy\" in pixels")->needs(depth_opt);
+  integ_cmd->add_option("--depth-scale", integ.depth_scale, "With --depth: metres per unit of the image's values")
+      ->check(kPositiveReal)
+      ->needs(depth_opt);
   integ_cmd->add_option("--misses", integ.misses,
                         "Rays without a return: PLY, one point along each ray (e.g. at the range limit); they only clear")
       ->default_str("none");

@@ -49,7 +49,10 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
   const std::string out_ext = request.out.extension().string();
   if (out_ext != ".ot" && out_ext != ".bt")
     throw Error("--out: '" + request.out.string() + "' must end in .ot (full probabilities) or .bt (compact)");
-  if (request.cloud.empty()) throw Error("--cloud: give the scan's point cloud (PLY)");
+  if (request.cloud.empty() == request.depth.empty())
+    throw Error("give exactly one of --cloud SCAN.ply (a point cloud) and --depth D.png (a 16-bit depth image)");
+  if (!request.depth.empty() && request.world_frame)
+    throw Error("--frame world: a depth image (--depth) is always in the sensor frame");
   if (request.sensor_pose.empty() == request.state.empty())
     throw Error("give exactly one of --sensor-pose \"x y z qx qy qz qw\" and --state \"q1 q2 ...\" (where the sensor was)");
 
@@ -73,7 +76,16 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
     result.new_map = true;
   }
 
-  PointCloud endpoints = readCloud(request.cloud, "--cloud");
+  PointCloud endpoints;
+  if (!request.depth.empty()) {
+    try {
+      endpoints = readDepthPng(request.depth, request.intrinsics, request.depth_scale);
+    } catch (const Error& e) {
+      throw Error(std::string("--depth: ") + e.what());
+    }
+  } else {
+    endpoints = readCloud(request.cloud, "--cloud");
+  }
   result.points = endpoints.size();
   std::vector<std::uint8_t> hit(endpoints.size(), 1);
   if (!request.misses.empty()) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vantage/core/config.h"
+#include "vantage/core/depth_image.h"
 #include "vantage/core/types.h"
 #include "vantage/map/partial_model.h"
 
@@ -19,6 +20,11 @@ struct IntegrateRequest {
   /// The returns of the scan, a PLY with x, y, z per vertex (ascii or binary little endian, float
   /// or double), metres; non-finite points are skipped.
   std::filesystem::path cloud;
+  /// Instead of `cloud`: a 16-bit grayscale PNG depth image (sensor frame; readDepthPng) with its
+  /// intrinsics and the metres per unit of its values.
+  std::filesystem::path depth;
+  DepthIntrinsics intrinsics;
+  double depth_scale = 0.001;
   /// Optional: rays without a return, each as a point along its ray (a PLY as `cloud`), e.g. at
   /// the sensor's range limit. They only clear space, up to the point or map.max_range, whichever
   /// is nearer; skipped if map.integrate_misses is off.
@@ -50,7 +56,8 @@ Pose poseFromXyzQuaternion(const std::vector<double>& values, const std::string&
 /// the cloud and the misses, puts them in the world frame, integrates them as one scan (points
 /// beyond map.max_range clear up to it, as Vantage's own loop), and writes `out`. W_box follows
 /// the config as the loop's (settledConfig: map.object_box auto included). Throws vantage::Error
-/// naming the option (--map, --cloud, --misses, --sensor-pose, --state, --out) on bad input.
+/// naming the option (--map, --cloud, --depth, --intrinsics, --misses, --sensor-pose, --state,
+/// --frame, --out) on bad input.
 IntegrateResult runIntegrateJob(const Config& config, const IntegrateRequest& request);
 
 /// `config` with W_box as Vantage's loop settles it: with map.object_box auto, around the

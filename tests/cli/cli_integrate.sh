@@ -67,6 +67,29 @@ grep -q "occupied 0," "$out/far.txt" || fail "the unturned sensor's points lande
 "$V" integrate --cloud "$out/two.ply" --sensor-pose "0 -1 0.6 0 0 0.7071068 0.7071068" --frame world --out "$out/w.ot" > "$out/w.txt"
 grep -q "occupied 0," "$out/w.txt" || fail "--frame world still moved the points by the pose: $(cat "$out/w.txt")"
 
+# A 16-bit depth image gives the points a cloud computed independently from it gives (the same map
+# byte for byte); a column of zeros (no value) gives no points.
+"$PY" "$(dirname "$0")/depth_png.py" "$out" > "$out/depth_points.txt"
+[ "$(cat "$out/depth_points.txt")" -eq 1170 ] || fail "depth_png.py wrote $(cat "$out/depth_points.txt") points, expected 40 x 30 - 30"
+"$V" integrate --depth "$out/depth.png" --intrinsics "50 50 19.5 14.5" --depth-scale 0.001 --sensor-pose "-1 0 0.6 0 0 0 1" \
+  --out "$out/depth_png.ot" > "$out/depth_png.txt"
+"$V" integrate --cloud "$out/depth.ply" --sensor-pose "-1 0 0.6 0 0 0 1" --out "$out/depth_ply.ot" > /dev/null
+grep -q "rays        1170 points" "$out/depth_png.txt" || fail "the depth image did not give 1170 points: $(cat "$out/depth_png.txt")"
+cmp -s "$out/depth_png.ot" "$out/depth_ply.ot" || fail "the depth image and its cloud gave different maps"
+"$V" integrate --depth "$out/depth.png" --intrinsics "50 50 19.5 14.5" --depth-scale 0.002 --sensor-pose "-1 0 0.6 0 0 0 1" \
+  --out "$out/depth_scaled.ot" > /dev/null
+! cmp -s "$out/depth_png.ot" "$out/depth_scaled.ot" || fail "--depth-scale changed nothing"
+k=(--intrinsics "50 50 19.5 14.5" --sensor-pose "-1 0 0.6 0 0 0 1" --out "$out/x.ot")
+expect_error 2 "--depth: .*expected a 16-bit grayscale PNG.*bit depth 8" -- "$V" integrate --depth "$out/gray8.png" "${k[@]}"
+expect_error 2 "--depth: .*is not a PNG file" -- "$V" integrate --depth "$out/depth.ply" "${k[@]}"
+head -c 60 "$out/depth.png" > "$out/truncated.png"
+expect_error 2 "--depth: .*corrupt or truncated" -- "$V" integrate --depth "$out/truncated.png" "${k[@]}"
+expect_error 2 "--intrinsics: expected 4 numbers" -- "$V" integrate --depth "$out/depth.png" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
+expect_error 2 "--intrinsics: expected 4 numbers" -- "$V" integrate --depth "$out/depth.png" --intrinsics "0 50 19.5 14.5" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
+expect_error 2 "--frame world: a depth image" -- "$V" integrate --depth "$out/depth.png" "${k[@]}" --frame world
+expect_error 2 "excludes" -- "$V" integrate --depth "$out/depth.png" --cloud "$out/depth.ply" "${k[@]}"
+expect_error 2 "exactly one of --cloud" -- "$V" integrate --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
+
 # Bad input: exit code 2, naming the argument.
 echo "not a ply" > "$out/bad.ply"
 c=(--cloud "$out/two.ply" --out "$out/x.ot")
