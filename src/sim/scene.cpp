@@ -121,21 +121,28 @@ Scene buildScene(const Config& full, const std::filesystem::path& data_dir) {
     throw Error("scene.object_scale = '" + config.object_scale + "' is invalid: allowed height, fit, none");
 
   const TriangleMesh raw = resolveObject(config.object, data_dir);
-  Eigen::Affine3d turn = Eigen::Affine3d::Identity();
-  turn.rotate(Eigen::AngleAxisd(config.object_yaw, Vec3::UnitZ()));
-  turn.rotate(up);
-  const TriangleMesh turned = transformed(raw, turn);
-  const Vec3 extent = turned.bounds().size();
-  if (!(extent.z() > 0.0))
+  // The height along the up axis (the yaw keeps it); the mesh itself is transformed once, by one
+  // matrix, so that the default (up z) places it bit for bit as before object_up existed.
+  Eigen::Affine3d up_only = Eigen::Affine3d::Identity();
+  up_only.rotate(up);
+  const double height = transformed(raw, up_only).bounds().size().z();
+  if (!(height > 0.0))
     throw Error("scene.object = " + config.object + " is flat (zero height along its up axis, scene.object_up = " +
                 config.object_up + "): it cannot stand on the table");
 
+  Eigen::Affine3d scale_rotate = Eigen::Affine3d::Identity();
+  scale_rotate.rotate(Eigen::AngleAxisd(config.object_yaw, Vec3::UnitZ()));
+  scale_rotate.rotate(up);
   double scale = 1.0;
-  if (config.object_scale == "height") scale = config.object_height / extent.z();
-  else if (config.object_scale == "fit") scale = fitScale(extent, full);
-  Eigen::Affine3d scale_only = Eigen::Affine3d::Identity();
-  scale_only.scale(scale);
-  TriangleMesh object = transformed(turned, scale_only);
+  if (config.object_scale == "height") {
+    scale = config.object_height / height;
+  } else if (config.object_scale == "fit") {
+    Vec3 extent = transformed(raw, scale_rotate).bounds().size();
+    extent.z() = height;
+    scale = fitScale(extent, full);
+  }
+  scale_rotate.scale(scale);
+  const TriangleMesh object = transformed(raw, scale_rotate);
   const Aabb box = object.bounds();
   const Vec3 shift(config.object_x - box.center().x(), config.object_y - box.center().y(), config.table_height - box.min.z());
   Eigen::Affine3d place = Eigen::Affine3d::Identity();
