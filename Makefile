@@ -5,6 +5,9 @@
 #   make fuzz   each libFuzzer target for FUZZ_SECONDS (build-fuzz, clang)
 BUILD_DIR ?= build
 JOBS ?= 2
+# ccache shares compiled objects between checkouts and build folders (paths below here are hashed
+# relative to the build folder): a second clone, a worktree or CI reuses what one build compiled.
+export CCACHE_BASEDIR ?= $(CURDIR)
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 
 .PHONY: all setup configure build viewer demo test test-sanitize fuzz bench install clean format
