@@ -554,8 +554,10 @@ TriangleMesh importBounded(const std::filesystem::path& path, const std::string&
   mesh.vertices.resize(static_cast<std::size_t>(counts[0]));
   mesh.triangles.resize(static_cast<std::size_t>(counts[1]));
   const char* p = message.data() + 1 + sizeof counts;
-  std::memcpy(static_cast<void*>(mesh.vertices.data()), p, mesh.vertices.size() * sizeof(Vec3f));
-  std::memcpy(mesh.triangles.data(), p + mesh.vertices.size() * sizeof(Vec3f), mesh.triangles.size() * 12);
+  // (An empty vector's data() may be null, which memcpy must not get even for 0 bytes.)
+  if (!mesh.vertices.empty()) std::memcpy(static_cast<void*>(mesh.vertices.data()), p, mesh.vertices.size() * sizeof(Vec3f));
+  if (!mesh.triangles.empty())
+    std::memcpy(mesh.triangles.data(), p + mesh.vertices.size() * sizeof(Vec3f), mesh.triangles.size() * 12);
   return mesh;
 }
 

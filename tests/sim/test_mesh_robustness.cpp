@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "vantage/core/error.h"
@@ -90,6 +91,15 @@ TEST_F(MeshRobustness, OffDeclaringMoreThanItHas) {
   // Found by fuzz_mesh: an .off whose first line has no 'OFF' (the magic on a later line) was an
   // out-of-range substring, an internal error instead of bad input.
   expectError(write("late-magic.off", std::string("\x01\nFOFFOF\n3\n3\n")), "not an OFF file");
+  // Found by fuzz_mesh under UBSan: a .ply that assimp turns into a mesh of no vertices was copied
+  // with memcpy from a null pointer; now it is a clean error (the corpus replays it under UBSan).
+  {
+    std::ifstream in(std::string(VANTAGE_SOURCE_DIR) + "/fuzz/corpus/mesh/ply-no-vertices-ubsan", std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 1u);  // fuzz_mesh's inputs: the first byte picks the extension (0: .ply)
+    ASSERT_EQ(bytes[0], '\0');
+    expectError(write("no-vertices.ply", bytes.substr(1)));
+  }
   // assimp's test file invalid/OutOfMemory.off: 353,535,235,358 vertices in 309 bytes.
   expectError(write("OutOfMemory.off", "OFF\n353535235358 1 0\n" + std::string(280, '0') + "\n"), "353535235358");
   EXPECT_EQ(loadMesh(write("ok.off", "OFF\n4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")).triangles.size(), 4u);
