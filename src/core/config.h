@@ -141,6 +141,8 @@ struct UtilityConfig {
   /// Ray spacing of the screening pass (PlannerConfig::screen), in voxels at the far side of
   /// W_box, as ray_spacing. 0: no screening.
   double screen_spacing = 1.25;
+
+  bool operator==(const UtilityConfig&) const = default;
 };
 
 /// Scan-to-model registration (point-to-plane ICP).

@@ -84,6 +84,7 @@ const UtilityEvaluator& ViewPlanner::evaluator() {
 }
 
 void ViewPlanner::setUtility(const UtilityConfig& utility) {
+  if (utility == config_.utility) return;  // nothing to rebuild (the bench sets it around every timed plan)
   Config next = config_;
   next.utility = utility;
   validateConfig(next, "utility");

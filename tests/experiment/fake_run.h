@@ -4,13 +4,35 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+
+#include <unistd.h>
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/config.h"
 
 namespace vantage::experiment::fake {
+
+/// A fresh, empty folder for one test: `prefix`_`name`_`pid` under the temp folder (CTest runs
+/// the tests of a file in parallel processes).
+inline std::filesystem::path tempDir(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / (prefix + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// A whole (small) file; empty when it cannot be read.
+inline std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 /// Coverage after scan i: 1 - exp(-rate i), the rate growing with K and depending on planner and metric.
 inline double fakeCoverage(const Config& c, int scan) {

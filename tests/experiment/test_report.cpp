@@ -21,19 +21,8 @@ using namespace vantage::experiment;
 
 namespace {
 
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("vantage_test_rep_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path tempDir(const std::string& name) { return fake::tempDir("vantage_test_rep", name); }
+using fake::readText;
 
 /// A summary table with one swept key: per configuration a final coverage (mean, CI) at scan 2
 /// and an efficiency per scan (scan 1, scan 2).

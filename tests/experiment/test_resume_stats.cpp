@@ -26,19 +26,8 @@ using namespace vantage::experiment;
 
 namespace {
 
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("vantage_test_rs_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+fs::path tempDir(const std::string& name) { return fake::tempDir("vantage_test_rs", name); }
+using fake::readText;
 
 ExperimentSpec parse(const std::string& yaml) { return parseExperiment(yaml, "test.yaml", fs::temp_directory_path()); }
 

@@ -178,6 +178,9 @@ TEST(ViewPlanner, SetUtilityChangesTheMetric) {
   ViewPlanner planner(oneRayConfig(), freeFlyer());
   const double fig = planner.score(lookingAlongX(0.01)).factors.information;
   UtilityConfig u = planner.config().utility;
+  const UtilityEvaluator* before = &planner.evaluator();
+  planner.setUtility(u);  // the same utility: the evaluator is kept
+  EXPECT_EQ(&planner.evaluator(), before);
   u.metric = "unobserved_voxel";
   planner.setUtility(u);
   const double uv = planner.score(lookingAlongX(0.01)).factors.information;
