@@ -15,7 +15,7 @@ namespace vantage {
 
 /// The simulated scene: an object standing on a table (a box) on a floor at z = 0.
 struct SceneConfig {
-  /// "bunny", "sphere", "box", "torus", or the path of a mesh file (PLY, OBJ, STL, ... via assimp).
+  /// "bunny", "sphere", "box", "torus", "cylinder", "spider", "stick_figure", or the path of a mesh file (PLY, OBJ, STL, ... via assimp).
   std::string object = "bunny";
   double object_height = 0.30;  ///< the object is scaled to this height, metres (object_scale "height")
   /// Which axis of the mesh file points up in the world: "z" (default), "y" (common for OBJ),

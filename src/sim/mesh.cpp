@@ -796,7 +796,48 @@ TriangleMesh makeCylinder(double radius, double height, int segments) {
   return mesh;
 }
 
+TriangleMesh makeRod(const Vec3& a, const Vec3& b, double radius, int segments) {
+  const Vec3 axis = b - a;
+  const double length = axis.norm();
+  requirePositive("makeRod", "length |b - a|", length);
+  Eigen::Affine3d place = Eigen::Affine3d::Identity();
+  place.translate(0.5 * (a + b));
+  place.rotate(Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), axis / length));
+  return transformed(makeCylinder(radius, length, segments), place);
+}
+
+namespace {
+TriangleMesh makeEllipsoid(const Vec3& centre, const Vec3& radii) {
+  Eigen::Affine3d place = Eigen::Affine3d::Identity();
+  place.translate(centre);
+  place.scale(radii);
+  return transformed(makeSphere(1.0, 3), place);
+}
+}  // namespace
+
+TriangleMesh makeSpider() {
+  TriangleMesh mesh = merged(makeEllipsoid({0, 0, 0.12}, {0.09, 0.07, 0.06}), makeEllipsoid({0.12, 0, 0.11}, {0.04, 0.04, 0.035}));
+  for (int side : {-1, 1})
+    for (int k = 0; k < 4; ++k) {  // legs at 30, 70, 110 and 150 degrees from the head's direction
+      const double angle = (30.0 + 40.0 * k) * kPi / 180.0;
+      const double dx = std::cos(angle), dy = side * std::sin(angle);
+      const Vec3 hip(0.03 * dx, 0.05 * dy, 0.13), knee(0.15 * dx, 0.16 * dy, 0.27), foot(0.24 * dx, 0.25 * dy, 0.006);
+      mesh = merged(mesh, merged(makeRod(hip, knee, 0.006), makeRod(knee, foot, 0.006)));
+    }
+  return mesh;
+}
+
+TriangleMesh makeStickFigure() {
+  constexpr double kLimb = 0.008;
+  TriangleMesh mesh = merged(makeEllipsoid({0, 0, 0.275}, {0.025, 0.025, 0.025}), makeRod({0, 0, 0.14}, {0, 0, 0.25}, 0.02, 20));
+  mesh = merged(mesh, merged(makeRod({0, 0, 0.14}, {0.03, 0.05, 0.005}, kLimb), makeRod({0, 0, 0.14}, {-0.03, -0.05, 0.005}, kLimb)));
+  mesh = merged(mesh, merged(makeRod({0, 0, 0.23}, {0.02, 0.11, 0.16}, kLimb), makeRod({0, 0, 0.23}, {-0.02, -0.11, 0.27}, kLimb)));
+  return mesh;
+}
+
 TriangleMesh resolveObject(const std::string& name_or_path, const std::filesystem::path& data_dir) {
+  if (name_or_path == "spider") return makeSpider();
+  if (name_or_path == "stick_figure") return makeStickFigure();
   if (name_or_path == "sphere") return makeSphere(0.5, 4);
   if (name_or_path == "box") return makeBox(Vec3(1.0, 1.0, 1.0));
   if (name_or_path == "torus") return makeTorus(0.5, 0.2, 96, 48);
@@ -810,11 +851,11 @@ TriangleMesh resolveObject(const std::string& name_or_path, const std::filesyste
     return loadMeshCached(path);
   }
   if (name_or_path.empty())
-    throw Error("scene.object is empty: allowed \"bunny\", \"sphere\", \"box\", \"torus\", \"cylinder\" or the path of a mesh file");
+    throw Error("scene.object is empty: allowed \"bunny\", \"sphere\", \"box\", \"torus\", \"cylinder\", \"spider\", \"stick_figure\" or the path of a mesh file");
   try {
     return loadMeshCached(name_or_path);
   } catch (const Error& e) {
-    throw Error(std::string("scene.object = ") + name_or_path + " (not one of bunny, sphere, box, torus, cylinder, so read as a path): " + e.what());
+    throw Error(std::string("scene.object = ") + name_or_path + " (not one of bunny, sphere, box, torus, cylinder, spider, stick_figure, so read as a path): " + e.what());
   }
 }
 

@@ -62,9 +62,19 @@ TriangleMesh makeTorus(double major_radius, double minor_radius, int major_segme
 /// Closed cylinder about the z axis, centred at the origin.
 TriangleMesh makeCylinder(double radius, double height, int segments = 64);
 
+/// Closed cylinder of `radius` from point `a` to point `b` (a rod, a limb).
+TriangleMesh makeRod(const Vec3& a, const Vec3& b, double radius, int segments = 16);
+/// An 18-part test object, 0.27 units tall: an ellipsoid body and head and eight legs of two
+/// rods each, 0.012 units thick (thinner than a 2 cm voxel at the default object height), the
+/// parts overlapping as separate closed shells.
+TriangleMesh makeSpider();
+/// A stick figure 0.30 units tall: a head, a torso 0.04 thick and four limbs 0.016 thick.
+TriangleMesh makeStickFigure();
+
 /// The scene object by name: "bunny" (data_dir/objects/bunny.ply; fetched by scripts/setup.sh),
-/// "sphere", "box", "torus", "cylinder" (procedural, about 1 unit tall), else the path of a mesh
-/// file (relative paths as given). Throws vantage::Error as loadMesh, and says how to get the bunny.
+/// "sphere", "box", "torus", "cylinder" (procedural, about 1 unit tall), "spider",
+/// "stick_figure" (procedural, about 0.3 units tall: thin parts), else the path of a mesh file
+/// (relative paths as given). Throws vantage::Error as loadMesh, and says how to get the bunny.
 TriangleMesh resolveObject(const std::string& name_or_path, const std::filesystem::path& data_dir);
 
 }  // namespace vantage::sim

@@ -90,6 +90,49 @@ TEST(Procedural, BoxTorusCylinderClosedForms) {
   EXPECT_NEAR(cyl.bounds().size().z(), 1.0, 1e-6);
 }
 
+TEST(Procedural, RodSpansItsEndsWithTheCylinderVolume) {
+  const Vec3 a(0.1, -0.2, 0.3), b(0.4, 0.2, 0.3);  // length 0.5, along (0.6, 0.8, 0)
+  const TriangleMesh rod = makeRod(a, b, 0.01, 256);
+  EXPECT_NEAR(signedVolume(rod), kPi * 1e-4 * 0.5, 0.001 * kPi * 1e-4 * 0.5);
+  // Every vertex lies on the rod's surface: at distance 0.01 from the axis or on an end cap.
+  const Vec3 u = (b - a).normalized();
+  for (const Vec3f& v : rod.vertices) {
+    const Vec3 p = v.cast<double>() - a;
+    const double along = p.dot(u), radial = (p - along * u).norm();
+    EXPECT_GT(along, -1e-6);
+    EXPECT_LT(along, 0.5 + 1e-6);
+    const bool on_cap = std::abs(along) < 1e-6 || std::abs(along - 0.5) < 1e-6;
+    if (!on_cap || radial > 1e-6) EXPECT_NEAR(radial, 0.01, 1e-6);
+  }
+}
+
+TEST(Procedural, ThinTestObjects) {
+  // The spider: 18 closed shells (body, head, 8 x 2 leg rods); 0.27 tall, on z = 0.
+  const TriangleMesh spider = makeSpider();
+  EXPECT_GE(spider.bounds().max.z(), 0.27);          // the knees' axis ends, plus at most the rods' radius
+  EXPECT_LE(spider.bounds().max.z(), 0.27 + 0.006);
+  EXPECT_GE(spider.bounds().min.z(), 0.0);           // the feet's axis ends are 0.006 up
+  EXPECT_LE(spider.bounds().min.z(), 0.006);
+  EXPECT_GT(signedVolume(spider), 0.0);
+  // Connected components over shared vertices: one per part.
+  std::vector<std::uint32_t> root(spider.vertices.size());
+  for (std::uint32_t i = 0; i < root.size(); ++i) root[i] = i;
+  auto find = [&](std::uint32_t i) {
+    while (root[i] != i) i = root[i] = root[root[i]];
+    return i;
+  };
+  for (const auto& t : spider.triangles) {
+    root[find(t[1])] = find(t[0]);
+    root[find(t[2])] = find(t[0]);
+  }
+  int parts = 0;
+  for (std::uint32_t i = 0; i < root.size(); ++i) parts += find(i) == i;
+  EXPECT_EQ(parts, 18);
+  const TriangleMesh figure = makeStickFigure();
+  EXPECT_NEAR(figure.bounds().max.z(), 0.30, 1e-3);
+  EXPECT_GT(signedVolume(figure), 0.0);
+}
+
 TEST(Procedural, TransformedKeepsOrientation) {
   Eigen::Affine3d mirror = Eigen::Affine3d::Identity();
   mirror.scale(Vec3(-2.0, 1.0, 1.0));
