@@ -74,6 +74,55 @@ std::string safeText(const std::string& s) {
   return out.empty() ? "-" : out;
 }
 
+/// The keys of a sweep axis: one, or several linked ones written "a.x, b.y".
+std::vector<std::string> axisKeys(const std::string& key) {
+  std::vector<std::string> keys;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = key.find(',', start);
+    std::string part = key.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const auto b = part.find_first_not_of(" \t"), e = part.find_last_not_of(" \t");
+    keys.push_back(b == std::string::npos ? std::string() : part.substr(b, e - b + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return keys;
+}
+
+/// The values of one linked-axis entry ("[0.002, 0.002]") as scalar texts.
+std::vector<std::string> linkedValues(const std::string& value) {
+  std::vector<std::string> out;
+  const YAML::Node n = YAML::Load(value);
+  for (const auto& v : n) out.push_back(nodeText(v));
+  return out;
+}
+
+/// Applies one swept value: `key=value`, or for a linked axis each key its element of the list.
+void applySweepValue(Config& c, const std::string& key, const std::string& value) {
+  const std::vector<std::string> keys = axisKeys(key);
+  if (keys.size() == 1) {
+    applyOverride(c, key + "=" + value);
+    return;
+  }
+  const std::vector<std::string> values = linkedValues(value);
+  for (std::size_t i = 0; i < keys.size(); ++i) applyOverride(c, keys[i] + "=" + values.at(i));
+}
+
+/// True when the axis `axis_key` sets `key` (alone or linked).
+bool axisSets(const std::string& axis_key, const std::string& key) {
+  for (const auto& k : axisKeys(axis_key))
+    if (k == key) return true;
+  return false;
+}
+
+/// A swept value in run ids: the value, or a linked axis's values joined with '+'.
+std::string valueIdText(const std::string& key, const std::string& value) {
+  if (axisKeys(key).size() == 1) return safeText(value);
+  std::string out;
+  for (const auto& v : linkedValues(value)) out += (out.empty() ? "" : "+") + safeText(v);
+  return out;
+}
+
 std::vector<std::uint64_t> parseSeeds(const YAML::Node& n, const std::string& source) {
   std::vector<std::uint64_t> seeds;
   if (n.IsSequence()) {
@@ -118,7 +167,7 @@ void checkOverride(const Config& base, const std::string& key, const std::string
                    const std::string& where) {
   Config c = base;
   try {
-    applyOverride(c, key + "=" + value);
+    applySweepValue(c, key, value);
   } catch (const Error& e) {
     throw Error(where + ": " + e.what());
   }
@@ -155,7 +204,7 @@ QuickSettings parseQuick(const YAML::Node& n, const std::string& source, const C
         const std::string w = source + ": key 'quick.set." + k + "'";
         checkKeyShape(k, w);
         for (const auto& axis : sweep)
-          if (axis.key == k)
+          if (axisSets(axis.key, k))
             throw Error(w + ": the key is swept; quick cannot set it to one value" +
                         std::string(k == "planner.vertices"
                                         ? " (use quick.max_vertices to scale the swept values down)"
@@ -258,9 +307,18 @@ ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::file
       SweepAxis axis;
       axis.key = keyText(item.first, source + ": key 'sweep'");
       const std::string where = source + ": sweep key '" + axis.key + "'";
-      checkKeyShape(axis.key, where);
-      if (axis.key == "recon.seed")
-        throw Error(where + ": seeds come from the 'seeds' key, do not sweep recon.seed");
+      const std::vector<std::string> linked = axisKeys(axis.key);
+      for (const auto& k : linked) {
+        checkKeyShape(k, where);
+        if (k == "recon.seed") throw Error(where + ": seeds come from the 'seeds' key, do not sweep recon.seed");
+        for (const auto& other : spec.sweep)
+          if (axisSets(other.key, k)) throw Error(where + ": key '" + k + "' is already swept by '" + other.key + "'");
+        if (std::count(linked.begin(), linked.end(), k) > 1) throw Error(where + ": key '" + k + "' appears twice");
+      }
+      if (linked.size() > 1)
+        for (const auto& k : linked)
+          if (k == "planner.vertices" || k == "recon.max_scans")
+            throw Error(where + ": " + k + " cannot be linked to other keys (quick scales it); sweep it on its own");
       if (!keys.insert(axis.key).second) throw Error(where + " appears twice");
       if (!item.second.IsSequence())
         throw Error(where + ": got '" + nodeText(item.second) + "', expected a list of values");
@@ -268,7 +326,20 @@ ExperimentSpec parseExperimentNode(const std::string& yaml_text, const std::file
         throw Error(where + ": the list of values is empty; give at least one value");
       std::set<std::string> seen;
       for (const auto& v : item.second) {
-        const std::string text = nodeText(v);
+        std::string text;
+        if (linked.size() == 1) {
+          text = nodeText(v);
+        } else {
+          // Linked keys: each value is a list with one element per key, e.g. [0.002, 0.002].
+          if (!v.IsSequence() || v.size() != linked.size())
+            throw Error(where + ": got '" + nodeText(v) + "', expected a list of " + std::to_string(linked.size()) +
+                        " values, one per key, e.g. [" + std::string(linked.size() == 2 ? "0.002, 0.002" : "...") + "]");
+          for (const auto& e : v) {
+            if (!e.IsScalar()) throw Error(where + ": got '" + nodeText(v) + "', expected a list of plain values");
+            text += (text.empty() ? "[" : ", ") + nodeText(e);
+          }
+          text += "]";
+        }
         checkOverride(spec.base, axis.key, text, where);
         if (!seen.insert(text).second) throw Error(where + ": value '" + text + "' appears twice");
         axis.values.push_back(text);
@@ -350,7 +421,7 @@ ExperimentSpec withBaseOverrides(const ExperimentSpec& spec, const std::filesyst
     const auto eq = a.find('=');
     const std::string key = eq == std::string::npos ? a : a.substr(0, eq);
     for (const auto& axis : spec.sweep)
-      if (axis.key == key)
+      if (axisSets(axis.key, key))
         throw Error("--set " + a + ": '" + key + "' is swept by '" + spec.source.string() +
                     "'; a --set cannot give it one value (edit the sweep instead)");
     if (key == "recon.seed")
@@ -413,6 +484,12 @@ ExperimentSpec resolveSpec(const ExperimentSpec& spec, bool quick) {
 }
 
 std::string axisLabel(const std::vector<SweepAxis>& sweep, const std::string& key) {
+  const std::vector<std::string> linked = axisKeys(key);
+  if (linked.size() > 1) {  // "robot.translation_error, robot.rotation_error" -> "translation_error+rotation_error"
+    std::string label;
+    for (const auto& k : linked) label += (label.empty() ? "" : "+") + k.substr(k.find('.') + 1);
+    return label;
+  }
   const std::string tail = key.substr(key.find('.') + 1);
   int same = 0;
   for (const auto& axis : sweep) same += axis.key.substr(axis.key.find('.') + 1) == tail;
@@ -442,10 +519,10 @@ std::vector<RunSpec> expandRuns(const ExperimentSpec& spec) {
     for (std::size_t a = 0; a < spec.sweep.size(); ++a) {
       const auto& axis = spec.sweep[a];
       const std::string& value = axis.values[index[a]];
-      applyOverride(config, axis.key + "=" + value);
+      applySweepValue(config, axis.key, value);
       params.push_back({axis.key, value});
-      config_id +=
-          (config_id.empty() ? "" : "_") + safeText(axisLabel(spec.sweep, axis.key)) + "=" + safeText(value);
+      config_id += (config_id.empty() ? "" : "_") + safeText(axisLabel(spec.sweep, axis.key)) + "=" +
+                   valueIdText(axis.key, value);
     }
     if (config_id.empty()) config_id = "base";
     for (auto seed : spec.seeds) {

@@ -189,6 +189,31 @@ TEST(Spec, PaperStudies) {
   for (const auto& r : metrics) EXPECT_EQ(r.config.planner.vertices, 20000);
 }
 
+TEST(Spec, LinkedKeysTakeTheirValuesTogether) {
+  const auto spec = parse(
+      "name: x\nsweep:\n  robot.translation_error, robot.rotation_error: [[0, 0], [0.002, 0.003]]\n"
+      "  registration.enabled: [true, false]\nseeds: [1, 2]\n");
+  const auto runs = expandRuns(spec);
+  ASSERT_EQ(runs.size(), 8u);  // 2 linked values x 2 x 2 seeds, not 2 x 2 x 2 x 2 seeds
+  EXPECT_EQ(runs[4].id, "translation-error+rotation-error=0.002+0.003_enabled=true_seed=1");
+  EXPECT_DOUBLE_EQ(runs[4].config.robot.translation_error, 0.002);
+  EXPECT_DOUBLE_EQ(runs[4].config.robot.rotation_error, 0.003);
+  EXPECT_DOUBLE_EQ(runs[0].config.robot.rotation_error, 0.0);
+  EXPECT_EQ(runs[4].params[0].value, "[0.002, 0.003]");
+  // Round trip through the resolved file.
+  const auto again = expandRuns(parse(specToYaml(spec)));
+  ASSERT_EQ(again.size(), runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(again[i].id, runs[i].id);
+  // Errors: a value of the wrong length, a key swept twice, a --set of a linked key.
+  std::string e = errorOf("name: x\nsweep: {\"robot.translation_error, robot.rotation_error\": [[0.1]]}\nseeds: [1]\n");
+  EXPECT_NE(e.find("expected a list of 2 values"), std::string::npos) << e;
+  e = errorOf("name: x\nsweep: {\"robot.translation_error, robot.rotation_error\": [[0, 0]], robot.rotation_error: [0]}\nseeds: [1]\n");
+  EXPECT_NE(e.find("already swept"), std::string::npos) << e;
+  e = errorOf("name: x\nsweep: {\"robot.translation_error, robot.rotation_errr\": [[0, 0]]}\nseeds: [1]\n");
+  EXPECT_NE(e.find("rotation_errr"), std::string::npos) << e;
+  EXPECT_THROW(withBaseOverrides(spec, {}, {"robot.rotation_error=0.1"}), Error);
+}
+
 TEST(Spec, ResolvedSpecRoundTrips) {
   const auto spec = resolveSpec(loadExperiment(kSource / "experiments" / "paper-tree-size.yaml"), true);
   const auto again = parse(specToYaml(spec));
