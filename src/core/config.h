@@ -67,6 +67,9 @@ struct MapConfig {
 struct EvalConfig {
   double gt_density = 400000.0;      ///< ground-truth points per square metre of object surface
   double coverage_threshold = 0.003; ///< metres
+  /// A cloud point is accurate when it lies within this distance of the true surface (metres);
+  /// the per-scan cloud_accuracy is the fraction of the object cloud that is.
+  double accuracy_threshold = 0.003;
   std::uint64_t gt_seed = 7;         ///< seed of the ground-truth sampling
   /// Ground truth only on faces a sensor can observe: some ray within this angle of the face
   /// normal (radians) runs sensor.min_range through free space (eval/observability.h). Excludes
@@ -157,6 +160,15 @@ struct RegistrationConfig {
   /// register): at 0.3, one run of the ORT-vs-RS study (seed 7) accepted a correction at 47 %
   /// overlap on perfectly placed scans and ended at 85 % coverage instead of 98 %.
   double min_fitness = 0.5;
+  /// A correction is accepted only when it is consistent with the configured positioning error:
+  /// its sensor displacement d and rotation angle a must satisfy
+  /// (|d| / s_t)^2 + (a / s_r)^2 <= gate^2, with s_t = max(robot.translation_error,
+  /// sigma_floor_translation) and s_r = max(robot.rotation_error, sigma_floor_rotation). The ICP's
+  /// first correspondence distance grows with the same uncertainty. With exact poses (both errors
+  /// 0) a correction can move the sensor by at most gate x the floors: 1 mm and 1 mrad.
+  double gate = 5.0;
+  double sigma_floor_translation = 0.0002;  ///< metres
+  double sigma_floor_rotation = 0.0002;     ///< radians
 };
 
 /// The reconstruction loop (paper, Algorithm 1).

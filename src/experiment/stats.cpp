@@ -105,11 +105,14 @@ PhysicalRange physicalRange(const std::string& f) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   auto starts = [&](const char* p) { return f.rfind(p, 0) == 0; };
   auto ends = [&](const std::string& e) { return f.size() >= e.size() && f.compare(f.size() - e.size(), e.size(), e) == 0; };
-  if (f == "coverage" || f == "voxel_coverage" || f == "coverage_increment" || f == "registration_fitness")
+  if (f == "coverage" || f == "voxel_coverage" || f == "coverage_increment" || f == "registration_fitness" ||
+      f == "cloud_accuracy" || f == "scan_accuracy" || f == "registration_accepted")
     return {0.0, 1.0};
   if (f == "unknown_volume_m3" || f == "path_length" || f == "cumulative_path_length" || f == "efficiency" ||
       f == "best_utility" || f == "points_added" || ends("_s") || ends("_seconds") || f == "planner_seconds" ||
-      starts("voxels_") || f == "registration_rmse" || f == "registration_iterations")
+      starts("voxels_") || starts("pose_error_") || f == "registration_rmse" || f == "registration_iterations" ||
+      f == "registration_correction_m" || f == "registration_correction_rad" || f == "registration_correction_sigmas" ||
+      f == "registration_table_sigma_m")
     return {0.0, kInf};
   // Planner statistics are counts, scores and times.
   if (starts("planner_")) return {0.0, kInf};

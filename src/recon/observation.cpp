@@ -1,6 +1,8 @@
 #include "vantage/recon/observation.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 #include "vantage/core/timer.h"
 #include "vantage/recon/world.h"
@@ -20,13 +22,87 @@ Pose applyPositioningError(const Pose& pose, const RobotConfig& config, Rng& rng
   return out;
 }
 
+double tableBand(const Config& config) {
+  return 4.0 * (config.robot.translation_error + config.map.max_range * config.robot.rotation_error) +
+         4.0 * config.sensor.noise_sigma;
+}
+
+namespace {
+
+double rotationAngle(const Eigen::Matrix3d& r) { return Eigen::AngleAxisd(r).angle(); }
+
+/// The plane mapped by `t`.
+registration::SupportPlane movedPlane(const registration::SupportPlane& plane, const Pose& t) {
+  registration::SupportPlane out = plane;
+  out.normal = t.linear() * plane.normal;
+  out.offset = out.normal.dot(t * (plane.normal * plane.offset));
+  return out;
+}
+
+}  // namespace
+
+double correctionSigmas(const Config& config, const Pose& correction, const Vec3& origin) {
+  const RegistrationConfig& rc = config.registration;
+  const double s_t = std::max(config.robot.translation_error, rc.sigma_floor_translation);
+  const double s_r = std::max(config.robot.rotation_error, rc.sigma_floor_rotation);
+  return std::hypot((correction * origin - origin).norm() / s_t, rotationAngle(correction.linear()) / s_r);
+}
+
+ModelRegistration registerToModel(const Config& config, const PointCloud& object_points, const Vec3& origin,
+                                  const Pose& prior, bool planar, const registration::ObjectCloud& object_cloud) {
+  const RegistrationConfig& rc = config.registration;
+  ModelRegistration out;
+  if (object_points.empty() || object_cloud.size() == 0) {
+    out.outcome = "no_points";
+    return out;
+  }
+  const double s_t = std::max(config.robot.translation_error, rc.sigma_floor_translation);
+  const double s_r = std::max(config.robot.rotation_error, rc.sigma_floor_rotation);
+  // The largest misalignment the gate allows at the object: where ICP's matching starts.
+  Vec3 centroid = Vec3::Zero();
+  for (const auto& p : object_points) centroid += p.cast<double>();
+  centroid /= static_cast<double>(object_points.size());
+  const Vec3 o = prior * origin;
+  registration::IcpOptions options;
+  options.start_correspondence = rc.gate * (s_t + (centroid - o).norm() * s_r);
+  options.planar = planar;  // tilt and height are known from the table
+  out.icp = registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), rc, options);
+  out.correction = out.icp.transform * prior;
+  if (!(out.icp.converged && out.icp.fitness >= rc.min_fitness)) {
+    out.outcome = "rejected_icp";
+  } else if (!(correctionSigmas(config, out.correction, origin) <= rc.gate)) {
+    out.outcome = "rejected_gate";
+  } else {
+    out.outcome = "accepted";
+    out.accepted = true;
+  }
+  return out;
+}
+
+std::vector<std::size_t> retryPending(const Config& config, std::vector<PendingScan>& pending,
+                                      registration::ObjectCloud& object_cloud) {
+  std::vector<std::size_t> accepted;
+  for (std::size_t k = 0; k < pending.size(); ++k) {
+    PendingScan& p = pending[k];
+    if (p.registered) continue;
+    const ModelRegistration reg = registerToModel(config, p.object_points, p.origin, p.correction, p.planar, object_cloud);
+    if (!reg.accepted) continue;
+    for (auto& q : p.object_points) q = (reg.icp.transform * q.cast<double>()).cast<float>();
+    p.correction = reg.correction;
+    p.registered = true;
+    object_cloud.append(p.object_points, (p.correction * p.origin).eval());
+    accepted.push_back(k);
+  }
+  return accepted;
+}
+
 Observation observe(const World& world, nbv::ViewPlanner& planner, registration::ObjectCloud& object_cloud,
-                    const std::vector<double>& x, Rng& rng) {
+                    const std::vector<double>& x, Rng& rng, bool moved) {
   const Config& config = world.config;
   Observation obs;
   Stopwatch clock;
   obs.believed = planner.sensorPose(x);
-  obs.actual = applyPositioningError(obs.believed, config.robot, rng);
+  obs.actual = moved ? applyPositioningError(obs.believed, config.robot, rng) : obs.believed;
   const sensor::Scan z = world.simulator->scan(obs.actual, rng);
   obs.hits = z.points_world.size();
   obs.scan_s = clock.seconds();
@@ -36,23 +112,68 @@ Observation observe(const World& world, nbv::ViewPlanner& planner, registration:
   PointCloud points(z.points_sensor.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     points[i] = (obs.believed * z.points_sensor[i].cast<double>()).cast<float>();
+  const double sigma_t = config.robot.translation_error, sigma_r = config.robot.rotation_error;
+  // The first scan is taken where the robot started: its pose is known.
+  const bool uncertain = moved && (sigma_t > 0.0 || sigma_r > 0.0);
+  obs.table = world.tablePlane(points, uncertain ? tableBand(config) : 0.0);
+  obs.object_points = world.objectPoints(points, obs.table);
+
+  const RegistrationConfig& rc = config.registration;
+  const Vec3 origin = obs.believed.translation();
+  auto applyCorrection = [&](const Pose& c) {
+    for (auto& p : points) p = (c * p.cast<double>()).cast<float>();
+    obs.table = movedPlane(obs.table, c);
+    obs.object_points = world.objectPoints(points, obs.table);
+  };
+
   Pose correction = Pose::Identity();
-  obs.object_points = world.objectPoints(points);
-  if (config.registration.enabled && object_cloud.size() > 0 && !obs.object_points.empty()) {
-    obs.icp = registration::registerPointToPlane(obs.object_points, object_cloud, Pose::Identity(),
-                                                 config.registration);
+  bool table_corrected = false;
+  if (rc.enabled && uncertain && obs.table.fitted) {
+    // The table top is level at scene.table_height: its fitted plane gives the scan's tilt and
+    // height error. Rotate about the sensor to level it, then shift it to its height.
+    Pose level = Pose::Identity();
+    level.linear() = Eigen::Quaterniond::FromTwoVectors(obs.table.normal, Vec3::UnitZ()).toRotationMatrix();
+    level.translation() = origin - level.linear() * origin;
+    level.translation().z() += world.scene.table_height - (level * (obs.table.normal * obs.table.offset)).z();
+    if (correctionSigmas(config, level, origin) <= rc.gate) {
+      correction = level;
+      table_corrected = true;
+      applyCorrection(level);
+    }
+  }
+  if (!rc.enabled) {
+    obs.registration_outcome = "off";
+  } else if (object_cloud.size() == 0) {
+    obs.registration_outcome = table_corrected ? "table_only" : "first_scan";
+  } else if (obs.object_points.empty()) {
+    obs.registration_outcome = table_corrected ? "table_only" : "no_points";
+  } else {
+    const ModelRegistration reg = registerToModel(config, obs.object_points, origin, correction, table_corrected, object_cloud);
+    obs.icp = reg.icp;
     obs.registration_ran = true;
-    if (obs.icp.converged && obs.icp.fitness >= config.registration.min_fitness)
-      correction = obs.icp.transform;
+    obs.registration_outcome = reg.accepted ? "accepted" : table_corrected ? "table_only" : reg.outcome;
+    if (reg.accepted) {
+      applyCorrection(reg.icp.transform);
+      correction = reg.correction;
+    }
   }
+  obs.correction_translation = (correction * origin - origin).norm();
+  obs.correction_rotation = rotationAngle(correction.linear());
+  obs.correction_sigmas = correctionSigmas(config, correction, origin);
+  obs.correction_applied = !correction.matrix().isIdentity(0);
   obs.registered = correction * obs.believed;
-  if (!correction.matrix().isIdentity(0)) {
-    obs.correction_applied = true;
-    for (auto& p : points) p = (correction * p.cast<double>()).cast<float>();
-    obs.object_points = world.objectPoints(points);
-  }
-  object_cloud.append(obs.object_points, obs.registered.translation());
+  obs.planar = table_corrected;
+  // P_obj, the registration target, takes only scans whose pose is trusted: exact, the first, or
+  // registered. A scan left with its positioning error would make the target inconsistent and
+  // pull the next registrations off (it still updates the map and the reconstructed cloud, and
+  // retryPending() registers it again once P_obj has grown).
+  obs.appended_to_target = !uncertain || obs.registration_outcome == "accepted" || object_cloud.size() == 0;
+  if (obs.appended_to_target) object_cloud.append(obs.object_points, obs.registered.translation());
   obs.registration_s = clock.seconds();
+  obs.error_translation_before = (obs.believed.translation() - obs.actual.translation()).norm();
+  obs.error_rotation_before = rotationAngle(obs.believed.linear() * obs.actual.linear().transpose());
+  obs.error_translation_after = (obs.registered.translation() - obs.actual.translation()).norm();
+  obs.error_rotation_after = rotationAngle(obs.registered.linear() * obs.actual.linear().transpose());
 
   // UpdatePartialModel with the registered scan.
   clock = Stopwatch();

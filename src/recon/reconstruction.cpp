@@ -43,6 +43,9 @@ struct Reconstruction::Impl {
   registration::ObjectCloud object_cloud;
   std::vector<IterationRecord> records;
   std::unique_ptr<RunWriter> writer;
+  std::vector<PointCloud> scan_points;         ///< each scan's object points, as registered now
+  std::vector<std::size_t> scan_accurate;      ///< of which within eval.accuracy_threshold of the surface
+  std::vector<PendingScan> pending;            ///< scans whose registration was not accepted yet
 
   Impl(const Config& c, RunOptions o) : config(c), options(std::move(o)) {
     validateConfig(config);
@@ -80,16 +83,56 @@ struct Reconstruction::Impl {
     IterationRecord rec;
     rec.scan = scan;
     rec.state = x;
-    const Observation obs = observe(*world, *planner, object_cloud, x, rng);
+    // The first scan is taken where the robot starts: it has not moved, so no positioning error.
+    const Observation obs = observe(*world, *planner, object_cloud, x, rng, /*moved=*/scan > 1);
     rec.t_update_s = obs.scan_s + obs.registration_s + obs.map_update_s;
     rec.registration_converged = obs.icp.converged;
     rec.registration_fitness = obs.icp.fitness;
     rec.registration_rmse = obs.icp.rmse;
-    rec.sensor_pose = obs.registered;
-    rec.points_added = obs.object_points.size();
+    rec.registration_outcome = obs.registration_outcome;
+    rec.registration_correction_m = obs.correction_translation;
+    rec.registration_correction_rad = obs.correction_rotation;
+    rec.registration_sigmas = obs.correction_sigmas;
+    rec.pose_error_before_m = obs.error_translation_before;
+    rec.pose_error_before_rad = obs.error_rotation_before;
+    rec.pose_error_after_m = obs.error_translation_after;
+    rec.pose_error_after_rad = obs.error_rotation_after;
+    rec.table_fitted = obs.table.fitted;
+    rec.table_sigma = obs.table.sigma;
+    const std::size_t accurate = world->surface->countWithin(obs.object_points);
+    rec.scan_accuracy = obs.object_points.empty() ? 1.0 : static_cast<double>(accurate) / obs.object_points.size();
+    scan_points.push_back(obs.object_points);
+    scan_accurate.push_back(accurate);
+    world->coverage->add(obs.object_points);
+    if (writer) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
+    if (!obs.appended_to_target) {
+      pending.push_back({scan, obs.object_points, obs.believed.translation(), obs.registered * obs.believed.inverse(),
+                         obs.planar, false});
+    } else if (obs.registration_outcome == "accepted") {
+      // P_obj grew: the scans left out may register now. Their corrected points replace the old
+      // ones in the cloud (the map keeps them as integrated).
+      for (bool again = true; again;) {
+        const std::vector<std::size_t> rescued = retryPending(config, pending, object_cloud);
+        again = !rescued.empty();
+        for (const std::size_t k : rescued) {
+          const PendingScan& p = pending[k];
+          const auto i = static_cast<std::size_t>(p.scan - 1);
+          scan_points[i] = p.object_points;
+          scan_accurate[i] = world->surface->countWithin(p.object_points);
+          if (writer) writer->writeScanPoints(p.scan, p.object_points, options.write_scan_files);
+          rec.registration_rescued.push_back(p.scan);
+        }
+      }
+      if (!rec.registration_rescued.empty()) {
+        world->coverage->reset();
+        for (const auto& points : scan_points) world->coverage->add(points);
+      }
+    }
+    std::size_t cloud_points = 0, cloud_accurate = 0;
+    for (std::size_t i = 0; i < scan_points.size(); ++i) cloud_points += scan_points[i].size(), cloud_accurate += scan_accurate[i];
+    rec.cloud_accuracy = cloud_points == 0 ? 1.0 : static_cast<double>(cloud_accurate) / cloud_points;
 
     const map::PartialModel& model = planner->map();
-    world->coverage->add(obs.object_points);
     rec.coverage = world->coverage->current();
     rec.coverage_increment = rec.coverage - (records.empty() ? 0.0 : records.back().coverage);
     rec.voxel_coverage = world->coverage->voxelCoverage(model);
@@ -102,7 +145,6 @@ struct Reconstruction::Impl {
     const auto& robot_model = planner->robot();
     rec.link_poses.resize(static_cast<std::size_t>(robot_model.numLinks()));
     robot_model.linkPoses(x.data(), rec.link_poses.data());
-    if (writer) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
     return rec;
   }
 

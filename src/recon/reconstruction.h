@@ -34,6 +34,22 @@ struct IterationRecord {
   bool registration_converged = false;
   double registration_fitness = 0.0;
   double registration_rmse = 0.0;
+  std::string registration_outcome;          ///< Observation::registration_outcome
+  double registration_correction_m = 0.0;    ///< ICP's correction: sensor displacement, metres
+  double registration_correction_rad = 0.0;  ///< and rotation angle, radians (accepted or not)
+  double registration_sigmas = 0.0;          ///< its Mahalanobis distance (registration.gate)
+  /// Simulator truth: the sensor pose error before and after registration.
+  double pose_error_before_m = 0.0, pose_error_before_rad = 0.0;
+  double pose_error_after_m = 0.0, pose_error_after_rad = 0.0;
+  /// Earlier scans whose registration was not accepted and that registered against P_obj once
+  /// this scan joined it (their points in the cloud moved; the map keeps them as integrated).
+  std::vector<int> registration_rescued;
+  bool table_fitted = false;   ///< the table top was fitted (positioning error) rather than known
+  double table_sigma = 0.0;    ///< robust sigma of the fitted table points, metres
+  /// Fraction of the object cloud so far (every scan's object points) within
+  /// eval.accuracy_threshold of the true surface, and of this scan's object points.
+  double cloud_accuracy = 1.0;
+  double scan_accuracy = 1.0;
   std::size_t occupied_voxels = 0, unknown_voxels = 0, free_voxels = 0, visible_unknown_voxels = 0;
   /// Statistics of the planning call that chose `state` (empty for the first scan).
   std::string planner_status;

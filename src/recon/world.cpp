@@ -30,6 +30,35 @@ World::World(const Config& c, const std::filesystem::path& data_dir) : config(c)
   ground_truth = eval::sampleSurface(scene.object.vertices, scene.object.triangles, config.eval.gt_density,
                                      scene.table_height, gt_rng, observable);
   coverage = std::make_unique<eval::CoverageEvaluator>(ground_truth, config.eval.coverage_threshold);
+  surface = std::make_unique<eval::SurfaceProximity>(scene.object.vertices, scene.object.triangles,
+                                                     config.eval.accuracy_threshold);
+}
+
+registration::SupportPlane World::tablePlane(const PointCloud& world_points, double band) const {
+  registration::SupportPlane known;
+  known.offset = scene.table_height;
+  if (!(band > 0.0)) return known;
+  registration::SupportPlaneRequest request;
+  request.height = scene.table_height;
+  request.band = band;
+  request.noise = std::max(config.sensor.noise_sigma, 1e-4);
+  const double hx = 0.5 * config.scene.table_size_x, hy = 0.5 * config.scene.table_size_y;
+  request.footprint = Aabb{Vec3(-hx, -hy, 0.0), Vec3(hx, hy, 0.0)};
+  return registration::fitSupportPlane(world_points, request);
+}
+
+PointCloud World::objectPoints(const PointCloud& world_points, const registration::SupportPlane& table) const {
+  if (!table.fitted) return objectPoints(world_points);
+  Aabb box = config.map.object_box;
+  box.min.z() = std::min(box.min.z(), scene.table_height - 0.5 * config.map.object_box.size().z());
+  const double clearance = std::max(kTableClearance, 4.0 * table.sigma);
+  PointCloud out;
+  out.reserve(world_points.size() / 4);
+  for (const auto& p : world_points) {
+    const Vec3 q = p.cast<double>();
+    if (box.contains(q) && table.height(q) > clearance) out.push_back(p);
+  }
+  return out;
 }
 
 PointCloud World::objectPoints(const PointCloud& world_points) const {

@@ -9,6 +9,8 @@
 
 #include "vantage/core/config.h"
 #include "vantage/eval/coverage.h"
+#include "vantage/eval/surface_distance.h"
+#include "vantage/registration/support_plane.h"
 #include "vantage/sensor/scan.h"
 #include "vantage/sim/scene.h"
 #include "vantage/sim/simulator.h"
@@ -31,8 +33,19 @@ struct World {
   PointCloud ground_truth;
   std::unique_ptr<eval::CoverageEvaluator> coverage;
 
-  /// The points of `world_points` that belong to the object: inside W_box and above the table
-  /// top by more than the range noise.
+  /// The object's true surface, for the accuracy of the cloud (eval.accuracy_threshold).
+  std::unique_ptr<eval::SurfaceProximity> surface;
+
+  /// The table top of a scan expressed in the world frame: fitted to its points within `band`
+  /// metres of scene.table_height over the table's footprint (registration::fitSupportPlane);
+  /// with band 0 (exact poses), or too few table points, the known plane z = table_height.
+  [[nodiscard]] registration::SupportPlane tablePlane(const PointCloud& world_points, double band) const;
+
+  /// The points of `world_points` that belong to the object: inside W_box (its bottom lowered to
+  /// the table's band when the plane was fitted) and above `table` by more than the range noise
+  /// (4 mm) or 4 sigma of the plane fit, whichever is larger.
+  [[nodiscard]] PointCloud objectPoints(const PointCloud& world_points, const registration::SupportPlane& table) const;
+  /// objectPoints() above the known table top (exact poses).
   [[nodiscard]] PointCloud objectPoints(const PointCloud& world_points) const;
 
   /// The integration rays of a scan whose sensor_pose and points_world are registered (hits up

@@ -18,6 +18,8 @@ constexpr double kHuber = 1.345;   // Huber's constant (95 % efficiency for Gaus
 constexpr double kTruncate = 3.0;  // robust cost: residuals beyond 3 sigma count as outliers
 constexpr double kMadToSigma = 1.4826;
 constexpr double kMinSigma = 1e-5;
+constexpr int kCycleIterations = 4;
+constexpr double kCycleFactor = 5.0;
 constexpr double kTangentialGate = 2.5;  // x the median tangential offset  // metres: keeps the scales positive on noise-free data
 
 struct SourceAdaptor {
@@ -144,7 +146,8 @@ double inlierRmse(const Matching& m, double c) {
 }  // namespace
 
 IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& target, const Pose& initial,
-                               const RegistrationConfig& config) {
+                               const RegistrationConfig& config, const IcpOptions& options) {
+  const double start_correspondence = options.start_correspondence;
   if (config.max_iterations < 1) {
     throw Error("registration.max_iterations is " + std::to_string(config.max_iterations) + "; need >= 1");
   }
@@ -166,9 +169,13 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
 
   Pose t = initial;
   double sigma = kMinSigma;
+  double gate = std::max(config.max_correspondence, std::isfinite(start_correspondence) ? start_correspondence : 0.0);
+  int small_steps = 0;
   for (int it = 1; it <= config.max_iterations; ++it) {
     const Vec3 center = t * mean;
-    const Matching m = match(source, source_normals, target, t, config.max_correspondence);
+    const bool final_gate = gate <= config.max_correspondence;
+    const Matching m = match(source, source_normals, target, t, gate);
+    gate = std::max(config.max_correspondence, gate * kCorrespondenceShrink);
     if (m.matches.size() < 6) break;
     result.iterations = it;
     sigma = robustSigma(m.matches);
@@ -181,12 +188,14 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
       Eigen::Matrix<double, 6, 1> j;
       j.head<3>() = (x.p - center).cross(x.n) / gyration;
       j.tail<3>() = x.n;
+      if (options.planar) j(0) = j(1) = j(5) = 0.0;  // no roll, pitch or vertical motion
       ata.selfadjointView<Eigen::Upper>().rankUpdate(j, w);
       atb += w * x.r * j;
     }
     ata.triangularView<Eigen::StrictlyLower>() = ata.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(ata);
     const double lmax = eig.eigenvalues().maxCoeff();
+    // (Planar: the three fixed motions have zero rows, so their eigenvalues are 0 and they get no update.)
     if (!(lmax > 0.0)) break;
     result.constraint = std::max(0.0, eig.eigenvalues().minCoeff()) / lmax;
     // Pseudo-inverse: directions the target leaves (nearly) unconstrained get no update.
@@ -205,7 +214,16 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
     if (angle > 0.0) delta.linear() = Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix();
     delta.translation() = center - delta.linear() * center + tau;
     t = delta * t;
-    if (tau.norm() < config.convergence_translation && angle < config.convergence_rotation) {
+    if (final_gate && tau.norm() < config.convergence_translation && angle < config.convergence_rotation) {
+      result.settled = true;
+      break;
+    }
+    // A limit cycle among a few correspondence sets: the points keep moving by micrometres.
+    // Settled once they moved less than kCycleFactor x convergence_translation in each of the
+    // last kCycleIterations iterations at the final distance.
+    const double motion = tau.norm() + angle * gyration;
+    small_steps = final_gate && motion < kCycleFactor * config.convergence_translation ? small_steps + 1 : 0;
+    if (small_steps >= kCycleIterations) {
       result.settled = true;
       break;
     }

@@ -18,7 +18,10 @@ struct IcpResult {
   /// registerPointToPlane). False also when the initial pose already fits as well as ICP can
   /// tell, which is the right answer when the scan was taken where the robot believed.
   bool converged = false;
-  bool settled = false;  ///< the increments fell below the convergence thresholds
+  /// The increments fell below the convergence thresholds, or the points moved by less than 5 x
+  /// convergence_translation in each of 4 iterations in a row (a limit cycle of micrometres
+  /// among a few correspondence sets).
+  bool settled = false;
   int iterations = 0;    ///< Gauss-Newton iterations run
   /// Fraction of source points with a target point within max_correspondence, at `transform`.
   double fitness = 0.0;
@@ -44,9 +47,22 @@ inline constexpr double kMinImprovement = 0.1;
 /// Eigen-directions of the scaled normal matrix below this fraction of the largest are treated
 /// as unconstrained and left unchanged.
 inline constexpr double kMinConstraint = 1e-3;
+/// Factor by which the correspondence distance shrinks per iteration from start_correspondence.
+inline constexpr double kCorrespondenceShrink = 0.7;
 /// Largest angle between a source point's normal and its target point's normal for a match,
 /// radians (rejects matches across edges and onto the other side of thin parts).
 inline constexpr double kMaxNormalAngle = 0.785398163397448;  // 45 degrees
+
+/// How one registration runs beyond the config.
+struct IcpOptions {
+  /// The first correspondence distance, metres (config.max_correspondence when smaller): it
+  /// shrinks by kCorrespondenceShrink per iteration down to config.max_correspondence. Settling
+  /// counts only once it is down there; fitness and costs always use config.max_correspondence.
+  double start_correspondence = 0.0;
+  /// Only the motions that keep world z and the horizontal plane: a rotation about the vertical
+  /// and a horizontal translation (the other three are known, e.g. from the table top).
+  bool planar = false;
+};
 
 /// Robust point-to-plane ICP. Each iteration matches every transformed source point to its
 /// nearest target point within config.max_correspondence (metres), rejects the match if the
@@ -61,9 +77,10 @@ inline constexpr double kMaxNormalAngle = 0.785398163397448;  // 45 degrees
 /// max_iterations. The result is accepted (`converged`) only when the iterations settled, the
 /// fitness reached config.min_fitness and the truncated quadratic cost fell by at least
 /// kMinImprovement;
-/// otherwise `transform` = `initial`. The initial misalignment must be below max_correspondence.
-/// Throws vantage::Error on a bad config (max_iterations < 1, max_correspondence <= 0).
+/// otherwise `transform` = `initial`. The initial misalignment must be below the first
+/// correspondence distance (IcpOptions). Throws vantage::Error on a bad config
+/// (max_iterations < 1, max_correspondence <= 0).
 IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& target, const Pose& initial,
-                               const RegistrationConfig& config);
+                               const RegistrationConfig& config, const IcpOptions& options = {});
 
 }  // namespace vantage::registration

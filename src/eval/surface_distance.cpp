@@ -1,0 +1,135 @@
+#include "vantage/eval/surface_distance.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include "vantage/core/error.h"
+
+namespace vantage::eval {
+
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  // Voronoi regions of the vertices, edges and face, in barycentric terms.
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double den = d1 - d3;
+    return den > 0.0 ? Vec3(a + (d1 / den) * ab) : a;
+  }
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double den = d2 - d6;
+    return den > 0.0 ? Vec3(a + (d2 / den) * ac) : a;
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double den = (d4 - d3) + (d5 - d6);
+    return den > 0.0 ? Vec3(b + ((d4 - d3) / den) * (c - b)) : b;
+  }
+  const double sum = va + vb + vc;
+  if (!(sum > 0.0)) {  // degenerate (collinear) triangle: the nearest of its three edges
+    Vec3 best = a;
+    double best_d = (p - a).squaredNorm();
+    for (const auto& [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+      const Vec3 e = v - u;
+      const double len2 = e.squaredNorm();
+      const double t = len2 > 0.0 ? std::clamp((p - u).dot(e) / len2, 0.0, 1.0) : 0.0;
+      const Vec3 q = u + t * e;
+      if ((p - q).squaredNorm() < best_d) best = q, best_d = (p - q).squaredNorm();
+    }
+    return best;
+  }
+  const double v = vb / sum, w = vc / sum;
+  return a + v * ab + w * ac;
+}
+
+struct SurfaceProximity::Impl {
+  double threshold = 0.0;
+  double inv_cell = 0.0;
+  std::vector<std::array<Vec3, 3>> triangles;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+
+  [[nodiscard]] static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    constexpr std::int64_t kOffset = 1 << 20;
+    return (static_cast<std::uint64_t>(i + kOffset) << 42) | (static_cast<std::uint64_t>(j + kOffset) << 21) |
+           static_cast<std::uint64_t>(k + kOffset);
+  }
+  [[nodiscard]] std::int64_t cell(double x) const { return static_cast<std::int64_t>(std::floor(x * inv_cell)); }
+};
+
+SurfaceProximity::SurfaceProximity(const std::vector<Vec3f>& vertices,
+                                   const std::vector<std::array<std::uint32_t, 3>>& triangles, double threshold)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(threshold > 0.0) || !std::isfinite(threshold))
+    throw Error("SurfaceProximity: threshold is " + std::to_string(threshold) + "; need a finite value > 0 (metres)");
+  Impl& m = *impl_;
+  m.threshold = threshold;
+  m.inv_cell = 1.0 / threshold;
+  m.triangles.reserve(triangles.size());
+  constexpr double kLimit = (1 << 20) - 2;
+  for (const auto& t : triangles) {
+    std::array<Vec3, 3> c;
+    for (int i = 0; i < 3; ++i) {
+      if (t[static_cast<std::size_t>(i)] >= vertices.size())
+        throw Error("SurfaceProximity: vertex index " + std::to_string(t[static_cast<std::size_t>(i)]) +
+                    " out of range (" + std::to_string(vertices.size()) + " vertices)");
+      c[static_cast<std::size_t>(i)] = vertices[t[static_cast<std::size_t>(i)]].cast<double>();
+    }
+    const Vec3 lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]).array() - threshold;
+    const Vec3 hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]).array() + threshold;
+    if (!lo.allFinite() || !hi.allFinite() || (lo * m.inv_cell).cwiseAbs().maxCoeff() > kLimit ||
+        (hi * m.inv_cell).cwiseAbs().maxCoeff() > kLimit)
+      throw Error("SurfaceProximity: a triangle is not finite or too far from the origin for cells of " +
+                  std::to_string(threshold) + " m");
+    const auto id = static_cast<std::uint32_t>(m.triangles.size());
+    m.triangles.push_back(c);
+    for (std::int64_t i = m.cell(lo.x()); i <= m.cell(hi.x()); ++i)
+      for (std::int64_t j = m.cell(lo.y()); j <= m.cell(hi.y()); ++j)
+        for (std::int64_t k = m.cell(lo.z()); k <= m.cell(hi.z()); ++k) m.cells[Impl::key(i, j, k)].push_back(id);
+  }
+}
+
+SurfaceProximity::~SurfaceProximity() = default;
+SurfaceProximity::SurfaceProximity(SurfaceProximity&&) noexcept = default;
+SurfaceProximity& SurfaceProximity::operator=(SurfaceProximity&&) noexcept = default;
+
+double SurfaceProximity::threshold() const { return impl_->threshold; }
+
+bool SurfaceProximity::within(const Vec3& p) const {
+  const Impl& m = *impl_;
+  if (!p.allFinite()) return false;
+  constexpr double kLimit = (1 << 20) - 2;
+  if ((p * m.inv_cell).cwiseAbs().maxCoeff() > kLimit) return false;
+  const auto it = m.cells.find(Impl::key(m.cell(p.x()), m.cell(p.y()), m.cell(p.z())));
+  if (it == m.cells.end()) return false;
+  const double t2 = m.threshold * m.threshold;
+  for (const std::uint32_t id : it->second) {
+    const auto& c = m.triangles[id];
+    if ((closestPointOnTriangle(p, c[0], c[1], c[2]) - p).squaredNorm() < t2) return true;
+  }
+  return false;
+}
+
+std::size_t SurfaceProximity::countWithin(const PointCloud& cloud) const {
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, cloud.size(), 1024), std::size_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) n += within(cloud[i].cast<double>()) ? 1 : 0;
+        return n;
+      },
+      [](std::size_t a, std::size_t b) { return a + b; });
+}
+
+}  // namespace vantage::eval

@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// Accuracy of a reconstructed cloud: which points lie within a distance of the true surface
+/// (the exact distance to the object's triangles, not to surface samples).
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "vantage/core/types.h"
+
+namespace vantage::eval {
+
+/// Closest point of triangle (a, b, c) to p (exact, degenerate triangles included).
+Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+/// "Is this point within `threshold` of the surface?" over a triangle mesh: a hashed grid of
+/// cells `threshold` wide lists the triangles whose bounding box, grown by `threshold`, meets
+/// each cell, so a query tests only its own cell's triangles, exactly.
+class SurfaceProximity {
+ public:
+  /// Throws vantage::Error when `threshold` (metres) is not positive and finite or an index is
+  /// out of range.
+  SurfaceProximity(const std::vector<Vec3f>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles,
+                   double threshold);
+  ~SurfaceProximity();
+  SurfaceProximity(SurfaceProximity&&) noexcept;
+  SurfaceProximity& operator=(SurfaceProximity&&) noexcept;
+
+  [[nodiscard]] double threshold() const;
+  /// True when some triangle lies strictly closer than the threshold to `p`.
+  [[nodiscard]] bool within(const Vec3& p) const;
+  /// How many points of `cloud` are within the threshold (in parallel; the same for any thread count).
+  [[nodiscard]] std::size_t countWithin(const PointCloud& cloud) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vantage::eval
