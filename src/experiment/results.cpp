@@ -126,13 +126,14 @@ const std::vector<std::string>& documentedFigures() {
   static const std::vector<std::string> kFigures = {
       "coverage",   "coverage_increment", "voxel_coverage", "unknown_volume_m3", "t_plan_s",    "t_move_s",
       "t_update_s", "efficiency",         "path_length",    "best_utility",      "points_added",
-      "cloud_accuracy", "scan_accuracy"};
+      "cloud_accuracy", "scan_accuracy", "coverage_whole"};
   return kFigures;
 }
 
 bool carriedForward(const std::string& figure) {
   return figure == "coverage" || figure == "voxel_coverage" || figure == "unknown_volume_m3" ||
-         figure == "cumulative_path_length" || figure == "cloud_accuracy";
+         figure == "cumulative_path_length" || figure == "cloud_accuracy" ||
+         figure == "coverage_whole";
 }
 
 std::size_t writeFailures(const fs::path& out_dir, const std::vector<RunSpec>& runs) {

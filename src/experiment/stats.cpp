@@ -106,7 +106,8 @@ PhysicalRange physicalRange(const std::string& f) {
   auto starts = [&](const char* p) { return f.rfind(p, 0) == 0; };
   auto ends = [&](const std::string& e) { return f.size() >= e.size() && f.compare(f.size() - e.size(), e.size(), e) == 0; };
   if (f == "coverage" || f == "voxel_coverage" || f == "coverage_increment" || f == "registration_fitness" ||
-      f == "cloud_accuracy" || f == "scan_accuracy" || f == "registration_accepted")
+      f == "cloud_accuracy" || f == "scan_accuracy" || f == "registration_accepted" ||
+      f == "coverage_whole")
     return {0.0, 1.0};
   if (f == "unknown_volume_m3" || f == "path_length" || f == "cumulative_path_length" || f == "efficiency" ||
       f == "best_utility" || f == "points_added" || ends("_s") || ends("_seconds") || f == "planner_seconds" ||

@@ -104,6 +104,7 @@ struct Reconstruction::Impl {
     scan_points.push_back(obs.object_points);
     scan_accurate.push_back(accurate);
     world->coverage->add(obs.object_points);
+    if (world->coverage_whole) world->coverage_whole->add(obs.object_points);
     if (writer) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
     if (!obs.appended_to_target) {
       pending.push_back({scan, obs.object_points, obs.believed.translation(), obs.registered * obs.believed.inverse(),
@@ -126,6 +127,10 @@ struct Reconstruction::Impl {
       if (!rec.registration_rescued.empty()) {
         world->coverage->reset();
         for (const auto& points : scan_points) world->coverage->add(points);
+        if (world->coverage_whole) {
+          world->coverage_whole->reset();
+          for (const auto& points : scan_points) world->coverage_whole->add(points);
+        }
       }
     }
     std::size_t cloud_points = 0, cloud_accurate = 0;
@@ -134,6 +139,7 @@ struct Reconstruction::Impl {
 
     const map::PartialModel& model = planner->map();
     rec.coverage = world->coverage->current();
+    rec.coverage_whole = world->coverage_whole ? world->coverage_whole->current() : rec.coverage;
     rec.coverage_increment = rec.coverage - (records.empty() ? 0.0 : records.back().coverage);
     rec.voxel_coverage = world->coverage->voxelCoverage(model);
     const auto counts = model.counts();

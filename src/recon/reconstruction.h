@@ -17,7 +17,8 @@ namespace vantage::recon {
 /// What one iteration (one scan) of the loop measured (paper, "Performance metrics").
 struct IterationRecord {
   int scan = 0;                     ///< 1-based
-  double coverage = 0.0;            ///< surface coverage in [0, 1]
+  double coverage = 0.0;            ///< surface coverage in [0, 1] (of the observable surface)
+  double coverage_whole = 0.0;      ///< coverage of the whole surface (World::coverage_whole)
   double coverage_increment = 0.0;  ///< dc = c_i - c_(i-1) (eq. 10)
   double voxel_coverage = 0.0;      ///< ground-truth surface voxels known occupied, [0, 1]
   double unknown_volume_m3 = 0.0;   ///< unknown volume left inside W_box

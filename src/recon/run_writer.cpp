@@ -53,6 +53,7 @@ json iterationValue(const IterationRecord& r) {
   json it = {{"scan", r.scan},
              {"coverage", r.coverage},
              {"coverage_increment", r.coverage_increment},
+             {"coverage_whole", r.coverage_whole},
              {"voxel_coverage", r.voxel_coverage},
              {"unknown_volume_m3", r.unknown_volume_m3},
              {"t_plan_s", r.t_plan_s},

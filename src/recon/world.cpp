@@ -30,6 +30,13 @@ World::World(const Config& c, const std::filesystem::path& data_dir) : config(c)
   ground_truth = eval::sampleSurface(scene.object.vertices, scene.object.triangles, config.eval.gt_density,
                                      scene.table_height, gt_rng, observable);
   coverage = std::make_unique<eval::CoverageEvaluator>(ground_truth, config.eval.coverage_threshold);
+  if (!observable.empty()) {
+    Rng whole_rng(config.eval.gt_seed);
+    coverage_whole = std::make_unique<eval::CoverageEvaluator>(
+        eval::sampleSurface(scene.object.vertices, scene.object.triangles, config.eval.gt_density, scene.table_height,
+                            whole_rng),
+        config.eval.coverage_threshold);
+  }
   surface = std::make_unique<eval::SurfaceProximity>(scene.object.vertices, scene.object.triangles,
                                                      config.eval.accuracy_threshold);
 }

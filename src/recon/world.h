@@ -32,6 +32,9 @@ struct World {
   /// resting on the table are always excluded.
   PointCloud ground_truth;
   std::unique_ptr<eval::CoverageEvaluator> coverage;
+  /// Coverage of the whole surface (every face but those resting on the table, observable or
+  /// not), at the same density; null when eval.gt_max_incidence is 0 (then `coverage` is it).
+  std::unique_ptr<eval::CoverageEvaluator> coverage_whole;
 
   /// The object's true surface, for the accuracy of the cloud (eval.accuracy_threshold).
   std::unique_ptr<eval::SurfaceProximity> surface;
