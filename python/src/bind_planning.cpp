@@ -94,7 +94,7 @@ nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& 
 PyPlanner makePlanner(const Config& c, const PyRobot* robot) {
   PyPlanner p;
   p.robot = robot ? robot->model
-                  : std::make_shared<const robot::RobotModel>(robot::loadRobot(c.robot.urdf, dataDir()));
+                  : std::make_shared<const robot::RobotModel>(robot::loadRobot(c.robot, dataDir()));
   py::gil_scoped_release release;
   p.planner = std::make_unique<nbv::ViewPlanner>(c, *p.robot);
   return p;

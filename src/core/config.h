@@ -102,6 +102,23 @@ struct RobotConfig {
   double collision_margin = 0.0;       ///< extra clearance, metres
   double translation_error = 0.0;      ///< positioning error of the simulated robot: sigma, metres
   double rotation_error = 0.0;         ///< sigma, radians
+  /// The link whose frame is the sensor frame; "auto": the URDF's `<vantage:sensor link>`, else
+  /// the link named `sensor`.
+  std::string sensor_link = "auto";
+  /// How the sensor link's frame is oriented: "x_forward" (Vantage's own: looks along +x, y left,
+  /// z up) or "optical" (REP-103 camera optical frame: looks along +z, x right, y down).
+  std::string sensor_convention = "x_forward";
+  /// Extra folders where `<mesh filename>` paths are looked up, separated by ':' (as
+  /// ROS_PACKAGE_PATH); "none": only the URDF's own folder and its parents. package://NAME/REST
+  /// is DIR/NAME/REST or DIR/REST for each folder DIR.
+  std::string mesh_path = "none";
+  int mesh_spheres = 32;           ///< at most this many spheres approximate one collision mesh
+  /// The spheres of a collision mesh are split until none has a radius above this, metres (so the
+  /// approximation reaches at most this far beyond the mesh surface), unless mesh_spheres is reached first.
+  double mesh_tolerance = 0.01;
+  /// Velocity limit given to a joint whose URDF `<limit velocity>` is missing or 0 (with a warning),
+  /// rad/s or m/s.
+  double default_velocity = 1.0;
 };
 
 /// The NBVS planner (ORT or RS).

@@ -582,7 +582,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
 
   // The World and robot as the reconstruction loop builds them.
   const auto data = options.data_dir.empty() ? dataDir() : options.data_dir;
-  robot::RobotModel robot = robot::loadRobot(b.config.robot.urdf, data);
+  robot::RobotModel robot = robot::loadRobot(b.config.robot, data);
   b.world = std::make_unique<recon::World>(b.config, data);
   b.config = b.world->config;  // W_box settled (map.object_box: auto)
   b.planner = std::make_unique<nbv::ViewPlanner>(b.config, std::move(robot));

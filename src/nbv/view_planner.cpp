@@ -23,7 +23,7 @@ ViewPlanner::ViewPlanner(const Config& config, robot::RobotModel robot) : config
 }
 
 ViewPlanner::ViewPlanner(const Config& config)
-    : ViewPlanner(config, robot::loadRobot(config.robot.urdf, dataDir())) {}
+    : ViewPlanner(config, robot::loadRobot(config.robot, dataDir())) {}
 
 ViewPlanner::~ViewPlanner() = default;
 ViewPlanner::ViewPlanner(ViewPlanner&&) noexcept = default;

@@ -49,7 +49,7 @@ struct Reconstruction::Impl {
     const auto data = dataDir();
     // The robot's name is checked first; the world settles W_box (map.object_box: auto) before the
     // planner's map is made from it.
-    robot::RobotModel robot = robot::loadRobot(config.robot.urdf, data);
+    robot::RobotModel robot = robot::loadRobot(config.robot, data);
     world = std::make_unique<World>(config, data);
     config = world->config;
     planner = std::make_unique<nbv::ViewPlanner>(config, std::move(robot));

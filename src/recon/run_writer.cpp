@@ -4,6 +4,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <iostream>
+#include <map>
 
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
@@ -14,6 +16,7 @@
 #include "vantage/planning/planner.h"
 #include "vantage/recon/detail/colors.h"
 #include "vantage/robot/robot_model.h"
+#include "vantage/sim/mesh.h"
 #include "vantage/sim/scene.h"
 
 namespace vantage::recon {
@@ -108,27 +111,91 @@ json summaryValue(const RunSummary& summary, const std::string& state) {
   return j;
 }
 
-json robotJson(const robot::RobotModel& robot) {
+/// The robot's mesh files, each written once (scaled) as binary PLY under robot_meshes/ for the
+/// viewer, which then reads one format only. A mesh that cannot be read is left out with a warning:
+/// it is for drawing only.
+class RobotMeshes {
+ public:
+  explicit RobotMeshes(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  /// The run-relative name of the PLY for shape `s`, or "" if it could not be read.
+  std::string add(const robot::CollisionShape& s, const std::string& link) {
+    const std::string key = s.mesh + "|" + std::to_string(s.scale.x()) + "|" + std::to_string(s.scale.y()) + "|" +
+                            std::to_string(s.scale.z());
+    const auto it = names_.find(key);
+    if (it != names_.end()) return it->second;
+    char name[40];
+    std::snprintf(name, sizeof(name), "robot_meshes/%03d.ply", static_cast<int>(names_.size()));
+    std::string rel = name;
+    try {
+      Eigen::Affine3d scale = Eigen::Affine3d::Identity();
+      scale.linear() = s.scale.asDiagonal();
+      const sim::TriangleMesh mesh = sim::transformed(sim::loadMesh(s.mesh), scale);
+      std::filesystem::create_directories(dir_ / "robot_meshes");
+      writeMeshPly(dir_ / rel, mesh);
+    } catch (const std::exception& e) {
+      std::cerr << "warning: link '" << link << "': the viewer draws it without mesh '" << s.mesh << "': " << e.what()
+                << "\n";
+      rel.clear();
+    }
+    names_[key] = rel;
+    return rel;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  std::map<std::string, std::string> names_;
+};
+
+/// One shape as robot.json has it (docs/run-format.md); null for a mesh that could not be written.
+json shapeJson(const robot::CollisionShape& s, const std::string& link, RobotMeshes& meshes) {
+  json g;
+  switch (s.type) {
+    case robot::ShapeType::kSphere:
+      g = {{"type", "sphere"}, {"radius", s.radius}};
+      break;
+    case robot::ShapeType::kBox:
+      g = {{"type", "box"}, {"size", {s.size.x(), s.size.y(), s.size.z()}}};
+      break;
+    case robot::ShapeType::kCylinder:
+      g = {{"type", "cylinder"}, {"radius", s.radius}, {"length", s.length}};
+      break;
+    case robot::ShapeType::kMesh: {
+      const std::string file = meshes.add(s, link);
+      if (file.empty()) return nullptr;
+      g = {{"type", "mesh"}, {"file", file}};
+      if (!s.spheres.empty()) {
+        json spheres = json::array();
+        for (const auto& sp : s.spheres) spheres.push_back({sp.center.x(), sp.center.y(), sp.center.z(), sp.radius});
+        g["spheres"] = spheres;
+      }
+      break;
+    }
+  }
+  g["origin"] = poseJson(s.origin);
+  return g;
+}
+
+json robotJson(const robot::RobotModel& robot, const std::filesystem::path& dir) {
+  RobotMeshes meshes(dir);
   json links = json::array();
   for (const auto& link : robot.links()) {
     json shapes = json::array();
     for (const auto& s : link.collision) {
-      json g;
-      switch (s.type) {
-        case robot::ShapeType::kSphere:
-          g = {{"type", "sphere"}, {"radius", s.radius}};
-          break;
-        case robot::ShapeType::kBox:
-          g = {{"type", "box"}, {"size", {s.size.x(), s.size.y(), s.size.z()}}};
-          break;
-        case robot::ShapeType::kCylinder:
-          g = {{"type", "cylinder"}, {"radius", s.radius}, {"length", s.length}};
-          break;
-      }
-      g["origin"] = poseJson(s.origin);
-      shapes.push_back(g);
+      json g = shapeJson(s, link.name, meshes);
+      if (!g.is_null()) shapes.push_back(g);
     }
-    links.push_back({{"name", link.name}, {"geometry", shapes}});
+    json entry = {{"name", link.name}, {"geometry", shapes}};
+    if (!link.visual.empty()) {
+      json visual = json::array();
+      for (const auto& v : link.visual) {
+        json g = shapeJson(v.geometry, link.name, meshes);
+        if (g.is_null()) continue;
+        if (v.has_color) g["color"] = {v.rgba[0], v.rgba[1], v.rgba[2], v.rgba[3]};
+        visual.push_back(g);
+      }
+      entry["visual"] = visual;
+    }
+    links.push_back(entry);
   }
   return {{"name", robot.name()}, {"links", links}};
 }
@@ -148,7 +215,7 @@ RunWriter::RunWriter(std::filesystem::path dir, const Config& config, const sim:
   if (ec) throw Error("--out '" + dir_.string() + "': cannot create the folder: " + ec.message());
   for (const auto& j : robot.joints()) joint_names_.push_back(j.name);
   started_ = utcNowIso8601();
-  writeFileAtomic(dir_ / "robot.json", robotJson(robot).dump() + "\n");
+  writeFileAtomic(dir_ / "robot.json", robotJson(robot, dir_).dump() + "\n");
   writeMeshPly(dir_ / "object.ply", scene.object);
   writeFileAtomic(dir_ / "config.yaml", configToYaml(config_));
 }

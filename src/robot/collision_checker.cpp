@@ -32,6 +32,9 @@ void shapeSpheres(const CollisionShape& s, std::vector<LocalSphere>& out) {
       }
       break;
     }
+    case ShapeType::kMesh:
+      for (const Sphere& sp : s.spheres) out.push_back({s.origin * sp.center, sp.radius});
+      break;
     case ShapeType::kBox: {
       const Vec3 e = s.size;
       if ((e.array() <= 0).any()) break;

@@ -10,7 +10,9 @@
 ///   l / n <= r), each of radius sqrt(r^2 + (l / 2n)^2), so every slice of the cylinder is inside
 ///   the sphere centred on it;
 /// - box: a grid of n_i = ceil(e_i / s) cells per edge e_i, s = max(shortest edge, longest edge
-///   / 8), one sphere per cell with the cell's half diagonal as radius.
+///   / 8), one sphere per cell with the cell's half diagonal as radius;
+/// - mesh: the spheres the model holds for it (approximateBySpheres: they contain every triangle;
+///   they cover the mesh's surface, not the inside of a closed mesh wider than twice their radius).
 /// Links joined by fixed joints form one rigid body. Self-collision is checked between sphere
 /// pairs of bodies that are neither the same nor joined by one moving joint, except sphere pairs
 /// that overlap at every one of 256 seeded random states (drawn at construction): those overlap

@@ -7,10 +7,15 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <map>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "vantage/core/error.h"
+#include "vantage/core/format.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::robot {
 namespace {
@@ -102,6 +107,80 @@ class CollectErrors : public console_bridge::OutputHandler {
   std::string messages;
 };
 
+std::vector<std::filesystem::path> splitPath(const std::string& list) {
+  std::vector<std::filesystem::path> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    std::size_t end = list.find(':', start);
+    if (end == std::string::npos) end = list.size();
+    if (end > start) out.emplace_back(list.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+/// The spheres of one collision mesh file at one scale, remembered by file (path, size, time) and
+/// request: an experiment loads the same robot for every run.
+std::vector<Sphere> meshSpheres(const std::filesystem::path& file, const Vec3& scale, const MeshSphereRequest& request) {
+  std::error_code ec;
+  std::string key = std::filesystem::absolute(file, ec).string() + "|" +
+                    std::to_string(std::filesystem::file_size(file, ec)) + "|" +
+                    std::to_string(std::filesystem::last_write_time(file, ec).time_since_epoch().count());
+  for (int a = 0; a < 3; ++a) key += "|" + formatShortest(scale[a]);
+  key += "|" + std::to_string(request.max_spheres) + "|" + formatShortest(request.tolerance) + "|" +
+         std::to_string(request.max_triangles);
+  static std::mutex mutex;
+  static std::map<std::string, std::vector<Sphere>> cache;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+  }
+  const sim::TriangleMesh mesh = sim::loadMesh(file);
+  std::vector<Vec3> vertices(mesh.vertices.size());
+  for (std::size_t v = 0; v < vertices.size(); ++v) vertices[v] = mesh.vertices[v].cast<double>().cwiseProduct(scale);
+  std::vector<Sphere> spheres = approximateBySpheres(vertices, mesh.triangles, request).spheres;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (cache.size() >= 256) cache.clear();
+  cache.emplace(key, spheres);
+  return spheres;
+}
+
+/// The 'xacro:' elements or namespace of a file that is xacro, not URDF.
+bool looksLikeXacro(const TiXmlElement* root) {
+  for (const TiXmlAttribute* a = root->FirstAttribute(); a != nullptr; a = a->Next())
+    if (std::string(a->Name()) == "xmlns:xacro") return true;
+  for (const TiXmlElement* el = root->FirstChildElement(); el != nullptr; el = el->NextSiblingElement())
+    if (startsWith(el->Value(), "xacro:")) return true;
+  return false;
+}
+
+const char* const kXacroHelp =
+    "a xacro file (URDF with macros), which Vantage does not expand (Debian ships no xacro processor "
+    "outside ROS): expand it first in a ROS environment, 'xacro robot.urdf.xacro > robot.urdf', and "
+    "give robot.urdf";
+
+/// A sphere, box or cylinder element into `s` (type and dimensions); false for any other type.
+bool readPrimitive(const urdf::Geometry& g, CollisionShape& s) {
+  if (g.type == urdf::Geometry::SPHERE) {
+    s.type = ShapeType::kSphere;
+    s.radius = static_cast<const urdf::Sphere&>(g).radius;
+  } else if (g.type == urdf::Geometry::BOX) {
+    s.type = ShapeType::kBox;
+    const auto& d = static_cast<const urdf::Box&>(g).dim;
+    s.size = Vec3(d.x, d.y, d.z);
+  } else if (g.type == urdf::Geometry::CYLINDER) {
+    s.type = ShapeType::kCylinder;
+    s.radius = static_cast<const urdf::Cylinder&>(g).radius;
+    s.length = static_cast<const urdf::Cylinder&>(g).length;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 bool isAxis(const Vec3& axis, const Vec3& unit) {
   return (axis - unit).norm() < 1e-9;
 }
@@ -110,6 +189,82 @@ bool isIdentity(const Pose& p) {
 }
 
 }  // namespace
+
+UrdfOptions urdfOptions(const RobotConfig& config) {
+  UrdfOptions o;
+  if (config.sensor_link != "auto") o.sensor_link = config.sensor_link;
+  if (config.sensor_convention == "optical") {
+    o.sensor_convention = SensorConvention::kOptical;
+  } else if (config.sensor_convention != "x_forward") {
+    throw Error("key 'robot.sensor_convention': got '" + config.sensor_convention + "', expected one of: x_forward, optical");
+  }
+  if (config.mesh_path != "none") o.mesh_path = splitPath(config.mesh_path);
+  o.mesh_spheres.max_spheres = config.mesh_spheres;
+  o.mesh_spheres.tolerance = config.mesh_tolerance;
+  o.default_velocity = config.default_velocity;
+  return o;
+}
+
+Eigen::Matrix3d RobotModel::opticalToSensor() {
+  Eigen::Matrix3d r;
+  r << 0, -1, 0,  //
+      0, 0, -1,   //
+      1, 0, 0;
+  return r;
+}
+
+std::filesystem::path resolveMeshFile(const std::string& filename, const std::filesystem::path& urdf_dir,
+                                      const std::vector<std::filesystem::path>& mesh_path) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> tried;
+  const auto found = [&](const fs::path& p) {
+    tried.push_back(p);
+    std::error_code ec;
+    return fs::is_regular_file(p, ec);
+  };
+  const fs::path base = urdf_dir.empty() ? fs::path(".") : urdf_dir;
+  if (startsWith(filename, "package://")) {
+    const std::string rest = filename.substr(10);
+    const auto slash = rest.find('/');
+    if (slash == std::string::npos || slash == 0 || slash + 1 >= rest.size())
+      throw Error("mesh '" + filename + "': expected package://PACKAGE/PATH");
+    const std::string package = rest.substr(0, slash);
+    const fs::path inside = rest.substr(slash + 1);
+    std::vector<fs::path> dirs;
+    std::error_code ec;
+    fs::path dir = fs::absolute(base, ec).lexically_normal();
+    for (int up = 0; up < 16 && !dir.empty(); ++up) {
+      dirs.push_back(dir);
+      if (dir == dir.parent_path()) break;
+      dir = dir.parent_path();
+    }
+    dirs.insert(dirs.end(), mesh_path.begin(), mesh_path.end());
+    for (const fs::path& d : dirs)
+      if (found(d / package / inside)) return tried.back();
+    for (const fs::path& d : dirs)
+      if (found(d / inside)) return tried.back();
+  } else {
+    std::string plain = filename;
+    if (startsWith(filename, "file://")) {
+      plain = filename.substr(7);
+    } else if (filename.find("://") != std::string::npos) {
+      throw Error("mesh '" + filename + "': unsupported URI scheme; expected package://, file:// or a file path");
+    }
+    if (plain.empty()) throw Error("mesh filename is empty: expected a file path or package://PACKAGE/PATH");
+    const fs::path p = plain;
+    if (p.is_absolute()) {
+      if (found(p)) return p;
+    } else {
+      if (found(base / p)) return tried.back();
+      for (const fs::path& d : mesh_path)
+        if (found(d / p)) return tried.back();
+    }
+  }
+  std::string list;
+  for (const fs::path& p : tried) list += (list.empty() ? "" : ", ") + p.string();
+  throw Error("mesh '" + filename + "' not found; looked for " + list +
+              " (add the folder holding it, or holding its package, to robot.mesh_path)");
+}
 
 int RobotModel::linkIndex(const std::string& name) const {
   for (int i = 0; i < numLinks(); ++i)
@@ -216,7 +371,7 @@ Pose RobotModel::linkPose(int link, const double* q) const {
   return pose;
 }
 
-RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
+RobotModel parseRobot(const std::string& urdf_xml, const std::string& source, const UrdfOptions& options) {
   // XML first, for a message with the line, and for what urdfdom drops: the file order of the
   // joints (urdfdom keeps them in a map by name) and the vantage extension elements.
   if (urdf_xml.size() > kMaxUrdfBytes)
@@ -234,12 +389,34 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   if (root_el == nullptr || std::string(root_el->Value()) != "robot") {
     fail(source, "the root element must be <robot>");
   }
+  if (looksLikeXacro(root_el)) fail(source, kXacroHelp);
+  if (!(options.default_velocity > 0.0) || !std::isfinite(options.default_velocity))
+    throw Error("key 'robot.default_velocity': got " + formatShortest(options.default_velocity) + ", expected a value > 0");
+  const std::filesystem::path urdf_dir =
+      options.urdf_dir.empty() ? std::filesystem::path(source).parent_path() : options.urdf_dir;
 
+  // urdfdom requires <limit velocity>; a joint without one gets robot.default_velocity (below), so
+  // it is handed velocity="0". Files that give every velocity go to urdfdom as they are.
+  std::string urdf_text;
+  for (TiXmlElement* el = doc.RootElement()->FirstChildElement("joint"); el != nullptr;
+       el = el->NextSiblingElement("joint")) {
+    for (TiXmlElement* limit = el->FirstChildElement("limit"); limit != nullptr; limit = limit->NextSiblingElement("limit")) {
+      if (limit->Attribute("velocity") == nullptr) {
+        limit->SetAttribute("velocity", "0");
+        urdf_text = " ";
+      }
+    }
+  }
+  if (!urdf_text.empty()) {
+    TiXmlPrinter printer;
+    doc.Accept(&printer);
+    urdf_text = printer.CStr();
+  }
   urdf::ModelInterfaceSharedPtr urdf_model;
   std::string urdf_errors;
   try {
     const CollectErrors collect;
-    urdf_model = urdf::parseURDF(urdf_xml);
+    urdf_model = urdf::parseURDF(urdf_text.empty() ? urdf_xml : urdf_text);
     urdf_errors = collect.messages;
   } catch (const std::exception& e) {
     fail(source, std::string("invalid URDF: ") + e.what());
@@ -308,10 +485,14 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
       case urdf::Joint::PRISMATIC:
         j.type = JointType::kPrismatic;
         break;
+      case urdf::Joint::FLOATING:
+      case urdf::Joint::PLANAR:
+        fail(source, "joint '" + jname + "' is " + (uj->type == urdf::Joint::FLOATING ? "floating" : "planar") +
+                         ": Vantage plans in joint space and supports revolute, continuous, prismatic and fixed "
+                         "joints; model a mobile base as a prismatic x, a prismatic y and a continuous yaw joint "
+                         "(see data/robots/mobile_manipulator.urdf and docs/robots.md), or make the joint fixed");
       default:
-        fail(source, "joint '" + jname +
-                         "' has an unsupported type (floating or planar); allowed: revolute, continuous, "
-                         "prismatic, fixed");
+        fail(source, "joint '" + jname + "' has an unsupported type; allowed: revolute, continuous, prismatic, fixed");
     }
     const Vec3 axis(uj->axis.x, uj->axis.y, uj->axis.z);
     if (!axis.allFinite()) fail(source, "joint '" + jname + "' has an axis that is not finite");
@@ -331,12 +512,20 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
                          std::to_string(j.upper) + "]; upper must exceed lower");
       }
     }
-    if (!uj->limits || !(uj->limits->velocity > 0.0) || !std::isfinite(uj->limits->velocity)) {
-      fail(source, "joint '" + jname +
-                       "' needs a positive velocity limit (<limit velocity=\"...\">, rad/s or m/s) for the "
-                       "motion time");
+    const double velocity = uj->limits ? uj->limits->velocity : 0.0;
+    if (!std::isfinite(velocity) || velocity < 0.0) {
+      fail(source, "joint '" + jname + "' has <limit velocity=\"" + formatShortest(velocity) +
+                       "\">: expected a positive velocity limit, rad/s or m/s (or none, for robot.default_velocity)");
     }
-    j.max_velocity = uj->limits->velocity;
+    if (velocity > 0.0) {
+      j.max_velocity = velocity;
+    } else {
+      j.max_velocity = options.default_velocity;
+      model.warnings_.push_back("robot URDF '" + source + "': joint '" + jname +
+                                "' has no velocity limit (<limit velocity>); using robot.default_velocity = " +
+                                formatShortest(options.default_velocity) +
+                                (j.type == JointType::kPrismatic ? " m/s" : " rad/s") + " for its motion time");
+    }
     joint_index[jname] = static_cast<int>(model.joints_.size());
     model.joints_.push_back(j);
   }
@@ -368,26 +557,27 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
       CollisionShape s;
       requireFinitePose(source, c->origin, "link '" + ul->name + "' <collision><origin>");
       s.origin = toPose(c->origin);
-      switch (c->geometry->type) {
-        case urdf::Geometry::SPHERE:
-          s.type = ShapeType::kSphere;
-          s.radius = static_cast<const urdf::Sphere&>(*c->geometry).radius;
-          break;
-        case urdf::Geometry::BOX: {
-          s.type = ShapeType::kBox;
-          const auto& d = static_cast<const urdf::Box&>(*c->geometry).dim;
-          s.size = Vec3(d.x, d.y, d.z);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          s.type = ShapeType::kCylinder;
-          const auto& cyl = static_cast<const urdf::Cylinder&>(*c->geometry);
-          s.radius = cyl.radius;
-          s.length = cyl.length;
+      if (!readPrimitive(*c->geometry, s)) switch (c->geometry->type) {
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(*c->geometry);
+          const std::string what = "link '" + ul->name + "' <collision><mesh filename=\"" + m.filename + "\">";
+          s.type = ShapeType::kMesh;
+          s.scale = Vec3(m.scale.x, m.scale.y, m.scale.z);
+          if (!s.scale.allFinite() || (s.scale.array() == 0.0).any())
+            fail(source, what + " has scale '" + formatShortest(s.scale.x()) + " " + formatShortest(s.scale.y()) + " " +
+                             formatShortest(s.scale.z()) + "': expected three finite non-zero numbers");
+          std::filesystem::path file;
+          try {
+            file = resolveMeshFile(m.filename, urdf_dir, options.mesh_path);
+            s.mesh = file.string();
+            s.spheres = meshSpheres(file, s.scale, options.mesh_spheres);
+          } catch (const Error& e) {
+            fail(source, what + ": " + e.what());
+          }
           break;
         }
         default:
-          fail(source, "link '" + ul->name + "' has mesh collision geometry; allowed: box, cylinder, sphere");
+          fail(source, "link '" + ul->name + "' has collision geometry of an unknown type; allowed: box, cylinder, sphere, mesh");
       }
       if (!std::isfinite(s.radius) || !std::isfinite(s.length) || !s.size.allFinite())
         fail(source, "link '" + ul->name + "' has collision dimensions that are not finite numbers");
@@ -395,6 +585,43 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
         fail(source, "link '" + ul->name + "' has negative collision dimensions");
       }
       l.collision.push_back(s);
+    }
+    for (const urdf::VisualSharedPtr& v : ul->visual_array) {
+      if (!v || !v->geometry) continue;
+      VisualShape vs;
+      CollisionShape& s = vs.geometry;
+      requireFinitePose(source, v->origin, "link '" + ul->name + "' <visual><origin>");
+      s.origin = toPose(v->origin);
+      if (!readPrimitive(*v->geometry, s)) switch (v->geometry->type) {
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(*v->geometry);
+          s.type = ShapeType::kMesh;
+          s.scale = Vec3(m.scale.x, m.scale.y, m.scale.z);
+          try {
+            s.mesh = resolveMeshFile(m.filename, urdf_dir, options.mesh_path).string();
+          } catch (const Error& e) {
+            // Drawing only: the robot plans without it.
+            model.warnings_.push_back("robot URDF '" + source + "': link '" + ul->name +
+                                      "' <visual>: " + e.what() + "; the viewer draws the link without it");
+            continue;
+          }
+          break;
+        }
+        default:
+          continue;
+      }
+      if (!std::isfinite(s.radius) || !std::isfinite(s.length) || !s.size.allFinite() || !s.scale.allFinite() ||
+          s.radius < 0 || s.length < 0 || (s.size.array() < 0).any()) {
+        fail(source, "link '" + ul->name + "' has <visual> dimensions that are not finite non-negative numbers");
+      }
+      if (v->material) {
+        const auto& c = v->material->color;
+        const std::array<double, 4> rgba = {c.r, c.g, c.b, c.a};
+        bool ok = true;
+        for (double x : rgba) ok = ok && std::isfinite(x) && x >= 0.0 && x <= 1.0;
+        if (ok && !(c.r == 0 && c.g == 0 && c.b == 0 && c.a == 0)) vs.has_color = true, vs.rgba = rgba;
+      }
+      l.visual.push_back(std::move(vs));
     }
     link_index[l.name] = static_cast<int>(model.links_.size());
     model.links_.push_back(std::move(l));
@@ -407,11 +634,21 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   }
 
   model.buildFk();
-  model.sensor_link_ = model.linkIndex(sensor_name);
-  if (model.sensor_link_ < 0) {
-    fail(source, "no sensor link named '" + sensor_name +
-                     "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>)");
+  if (!options.sensor_link.empty()) {
+    model.sensor_link_ = model.linkIndex(options.sensor_link);
+    if (model.sensor_link_ < 0) {
+      std::string names;
+      for (const Link& l : model.links_) names += (names.empty() ? "" : ", ") + l.name;
+      fail(source, "key 'robot.sensor_link': no link named '" + options.sensor_link + "'; the links are " + names);
+    }
+  } else {
+    model.sensor_link_ = model.linkIndex(sensor_name);
+    if (model.sensor_link_ < 0) {
+      fail(source, "no sensor link named '" + sensor_name +
+                       "' (add a link named 'sensor' or <vantage:sensor link=\"...\"/>, or set robot.sensor_link)");
+    }
   }
+  model.optical_ = options.sensor_convention == SensorConvention::kOptical;
 
   if (has_drive) {
     const auto find = [&](const std::string& jname, const char* role) {
@@ -462,12 +699,15 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source) {
   return model;
 }
 
-RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::path& data_dir) {
+RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::path& data_dir,
+                     const UrdfOptions& options) {
   std::filesystem::path path = name_or_path;
   if (name_or_path == "mobile_manipulator" || name_or_path == "free_flyer") {
     path = data_dir / "robots" / (name_or_path + ".urdf");
   }
   std::error_code ec;
+  const std::string ext = path.extension().string();
+  if (ext == ".xacro" || ext == ".XACRO") throw Error("robot URDF '" + path.string() + "': " + kXacroHelp);
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
     throw Error("robot URDF '" + path.string() + "': not a regular file");
   if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) > kMaxUrdfBytes)
@@ -481,7 +721,17 @@ RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::pat
   }
   std::ostringstream text;
   text << in.rdbuf();
-  return parseRobot(text.str(), path.string());
+  return parseRobot(text.str(), path.string(), options);
+}
+
+RobotModel loadRobot(const RobotConfig& config, const std::filesystem::path& data_dir) {
+  RobotModel model = loadRobot(config.urdf, data_dir, urdfOptions(config));
+  static std::mutex mutex;
+  static std::set<std::string> said;
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (const std::string& w : model.warnings())
+    if (said.insert(w).second) std::cerr << "warning: " << w << "\n";
+  return model;
 }
 
 }  // namespace vantage::robot

@@ -13,8 +13,9 @@
 ///   is continuous (or revolute) about +z and the child link of J_y is its parent; all three
 ///   origins are the identity. The state (x, y, theta) is then the planar pose of the base in the
 ///   world, and steering moves it only as a differential drive can (no sideways motion).
-/// - `<vantage:sensor link="NAME"/>`: the sensor link (default `sensor`). The sensor frame looks
-///   along its +x axis, y left, z up.
+/// - `<vantage:sensor link="NAME"/>`: the sensor link (default `sensor`; UrdfOptions::sensor_link,
+///   the key robot.sensor_link, overrides it). The sensor frame looks along its +x axis, y left,
+///   z up, or, with SensorConvention::kOptical, along its +z axis, x right, y down (REP-103).
 /// - `<vantage:initial_state values="q1 q2 ..."/>`: the robot's default initial state (one value
 ///   per moving joint, in state order). Without it: every joint at 0, clamped into its limits.
 
@@ -22,7 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "vantage/core/config.h"
 #include "vantage/core/types.h"
+#include "vantage/robot/mesh_spheres.h"
 
 namespace vantage::robot {
 
@@ -43,15 +46,26 @@ struct Joint {
   [[nodiscard]] bool wraps() const { return type == JointType::kContinuous; }
 };
 
-enum class ShapeType { kSphere, kBox, kCylinder };
+enum class ShapeType { kSphere, kBox, kCylinder, kMesh };
 
-/// Collision geometry of a link (URDF `<collision>`), in the link frame.
+/// Geometry of a link (URDF `<collision>` or `<visual>`), in the link frame.
 struct CollisionShape {
   ShapeType type = ShapeType::kSphere;
   Pose origin = Pose::Identity();  ///< shape frame in the link frame
   Vec3 size = Vec3::Zero();        ///< box: full edge lengths, metres
   double radius = 0.0;             ///< sphere, cylinder: metres
   double length = 0.0;             ///< cylinder: along the shape's z axis, metres
+  std::string mesh;                ///< mesh: the file, resolved (see resolveMeshFile)
+  Vec3 scale = Vec3::Ones();       ///< mesh: URDF `<mesh scale>`, applied to the file's vertices
+  /// Collision mesh: spheres in the shape frame that contain the scaled mesh (approximateBySpheres).
+  std::vector<Sphere> spheres;
+};
+
+/// What a link looks like (URDF `<visual>`), for drawing only.
+struct VisualShape {
+  CollisionShape geometry;  ///< no spheres
+  bool has_color = false;
+  std::array<double, 4> rgba = {0.7, 0.7, 0.7, 1.0};  ///< URDF `<material><color rgba>`
 };
 
 /// A link of the kinematic tree. links() lists parents before children; links()[0] is the root,
@@ -62,6 +76,7 @@ struct Link {
   Pose origin = Pose::Identity();  ///< joint frame in the parent link frame (URDF joint `<origin>`)
   int joint = -1;                  ///< state index of the moving joint to the parent; -1: fixed or root
   std::vector<CollisionShape> collision;
+  std::vector<VisualShape> visual;
 };
 
 /// State indices of a differential-drive base (see the file comment); -1 when there is none.
@@ -71,6 +86,30 @@ struct DifferentialDrive {
   int theta = -1;
   [[nodiscard]] bool enabled() const { return x >= 0; }
 };
+
+/// How the sensor link's frame is oriented.
+enum class SensorConvention {
+  kXForward,  ///< Vantage's own: looks along +x, y left, z up
+  kOptical,   ///< REP-103 camera optical frame: looks along +z, x right, y down
+};
+
+/// How a URDF is read beyond the file itself (the robot.* config keys).
+struct UrdfOptions {
+  /// The sensor link; empty: the URDF's `<vantage:sensor link>`, else the link named `sensor`.
+  std::string sensor_link;
+  SensorConvention sensor_convention = SensorConvention::kXForward;
+  /// Folders searched for `<mesh filename>` after the URDF's own folder and its parents.
+  std::vector<std::filesystem::path> mesh_path;
+  /// The folder relative mesh paths start from; empty: the folder of the `source` file.
+  std::filesystem::path urdf_dir;
+  MeshSphereRequest mesh_spheres;  ///< how collision meshes become spheres
+  /// Velocity limit, rad/s or m/s, of a joint whose `<limit velocity>` is missing or 0 (a warning).
+  double default_velocity = 1.0;
+};
+
+/// The options the robot.* keys of `config` give. Throws vantage::Error naming the key for a value
+/// it cannot use.
+UrdfOptions urdfOptions(const RobotConfig& config);
 
 class RobotModel {
  public:
@@ -95,14 +134,30 @@ class RobotModel {
   void linkPoses(const double* q, Pose* out) const;
   /// World pose of link `link` (walks its chain only).
   [[nodiscard]] Pose linkPose(int link, const double* q) const;
-  /// World pose of the sensor frame (+x optical axis, y left, z up).
-  [[nodiscard]] Pose sensorPose(const double* q) const { return linkPose(sensor_link_, q); }
+  /// World pose of the sensor frame (+x optical axis, y left, z up), whatever the sensor link's
+  /// convention: an optical link's frame is turned once here.
+  [[nodiscard]] Pose sensorPose(const double* q) const {
+    if (!optical_) return linkPose(sensor_link_, q);
+    Pose p = linkPose(sensor_link_, q);
+    p.linear() = p.linear() * opticalToSensor();
+    return p;
+  }
+  /// The sensor link's convention.
+  [[nodiscard]] SensorConvention sensorConvention() const {
+    return optical_ ? SensorConvention::kOptical : SensorConvention::kXForward;
+  }
+  /// Rotation from Vantage's sensor frame (x forward, y left, z up) to a REP-103 optical frame
+  /// (z forward, x right, y down): its columns are the sensor axes in optical coordinates.
+  [[nodiscard]] static Eigen::Matrix3d opticalToSensor();
+  /// What loading noticed but did not refuse (e.g. a joint given robot.default_velocity), one
+  /// sentence each naming the file and the element.
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
 
   /// Transform of joint `joint` (state index) at value v: rotation about / translation along its axis.
   [[nodiscard]] Pose jointMotion(int joint, double v) const;
 
  private:
-  friend RobotModel parseRobot(const std::string&, const std::string&);
+  friend RobotModel parseRobot(const std::string&, const std::string&, const UrdfOptions&);
   std::string name_;
   std::string source_;
   std::vector<Joint> joints_;
@@ -119,17 +174,33 @@ class RobotModel {
   void step(int link, const double* q, const Pose& parent, Pose& out) const;
   void buildFk();
   int sensor_link_ = -1;
+  bool optical_ = false;
+  std::vector<std::string> warnings_;
   DifferentialDrive drive_;
   std::vector<double> default_state_;
 };
 
-/// Parses URDF text. `source` names it in errors (e.g. the file path). Throws vantage::Error for
-/// malformed XML or URDF, a missing sensor link, unsupported joints (floating, planar, mimic) and
-/// bad vantage extension elements; the message names `source`.
-RobotModel parseRobot(const std::string& urdf_xml, const std::string& source);
+/// Parses URDF text. `source` names it in errors (e.g. the file path). Collision meshes are read
+/// (sim::loadMesh: bounded, in a child process) and approximated by spheres; visual meshes are only
+/// located (a visual mesh that cannot be found is a warning). Throws vantage::Error for malformed
+/// XML or URDF, a xacro file, a missing sensor link, unsupported joints (floating, planar, mimic),
+/// a collision mesh that cannot be found or read and bad vantage extension elements; the message
+/// names `source` and the element.
+RobotModel parseRobot(const std::string& urdf_xml, const std::string& source, const UrdfOptions& options = {});
 
 /// Loads a robot: "mobile_manipulator" and "free_flyer" resolve to data_dir/robots/NAME.urdf;
 /// anything else is a URDF file path. Throws vantage::Error naming the file.
-RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::path& data_dir);
+RobotModel loadRobot(const std::string& name_or_path, const std::filesystem::path& data_dir,
+                     const UrdfOptions& options = {});
+/// loadRobot of config.urdf with urdfOptions(config); prints each of the model's warnings to
+/// stderr (once per process).
+RobotModel loadRobot(const RobotConfig& config, const std::filesystem::path& data_dir);
+
+/// The file a URDF `<mesh filename>` names: `package://NAME/REST` is looked up as DIR/NAME/REST,
+/// then DIR/REST, for DIR the URDF's folder and its parents, then each folder of `mesh_path`;
+/// `file://PATH` and plain paths are PATH (relative ones from `urdf_dir`, then each folder of
+/// `mesh_path`). Throws vantage::Error listing every place tried.
+std::filesystem::path resolveMeshFile(const std::string& filename, const std::filesystem::path& urdf_dir,
+                                      const std::vector<std::filesystem::path>& mesh_path);
 
 }  // namespace vantage::robot

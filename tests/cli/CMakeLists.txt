@@ -30,6 +30,13 @@ add_test(NAME cli_usage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_usage.sh $<
          ${CMAKE_CURRENT_BINARY_DIR}/usage WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_usage PROPERTIES TIMEOUT 300)
 
+# The example vendor-style robots reconstruct the bunny to >= 90 % in 15 scans (issue 19).
+foreach(robot rover_arm pantilt_rover)
+  add_test(NAME cli_vendor_robot_${robot} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_vendor_robots.sh $<TARGET_FILE:vantage>
+           ${CMAKE_CURRENT_BINARY_DIR}/vendor_${robot} ${robot} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_vendor_robot_${robot} PROPERTIES TIMEOUT 300)
+endforeach()
+
 add_test(NAME cli_robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_robustness.sh $<TARGET_FILE:vantage>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_robustness PROPERTIES TIMEOUT 600)

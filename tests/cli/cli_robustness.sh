@@ -91,6 +91,21 @@ sed 's|<origin xyz="0 0 0" rpy="0 0 0"/>|<origin xyz="nan 0 0" rpy="0 0 0"/>|' d
 grep -q nan "$tmp/nan.urdf" || fail "the test URDF has no nan"
 R "nan.urdf" --object sphere --robot "$tmp/nan.urdf" --out "$tmp/u"
 
+# --- vendor URDFs (issue 19): meshes, the sensor link and its convention, xacro ---
+sed 's|<sphere radius="0.05"/>|<mesh filename="package://flyer/meshes/body.stl"/>|' data/robots/free_flyer.urdf > "$tmp/mesh-missing.urdf"
+grep -q "package://flyer" "$tmp/mesh-missing.urdf" || fail "the test URDF has no mesh"
+R "mesh-missing.urdf.*link 'sensor' <collision><mesh filename=\"package://flyer/meshes/body.stl\">.*not found; looked for .*robot.mesh_path" \
+  --object sphere --robot "$tmp/mesh-missing.urdf" --out "$tmp/m1"
+mkdir -p "$tmp/flyer/meshes"; head -c 3000 /dev/urandom > "$tmp/flyer/meshes/body.stl"
+R "mesh-missing.urdf.*link 'sensor' <collision>.*body.stl" --object sphere --robot "$tmp/mesh-missing.urdf" --out "$tmp/m2"
+R "free_flyer.urdf.*key 'robot.sensor_link': no link named 'camera_optical_frame'; the links are world, " \
+  --object sphere --robot free_flyer --set robot.sensor_link=camera_optical_frame --out "$tmp/m3"
+R "key 'robot.sensor_convention': got 'ros', expected one of: x_forward, optical" \
+  --object sphere --set robot.sensor_convention=ros --out "$tmp/m4"
+cp data/robots/free_flyer.urdf "$tmp/flyer.urdf.xacro"
+R "flyer.urdf.xacro.*xacro robot.urdf.xacro > robot.urdf" --object sphere --robot "$tmp/flyer.urdf.xacro" --out "$tmp/m5"
+R "key 'robot.mesh_spheres'" --object sphere --set robot.mesh_spheres=0 --out "$tmp/m6"
+
 # --- export-view follows no links out of the run folder ---
 mkdir -p "$tmp/viewer"; echo '<!doctype html>' > "$tmp/viewer/index.html"
 ln -s /etc "$tmp/sphere-run/etc"

@@ -179,17 +179,21 @@ TEST(RobotModel, BadUrdfErrors) {
   expectErrorMentions("<robot name='x'><link name='a'/></robot>", "no sensor link");
   expectErrorMentions(R"(<robot name="x"><link name="w"/><link name="sensor"/>
       <joint name="f" type="floating"><parent link="w"/><child link="sensor"/></joint></robot>)",
-                      "unsupported type");
+                      "joint 'f' is floating");
   expectErrorMentions(R"(<robot name="x"><link name="w"/><link name="sensor"/>
-      <joint name="c" type="continuous"><parent link="w"/><child link="sensor"/></joint></robot>)",
-                      "velocity");
+      <joint name="p" type="planar"><parent link="w"/><child link="sensor"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>)",
+                      "joint 'p' is planar");
+  expectErrorMentions(R"(<robot name="x"><link name="w"/><link name="sensor"/>
+      <joint name="c" type="continuous"><parent link="w"/><child link="sensor"/><limit velocity="-1" effort="1"/></joint></robot>)",
+                      "joint 'c' has <limit velocity=\"-1\">");
   expectErrorMentions(R"(<robot name="x"><link name="w"/><link name="sensor"/>
       <joint name="c" type="prismatic"><parent link="w"/><child link="sensor"/><axis xyz="0 1 0"/>
       <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
       <vantage:differential_drive x="c" y="c" theta="c"/></robot>)",
                       "differential_drive");
   expectErrorMentions(R"(<robot name="x"><link name="w"/><link name="sensor"/>
-      <joint name="r" type="revolute"><parent link="w"/><child link="sensor"/><limit lower="0" upper="1"/></joint></robot>)",
+      <joint name="r" type="revolute"><parent link="w"/><child link="sensor"/></joint></robot>)",
                       "invalid URDF: ");
   expectErrorMentions(R"(<robot name="x"><link name="sensor"/><vantage:initial_state values="1 2"/></robot>)",
                       "initial_state");
