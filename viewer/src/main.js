@@ -30,7 +30,7 @@ const settings = {
 const COLORS = {
   occupied: 0x2f6fe0, unknown: 0xf2d13a, visible: 0xff5fae,
   tree: 0xffffff, best: 0xff2a2a, path: 0xff8c1a, frustum: 0x7cf0ff,
-  table: 0x8a6a4f, floor: 0x3a404c, object: 0xc9ccd3, robot: 0xb9bec8,
+  table: 0x8a6a4f, floor: 0x3a404c, object: 0xc9ccd3, robot: 0xb9bec8, robotSpheres: 0xe8a33d,
 };
 
 // --- where the run lives ------------------------------------------------------------------
@@ -180,8 +180,26 @@ async function loadObject(run) {
 
 // --- robot ----------------------------------------------------------------------------------
 
+// Robot meshes (robot.json `mesh` entries, written by vantage as PLY), each fetched once.
+const robotMeshCache = new Map();
+function loadRobotMesh(rel) {
+  if (!robotMeshCache.has(rel)) {
+    robotMeshCache.set(rel, fetchBuffer(rel).then((buf) => {
+      const ply = parsePly(buf, rel);
+      const geom = new THREE.BufferGeometry();
+      geom.setAttribute('position', new THREE.BufferAttribute(ply.positions, 3));
+      if (ply.indices) geom.setIndex(new THREE.BufferAttribute(ply.indices, 1));
+      geom.computeVertexNormals();
+      return geom;
+    }));
+  }
+  return robotMeshCache.get(rel);
+}
+
 function geometryOf(g) {
   switch (g.type) {
+    // Filled in when the file has arrived (buildRobot waits for it).
+    case 'mesh': return typeof g.file === 'string' ? new THREE.BufferGeometry() : null;
     case 'box': return new THREE.BoxGeometry(...g.size);
     case 'sphere': return new THREE.SphereGeometry(g.radius, 24, 16);
     case 'cylinder': return new THREE.CylinderGeometry(g.radius, g.radius, g.length, 28).rotateX(Math.PI / 2);
@@ -191,27 +209,69 @@ function geometryOf(g) {
   }
 }
 
-function buildRobot(robot) {
-  const group = layers.robot;
-  const mat = new THREE.MeshPhongMaterial({ color: COLORS.robot, shininess: 60, specular: 0x444444 });
-  const links = [];
-  let meshes = 0;
-  for (const link of robot.links || []) {
-    const lg = new THREE.Group();
-    lg.name = link.name;
-    for (const g of link.geometry || []) {
-      const geom = geometryOf(g);
-      if (!geom) { console.warn(`robot.json: link '${link.name}': geometry type '${g.type}' is not drawn`); continue; }
-      const m = new THREE.Mesh(geom, mat);
-      if (g.origin) setPose(m, g.origin);
-      lg.add(m);
-      meshes++;
+/** One link's shapes as a group (in the link frame); `loads` collects the mesh files awaited. */
+function linkGroup(name, shapes, defaultMat, loads) {
+  const lg = new THREE.Group();
+  lg.name = name;
+  for (const g of shapes) {
+    const geom = geometryOf(g);
+    if (!geom) { console.warn(`robot.json: link '${name}': geometry type '${g.type}' is not drawn`); continue; }
+    const c = Array.isArray(g.color) && g.color.length === 4 ? g.color : null;
+    const mat = c ? new THREE.MeshPhongMaterial({ color: new THREE.Color().setRGB(c[0], c[1], c[2], THREE.SRGBColorSpace), shininess: 60,
+      specular: 0x444444, transparent: c[3] < 1, opacity: c[3], side: THREE.DoubleSide }) : defaultMat;
+    const m = new THREE.Mesh(geom, mat);
+    if (g.origin) setPose(m, g.origin);
+    if (g.type === 'mesh') {
+      loads.push(loadRobotMesh(g.file).then((loaded) => { m.geometry = loaded; })
+        .catch((err) => console.warn(`robot.json: link '${name}': ${err.message || err}`)));
     }
-    lg.visible = false;   // until a scan gives its pose
-    group.add(lg);
-    links.push(lg);
+    lg.add(m);
   }
-  return { links, meshes };
+  lg.visible = false;   // until a scan gives its pose
+  return lg;
+}
+
+/** The spheres that stand for a link's collision meshes in the collision checker. */
+function sphereGroup(name, shapes, mat) {
+  const lg = new THREE.Group();
+  lg.name = name;
+  for (const g of shapes) {
+    if (g.type !== 'mesh' || !Array.isArray(g.spheres)) continue;
+    const frame = new THREE.Group();
+    if (g.origin) setPose(frame, g.origin);
+    for (const [x, y, z, r] of g.spheres) {
+      const m = new THREE.Mesh(new THREE.SphereGeometry(r, 16, 10), mat);
+      m.position.set(x, y, z);
+      frame.add(m);
+    }
+    lg.add(frame);
+  }
+  lg.visible = false;
+  return lg;
+}
+
+/**
+ * The robot: each link's own visual geometry (URDF <visual>: meshes, boxes, cylinders, spheres, in
+ * their colours), or its collision geometry when it has none; and, on a layer of its own, the
+ * spheres that approximate its collision meshes.
+ */
+async function buildRobot(robot) {
+  const mat = new THREE.MeshPhongMaterial({ color: COLORS.robot, shininess: 60, specular: 0x444444, side: THREE.DoubleSide });
+  const sphereMat = new THREE.MeshLambertMaterial({ color: COLORS.robotSpheres, transparent: true, opacity: 0.35, depthWrite: false });
+  const links = [];
+  const spheres = [];
+  const loads = [];
+  for (const link of robot.links || []) {
+    const shapes = Array.isArray(link.visual) && link.visual.length ? link.visual : (link.geometry || []);
+    const lg = linkGroup(link.name, shapes, mat, loads);
+    layers.robot.add(lg);
+    links.push(lg);
+    const sg = sphereGroup(link.name, link.geometry || [], sphereMat);
+    layers.robotSpheres.add(sg);
+    spheres.push(sg);
+  }
+  await Promise.all(loads);
+  return { links, spheres, meshes: links.reduce((n, l) => n + l.children.length, 0) };
 }
 
 // --- per-scan layers ------------------------------------------------------------------------
@@ -434,6 +494,7 @@ const LAYER_GROUPS = [
     ['wbox', 'W_box outline', 0x6b7386, true],
     ['object', 'object mesh', COLORS.object, true],
     ['robot', 'robot', COLORS.robot, true],
+    ['robotSpheres', 'robot collision spheres (of meshes)', COLORS.robotSpheres, false],
     ['axes', 'world axes (ticks 0.1 m)', 'axes', true],
   ]],
   ['Voxels', [
@@ -592,6 +653,8 @@ function counts() {
     treeEdges: layers.edges.visible ? stats.treeEdges : 0,
     robotMeshes: layers.robot.visible ? robotInfo.links.filter((l) => l.visible)
       .reduce((s, l) => s + l.children.length, 0) : 0,
+    robotSpheres: layers.robotSpheres.visible ? robotInfo.spheres.filter((l) => l.visible)
+      .reduce((s, l) => s + l.children.reduce((n, f) => n + f.children.length, 0), 0) : 0,
     objectTriangles: layers.object.visible ? stats.objectTriangles : 0,
     frustum: layers.frustum.visible && frustum.visible ? 1 : 0,
   };
@@ -608,7 +671,7 @@ function updateCountsUi() {
 // --- loading and showing scans --------------------------------------------------------------
 
 let runData = null;
-let robotInfo = { links: [], meshes: 0 };
+let robotInfo = { links: [], spheres: [], meshes: 0 };
 const gridCache = new Cache(CACHE_SCANS);
 const treeCache = new Cache(CACHE_SCANS);
 const pointsCache = new Cache(100000);
@@ -661,11 +724,13 @@ async function showScan(n) {
     showTree(tree);
     state.tree = tree;
     // Robot and sensor at this scan's state.
-    robotInfo.links.forEach((l, i) => {
-      const p = it.link_poses?.[i];
-      l.visible = Array.isArray(p) && p.length === 7;
-      if (l.visible) setPose(l, p);
-    });
+    for (const groups of [robotInfo.links, robotInfo.spheres]) {
+      groups.forEach((l, i) => {
+        const p = it.link_poses?.[i];
+        l.visible = Array.isArray(p) && p.length === 7;
+        if (l.visible) setPose(l, p);
+      });
+    }
     if (Array.isArray(it.sensor_pose) && it.sensor_pose.length === 7) {
       setPose(frustum, it.sensor_pose);
       frustum.visible = true;
@@ -985,7 +1050,7 @@ async function main() {
     fetchJson(robotRel),
   ]);
   buildStatic(runData);
-  robotInfo = buildRobot(robot);
+  robotInfo = await buildRobot(robot);
   buildFrustum(runData);
   objectBox = fallbackObjectBox(runData);
   layers.axes.add(makeAxes({ length: 1, tick: 0.1 }));
@@ -1070,6 +1135,11 @@ const hook = {
   treeColor: (i) => Array.from(treeLayer.all.geometry.getAttribute('color')?.array.subarray(3 * i, 3 * i + 3) ?? []),
   cloudScanColors: () => cloud.prefix.slice(0, -1).map((o) => Array.from(cloud.points.geometry.getAttribute('color').array.subarray(3 * o, 3 * o + 3))),
   savePng: async () => (await savePng()).size,
+  /** Per robot link, what is drawn: vertex count and colour (sRGB) of each shape. */
+  robotShapes: () => robotInfo.links.map((l) => l.children.map((m) => ({
+    vertices: m.geometry.getAttribute('position')?.count ?? 0,
+    color: m.material.color.getStyle(THREE.SRGBColorSpace).match(/[\d.]+/g).slice(0, 3).map((v) => Number(v) / 255),
+  }))),
 };
 window.__vantageViewer = hook;
 

@@ -85,7 +85,7 @@ function expectedCounts(e, { wboxOnly = true } = {}) {
     occupied: v.occupied, unknown: v.unknown, visible: v.visible,
     cloudPoints: e.cloudPoints, treeVertices: e.treeVertices, bestVertices: e.bestVertices,
     chosen: e.treeVertices > 0 ? 1 : 0, pathVertices: e.pathVertices, treeEdges: 0,
-    robotMeshes: e.robotMeshes, objectTriangles: e.objectTriangles, frustum: 1,
+    robotMeshes: e.robotMeshes, robotSpheres: 0, objectTriangles: e.objectTriangles, frustum: 1,
   };
 }
 
@@ -172,6 +172,14 @@ test('toggles hide a layer and only that layer', async () => {
     await page.locator(`#layer-${layer}`).check();
     assert.deepEqual(await counts(page), full, `with '${layer}' back on`);
   }
+  // The robot draws its visual geometry (the base's mesh in its colour); the collision spheres of
+  // its meshes are a layer of their own, off by default.
+  const shapes = await page.evaluate(() => window.__vantageViewer.robotShapes());
+  assert.deepEqual(shapes[0].map((m) => m.vertices), [8, shapes[0][1].vertices], 'base: mesh, then cylinder');
+  assert.deepEqual(shapes[0][0].color.map((c) => Math.round(c * 100) / 100), [0.2, 0.4, 0.8]);
+  await page.locator('#layer-robotSpheres').check();
+  assert.equal((await counts(page)).robotSpheres, 3);
+  await page.locator('#layer-robotSpheres').uncheck();
   // Tree edges are off by default; on, they join every non-root vertex to its parent.
   await page.locator('#layer-edges').check();
   assert.equal((await counts(page)).treeEdges, expected[2].treeVertices - 1);
