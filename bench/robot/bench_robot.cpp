@@ -1,4 +1,5 @@
-// Timings of the robot hot paths: forward kinematics, state validity, edge checks, setMap (EDT).
+// Timings of the robot hot paths: forward kinematics, state validity, edge checks, setMap (EDT),
+// and what loading a vendor URDF costs: the sphere approximation of a collision mesh.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -6,7 +7,9 @@
 #include <vector>
 
 #include "vantage/core/config.h"
+#include "vantage/robot/mesh_spheres.h"
 #include "vantage/robot/robot_context.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::robot {
 namespace {
@@ -195,6 +198,18 @@ void BM_SetMap(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SetMap)->Unit(benchmark::kMicrosecond);
+
+// Spheres for a collision mesh of N triangles (an icosphere of radius 0.1 m: 1,280, 5,120, 20,480,
+// 81,920 triangles) with the defaults robot.mesh_spheres = 32, robot.mesh_tolerance = 0.01 m.
+void BM_MeshSpheres(benchmark::State& state) {
+  const sim::TriangleMesh m = sim::makeSphere(0.1, static_cast<int>(state.range(0)));
+  std::vector<Vec3> vertices;
+  for (const auto& v : m.vertices) vertices.push_back(v.cast<double>());
+  const MeshSphereRequest request;
+  for (auto _ : state) benchmark::DoNotOptimize(approximateBySpheres(vertices, m.triangles, request));
+  state.counters["triangles"] = static_cast<double>(m.triangles.size());
+}
+BENCHMARK(BM_MeshSpheres)->DenseRange(3, 6)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace vantage::robot

@@ -146,14 +146,16 @@ sensor frame. Immutable.
 )doc")
       .def_static(
           "load",
-          [](const std::string& name_or_path) {
+          [](const std::string& name_or_path, const Config* config) {
             py::gil_scoped_release release;
-            return PyRobot{
-                std::make_shared<const robot::RobotModel>(robot::loadRobot(name_or_path, dataDir()))};
+            RobotConfig rc = config ? config->robot : RobotConfig{};
+            rc.urdf = name_or_path;
+            return PyRobot{std::make_shared<const robot::RobotModel>(robot::loadRobot(rc, dataDir()))};
           },
-          py::arg("name_or_path"),
-          "A built-in robot ('mobile_manipulator', 'free_flyer') or a URDF file; raises vantage.Error naming "
-          "the file and what is wrong.")
+          py::arg("name_or_path"), py::arg("config") = nullptr,
+          "A built-in robot ('mobile_manipulator', 'free_flyer') or a URDF file, read with the robot.* keys of "
+          "config (robot.sensor_link, robot.sensor_convention, robot.mesh_path, ...; default: the defaults); "
+          "raises vantage.Error naming the file and what is wrong.")
       .def_property_readonly(
           "name", [](const PyRobot& r) { return r.model->name(); }, "The robot's name (URDF <robot name>).")
       .def_property_readonly(

@@ -383,3 +383,16 @@ def test_the_simulators_config_settles_the_automatic_object_box():
     # Smaller than the default box (0.8 x 0.8 x 0.52 m) around a 0.3 m sphere.
     default_box = vantage.PartialModel(cfg).object_box
     assert np.all(box[1] - box[0] < default_box[1] - default_box[0])
+
+
+def test_vendor_robot_with_the_robot_keys():
+    # An example vendor-style URDF: its camera is an optical frame, given by the robot.* keys.
+    urdf = str(pathlib.Path(__file__).resolve().parents[2] / "data/robots/examples/rover_arm_description/urdf/rover_arm.urdf")
+    with pytest.raises(vantage.Error, match="no sensor link named 'sensor'"):
+        vantage.Robot.load(urdf)
+    cfg = vantage.Config()
+    cfg.set("robot.sensor_link", "camera_optical_frame").set("robot.sensor_convention", "optical")
+    robot = vantage.Robot.load(urdf, cfg)
+    assert robot.dof == 9
+    pose = robot.sensor_pose(np.array([-1.7, 0, 0, 0, 0, 0, 0, 0, 0], dtype=float))
+    assert np.allclose(pose[:3, 0], [1, 0, 0], atol=1e-9)  # the arm stretched ahead: the sensor looks along +x
