@@ -225,6 +225,40 @@ TEST(VendorUrdf, MeshScaleAndContainment) {
   EXPECT_EQ(checker.spheres().size(), s.spheres.size());
 }
 
+TEST(VendorUrdf, ColladaUnitsAreApplied) {
+  // A COLLADA cube of edge 10 in centimetres: 0.1 m, so one sphere has radius 0.1 sqrt(3) / 2.
+  const TempDir dir;
+  dir.write("cube.dae", R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="centimeter" meter="0.01"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="cube" name="cube">
+      <mesh>
+        <source id="cube-pos">
+          <float_array id="cube-pos-array" count="24">-5 -5 -5 5 -5 -5 -5 5 -5 5 5 -5 -5 -5 5 5 -5 5 -5 5 5 5 5 5</float_array>
+          <technique_common><accessor source="#cube-pos-array" count="8" stride="3">
+            <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common>
+        </source>
+        <vertices id="cube-vtx"><input semantic="POSITION" source="#cube-pos"/></vertices>
+        <triangles count="12">
+          <input semantic="VERTEX" source="#cube-vtx" offset="0"/>
+          <p>0 2 1 1 2 3 4 5 6 5 7 6 0 1 4 1 5 4 2 6 3 3 6 7 0 4 2 2 4 6 1 3 5 3 7 5</p>
+        </triangles>
+      </mesh>
+    </geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="scene"><node id="n"><instance_geometry url="#cube"/></node></visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>)");
+  UrdfOptions o;
+  o.mesh_spheres.max_spheres = 1;
+  const RobotModel m = parseRobot(meshRobot(R"(<mesh filename="cube.dae"/>)"), (dir.path() / "r.urdf").string(), o);
+  ASSERT_EQ(m.links()[1].collision[0].spheres.size(), 1u);
+  EXPECT_NEAR(m.links()[1].collision[0].spheres[0].radius, 0.1 * std::sqrt(3.0) / 2.0, 1e-6);
+}
+
 TEST(VendorUrdf, MeshesThatCannotBeRead) {
   const TempDir dir;
   dir.write("broken.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nope\n");
