@@ -395,15 +395,18 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source, co
   const std::filesystem::path urdf_dir =
       options.urdf_dir.empty() ? std::filesystem::path(source).parent_path() : options.urdf_dir;
 
-  // urdfdom requires <limit velocity>; a joint without one gets robot.default_velocity (below), so
-  // it is handed velocity="0". Files that give every velocity go to urdfdom as they are.
+  // urdfdom requires <limit velocity> and <limit effort>; a joint without a velocity gets
+  // robot.default_velocity (below), so it is handed velocity="0", and Vantage has no use for the
+  // effort, so a missing one is effort="0". Files that give both go to urdfdom as they are.
   std::string urdf_text;
   for (TiXmlElement* el = doc.RootElement()->FirstChildElement("joint"); el != nullptr;
        el = el->NextSiblingElement("joint")) {
     for (TiXmlElement* limit = el->FirstChildElement("limit"); limit != nullptr; limit = limit->NextSiblingElement("limit")) {
-      if (limit->Attribute("velocity") == nullptr) {
-        limit->SetAttribute("velocity", "0");
-        urdf_text = " ";
+      for (const char* attribute : {"velocity", "effort"}) {
+        if (limit->Attribute(attribute) == nullptr) {
+          limit->SetAttribute(attribute, "0");
+          urdf_text = " ";
+        }
       }
     }
   }

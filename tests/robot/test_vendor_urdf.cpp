@@ -344,6 +344,10 @@ TEST(VendorUrdf, MissingVelocityGetsTheDefault) {
     EXPECT_NE(m.warnings()[0].find("robot.default_velocity = 0.25 rad/s"), std::string::npos) << m.warnings()[0];
   }
   EXPECT_TRUE(parseRobot(meshRobot(box), "v.urdf").warnings().empty());
+  // No effort either: Vantage does not use it.
+  std::string no_effort = meshRobot(box);
+  no_effort.replace(no_effort.find(R"( effort="1")"), 11, "");
+  EXPECT_EQ(parseRobot(no_effort, "v.urdf").joints()[0].max_velocity, 1.0);
 }
 
 TEST(VendorUrdf, XacroIsRefusedWithHowToExpandIt) {
