@@ -90,10 +90,19 @@ std::vector<Field> fields(Config& c) {
       {"planner", "screen_keep", &c.planner.screen_keep, 0.0, 1.0},
       {"planner", "screen_min", &c.planner.screen_min, 1, 1e7},
       {"planner", "screen_max", &c.planner.screen_max, 1, 1e7},
+      {"planner", "shortcut", &c.planner.shortcut},
+      {"planner", "adaptive", &c.planner.adaptive},
+      {"planner", "min_vertices", &c.planner.min_vertices, 1, 10000000},
+      {"planner", "max_vertices", &c.planner.max_vertices, 1, 10000000},
+      {"planner", "patience", &c.planner.patience, 1, 10000000},
+      {"planner", "adaptive_gain", &c.planner.adaptive_gain, 0.0, 100.0},
+      {"planner", "view_bias", &c.planner.view_bias, 0.0, 1.0},
+      {"planner", "rewire_factor", &c.planner.rewire_factor, 0.0, 100.0, true},
       {"utility", "metric", &c.utility.metric},
       {"utility", "min_overlap", &c.utility.min_overlap, 0.0, 1.0},
-      {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp"}},
+      {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp", "time"}},
       {"utility", "distance_lambda", &c.utility.distance_lambda, 0.0, 1e6},
+      {"utility", "scan_time", &c.utility.scan_time, 0.0, 1e6, true},
       {"utility", "full_rays", &c.utility.full_rays},
       {"utility", "ray_spacing", &c.utility.ray_spacing, 0.0, 100.0, true},
       {"utility", "screen_spacing", &c.utility.screen_spacing, 0.0, 100.0},
@@ -427,6 +436,9 @@ void validateRelations(const Config& c, const std::string& source) {
   require(c.planner.screen_min <= c.planner.screen_max, "key 'planner.screen_min' (" +
           std::to_string(c.planner.screen_min) + ") must not exceed 'planner.screen_max' (" +
           std::to_string(c.planner.screen_max) + ")");
+  require(c.planner.min_vertices <= c.planner.max_vertices, "key 'planner.min_vertices' (" +
+          std::to_string(c.planner.min_vertices) + ") must not exceed 'planner.max_vertices' (" +
+          std::to_string(c.planner.max_vertices) + ")");
 }
 }  // namespace
 
@@ -494,7 +506,7 @@ std::vector<CostEstimate> estimateCosts(const Config& c, double object_area_m2) 
   const double updates = rays * std::ceil(c.map.max_range / res);
   out.push_back({"ray-cell updates per scan", "sensor.width, sensor.height, map.max_range, map.resolution", updates,
                  kMaxRayCellUpdates, "about " + humanSeconds(1e-7 * updates) + " per scan"});
-  const double vertices = c.planner.vertices;
+  const double vertices = c.planner.adaptive ? c.planner.max_vertices : c.planner.vertices;
   out.push_back({"sensor rays x tree vertices per planning call", "sensor.width, sensor.height, planner.vertices", rays * vertices,
                  kMaxRayVertexProducts, "up to " + humanSeconds(rays * vertices / 2e7) + " per planning call with every ray traced"});
   out.push_back({"tree vertices", "planner.vertices", vertices, kMaxTreeVertices, "about " + humanBytes(250.0 * vertices)});

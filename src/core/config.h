@@ -106,7 +106,7 @@ struct RobotConfig {
 
 /// The NBVS planner (ORT or RS).
 struct PlannerConfig {
-  std::string planner = "ort";     ///< "ort" or "rs"
+  std::string planner = "ort";     ///< "ort", "ort_star" (RRT*-style rewiring) or "rs"
   int vertices = 10000;            ///< K: tree vertices (ORT) or samples (RS)
   double step = 0.3;               ///< maximum step of one extension, in the weighted state distance
   double time_budget_s = 0.0;      ///< 0: no time limit
@@ -126,14 +126,37 @@ struct PlannerConfig {
   double screen_keep = 0.5;
   int screen_min = 64;
   int screen_max = 128;
+  /// Shorten the chosen path: greedy shortcuts, then random shortcuts between points on its edges
+  /// (seeded by the request), each new edge checked as tree edges are; kept only where the
+  /// motion time falls. The end state is unchanged.
+  bool shortcut = false;
+  /// Adaptive tree size (the paper's future work i): grow at least min_vertices and at most
+  /// max_vertices, and stop once the best screened score has not grown by adaptive_gain (a
+  /// fraction) over the last `patience` vertices. Off: exactly `vertices`.
+  bool adaptive = false;
+  int min_vertices = 1000;
+  int max_vertices = 20000;
+  int patience = 2000;
+  double adaptive_gain = 0.02;
+  /// View-space bias (future work ii): this share of the samples is drawn next to a tree vertex
+  /// chosen uniformly among the occupied cells of a view-space grid of the tree's sensor poses
+  /// (position and viewing direction), so rarely seen views get expanded; 0: uniform samples.
+  double view_bias = 0.0;
+  /// "ort_star": choose-parent and rewiring among the k = rewire_factor * e (1 + 1/d) ln(n)
+  /// nearest vertices (cost: motion time).
+  double rewire_factor = 1.0;
 };
 
 /// The utility g(x) = p(x) r(x) d(x) I(x) (paper, equation 1).
 struct UtilityConfig {
   std::string metric = "fig";      ///< information metric by name
   double min_overlap = 0.5;        ///< registration factor: overlap = occ / (occ + vuv) must reach this
-  std::string distance = "none";   ///< "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L)
+  /// "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L) of the path length L, or
+  /// "time": t_scan / (t_scan + t), t the path's motion time in seconds, so that g ranks views by
+  /// expected information per second of motion plus a fixed per-scan cost t_scan (scan_time).
+  std::string distance = "none";
   double distance_lambda = 1.0;
+  double scan_time = 5.0;          ///< t_scan of "time", seconds
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
   /// Largest spacing of neighbouring rays of the distance-adapted evaluation, in voxels at the
   /// far side of W_box (metrics::ViewRays::forView).

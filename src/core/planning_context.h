@@ -57,12 +57,13 @@ class PlanningContext {
   [[nodiscard]] virtual double motionTime(const double* from, const double* to) const = 0;
 };
 
-/// One vertex to score: its state, the sensor pose there and the length of its tree path from
-/// the root (weighted distance, for the distance factor d(x)).
+/// One vertex to score: its state, the sensor pose there, and the length and motion time of its
+/// tree path from the root (weighted distance and seconds, for the distance factor d(x)).
 struct VertexQuery {
   const double* state = nullptr;
   Pose sensor_pose = Pose::Identity();
   double path_length = 0.0;
+  double motion_time = 0.0;  ///< seconds along the path (PlanningContext::motionTime summed)
 };
 
 /// Scores vertices with the utility g(x) (paper, equation 1). Scores must not depend on the
@@ -84,6 +85,10 @@ class VertexEvaluator {
   virtual void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const {
     evaluate(queries, estimates);
   }
+  /// Whether scores depend on VertexQuery::path_length or motion_time (a planner that shortens
+  /// tree paths after scoring, e.g. by rewiring, then scores those vertices again). By default
+  /// true, the safe answer.
+  [[nodiscard]] virtual bool dependsOnPath() const { return true; }
 };
 
 }  // namespace vantage

@@ -10,11 +10,12 @@
 
 namespace vantage::nbv {
 
-double distanceFactor(const UtilityConfig& config, double path_length) {
+double distanceFactor(const UtilityConfig& config, double path_length, double motion_time) {
   if (config.distance == "none") return 1.0;
   if (config.distance == "inverse") return 1.0 / (1.0 + config.distance_lambda * path_length);
   if (config.distance == "exp") return std::exp(-config.distance_lambda * path_length);
-  throw Error("utility.distance: got '" + config.distance + "', expected one of: none, inverse, exp");
+  if (config.distance == "time") return config.scan_time / (config.scan_time + motion_time);
+  throw Error("utility.distance: got '" + config.distance + "', expected one of: none, inverse, exp, time");
 }
 
 namespace {
@@ -22,12 +23,12 @@ namespace {
 /// g = p r d I in cascade: r first (a view that cannot be registered is worth nothing), then d,
 /// then I. p = 1 for every vertex a planner asks about.
 UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::InformationMetric& metric,
-                       const UtilityConfig& config, double path_length, double overlap_slack = 0.0) {
+                       const UtilityConfig& config, const VertexQuery& q, double overlap_slack = 0.0) {
   UtilityFactors f;
   f.overlap = metrics::overlap(stats);
   f.registration = f.overlap >= config.min_overlap - overlap_slack ? 1.0 : 0.0;
   if (f.registration == 0.0) return f;
-  f.distance = distanceFactor(config, path_length);
+  f.distance = distanceFactor(config, q.path_length, q.motion_time);
   if (f.distance == 0.0) return f;
   f.information = metric.value(stats);
   f.utility = f.registration * f.distance * f.information;
@@ -89,7 +90,7 @@ metrics::ViewStats UtilityEvaluator::traceFull(const Pose& pose, metrics::TraceS
 
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
   scoreAll(queries, scores, "evaluate", [&](const VertexQuery& q, metrics::TraceScratch& s) {
-    return cascade(traceFull(q.sensor_pose, s, metric_->fields()), *metric_, config_, q.path_length).utility;
+    return cascade(traceFull(q.sensor_pose, s, metric_->fields()), *metric_, config_, q).utility;
   });
 }
 
@@ -101,14 +102,18 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
   scoreAll(queries, estimates, "screen", [&](const VertexQuery& q, metrics::TraceScratch& s) {
     const auto stats = metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s,
                                       metrics::RayChoice::kAdaptive, metric_->fields());
-    return cascade(stats, *metric_, config_, q.path_length, kScreenOverlapSlack).utility;
+    return cascade(stats, *metric_, config_, q, kScreenOverlapSlack).utility;
   });
 }
 
-UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length) const {
+UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_length, double motion_time) const {
   metrics::TraceScratch scratch;
   const auto stats = traceFull(sensor_pose, scratch, metrics::TraceFields::kAll);
-  UtilityFactors f = cascade(stats, *metric_, config_, path_length);
+  VertexQuery q;
+  q.sensor_pose = sensor_pose;
+  q.path_length = path_length;
+  q.motion_time = motion_time;
+  UtilityFactors f = cascade(stats, *metric_, config_, q);
   f.unknown_cells = stats.unknown;
   if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0
   return f;

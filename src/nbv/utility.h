@@ -25,9 +25,11 @@ struct UtilityFactors {
   std::int64_t unknown_cells = 0;  ///< unknown voxels the view would touch
 };
 
-/// d(x) for a path of `path_length` (weighted state distance): 1 ("none"), 1 / (1 + lambda L)
-/// ("inverse") or exp(-lambda L) ("exp").
-double distanceFactor(const UtilityConfig& config, double path_length);
+/// d(x) for a path of `path_length` (weighted state distance) and `motion_time` (seconds): 1
+/// ("none"), 1 / (1 + lambda L) ("inverse"), exp(-lambda L) ("exp"), or t_scan / (t_scan + t)
+/// ("time", t_scan = scan_time): then g = t_scan I / (t_scan + t), expected information per
+/// second of the robot's time (motion plus a fixed cost per scan), scaled to I at t = 0.
+double distanceFactor(const UtilityConfig& config, double path_length, double motion_time = 0.0);
 
 /// Scores views against one snapshot of the partial model. p(x) is 1 for every vertex a planner
 /// asks about (the ORT and RS only ask about valid states reached along valid edges). Thread
@@ -49,8 +51,12 @@ class UtilityEvaluator final : public VertexEvaluator {
   /// put just below the threshold is still a candidate).
   void screen(std::span<const VertexQuery> queries, std::span<double> estimates) const override;
 
+  /// False for utility.distance "none" (d = 1): scores then ignore the path.
+  [[nodiscard]] bool dependsOnPath() const override { return config_.distance != "none"; }
+
   /// Every factor for one view, traced as evaluate() traces it (for records and tests).
-  [[nodiscard]] UtilityFactors factors(const Pose& sensor_pose, double path_length) const;
+  [[nodiscard]] UtilityFactors factors(const Pose& sensor_pose, double path_length,
+                                       double motion_time = 0.0) const;
   [[nodiscard]] const metrics::InformationMetric& metric() const { return *metric_; }
 
  private:

@@ -422,4 +422,57 @@ int NearestNeighbors::nearest(const double* query, double* distance) const {
   return st.best;
 }
 
+void NearestNeighbors::nearestK(const double* query, int k, std::vector<int>& out) const {
+  out.clear();
+  if (count_ == 0 || k <= 0) return;
+  std::vector<double> q(static_cast<std::size_t>(dim_));
+  normalise(query, q.data());
+  // A max-heap of the k best (squared distance, index) so far: its top is the one to beat.
+  std::vector<std::pair<double, int>> best;
+  best.reserve(static_cast<std::size_t>(k) + 1);
+  const auto worst = [&] { return static_cast<int>(best.size()) < k ? kInf : best.front().first; };
+  const std::size_t box_stride = kBoxValues * static_cast<std::size_t>(dim_);
+  std::vector<std::pair<int, double>> stack;
+  stack.push_back({0, boxLowerBound2(boxes_.data(), q.data())});
+  while (!stack.empty()) {
+    const auto [node, bound] = stack.back();
+    stack.pop_back();
+    if (bound > worst() * kPruneSlack + prune_slack_) continue;
+    const Node& nd = nodes_[node];
+    if (nd.left < 0) {
+      const std::int32_t* ids = block_ids_.data() + static_cast<std::size_t>(nd.block) * kCap;
+      for (int j = 0; j < block_size_[nd.block]; ++j) {
+        const double* p = point(ids[j]);
+        double e = 0.0;
+        for (int i = 0; i < dim_; ++i) {
+          double d = std::abs(p[i] - q[i]);
+          if (wraps_[i]) d = std::min(d, kTwoPi - d);
+          e += weights2_[i] * d * d;
+        }
+        const std::pair<double, int> cand{e, ids[j]};
+        if (static_cast<int>(best.size()) < k) {
+          best.push_back(cand);
+          std::push_heap(best.begin(), best.end());
+        } else if (cand < best.front()) {
+          std::pop_heap(best.begin(), best.end());
+          best.back() = cand;
+          std::push_heap(best.begin(), best.end());
+        }
+      }
+      continue;
+    }
+    const double bl = boxLowerBound2(boxes_.data() + nd.left * box_stride, q.data());
+    const double br = boxLowerBound2(boxes_.data() + nd.right * box_stride, q.data());
+    if (bl <= br) {
+      stack.push_back({nd.right, br});
+      stack.push_back({nd.left, bl});
+    } else {
+      stack.push_back({nd.left, bl});
+      stack.push_back({nd.right, br});
+    }
+  }
+  std::sort(best.begin(), best.end());
+  for (const auto& b : best) out.push_back(b.second);
+}
+
 }  // namespace vantage::planning

@@ -40,6 +40,11 @@ class NearestNeighbors {
   /// when not null. Ties between equidistant points go to an unspecified one of them.
   int nearest(const double* query, double* distance = nullptr) const;
 
+  /// The k nearest points to `query` (fewer when there are fewer), nearest first, ties to the
+  /// lower index, into `out` (cleared first). Exact: distances compared in double, the same as
+  /// a brute-force scan sorted by (distance, index).
+  void nearestK(const double* query, int k, std::vector<int>& out) const;
+
   /// The distance used by the structure (same formula as PlanningContext::distance()).
   [[nodiscard]] double distance(const double* a, const double* b) const;
 

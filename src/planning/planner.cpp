@@ -47,6 +47,14 @@ PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> sta
   r.screen_keep = config.screen_keep;
   r.screen_min = config.screen_min;
   r.screen_max = config.screen_max;
+  r.shortcut = config.shortcut;
+  r.adaptive = config.adaptive;
+  r.min_vertices = config.min_vertices;
+  r.max_vertices = config.max_vertices;
+  r.patience = config.patience;
+  r.adaptive_gain = config.adaptive_gain;
+  r.view_bias = config.view_bias;
+  r.rewire_factor = config.rewire_factor;
   return r;
 }
 
@@ -60,7 +68,8 @@ struct Entry {
 struct Registry {
   std::mutex mutex;
   std::vector<Entry> entries{{"ort", [] { return makeOrtPlanner(); }},
-                             {"rs", [] { return makeRsPlanner(); }}};
+                             {"rs", [] { return makeRsPlanner(); }},
+                             {"ort_star", [] { return makeOrtStarPlanner(); }}};
 };
 Registry& registry() {
   static Registry r;
@@ -144,6 +153,21 @@ const std::vector<ParamEntry>& paramTable() {
        &PlanRequest::screen_keep},
       {{"screen_min", "candidates: at least this many", 1, kIntMax}, &PlanRequest::screen_min},
       {{"screen_max", "candidates: at most this many", 1, kIntMax}, &PlanRequest::screen_max},
+      {{"shortcut", "shorten the chosen path (0 or 1)", 0, 1}, &PlanRequest::shortcut},
+      {{"adaptive", "ORT: adaptive tree size (0 or 1)", 0, 1}, &PlanRequest::adaptive},
+      {{"min_vertices", "adaptive: vertices at least", 1, kIntMax}, &PlanRequest::min_vertices},
+      {{"max_vertices", "adaptive: vertices at most", 1, kIntMax}, &PlanRequest::max_vertices},
+      {{"patience", "adaptive: vertices over which the best score must grow", 1, kIntMax},
+       &PlanRequest::patience},
+      {{"adaptive_gain", "adaptive: relative growth of the best score that counts", 0, kInf, false, false, ""},
+       &PlanRequest::adaptive_gain},
+      {{"adaptive_check", "adaptive: vertices between checkpoints", 1, kIntMax}, &PlanRequest::adaptive_check},
+      {{"view_bias", "ORT: share of samples drawn near view-space-novel vertices", 0, 1, false, false, ""},
+       &PlanRequest::view_bias},
+      {{"view_cell", "view bias: grid cell, metres", 0, kInf, true, false, ""}, &PlanRequest::view_cell},
+      {{"view_epoch", "view bias: attempts between grid refreshes", 1, kIntMax}, &PlanRequest::view_epoch},
+      {{"rewire_factor", "ort_star: neighbours k = factor e (1 + 1/d) ln n", 0, kInf, true, false, ""},
+       &PlanRequest::rewire_factor},
   };
   return table;
 }
@@ -222,6 +246,10 @@ void validateRequest(const PlanningContext& context, const PlanRequest& request,
     throw Error(who + "screen_min is " + std::to_string(request.screen_min) + " and screen_max " +
                 std::to_string(request.screen_max) + "; need 1 <= screen_min <= screen_max");
   }
+  if (request.adaptive && request.max_vertices < request.min_vertices) {
+    throw Error(who + "min_vertices is " + std::to_string(request.min_vertices) + " and max_vertices " +
+                std::to_string(request.max_vertices) + "; need min_vertices <= max_vertices");
+  }
   if (static_cast<int>(context.distanceWeights().size()) != dim ||
       static_cast<int>(context.wrapsAround().size()) != dim) {
     throw Error(who + "the planning context's distance weights / wrap flags do not have dimension() entries");
@@ -240,14 +268,15 @@ int addVertex(PlanResult& result, const double* state, int parent) {
 
 namespace {
 
-std::vector<VertexQuery> makeQueries(const PlanningContext& context, const std::vector<double>& path_length,
+std::vector<VertexQuery> makeQueries(const PlanningContext& context, const PathCosts& costs,
                                      const std::vector<int>& vertices, PlanResult& result) {
   std::vector<VertexQuery> queries(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const int v = vertices[i];
     queries[i].state = result.state(v);
     queries[i].sensor_pose = context.sensorPose(queries[i].state);
-    queries[i].path_length = path_length[v];
+    queries[i].path_length = costs.length[v];
+    queries[i].motion_time = costs.time[v];
     result.sensor_position[v] = queries[i].sensor_pose.translation().cast<float>();
   }
   return queries;
@@ -294,7 +323,7 @@ BackgroundEvaluation::~BackgroundEvaluation() {
 }
 
 void BackgroundEvaluation::start(const PlanningContext& context, const VertexEvaluator& evaluator,
-                                 const PlanRequest& request, const std::vector<double>& path_length,
+                                 const PlanRequest& request, const PathCosts& costs,
                                  std::vector<int>& pending, PlanResult& result) {
   finish(result);
   if (pending.empty()) return;
@@ -306,7 +335,7 @@ void BackgroundEvaluation::start(const PlanningContext& context, const VertexEva
   for (std::size_t i = 0; i < b.vertices.size(); ++i) {
     std::copy_n(result.state(b.vertices[i]), dim, b.states.data() + i * dim);
   }
-  b.queries = makeQueries(context, path_length, b.vertices, result);
+  b.queries = makeQueries(context, costs, b.vertices, result);
   for (std::size_t i = 0; i < b.queries.size(); ++i) b.queries[i].state = b.states.data() + i * dim;
   b.scores.assign(b.vertices.size(), 0.0);
   b.screen = screening(evaluator, request);
@@ -354,8 +383,7 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
 constexpr int kMaxScreenRounds = 16;
 
 void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator,
-                      const PlanRequest& request, const std::vector<double>& path_length, int min_count,
-                      PlanResult& result) {
+                      const PlanRequest& request, const PathCosts& costs, int min_count, PlanResult& result) {
   if (!screening(evaluator, request)) return;
   const auto t0 = Clock::now();
   // Round after round of candidates until one scores above 0 in full: screening is optimistic
@@ -366,7 +394,7 @@ void refineCandidates(const PlanningContext& context, const VertexEvaluator& eva
   for (int round = 0; round < kMaxScreenRounds; ++round) {
     const std::vector<int> candidates = screenCandidates(request, min_count, result);
     if (candidates.empty()) break;
-    const std::vector<VertexQuery> queries = makeQueries(context, path_length, candidates, result);
+    const std::vector<VertexQuery> queries = makeQueries(context, costs, candidates, result);
     std::vector<double> scores(candidates.size(), 0.0);
     evaluator.evaluate(queries, scores);
     storeScores(candidates, scores, 1, "evaluate()", result);
@@ -375,6 +403,146 @@ void refineCandidates(const PlanningContext& context, const VertexEvaluator& eva
     if (std::any_of(scores.begin(), scores.end(), [](double v) { return v > 0.0; })) break;
   }
   result.stats.seconds_evaluation += secondsBetween(t0, Clock::now());
+}
+
+void rescore(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+             const PathCosts& costs, const std::vector<int>& vertices, PlanResult& result) {
+  const auto t0 = Clock::now();
+  std::vector<int> exact, estimated;
+  for (int v : vertices) (result.exact[v] ? exact : estimated).push_back(v);
+  const bool screens = screening(evaluator, request);
+  for (auto* group : {&exact, &estimated}) {
+    if (group->empty()) continue;
+    const std::vector<VertexQuery> queries = makeQueries(context, costs, *group, result);
+    std::vector<double> scores(group->size(), 0.0);
+    const bool full = group == &exact || !screens;
+    if (full) {
+      evaluator.evaluate(queries, scores);
+    } else {
+      evaluator.screen(queries, scores);
+    }
+    storeScores(*group, scores, full ? 1 : 0, full ? "evaluate()" : "screen()", result);
+    (full ? result.stats.evaluated : result.stats.screened) += static_cast<long long>(group->size());
+  }
+  result.stats.seconds_evaluation += secondsBetween(t0, Clock::now());
+}
+
+int shortcutPath(const PlanningContext& context, Rng& rng, std::vector<std::vector<double>>& path) {
+  if (path.size() < 3) return 0;
+  int kept = 0;
+  // Motion time from each state to the next; a shortcut replaces a run of them by its own edges.
+  const auto edgeTimes = [&] {
+    std::vector<double> t(path.size() - 1);
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) t[i] = context.motionTime(path[i].data(), path[i + 1].data());
+    return t;
+  };
+  // 1. Greedy: from state i, the farthest j > i + 1 whose direct edge is valid and faster than the
+  // path between them (tried farthest first: the long jumps save most).
+  {
+    std::vector<double> t = edgeTimes();
+    std::vector<std::vector<double>> out;
+    out.push_back(path[0]);
+    std::size_t i = 0;
+    while (i + 1 < path.size()) {
+      std::size_t next = i + 1;
+      double along = 0.0;
+      std::vector<double> prefix(path.size(), 0.0);  // time along the path from i to j
+      for (std::size_t j = i + 1; j < path.size(); ++j) prefix[j] = (along += t[j - 1]);
+      for (std::size_t j = path.size() - 1; j > i + 1; --j) {
+        const double direct = context.motionTime(path[i].data(), path[j].data());
+        if (direct < prefix[j] && context.isMotionValid(path[i].data(), path[j].data())) {
+          next = j;
+          ++kept;
+          break;
+        }
+      }
+      out.push_back(path[next]);
+      i = next;
+    }
+    path = std::move(out);
+  }
+  // 2. Random shortcuts between points on two different edges: a < b, fractions ta, tb. The
+  // pieces path[a] -> pa and pb -> path[b + 1] are the ends of existing edges as interpolate()
+  // replays them, re-checked like every new edge.
+  const int dim = static_cast<int>(path.front().size());
+  const int rounds = 4 * static_cast<int>(path.size()) + 8;
+  std::vector<double> pa(dim), pb(dim);
+  for (int r = 0; r < rounds && path.size() >= 3; ++r) {
+    const int edges = static_cast<int>(path.size()) - 1;
+    int a = static_cast<int>(rng.below(static_cast<std::uint64_t>(edges)));
+    int b = static_cast<int>(rng.below(static_cast<std::uint64_t>(edges)));
+    const double ta = rng.uniform(0.0, 1.0), tb = rng.uniform(0.0, 1.0);
+    if (a > b) std::swap(a, b);
+    if (b - a < 1) continue;
+    context.interpolate(path[a].data(), path[a + 1].data(), ta, pa.data());
+    context.interpolate(path[b].data(), path[b + 1].data(), tb, pb.data());
+    // Time of the replaced part: path[a] -> ... -> path[b + 1].
+    double old_time = 0.0;
+    for (int k = a; k <= b; ++k) old_time += context.motionTime(path[k].data(), path[k + 1].data());
+    const double new_time = context.motionTime(path[a].data(), pa.data()) +
+                            context.motionTime(pa.data(), pb.data()) +
+                            context.motionTime(pb.data(), path[b + 1].data());
+    if (!(new_time < old_time * (1.0 - 1e-9))) continue;
+    if (!context.isStateValid(pa.data()) || !context.isStateValid(pb.data())) continue;
+    if (!context.isMotionValid(path[a].data(), pa.data()) || !context.isMotionValid(pa.data(), pb.data()) ||
+        !context.isMotionValid(pb.data(), path[b + 1].data())) {
+      continue;
+    }
+    std::vector<std::vector<double>> out(path.begin(), path.begin() + a + 1);
+    out.push_back(pa);
+    out.push_back(pb);
+    out.insert(out.end(), path.begin() + b + 1, path.end());
+    // Drop zero-length pieces (a fraction of 0 or 1 repeats a state).
+    std::vector<std::vector<double>> clean;
+    for (auto& x : out)
+      if (clean.empty() || context.distance(clean.back().data(), x.data()) > 0.0) clean.push_back(std::move(x));
+    if (context.distance(clean.back().data(), path.back().data()) > 0.0) clean.push_back(path.back());
+    path = std::move(clean);
+    ++kept;
+  }
+  return kept;
+}
+
+void renumberTree(PlanResult& result, PathCosts& costs, std::vector<int>& index) {
+  const int n = result.vertexCount();
+  std::vector<std::vector<int>> children(n);
+  for (int v = 1; v < n; ++v) children[result.parent[v]].push_back(v);
+  std::vector<int> order;  // new -> old
+  order.reserve(n);
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const int v = stack.back();
+    stack.pop_back();
+    order.push_back(v);
+    for (auto it = children[v].rbegin(); it != children[v].rend(); ++it) stack.push_back(*it);
+  }
+  std::vector<int> fresh(n, -1);  // old -> new
+  for (int k = 0; k < n; ++k) fresh[order[k]] = k;
+  const std::size_t dim = static_cast<std::size_t>(result.dimension);
+  std::vector<double> states(result.states.size());
+  std::vector<int> parent(n);
+  std::vector<double> score(n), len(n), time(n);
+  std::vector<std::uint8_t> exact(n);
+  std::vector<Vec3f> pos(n);
+  for (int k = 0; k < n; ++k) {
+    const int o = order[k];
+    std::copy_n(result.state(o), dim, states.data() + static_cast<std::size_t>(k) * dim);
+    parent[k] = result.parent[o] < 0 ? -1 : fresh[result.parent[o]];
+    score[k] = result.score[o];
+    exact[k] = result.exact[o];
+    pos[k] = result.sensor_position[o];
+    len[k] = costs.length[o];
+    time[k] = costs.time[o];
+  }
+  result.states = std::move(states);
+  result.parent = std::move(parent);
+  result.score = std::move(score);
+  result.exact = std::move(exact);
+  result.sensor_position = std::move(pos);
+  costs.length = std::move(len);
+  costs.time = std::move(time);
+  for (int& i : index)
+    if (i >= 0) i = fresh[i];
 }
 
 int argmaxScore(const PlanResult& result) {
@@ -393,6 +561,18 @@ void measurePath(const PlanningContext& context, PlanResult& result) {
     result.path_length += context.distance(result.path[i - 1].data(), result.path[i].data());
     result.motion_time += context.motionTime(result.path[i - 1].data(), result.path[i].data());
   }
+}
+
+void finishPath(const PlanningContext& context, const PlanRequest& request, PlanResult& result) {
+  measurePath(context, result);
+  result.tree_path_length = result.path_length;
+  result.tree_motion_time = result.motion_time;
+  if (!request.shortcut) return;
+  const auto t0 = Clock::now();
+  Rng rng = Rng(request.seed).split(0x5c0c);
+  result.stats.shortcuts += shortcutPath(context, rng, result.path);
+  measurePath(context, result);
+  result.stats.seconds_shortcut += secondsBetween(t0, Clock::now());
 }
 
 }  // namespace detail

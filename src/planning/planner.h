@@ -60,6 +60,30 @@ struct PlanRequest {
   double screen_keep = 0.5;
   int screen_min = 64;
   int screen_max = 128;
+  /// Shorten the chosen path (detail::shortcutPath): every new edge is checked with
+  /// isMotionValid(), kept only where the motion time falls; the best state is unchanged.
+  bool shortcut = false;
+  /// ORT: adaptive tree size. Growth stops at a checkpoint (every adaptive_check vertices)
+  /// once at least min_vertices were added and the best screened score has not grown by the
+  /// factor (1 + adaptive_gain) over the last `patience` vertices, or at max_vertices; `vertices`
+  /// is then ignored. Checkpoints wait for the scores of every vertex so far, so the tree does
+  /// not depend on the timing.
+  bool adaptive = false;
+  int min_vertices = 1000;
+  int max_vertices = 20000;
+  int patience = 2000;
+  double adaptive_gain = 0.02;
+  int adaptive_check = 250;
+  /// ORT: share of the samples drawn near a vertex chosen uniformly among the occupied cells of a
+  /// view-space grid of the tree's sensor poses (view_cell metres, directions in 54 bins); the
+  /// grid is refreshed every view_epoch extension attempts, at fixed attempt counts, so the tree
+  /// is the same for every extension_batch. 0: uniform samples only (the paper).
+  double view_bias = 0.0;
+  double view_cell = 0.1;
+  int view_epoch = 256;
+  /// ort_star: choose-parent and rewiring among the ceil(rewire_factor e (1 + 1/d) ln n) nearest
+  /// vertices, edge cost PlanningContext::motionTime.
+  double rewire_factor = 1.0;
 };
 
 /// One tunable of a PlanRequest, declared as data (in the manner of OMPL's declareParam): its
@@ -110,6 +134,10 @@ struct PlanStats {
   double seconds_nearest = 0.0;
   double seconds_steering = 0.0;
   double seconds_collision = 0.0;
+  long long rewired = 0;            ///< ort_star: vertices given a cheaper parent after they were added
+  long long view_samples = 0;       ///< samples drawn by the view-space bias
+  long long shortcuts = 0;          ///< path shortcuts kept
+  double seconds_shortcut = 0.0;
   double seconds_evaluation = 0.0;  ///< screening and evaluation together
   double seconds_screening = 0.0;   ///< of which the screening pass
 };
@@ -127,6 +155,9 @@ struct PlanResult {
   std::vector<std::vector<double>> path;
   double path_length = 0.0;  ///< along `path`, weighted state distance
   double motion_time = 0.0;  ///< along `path`, seconds (PlanningContext::motionTime)
+  /// The tree path's length and motion time before shortcutting (equal to the above without it).
+  double tree_path_length = 0.0;
+  double tree_motion_time = 0.0;
   int dimension = 0;
   std::vector<double> states;  ///< all vertices, flat, `dimension` doubles each
   std::vector<int> parent;     ///< -1 for the root (and for RS samples)
@@ -170,6 +201,9 @@ class Planner {
 
 /// The object reconstruction tree (paper, Algorithms 2 and 3).
 std::unique_ptr<Planner> makeOrtPlanner();
+/// The ORT with RRT*-style choice of parent and rewiring (cost-to-come: motion time), so each
+/// vertex's tree path is near-minimal; scores as the ORT's.
+std::unique_ptr<Planner> makeOrtStarPlanner();
 /// Random sampling + bidirectional RRT connection (the authors' earlier method).
 std::unique_ptr<Planner> makeRsPlanner();
 

@@ -165,7 +165,8 @@ class RsPlanner final : public Planner {
             "screen",
             "screen_keep",
             "screen_min",
-            "screen_max"};
+            "screen_max",
+            "shortcut"};
   }
 
   void doPlan(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
@@ -176,7 +177,8 @@ class RsPlanner final : public Planner {
     detail::addVertex(result, request.start.data(), -1);
     result.sensor_position[0] = context.sensorPose(request.start.data()).translation().cast<float>();
     // Before connection a sample has no tree path: its straight-line distance stands in.
-    std::vector<double> path_length{0.0};
+    detail::PathCosts path_length;
+    path_length.push(0.0, 0.0);
 
     Rng rng(request.seed);
     std::vector<double> x(dim);
@@ -196,7 +198,8 @@ class RsPlanner final : public Planner {
         continue;
       }
       const int v = detail::addVertex(result, x.data(), -1);
-      path_length.push_back(context.distance(request.start.data(), x.data()));
+      path_length.push(context.distance(request.start.data(), x.data()),
+                       context.motionTime(request.start.data(), x.data()));
       ++st.vertices_added;
       pending.push_back(v);
       if (static_cast<int>(pending.size()) >= request.batch_size) {
@@ -261,7 +264,7 @@ class RsPlanner final : public Planner {
           result.best_score = result.score[v];
           result.best_state.assign(result.state(v), result.state(v) + dim);
           result.path = std::move(path);
-          detail::measurePath(context, result);
+          detail::finishPath(context, request, result);
           return;
         }
       }

@@ -1,3 +1,3 @@
 vantage_test(test_planning
-  SOURCES test_nearest_neighbors.cpp test_planners.cpp
+  SOURCES test_nearest_neighbors.cpp test_planners.cpp test_efficiency.cpp
   DEPS vantage::planning TBB::tbb)

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vantage/core/rng.h"
 #include "vantage/planning/planner.h"
 
 namespace vantage::planning::detail {
@@ -18,6 +19,21 @@ inline double secondsBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+/// Per vertex: length (weighted distance) and motion time (seconds) of its path from the root,
+/// as the evaluator sees them (VertexQuery::path_length, motion_time).
+struct PathCosts {
+  std::vector<double> length;
+  std::vector<double> time;
+  void push(double l, double t) {
+    length.push_back(l);
+    time.push_back(t);
+  }
+  void reserve(std::size_t n) {
+    length.reserve(n);
+    time.reserve(n);
+  }
+};
+
 /// Throws vantage::Error naming `planner` and the bad field.
 void validateRequest(const PlanningContext& context, const PlanRequest& request, std::string_view planner);
 
@@ -27,8 +43,8 @@ int addVertex(PlanResult& result, const double* state, int parent);
 /// Whether `request` scores in two stages with this evaluator (request.screen and screens()).
 bool screening(const VertexEvaluator& evaluator, const PlanRequest& request);
 
-/// Batched scoring in the background. start() scores the vertices `pending` (whose tree path
-/// lengths are `path_length[v]`) with one screen() call when screening, else one evaluate() call,
+/// Batched scoring in the background. start() scores the vertices `pending` (whose tree paths
+/// cost `costs`) with one screen() call when screening, else one evaluate() call,
 /// on a worker thread while the caller grows the tree on; finish() waits and fills score and
 /// exact (on the caller's thread). One batch at a time: start() finishes the previous batch
 /// first. The scores do not depend on the timing (growth never reads them). With one thread
@@ -42,7 +58,7 @@ class BackgroundEvaluation {
 
   /// Starts scoring `pending` (then cleared); fills sensor_position now.
   void start(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
-             const std::vector<double>& path_length, std::vector<int>& pending, PlanResult& result);
+             const PathCosts& costs, std::vector<int>& pending, PlanResult& result);
   /// Waits for the running batch, if any, and stores its scores, exact flags and stats; rethrows
   /// what the evaluator threw.
   void finish(PlanResult& result);
@@ -61,14 +77,34 @@ std::vector<int> screenCandidates(const PlanRequest& request, int min_count, con
 /// again with the next candidates while every full score so far is 0 and positive estimates
 /// are left, for at most 16 rounds. Otherwise nothing to do.
 void refineCandidates(const PlanningContext& context, const VertexEvaluator& evaluator,
-                      const PlanRequest& request, const std::vector<double>& path_length, int min_count,
-                      PlanResult& result);
+                      const PlanRequest& request, const PathCosts& costs, int min_count, PlanResult& result);
+
+/// Scores `vertices` again, in one call, as they were scored before (screen() where the vertex
+/// holds an estimate, evaluate() where it is exact), e.g. after rewiring shortened their paths.
+void rescore(const PlanningContext& context, const VertexEvaluator& evaluator, const PlanRequest& request,
+             const PathCosts& costs, const std::vector<int>& vertices, PlanResult& result);
+
+/// Shortens `path` (consecutive states: edges isMotionValid() accepts) in place without moving its
+/// ends: first greedily (from each state, the farthest later state it connects to directly), then
+/// by random shortcuts between points on two of its edges (drawn from `rng`), each new edge checked
+/// with isMotionValid(). A change is kept only when the motion time along the path falls, so the
+/// result's motion time is never above the input's. Returns the shortcuts kept.
+int shortcutPath(const PlanningContext& context, Rng& rng, std::vector<std::vector<double>>& path);
+
+/// Renumbers the vertices of a tree whose parents may follow their children (after rewiring) so
+/// that parent[v] < v again (depth first from the root, children in index order); `costs` and
+/// `index` (vertex ids to map, e.g. the best) follow.
+void renumberTree(PlanResult& result, PathCosts& costs, std::vector<int>& index);
 
 /// Highest exact score among vertices 1.., ties to the lowest index; -1 when there are none.
 int argmaxScore(const PlanResult& result);
 
 /// Fills path_length and motion_time from `path`.
 void measurePath(const PlanningContext& context, PlanResult& result);
+
+/// Measures `path` (tree_path_length, tree_motion_time), shortens it when request.shortcut (with
+/// its own split of Rng(request.seed)), and measures it again (path_length, motion_time).
+void finishPath(const PlanningContext& context, const PlanRequest& request, PlanResult& result);
 
 /// When a query must end before K: its wall-clock budget (never when time_budget_s == 0) or the
 /// caller's PlanRequest::should_stop. Records in `stats.stopped_early` that it ended one.
