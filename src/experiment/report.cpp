@@ -527,6 +527,83 @@ void writeReport(const fs::path& out_dir) {
                << ".svg\">plots/" << d.name << ".svg</a></figcaption>\n</figure>\n";
   }
 
+  // Coverage against the robot's time (planning + motion + update), from coverage_time.csv.
+  std::string milestones_html;
+  if (fs::exists(out_dir / "coverage_time.csv")) {
+    const CsvTable ct = readCsv(out_dir / "coverage_time.csv");
+    const int c_t = ct.column("robot_time_s"), c_m = ct.column("coverage_median"), c_lo = ct.column("coverage_q25"),
+              c_hi = ct.column("coverage_q75");
+    if (c_t >= 0 && c_m >= 0 && c_lo >= 0 && c_hi >= 0 && !ct.rows.empty()) {
+      PlotSpec p;
+      p.name = "coverage_time";
+      p.title = "Surface coverage against robot time";
+      p.x_label = "robot time: planning + motion + update (s)";
+      p.y_label = "surface coverage (fraction)";
+      p.integer_x = false;
+      std::map<std::string, std::size_t> series_of;
+      for (const auto& row : ct.rows) {
+        auto [it, added] = series_of.emplace(row[0], p.series.size());
+        if (added) {
+          PlotSeries s;
+          const auto cfg = std::find_if(v.configs.begin(), v.configs.end(), [&](const ConfigRows& c) { return c.id == row[0]; });
+          s.label = cfg == v.configs.end() ? row[0] : seriesLabel(v, *cfg, short_names);
+          p.series.push_back(std::move(s));
+        }
+        auto& s = p.series[it->second];
+        s.x.push_back(parseNumber(row[static_cast<std::size_t>(c_t)]));
+        s.y.push_back(parseNumber(row[static_cast<std::size_t>(c_m)]));
+        s.lo.push_back(parseNumber(row[static_cast<std::size_t>(c_lo)]));
+        s.hi.push_back(parseNumber(row[static_cast<std::size_t>(c_hi)]));
+        s.minmax.push_back(1);
+      }
+      const std::string svg = renderPlot(p);
+      writeFileAtomic(out_dir / "plots" / "coverage_time.svg", "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + svg);
+      ++plot_count;
+      plots_html << "<figure id=\"plot-coverage_time\">\n"
+                 << svg
+                 << "<figcaption>Surface coverage against the robot's time (planning + motion + update): median over "
+                    "the runs of each configuration of the coverage after the last scan finished by then; band: the "
+                    "runs' 25 - 75 % quantiles. <a href=\"plots/coverage_time.svg\">plots/coverage_time.svg</a>"
+                    "</figcaption>\n</figure>\n";
+    }
+  }
+  if (fs::exists(out_dir / "milestones_summary.csv")) {
+    const CsvTable ms = readCsv(out_dir / "milestones_summary.csv");
+    const std::vector<std::pair<const char*, const char*>> cols = {
+        {"robot_time_to_90_s_median", "robot time to 90 % (s)"},
+        {"robot_time_to_95_s_median", "robot time to 95 % (s)"},
+        {"coverage_at_10_median", "coverage at scan 10"},
+        {"coverage_at_15_median", "coverage at scan 15"},
+        {"coverage_at_25_median", "coverage at scan 25"},
+        {"path_length_total_median", "path length, all scans"},
+        {"motion_time_total_s_median", "motion time, all scans (s)"},
+        {"plan_time_mean_s_median", "planning time per scan (s)"}};
+    std::ostringstream t;
+    t << "<section id=\"milestones\"><h2>Robot time to coverage (medians over the runs, milestones_summary.csv)</h2>\n"
+         "<table class=\"milestones\"><thead><tr><th>Configuration</th><th>runs (reached 90 / 95 %)</th>";
+    for (const auto& c : cols) t << "<th>" << c.second << "</th>";
+    t << "</tr></thead><tbody>\n";
+    const int cfg_col = ms.column("config"), runs_col = ms.column("runs"), r90 = ms.column("reached_90"),
+              r95 = ms.column("reached_95");
+    for (const auto& row : ms.rows) {
+      const auto cfg = std::find_if(v.configs.begin(), v.configs.end(),
+                                    [&](const ConfigRows& c) { return cfg_col >= 0 && c.id == row[static_cast<std::size_t>(cfg_col)]; });
+      t << "<tr><td>" << escapeXml(cfg == v.configs.end() ? row[0] : seriesLabel(v, *cfg, short_names)) << "</td><td>"
+        << (runs_col >= 0 ? row[static_cast<std::size_t>(runs_col)] : "") << " ("
+        << (r90 >= 0 ? row[static_cast<std::size_t>(r90)] : "") << " / " << (r95 >= 0 ? row[static_cast<std::size_t>(r95)] : "")
+        << ")</td>";
+      for (const auto& c : cols) {
+        const int k = ms.column(c.first);
+        const std::string cell = k < 0 ? "" : row[static_cast<std::size_t>(k)];
+        t << "<td>" << escapeXml(cell == "inf" ? "not reached" : displayNumber(parseNumber(cell))) << "</td>";
+      }
+      t << "</tr>\n";
+    }
+    t << "</tbody></table><p class=\"reason\">Runs that never reach a coverage count as infinitely slow, so a median "
+         "reads 'not reached' when fewer than half of the runs reach it.</p></section>\n";
+    milestones_html = t.str();
+  }
+
   const auto claims = evaluateClaims(table);
   std::ostringstream claims_html;
   for (const auto& c : claims) {
@@ -646,6 +723,7 @@ void writeReport(const fs::path& out_dir) {
   html << "<section id=\"plots-section\"><h2>Per-scan figures</h2>\n<div class=\"plots\" data-plots=\""
        << plot_count << "\">\n"
        << plots_html.str() << "</div></section>\n";
+  html << milestones_html;
   html << "<section id=\"final\"><h2>Final values per configuration</h2>\n<table "
           "class=\"final\"><thead><tr><th>Configuration</th>"
           "<th>Scans</th><th>Coverage (mean &plusmn; 95 % CI)</th><th>Unknown volume, "

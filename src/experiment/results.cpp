@@ -103,14 +103,168 @@ RunRecord readRun(const RunSpec& run, const fs::path& file, std::set<std::string
       }
     }
   }
-  // Cumulative path length, over the scans in order.
-  double total = 0.0;
+  // Cumulative path length and robot time (planning + motion + update), over the scans in order.
+  double total = 0.0, robot = 0.0;
   for (auto& [scan, row] : rec.scans) {
     const auto p = row.find("path_length");
     if (p != row.end() && !std::isnan(p->second)) total += p->second;
     row["cumulative_path_length"] = total;
+    for (const char* f : {"t_plan_s", "t_move_s", "t_update_s"}) {
+      const auto t = row.find(f);
+      if (t != row.end() && !std::isnan(t->second)) robot += t->second;
+    }
+    row["robot_time_s"] = robot;
   }
   return rec;
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// The value of `figure` at `scan`, carried forward past the run's last scan when the figure is.
+double valueAt(const RunRecord& rec, int scan, const std::string& figure) {
+  if (rec.scans.empty()) return kNaN;
+  auto it = rec.scans.find(scan);
+  if (it == rec.scans.end() && scan > rec.scans.rbegin()->first) it = std::prev(rec.scans.end());
+  if (it == rec.scans.end()) return kNaN;
+  const auto v = it->second.find(figure);
+  return v == it->second.end() ? kNaN : v->second;
+}
+
+/// Robot time until the coverage first reaches `level`; +inf when it never does.
+double timeTo(const RunRecord& rec, double level) {
+  for (const auto& [scan, row] : rec.scans) {
+    const auto c = row.find("coverage");
+    if (c != row.end() && c->second >= level) return row.at("robot_time_s");
+  }
+  return kInf;
+}
+
+/// Per run and per configuration (medians): robot time to 90 % and 95 % coverage, coverage at
+/// scans 10, 15 and 25, the whole path length and motion time, and planning time per scan; and
+/// the median coverage over a grid of robot times (coverage_time.csv, for the report's plot).
+void writeMilestones(const fs::path& out_dir, const std::vector<RunSpec>& runs,
+                     const std::vector<RunRecord>& records, const std::vector<std::string>& params) {
+  const std::vector<std::string> figures = {"robot_time_to_90_s", "robot_time_to_95_s", "coverage_at_10",
+                                            "coverage_at_15",     "coverage_at_25",     "final_coverage",
+                                            "scans",              "path_length_total",  "motion_time_total_s",
+                                            "plan_time_mean_s",   "plan_time_max_s",    "robot_time_total_s"};
+  std::map<std::string, std::vector<std::vector<double>>> by_config;  // config -> per run values
+  std::map<std::string, std::vector<const RunRecord*>> recs_of;
+  std::vector<std::string> header = {"id", "config", "seed"};
+  header.insert(header.end(), params.begin(), params.end());
+  header.insert(header.end(), figures.begin(), figures.end());
+  std::string text = csvLine(header);
+  for (const auto& rec : records) {
+    double move = 0.0, plan_sum = 0.0, plan_max = 0.0;
+    int planned = 0;
+    for (const auto& [scan, row] : rec.scans) {
+      const auto m = row.find("t_move_s");
+      if (m != row.end() && !std::isnan(m->second)) move += m->second;
+      const auto p = row.find("t_plan_s");
+      if (scan > 1 && p != row.end() && !std::isnan(p->second)) {
+        plan_sum += p->second;
+        plan_max = std::max(plan_max, p->second);
+        ++planned;
+      }
+    }
+    const int last = rec.scans.empty() ? 0 : rec.scans.rbegin()->first;
+    const std::vector<double> values = {timeTo(rec, 0.90),
+                                        timeTo(rec, 0.95),
+                                        valueAt(rec, 10, "coverage"),
+                                        valueAt(rec, 15, "coverage"),
+                                        valueAt(rec, 25, "coverage"),
+                                        valueAt(rec, last, "coverage"),
+                                        static_cast<double>(last),
+                                        valueAt(rec, last, "cumulative_path_length"),
+                                        move,
+                                        planned ? plan_sum / planned : kNaN,
+                                        plan_max,
+                                        valueAt(rec, last, "robot_time_s")};
+    std::vector<std::string> row = {rec.run->id, rec.run->config_id, std::to_string(rec.run->seed)};
+    for (const auto& p : rec.run->params) row.push_back(p.value);
+    for (double v : values) row.push_back(v == kInf ? "inf" : formatNumber(v));
+    text += csvLine(row);
+    by_config[rec.run->config_id].push_back(values);
+    recs_of[rec.run->config_id].push_back(&rec);
+  }
+  writeFileAtomic(out_dir / "milestones.csv", text);
+
+  // Medians per configuration (runs that never reach a level count as infinitely slow, so the
+  // median is "inf" when fewer than half reach it), with how many reached 90 and 95 %.
+  std::vector<std::string> sh = {"config"};
+  sh.insert(sh.end(), params.begin(), params.end());
+  sh.push_back("runs");
+  sh.push_back("reached_90");
+  sh.push_back("reached_95");
+  for (const auto& f : figures) sh.push_back(f + "_median");
+  std::string summary = csvLine(sh);
+  std::string curve = csvLine([&] {
+    std::vector<std::string> h = {"config"};
+    h.insert(h.end(), params.begin(), params.end());
+    for (const char* c : {"robot_time_s", "coverage_median", "coverage_q25", "coverage_q75", "runs"}) h.push_back(c);
+    return h;
+  }());
+  std::vector<std::string> order;
+  std::map<std::string, const RunSpec*> first_run;
+  for (const auto& r : runs)
+    if (!first_run.count(r.config_id)) {
+      first_run[r.config_id] = &r;
+      order.push_back(r.config_id);
+    }
+  double t_max = 0.0;
+  for (const auto& rec : records) t_max = std::max(t_max, valueAt(rec, rec.scans.empty() ? 0 : rec.scans.rbegin()->first, "robot_time_s"));
+  for (const auto& config : order) {
+    const auto it = by_config.find(config);
+    if (it == by_config.end()) continue;
+    const auto& rows = it->second;
+    std::vector<std::string> row = {config};
+    for (const auto& p : first_run[config]->params) row.push_back(p.value);
+    int r90 = 0, r95 = 0;
+    for (const auto& v : rows) r90 += v[0] < kInf, r95 += v[1] < kInf;
+    row.push_back(std::to_string(rows.size()));
+    row.push_back(std::to_string(r90));
+    row.push_back(std::to_string(r95));
+    for (std::size_t f = 0; f < figures.size(); ++f) {
+      std::vector<double> col;
+      for (const auto& v : rows)
+        if (!std::isnan(v[f])) col.push_back(v[f]);
+      const double m = median(col);
+      row.push_back(m == kInf ? "inf" : formatNumber(m));
+    }
+    summary += csvLine(row);
+    // Coverage against robot time: at each time, each run's coverage after the last scan it
+    // finished by then (0 before its first scan is integrated).
+    const int steps = 120;
+    for (int k = 0; k <= steps; ++k) {
+      const double t = t_max * k / steps;
+      std::vector<double> cov;
+      for (const auto* rec : recs_of[config]) {
+        double c = 0.0;
+        for (const auto& [scan, r] : rec->scans)
+          if (r.at("robot_time_s") <= t) c = r.count("coverage") ? r.at("coverage") : c;
+        cov.push_back(c);
+      }
+      std::sort(cov.begin(), cov.end());
+      const auto q = [&](double f) {
+        const double pos = f * (cov.size() - 1);
+        const std::size_t i = static_cast<std::size_t>(pos);
+        return i + 1 < cov.size() ? cov[i] + (pos - i) * (cov[i + 1] - cov[i]) : cov.back();
+      };
+      std::vector<std::string> line = {config};
+      for (const auto& p : first_run[config]->params) line.push_back(p.value);
+      for (double v : {t, median(cov), q(0.25), q(0.75), static_cast<double>(cov.size())}) line.push_back(formatNumber(v));
+      curve += csvLine(line);
+    }
+  }
+  writeFileAtomic(out_dir / "milestones_summary.csv", summary);
+  writeFileAtomic(out_dir / "coverage_time.csv", curve);
 }
 
 std::vector<std::string> paramHeader(const std::vector<RunSpec>& runs) {
@@ -131,7 +285,7 @@ const std::vector<std::string>& documentedFigures() {
 
 bool carriedForward(const std::string& figure) {
   return figure == "coverage" || figure == "voxel_coverage" || figure == "unknown_volume_m3" ||
-         figure == "cumulative_path_length";
+         figure == "cumulative_path_length" || figure == "robot_time_s";
 }
 
 std::size_t writeFailures(const fs::path& out_dir, const std::vector<RunSpec>& runs) {
@@ -195,6 +349,7 @@ ResultsSummary writeResults(const fs::path& out_dir) {
   for (const auto& f : seen_figures)
     if (std::find(figures.begin(), figures.end(), f) == figures.end()) figures.push_back(f);
   figures.push_back("cumulative_path_length");
+  figures.push_back("robot_time_s");
 
   const std::vector<std::string> params = paramHeader(runs);
 
@@ -276,6 +431,7 @@ ResultsSummary writeResults(const fs::path& out_dir) {
     }
     writeFileAtomic(out_dir / "summary.csv", text);
   }
+  writeMilestones(out_dir, runs, records, params);
   return summary;
 }
 

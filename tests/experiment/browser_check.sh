@@ -27,7 +27,7 @@ grep -q '<h1>sample-tree-size</h1>' "$out/dom.html" || { echo "page did not load
 plots=$(grep -o '<svg class="plot"' "$out/dom.html" | wc -l)
 files=$(ls "$out/plots" | grep -c '\.svg$')
 echo "plots in the DOM: $plots, plot files: $files"
-[ "$plots" -eq 5 ] || { echo "expected 5 plots"; fail=1; }
+[ "$plots" -eq 6 ] || { echo "expected 6 plots (five per scan, coverage against robot time)"; fail=1; }
 [ "$plots" -eq "$files" ] || { echo "plots in the page and in plots/ differ"; fail=1; }
 # Lines per plot: one per configuration (5), each with points.
 counts=$(awk 'BEGIN { RS = "<svg class=\"plot\"" } NR > 1 { n = gsub(/class="line" data-series="[^"]*" d="M[^"]*L/, "&"); print n }' "$out/dom.html" | tr '\n' ' ')

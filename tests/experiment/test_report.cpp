@@ -212,13 +212,14 @@ TEST(Report, NumbersEqualSummaryCsvAndEveryPlotIsDrawn) {
   // Claims: (a) and (b) evaluated on this sweep, (c) and (d) not.
   EXPECT_NE(html.find("data-claim=\"a\" data-verdict=\"holds\""), std::string::npos);
   EXPECT_NE(html.find("data-claim=\"c\" data-verdict=\"na\""), std::string::npos);
-  // Five plots inline and as files, each with one line per configuration.
+  // Six plots inline and as files (five per scan, coverage against robot time), each with one line
+  // per configuration.
   const std::regex svg_re("<svg class=\"plot\" id=\"svg-([a-z_]+)\"");
   std::vector<std::string> names;
   for (auto it = std::sregex_iterator(html.begin(), html.end(), svg_re); it != std::sregex_iterator(); ++it)
     names.push_back((*it)[1]);
   EXPECT_EQ(names, (std::vector<std::string>{"coverage", "path_length", "efficiency", "unknown_volume",
-                                             "planning_time"}));
+                                             "planning_time", "coverage_time"}));
   for (const auto& n : names) {
     const std::string file = readText(dir / "plots" / (n + ".svg"));
     EXPECT_EQ(std::count(file.begin(), file.end(), '\n') > 10, true);
