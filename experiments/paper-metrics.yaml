@@ -2,6 +2,7 @@
 # d(x) = 1, 25 scans, information metric FIG, VUV, SIG or RSV, 10 reconstructions each.
 name: paper-metrics
 description: information metrics FIG, VUV, SIG, RSV with the ORT (paper figs. 11, 12)
+base_config: ../configs/paper.yaml   # the paper's planner and utility, whatever the defaults
 base:
   scene: {object: bunny}
   planner: {planner: ort, vertices: 20000}

@@ -2,6 +2,7 @@
 # d(x) = 1, 25 scans, 10 reconstructions each.
 name: paper-ort-vs-rs
 description: ORT vs random sampling at equal samples (paper fig. 10)
+base_config: ../configs/paper.yaml   # the paper's planner and utility, whatever the defaults
 base:
   scene: {object: bunny}
   planner: {vertices: 20000}

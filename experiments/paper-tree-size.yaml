@@ -2,6 +2,7 @@
 # metric, d(x) = 1, 25 scans, K in {2.5k, 5k, 10k, 20k, 40k}, 10 reconstructions each.
 name: paper-tree-size
 description: ORT tree size K vs coverage, trajectory length and efficiency (paper figs. 6-8)
+base_config: ../configs/paper.yaml   # the paper's planner and utility, whatever the defaults
 base:
   scene: {object: bunny}
   planner: {planner: ort}
