@@ -70,6 +70,33 @@ void BM_OrtGrow(benchmark::State& state) {
 }
 BENCHMARK(BM_OrtGrow)->Arg(20000)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The issue-16 variants on the same 8-D toy space, K = 10,000: 0 ORT, 1 ORT + shortcut,
+// 2 ort_star, 3 ort_star + shortcut, 4 ORT with view bias 0.3. Counters: the path's motion time
+// (toy units) before and after shortcutting.
+void BM_OrtVariant(benchmark::State& state) {
+  const BoxSpace8D ctx = benchContext();
+  const TrivialEvaluator eval;
+  PlanRequest req;
+  req.start = {-0.8, -0.8, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  req.vertices = 10000;
+  req.step = 0.3;
+  const int v = static_cast<int>(state.range(0));
+  req.shortcut = v == 1 || v == 3;
+  req.view_bias = v == 4 ? 0.3 : 0.0;
+  auto planner = v == 2 || v == 3 ? makeOrtStarPlanner() : makeOrtPlanner();
+  double motion = 0.0, tree = 0.0;
+  for (auto _ : state) {
+    const PlanResult res = planner->plan(ctx, eval, req);
+    benchmark::DoNotOptimize(res.best);
+    motion += res.motion_time;
+    tree += res.tree_motion_time;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["motion"] = motion / n;
+  state.counters["tree_motion"] = tree / n;
+}
+BENCHMARK(BM_OrtVariant)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 const std::vector<double> kWeights{1.0, 1.0, 1.0, 0.3, 0.5, 0.5, 0.5, 0.5};
 const std::vector<bool> kWraps{false, false, false, true, false, false, false, false};
 

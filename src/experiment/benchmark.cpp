@@ -327,6 +327,48 @@ void setupScans(Bench& b, const Settings& set, Rng& rng, Rng& sim_rng, BenchRepo
   }
 }
 
+/// Stage 2b: the planner variants of issue 16, one after the other on the same map and seeds, at
+/// the setup K (planner.vertices; the adaptive size between min_vertices and twice that).
+void timeVariants(const Bench& b, const Settings& set, std::uint64_t seed, BenchReport& rep) {
+  struct Def {
+    const char* name;
+    const char* planner;
+    bool shortcut, adaptive;
+    double view_bias;
+  };
+  const Def defs[] = {{"ort (paper)", "ort", false, false, 0.0},
+                      {"ort + shortcut", "ort", true, false, 0.0},
+                      {"ort_star", "ort_star", false, false, 0.0},
+                      {"ort_star + shortcut", "ort_star", true, false, 0.0},
+                      {"ort, adaptive", "ort", false, true, 0.0},
+                      {"ort, view_bias 0.3", "ort", false, false, 0.3},
+                      {"ort + shortcut, adaptive", "ort", true, true, 0.0}};
+  for (const Def& d : defs) {
+    const auto planner = planning::makePlanner(d.planner);
+    PlannerConfig pc = b.config.planner;
+    pc.vertices = set.setup_k;  // planner.vertices (quick: 200)
+    pc.time_budget_s = 0.0;
+    pc.shortcut = d.shortcut;
+    pc.adaptive = d.adaptive;
+    pc.view_bias = d.view_bias;
+    if (d.adaptive) pc.max_vertices = std::max(pc.vertices * 2, pc.min_vertices);
+    std::vector<double> total, size, motion, tree_motion, cut;
+    for (int rep_i = 0; rep_i < set.repeats; ++rep_i) {
+      Stopwatch w;
+      const planning::PlanResult r = planner->plan(
+          b.planner->context(), b.planner->evaluator(),
+          planning::makePlanRequest(pc, b.x, seed + static_cast<std::uint64_t>(rep_i)));
+      total.push_back(w.seconds());
+      size.push_back(static_cast<double>(r.stats.vertices_added));
+      motion.push_back(r.motion_time);
+      tree_motion.push_back(r.tree_motion_time);
+      cut.push_back(r.stats.seconds_shortcut);
+    }
+    rep.variants.push_back({d.name, set.repeats, median(total), median(size), median(motion), median(tree_motion),
+                            median(cut)});
+  }
+}
+
 /// Stage 2: planning sweeps over K on the map after those scans (fast path and full rays).
 /// Returns the largest tree, whose vertices give the views of the per-view timing.
 planning::PlanResult planningSweeps(const Bench& b, const Settings& set, std::uint64_t sweep_seed,
@@ -593,6 +635,7 @@ BenchReport runBenchmark(const BenchOptions& options) {
 
   setupScans(b, set, rng, sim_rng, rep);
   const planning::PlanResult views_tree = planningSweeps(b, set, rng.split(1000).next(), rep);
+  timeVariants(b, set, rng.split(1000).next(), rep);
   summarizeAccuracy(rep);
   const metrics::ViewRays rays(b.config.sensor, b.config.utility.ray_spacing);
   const std::vector<Pose> views = sampleViews(b, views_tree, rays, set.n_views);
@@ -634,6 +677,16 @@ std::string benchReportJson(const BenchReport& r) {
   j["planning"] = plans(r.planning);
   j["planning_full_rays"] = plans(r.planning_full_rays);
   j["cost_ratio_40k_20k"] = r.cost_ratio_40k_20k;
+  json variants = json::array();
+  for (const auto& v : r.variants)
+    variants.push_back({{"name", v.name},
+                        {"repeats", v.repeats},
+                        {"median_s", v.median_s},
+                        {"vertices", v.vertices},
+                        {"motion_time_s", v.motion_time_s},
+                        {"tree_motion_time_s", v.tree_motion_time_s},
+                        {"shortcut_s", v.shortcut_s}});
+  j["variants"] = variants;
   json pv = json::array();
   for (const auto& v : r.per_view)
     pv.push_back({{"metric", v.metric},
@@ -719,6 +772,14 @@ std::string benchReportTable(const BenchReport& r) {
     if (p.vertices == 20000) line("K = 20,000 fast path: %.3f s (target <= 1.0 s)", p.median_s);
   for (const auto& p : r.planning_full_rays)
     if (p.vertices == 20000) line("K = 20,000 full rays: %.3f s (target <= 8 s)", p.median_s);
+
+  if (!r.variants.empty()) {
+    o << "\nPlanner variants on the same map and seeds (medians; motion: of the returned path, tree: before shortcutting)\n";
+    line("%26s %10s %10s %10s %10s %10s", "variant", "plan (s)", "vertices", "motion (s)", "tree (s)", "shortcut");
+    for (const auto& v : r.variants)
+      line("%26s %10.3f %10.0f %10.2f %10.2f %10.4f", v.name.c_str(), v.median_s, v.vertices, v.motion_time_s,
+           v.tree_motion_time_s, v.shortcut_s);
+  }
 
   line(
       "\nPer-view evaluation over %d views (one thread, us; fast path traces %.0f of %d rays on average, "

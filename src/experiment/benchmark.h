@@ -48,6 +48,18 @@ struct PlanTiming {
   long long evaluated = 0;  ///< of the median run
 };
 
+/// One planner variant of issue 16 (shortcutting, ort_star, adaptive size, view-space bias) on
+/// the same map, state and seeds as the others: medians over the repeats.
+struct VariantTiming {
+  std::string name;
+  int repeats = 0;
+  double median_s = 0.0;             ///< the whole planning call, shortcutting included
+  double vertices = 0.0;             ///< median tree size (the adaptive size varies)
+  double motion_time_s = 0.0;        ///< median motion time of the returned path
+  double tree_motion_time_s = 0.0;   ///< median motion time of the tree path before shortcutting
+  double shortcut_s = 0.0;           ///< median time of the shortcutting
+};
+
 /// Per-view evaluation time of one metric (trace + metric), one thread, microseconds.
 struct ViewTiming {
   std::string metric;
@@ -96,6 +108,8 @@ struct BenchReport {
   std::vector<PlanTiming> planning_full_rays;   ///< every sensor ray
   /// time(K = 40,000) / time(K = 20,000) of the fast path (0 when either is not in the sweep).
   double cost_ratio_40k_20k = 0.0;
+  /// The planner variants side by side at K = planner.vertices (quick: the setup K).
+  std::vector<VariantTiming> variants;
 
   std::vector<ViewTiming> per_view;   ///< each metric
   int timed_views = 0;
