@@ -42,3 +42,8 @@ if(VANTAGE_PYTHON_BUILT)
   set_tests_properties(cli_integrate PROPERTIES TIMEOUT 300
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1")
 endif()
+
+# configs/paper.yaml reproduces the paper's setup (issue 16) whatever the defaults are.
+add_test(NAME cli_paper_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_paper_config.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/paper_config WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_paper_config PROPERTIES TIMEOUT 300)
