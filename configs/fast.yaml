@@ -1,0 +1,17 @@
+# The combination of issue 16 (docs/results/efficiency): the paper's ORT with path shortcutting,
+# the time-aware utility (information per second of motion plus 10 s per scan), the adaptive
+# tree size (1,000 - 20,000 vertices, until the best score stops growing by 2 % over 2,000) and
+# the view-space bias (a fifth of the samples next to rarely seen views). Use it with
+# `vantage reconstruct --config configs/fast.yaml`; configs/paper.yaml is the paper's setup.
+planner:
+  planner: ort
+  shortcut: true
+  adaptive: true
+  min_vertices: 1000
+  max_vertices: 20000
+  patience: 2000
+  adaptive_gain: 0.02
+  view_bias: 0.2
+utility:
+  distance: time
+  scan_time: 10
