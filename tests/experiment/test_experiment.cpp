@@ -343,6 +343,55 @@ TEST(Runner, SummaryStatisticsOfThreeSeeds) {
               4.302652729911275 * sd / std::sqrt(3.0), 1e-9);
 }
 
+TEST(Runner, MilestonesGiveRobotTimeToCoverageAndMedians) {
+  // Three seeds, three scans each, hand-made: coverage and times per scan.
+  const auto dir = tempDir("milestones");
+  const std::map<std::uint64_t, std::vector<double>> cov = {
+      {1, {0.5, 0.92, 0.96}}, {2, {0.5, 0.85, 0.91}}, {3, {0.5, 0.95, 0.97}}};
+  runExperiment(parse("name: t\nbase: {recon: {max_scans: 3}}\nseeds: [1, 2, 3]\n"), dir, {1, false},
+                [&](const Config& c, const fs::path& d) {
+                  nlohmann::json its = nlohmann::json::array();
+                  for (int i = 0; i < 3; ++i)
+                    its.push_back({{"scan", i + 1},
+                                   {"coverage", cov.at(c.recon.seed)[static_cast<std::size_t>(i)]},
+                                   {"t_plan_s", i == 0 ? 0.0 : 0.5},
+                                   {"t_move_s", i == 0 ? 0.0 : 10.0 * static_cast<double>(c.recon.seed)},
+                                   {"t_update_s", 0.25},
+                                   {"path_length", i == 0 ? 0.0 : 2.0}});
+                  nlohmann::json j = {{"format", "vantage-run"},
+                                      {"version", 1},
+                                      {"config", nlohmann::json::parse(configToJson(c))},
+                                      {"iterations", its},
+                                      {"summary", {{"status", "max_scans"}}}};
+                  writeFileAtomic(d / "run.json", j.dump());
+                });
+  // Robot time after scan k: 0.25 + (k - 1) (0.75 + 10 seed).
+  const auto m = readCsv(dir / "milestones.csv");
+  ASSERT_EQ(m.rows.size(), 3u);
+  const auto at = [&](std::size_t r, const char* c) { return m.rows[r][static_cast<std::size_t>(m.column(c))]; };
+  EXPECT_DOUBLE_EQ(parseNumber(at(0, "robot_time_to_90_s")), 0.25 + 10.75);      // seed 1: scan 2
+  EXPECT_DOUBLE_EQ(parseNumber(at(0, "robot_time_to_95_s")), 0.25 + 2 * 10.75);  // scan 3
+  EXPECT_DOUBLE_EQ(parseNumber(at(1, "robot_time_to_90_s")), 0.25 + 2 * 20.75);  // seed 2: scan 3
+  EXPECT_EQ(at(1, "robot_time_to_95_s"), "inf");                                // never
+  EXPECT_DOUBLE_EQ(parseNumber(at(2, "robot_time_to_95_s")), 0.25 + 30.75);      // seed 3: scan 2
+  EXPECT_DOUBLE_EQ(parseNumber(at(0, "path_length_total")), 4.0);
+  EXPECT_DOUBLE_EQ(parseNumber(at(0, "plan_time_mean_s")), 0.5);
+  // Medians: 95 % is reached by 2 of 3 runs, so the median is the larger finite one.
+  const auto s = readCsv(dir / "milestones_summary.csv");
+  ASSERT_EQ(s.rows.size(), 1u);
+  const auto med = [&](const char* c) { return s.rows[0][static_cast<std::size_t>(s.column(c))]; };
+  EXPECT_EQ(med("reached_95"), "2");
+  EXPECT_DOUBLE_EQ(parseNumber(med("robot_time_to_95_s_median")), 0.25 + 30.75);  // of 21.75, 31, inf
+  EXPECT_DOUBLE_EQ(parseNumber(med("robot_time_to_90_s_median")), 0.25 + 30.75);  // of 11, 31, 41.75
+  // runs.csv has the cumulative robot time, and the curve starts at zero coverage.
+  const auto runs = readCsv(dir / "runs.csv");
+  EXPECT_DOUBLE_EQ(parseNumber(runs.rows[2][static_cast<std::size_t>(runs.column("robot_time_s"))]), 0.25 + 2 * 10.75);
+  const auto curve = readCsv(dir / "coverage_time.csv");
+  EXPECT_EQ(curve.rows.size(), 121u);
+  EXPECT_DOUBLE_EQ(parseNumber(curve.rows[0][static_cast<std::size_t>(curve.column("coverage_median"))]), 0.0);
+  EXPECT_DOUBLE_EQ(parseNumber(curve.rows.back()[static_cast<std::size_t>(curve.column("coverage_median"))]), 0.96);
+}
+
 TEST(Runner, EarlyStopCarriesCoverageForwardAndExcludesPerScanFigures) {
   const auto dir = tempDir("early");
   runExperiment(parse("name: t\nbase: {recon: {max_scans: 4}}\nseeds: [1, 2, 3]\n"), dir, {1, false},
