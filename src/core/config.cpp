@@ -64,6 +64,9 @@ std::vector<Field> fields(Config& c) {
       {"map", "clamp_min", &c.map.clamp_min, 0.0, 0.5, true},
       {"map", "clamp_max", &c.map.clamp_max, 0.5, 1.0, true},
       {"map", "integrate_misses", &c.map.integrate_misses},
+      {"map", "protect_surface", &c.map.protect_surface},
+      {"map", "keep_unseen_sides", &c.map.keep_unseen_sides},
+      {"map", "prob_miss_surface", &c.map.prob_miss_surface, 0.0, 0.5, true},
       {"map", "workspace", &c.map.workspace},
       {"map", "object_box", &c.map.object_box, -kInf, kInf, false, {}, &c.map.object_box_auto},
       {"eval", "gt_density", &c.eval.gt_density, 0.0, 1e9, true},
@@ -107,6 +110,11 @@ std::vector<Field> fields(Config& c) {
       {"recon", "target_coverage", &c.recon.target_coverage, 0.0, 1.0},
       {"recon", "seed", &c.recon.seed},
       {"recon", "threads", &c.recon.threads, 0, 1024},
+      {"recon", "stall_scans", &c.recon.stall_scans, 0, 100000},
+      {"recon", "stall_gain", &c.recon.stall_gain, 0.0, 1.0},
+      {"recon", "stall_vertices", &c.recon.stall_vertices, 1.0, 1000.0},
+      {"recon", "stall_max_vertices", &c.recon.stall_max_vertices, 1, 10000000},
+      {"recon", "stall_step", &c.recon.stall_step, 0.0, 100.0, true},
   };
 }
 

@@ -56,6 +56,25 @@ struct MapConfig {
   double clamp_min = 0.12;
   double clamp_max = 0.97;
   bool integrate_misses = true;  ///< a ray with no return clears free space up to max_range
+  /// A cell with a surface hit (log-odds > 0) is never lowered below occupied by rays that pass
+  /// it without ending in it (PartialModel::integrate): a surface thinner than the voxel leaves
+  /// room in it for rays beside the surface, which would erase it within two or three scans.
+  /// false (default): OctoMap's update (the paper's model). Measured (seed 1, 25 scans) it lowers
+  /// the default bunny run from 98.6 % to 93.5 % (views re-aim at cells next to noisy hits that
+  /// can no longer be cleared), so it is opt-in.
+  bool protect_surface = false;
+  /// Also keep the sides of a recorded surface that no ray has seen: a cell that holds a hit or
+  /// shares a face with one, crossed by a ray that does not end in a hit within one cell of it
+  /// (the ray only passed the surface), gets the miss prob_miss_surface instead of prob_miss, so
+  /// the cells behind a thin limb stay unknown until a view sees that side. Off by default: the
+  /// metrics count such cells as gain that grazing views then fail to resolve (bunny, default run:
+  /// 95.7 % at scan 25 instead of 98.6 %; a box stalled at 84 %).
+  bool keep_unseen_sides = false;
+  /// The miss of a ray that only passes a recorded surface (keep_unseen_sides), in [prob_miss,
+  /// 0.5]; 0.5: no evidence, the cell keeps its value until a ray sees the surface behind it.
+  /// 0.46: unknown after one such scan, free after two (on the stick figure that drew the
+  /// planner to re-view cells nearby: 73 % coverage at 15 scans instead of 86 %).
+  double prob_miss_surface = 0.5;
   Aabb workspace{Vec3(-1.8, -1.8, 0.0), Vec3(1.8, 1.8, 2.0)};
   Aabb object_box{Vec3(-0.4, -0.4, 0.43), Vec3(0.4, 0.4, 0.95)};  ///< W_box
   /// `map.object_box: auto`: W_box follows the placed object (sim::resolveObjectBox fills
@@ -165,6 +184,17 @@ struct ReconConfig {
   double target_coverage = 0.0;  ///< stop once surface coverage reaches this fraction; 0: off
   std::uint64_t seed = 1;
   int threads = 0;               ///< 0: all cores
+  /// Trying harder when views add nothing. A plan is "tiny" when its best score is below
+  /// stall_gain times the best score of any plan of the run so far. After stall_scans tiny plans
+  /// in a row, and whenever a plan finds no information, the loop plans once more from the same
+  /// state with stall_vertices times K vertices (at most stall_max_vertices), a step stall_step
+  /// times planner.step, and a fresh seed, and keeps the better of the two. 0 (default): off; 2
+  /// changed the default bunny run to 98.0 % at scan 23 (no_information) from 98.6 % at 25.
+  int stall_scans = 0;
+  double stall_gain = 0.02;
+  double stall_vertices = 4.0;
+  int stall_max_vertices = 40000;
+  double stall_step = 2.0;
 };
 
 struct Config {

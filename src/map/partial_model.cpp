@@ -51,6 +51,9 @@ void validate(const MapConfig& c) {
     throw Error("map.unknown_min (" + fmt(c.unknown_min) + ") must be below map.unknown_max (" + fmt(c.unknown_max) + ")");
   if (!(c.prob_hit > 0.5 && c.prob_hit < 1.0)) throw Error("map.prob_hit must lie in (0.5, 1), got " + fmt(c.prob_hit));
   if (!(c.prob_miss > 0.0 && c.prob_miss < 0.5)) throw Error("map.prob_miss must lie in (0, 0.5), got " + fmt(c.prob_miss));
+  if (!(c.prob_miss_surface >= c.prob_miss && c.prob_miss_surface <= 0.5))
+    throw Error("map.prob_miss_surface must lie in [map.prob_miss, 0.5] = [" + fmt(c.prob_miss) + ", 0.5], got " +
+                fmt(c.prob_miss_surface));
   if (!(c.clamp_min > 0.0 && c.clamp_min < 0.5 && c.clamp_max > 0.5 && c.clamp_max < 1.0))
     throw Error("map.clamp_min must lie in (0, 0.5) and map.clamp_max in (0.5, 1), got " + fmt(c.clamp_min) + " and " +
                 fmt(c.clamp_max));
@@ -86,6 +89,18 @@ struct PartialModel::Impl {
   static constexpr int kChunks = 4;
   std::vector<std::uint8_t> marks;
   std::array<std::vector<std::uint8_t>, kChunks> chunk_marks;
+  // MapConfig::keep_unseen_sides: per cell, 2 if it holds a recorded surface (log-odds > 0 before
+  // the scan, or a hit of this scan), 1 if it shares a face with one. Empty when the rule is off.
+  std::vector<std::uint8_t> near_surface;
+  // Per ray of the scan: its (range-limited) end, whether it is a hit, and its hit cell in W_box
+  // (local index, or -1).
+  struct RayEnd {
+    Vec3 local = Vec3::Zero();
+    bool hit = false;
+    bool skip = false;
+    std::ptrdiff_t cell = -1;
+  };
+  std::vector<RayEnd> ray_ends;
 
   Impl(const MapConfig& c, std::vector<Aabb> k, std::unique_ptr<octomap::OcTree> t)
       : cfg(c), known(std::move(k)), tree(std::move(t)) {
@@ -159,9 +174,38 @@ struct PartialModel::Impl {
     }
   }
 
+  // The least log-odds whose probability counts as occupied (p > unknown_max), within the clamping
+  // range: where MapConfig::protect_surface stops a miss on a recorded surface.
+  [[nodiscard]] float surfaceFloorLogOdds() const {
+    const float lmax = tree->getClampingThresMaxLog();
+    float l = static_cast<float>(std::log(cfg.unknown_max / (1.0 - cfg.unknown_max)));
+    while (l < lmax && !(probabilityOfLogOdds(l) > cfg.unknown_max)) l = std::nextafter(l, lmax);
+    while (l > 0.0f && probabilityOfLogOdds(std::nextafter(l, 0.0f)) > cfg.unknown_max) l = std::nextafter(l, 0.0f);
+    return std::min(std::max(l, 0.0f), lmax);
+  }
+
+  // Local (i, j, k) of a local cell index.
+  void unindex(std::ptrdiff_t idx, int& i, int& j, int& k) const {
+    i = static_cast<int>(idx % nx);
+    j = static_cast<int>((idx / nx) % ny);
+    k = static_cast<int>(idx / (static_cast<std::ptrdiff_t>(nx) * ny));
+  }
+  // The mark a ray leaves on a cell it crosses: 1 (a miss) unless the cell lies at a recorded
+  // surface (near[idx]: holds one or shares a face with one) and the ray does not end in a hit
+  // within one cell of it (Chebyshev distance: the ray saw the surface right behind the cell);
+  // then 4 (the weaker miss, prob_miss_surface).
+  std::uint8_t passMark(std::ptrdiff_t idx, const std::uint8_t* near, std::ptrdiff_t hit_cell) const {
+    if (near == nullptr || near[idx] == 0) return 1;
+    if (hit_cell < 0) return 4;
+    int a, b, c, ha, hb, hc;
+    unindex(idx, a, b, c);
+    unindex(hit_cell, ha, hb, hc);
+    return std::abs(a - ha) <= 1 && std::abs(b - hb) <= 1 && std::abs(c - hc) <= 1 ? 1 : 4;
+  }
+
   // Marks the W_box voxels crossed by the segment a -> b (local voxel units) as free
-  // (Amanatides-Woo traversal clipped to the box).
-  bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk) const {
+  // (Amanatides-Woo traversal clipped to the box), with passMark() (`near` null: every one 1).
+  bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk, const std::uint8_t* near, std::ptrdiff_t hit_cell) const {
     const Vec3 d = b - a;
     const double n[3] = {static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
     double t_in = 0.0, t_out = 1.0;
@@ -206,14 +250,14 @@ struct PartialModel::Impl {
         t_max[ax] = std::numeric_limits<double>::infinity();
       }
     }
-    mk[idx] |= 1;
+    mk[idx] |= passMark(idx, near, hit_cell);
     for (int n = remaining[0] + remaining[1] + remaining[2]; n > 0; --n) {
       // Branch-free choice of the axis whose boundary comes first (the pattern is irregular,
       // so a branch here mispredicts often).
       int ax = static_cast<int>(t_max[1] < t_max[0]);
       ax = (t_max[2] < t_max[ax]) ? 2 : ax;
       idx += step[ax];
-      mk[idx] |= 1;
+      mk[idx] |= passMark(idx, near, hit_cell);
       if (--remaining[ax] == 0)
         t_max[ax] = std::numeric_limits<double>::infinity();
       else
@@ -267,14 +311,20 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
   const double max_range = m.cfg.max_range > 0.0 ? m.cfg.max_range : std::numeric_limits<double>::infinity();
   std::array<std::size_t, Impl::kChunks> in_box{}, skipped{};
   const std::size_t n_rays = endpoints.size();
+  const auto chunkRange = [&](int chunk) {
+    return std::pair<std::size_t, std::size_t>{n_rays * chunk / Impl::kChunks, n_rays * (chunk + 1) / Impl::kChunks};
+  };
+  // First the ends of the rays: range limit, hit or miss, the hit's cell.
+  m.ray_ends.resize(n_rays);
   tbb::parallel_for(0, Impl::kChunks, [&](int chunk) {
-    std::uint8_t* mk = m.chunk_marks[chunk].data();
-    std::fill(mk, mk + m.size(), std::uint8_t{0});
-    const std::size_t r0 = n_rays * chunk / Impl::kChunks, r1 = n_rays * (chunk + 1) / Impl::kChunks;
+    const auto [r0, r1] = chunkRange(chunk);
     for (std::size_t r = r0; r < r1; ++r) {
+      Impl::RayEnd& end = m.ray_ends[r];
+      end = Impl::RayEnd{};
       Vec3 e = endpoints[r].cast<double>();
       bool is_hit = hit[r] != 0;
       if (!e.allFinite()) {
+        end.skip = true;
         ++skipped[chunk];
         continue;
       }
@@ -285,19 +335,55 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
         is_hit = false;
       }
       if (!is_hit && !m.cfg.integrate_misses) {
+        end.skip = true;
         ++skipped[chunk];
         continue;
       }
-      const Vec3 e_local = e * m.inv_res - shift;
-      const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
-      if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
-      bool crossed = m.walkFree(o_local, e_local, mk);
+      end.local = e * m.inv_res - shift;
+      end.hit = is_hit;
       if (is_hit) {
         const int gi = m.cell(e.x()), gj = m.cell(e.y()), gk = m.cell(e.z());
-        if (m.inBox(gi, gj, gk)) {
-          mk[m.index(gi - m.i0, gj - m.j0, gk - m.k0)] |= 2;
-          crossed = true;
+        if (m.inBox(gi, gj, gk)) end.cell = static_cast<std::ptrdiff_t>(m.index(gi - m.i0, gj - m.j0, gk - m.k0));
+      }
+    }
+  });
+  // The cells at a recorded surface, for MapConfig::keep_unseen_sides.
+  const std::uint8_t* near = nullptr;
+  if (m.cfg.keep_unseen_sides) {
+    m.near_surface.assign(m.size(), 0);
+    for (const Impl::RayEnd& end : m.ray_ends)
+      if (end.cell >= 0) m.near_surface[end.cell] = 2;
+    for (std::size_t n = 0; n < m.size(); ++n)
+      if (m.logodds[n] > 0.0f) m.near_surface[n] = 2;
+    const std::ptrdiff_t stride[3] = {1, m.nx, static_cast<std::ptrdiff_t>(m.nx) * m.ny};
+    const int lim[3] = {m.nx, m.ny, m.nz};
+    for (int k = 0; k < m.nz; ++k)
+      for (int j = 0; j < m.ny; ++j)
+        for (int i = 0; i < m.nx; ++i) {
+          const std::ptrdiff_t c = static_cast<std::ptrdiff_t>(m.index(i, j, k));
+          if (m.near_surface[c] != 2) continue;
+          const int at[3] = {i, j, k};
+          for (int ax = 0; ax < 3; ++ax) {
+            if (at[ax] > 0 && m.near_surface[c - stride[ax]] == 0) m.near_surface[c - stride[ax]] = 1;
+            if (at[ax] + 1 < lim[ax] && m.near_surface[c + stride[ax]] == 0) m.near_surface[c + stride[ax]] = 1;
+          }
         }
+    near = m.near_surface.data();
+  }
+  tbb::parallel_for(0, Impl::kChunks, [&](int chunk) {
+    std::uint8_t* mk = m.chunk_marks[chunk].data();
+    std::fill(mk, mk + m.size(), std::uint8_t{0});
+    const auto [r0, r1] = chunkRange(chunk);
+    for (std::size_t r = r0; r < r1; ++r) {
+      const Impl::RayEnd& end = m.ray_ends[r];
+      if (end.skip) continue;
+      const Vec3& e_local = end.local;
+      const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
+      if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
+      bool crossed = m.walkFree(o_local, e_local, mk, near, end.cell);
+      if (end.cell >= 0) {
+        mk[end.cell] |= 2;
+        crossed = true;
       }
       if (crossed) ++in_box[chunk];
     }
@@ -317,6 +403,9 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
   octomap::OcTree& tree = *m.tree;
   const float hit_log = tree.getProbHitLog(), miss_log = tree.getProbMissLog();
   const float lmin = tree.getClampingThresMinLog(), lmax = tree.getClampingThresMaxLog();
+  const float floor_log = m.surfaceFloorLogOdds();
+  const auto logit = [](double p) { return static_cast<float>(std::log(p / (1.0 - p))); };
+  const float weak_log = m.cfg.prob_miss_surface == 0.5 ? 0.0f : logit(m.cfg.prob_miss_surface);
   for (int k = 0; k < m.nz; ++k)
     for (int j = 0; j < m.ny; ++j) {
       const std::size_t row = m.index(0, j, k);
@@ -324,14 +413,24 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
         const std::uint8_t mark = m.marks[row + i];
         if (mark == 0) continue;
         const bool occupied = (mark & 2) != 0;
-        const float update = occupied ? hit_log : miss_log;
+        const float update = occupied ? hit_log : (mark & 1) ? miss_log : weak_log;
+        if (update == 0.0f) continue;  // prob_miss_surface 0.5: a passing ray says nothing
         float& l = m.logodds[row + i];
+        ++(occupied ? stats.voxels_occupied : stats.voxels_free);
+        if (!occupied && m.cfg.protect_surface && l > 0.0f && l + update < floor_log) {
+          // A recorded surface is not cleared by rays: at most lowered to the least occupied
+          // log-odds (a surface thinner than the voxel leaves room for rays beside it).
+          if (floor_log < l) {
+            l = floor_log;
+            tree.setNodeValue(m.key(m.i0 + i, m.j0 + j, m.k0 + k), l, true);
+          }
+          continue;
+        }
         // Same arithmetic as OctoMap's updateNodeLogOdds: add, then clamp.
         l += update;
         if (l < lmin) l = lmin;
         if (l > lmax) l = lmax;
         tree.updateNode(m.key(m.i0 + i, m.j0 + j, m.k0 + k), update, true);
-        ++(occupied ? stats.voxels_occupied : stats.voxels_free);
       }
     }
   tree.updateInnerOccupancy();
@@ -351,18 +450,23 @@ bool PartialModel::isVisibleUnknown(const Vec3& p) const {
   return m.visibleUnknownAt(m.cell(p.x()), m.cell(p.y()), m.cell(p.z()));
 }
 
-VoxelCounts PartialModel::counts() const {
+VoxelCounts PartialModel::counts() const { return countsIn(objectBoxVoxelBounds()); }
+
+VoxelCounts PartialModel::countsIn(const Aabb& region) const {
   const DenseGrid g = snapshot();
   VoxelCounts c;
-  for (std::size_t n = 0; n < g.size(); ++n) {
-    if (!(g.flags[n] & kFlagInBox)) continue;
-    switch (g.cls[n]) {
-      case VoxelClass::kFree: ++c.free; break;
-      case VoxelClass::kUnknown: ++c.unknown; break;
-      case VoxelClass::kOccupied: ++c.occupied; break;
-    }
-    if (g.flags[n] & kFlagVisibleUnknown) ++c.visible_unknown;
-  }
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        const std::size_t n = g.index(i, j, k);
+        if (!(g.flags[n] & kFlagInBox) || !region.contains(g.cellCenter(i, j, k))) continue;
+        switch (g.cls[n]) {
+          case VoxelClass::kFree: ++c.free; break;
+          case VoxelClass::kUnknown: ++c.unknown; break;
+          case VoxelClass::kOccupied: ++c.occupied; break;
+        }
+        if (g.flags[n] & kFlagVisibleUnknown) ++c.visible_unknown;
+      }
   return c;
 }
 

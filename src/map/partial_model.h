@@ -66,7 +66,9 @@ class PartialModel {
   /// Integrates one scan (UpdatePartialModel in the paper's Algorithm 1). Ray i goes from
   /// `origin` to `endpoints[i]` (world, metres); `hit[i]` != 0 if the sensor returned a point
   /// there. Each ray clears the W_box voxels it crosses; a hit marks its endpoint voxel occupied.
-  /// Within one scan each voxel is updated at most once and occupied wins over free. Hits
+  /// Within one scan each voxel is updated at most once and occupied wins over free. With
+  /// MapConfig::protect_surface, rays that only pass a recorded surface do not erase it (and with
+  /// MapConfig::keep_unseen_sides not the cells beside it either; see there). Hits
   /// farther than MapConfig.max_range become misses cut at max_range; misses are skipped when
   /// MapConfig.integrate_misses is off. Throws vantage::Error when the sizes differ.
   IntegrationStats integrate(const Vec3& origin, const PointCloud& endpoints, const std::vector<std::uint8_t>& hit);
@@ -80,6 +82,8 @@ class PartialModel {
   [[nodiscard]] bool isVisibleUnknown(const Vec3& p) const;
   /// Class counts over the W_box voxels.
   [[nodiscard]] VoxelCounts counts() const;
+  /// Class counts over the W_box voxels whose centre lies in `region` (world, metres).
+  [[nodiscard]] VoxelCounts countsIn(const Aabb& region) const;
   /// Volume of the unknown voxels (visible or not) inside W_box, m^3.
   [[nodiscard]] double unknownVolume() const;
   /// Number of voxels in W_box.

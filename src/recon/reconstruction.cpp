@@ -2,6 +2,7 @@
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "vantage/core/error.h"
@@ -119,6 +120,8 @@ struct Reconstruction::Impl {
     double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
     planning::PlanResult last_plan;
     bool have_plan = false;
+    double best_gain = 0.0;  // the best score of any plan so far
+    int tiny_plans = 0;      // plans in a row whose gain was tiny (recon.stall_gain)
     for (int scan = 1;; ++scan) {
       IterationRecord rec = observeAndRecord(scan, x, sim_rng);
       rec.t_plan_s = t_plan;
@@ -126,6 +129,13 @@ struct Reconstruction::Impl {
       rec.path_length = path_length;
       rec.best_utility = utility;
       if (have_plan) fillPlannerStats(rec, last_plan);
+      if (have_plan && !escalation.reason.empty()) {
+        rec.escalation = escalation.reason;
+        rec.escalation_first_score = escalation.first_score;
+        rec.escalation_score = escalation.score;
+        rec.escalation_vertices = escalation.vertices;
+        rec.escalation_used = escalation.used;
+      }
       const double dt = rec.t_plan_s + rec.t_move_s + rec.t_update_s;
       rec.efficiency = dt > 0 ? rec.coverage_increment / dt : 0.0;
       summary.total_path_length += rec.path_length;
@@ -156,8 +166,18 @@ struct Reconstruction::Impl {
         if (progress.planning_started) progress.planning_started(scan + 1);
         Stopwatch clock;
         last_plan = planner->plan(x, rng.split(100 + scan).next());
+        escalation = {};
+        const bool stalled = config.recon.stall_scans > 0 && tiny_plans >= config.recon.stall_scans;
+        const bool empty = config.recon.stall_scans > 0 && last_plan.status == planning::PlanStatus::kNoInformation;
+        if (stalled || empty) tryHarder(x, scan, rng, empty ? "no_information" : "stall", last_plan, summary);
         t_plan = refreshed.distance_field_s + clock.seconds();
         have_plan = true;
+        if (last_plan.status == planning::PlanStatus::kSuccess) {
+          // Tiny relative to the best gain of the run so far; trying harder starts the count anew.
+          const bool tiny = last_plan.best_score < config.recon.stall_gain * best_gain;
+          tiny_plans = escalation.reason.empty() && tiny ? tiny_plans + 1 : 0;
+          best_gain = std::max(best_gain, last_plan.best_score);
+        }
         if (last_plan.status != planning::PlanStatus::kSuccess) {
           const auto& st = last_plan.stats;
           summary.failed_plan = {std::string(planning::toString(last_plan.status)),
@@ -180,6 +200,7 @@ struct Reconstruction::Impl {
           t_move = last_plan.motion_time;
         }
       }
+      summarizeModel(summary);
       summary.wall_s = wall.seconds();
       if (writer) writer->writeRun(records, summary, stop ? "finished" : "running");
       if (stop) break;
@@ -188,6 +209,53 @@ struct Reconstruction::Impl {
     summary.wall_s = wall.seconds();
     if (writer) writer->writeRun(records, summary, "finished");
     return summary;
+  }
+
+  /// What the last planning call's escalation did (recon.stall_*), for the next scan's record.
+  struct Escalation {
+    std::string reason;  ///< empty: none
+    double first_score = 0.0, score = 0.0;
+    long long vertices = 0;
+    bool used = false;
+  } escalation;
+
+  /// Plans again from `x` with a larger tree, a longer step and a fresh seed stream, and keeps
+  /// the better plan in `plan`.
+  void tryHarder(const std::vector<double>& x, int scan, const Rng& rng, const char* reason, planning::PlanResult& plan,
+                 RunSummary& summary) {
+    const ReconConfig& rc = config.recon;
+    planning::PlanRequest request = planning::makePlanRequest(config.planner, x, rng.split(100000 + scan).next());
+    const double grown = std::round(config.planner.vertices * rc.stall_vertices);
+    request.vertices = std::max(config.planner.vertices, static_cast<int>(std::min<double>(grown, rc.stall_max_vertices)));
+    request.step = config.planner.step * rc.stall_step;
+    planning::PlanResult harder = planner->plan(request);
+    escalation.reason = reason;
+    escalation.first_score = plan.status == planning::PlanStatus::kSuccess ? plan.best_score : 0.0;
+    escalation.score = harder.status == planning::PlanStatus::kSuccess ? harder.best_score : 0.0;
+    escalation.vertices = request.vertices;
+    escalation.used = harder.status == planning::PlanStatus::kSuccess &&
+                      (plan.status != planning::PlanStatus::kSuccess || harder.best_score > plan.best_score);
+    ++summary.escalations;
+    if (escalation.used) {
+      ++summary.escalations_used;
+      plan = std::move(harder);
+    }
+  }
+
+  /// The model's unknown voxels for the summary: in W_box, and in the object's region.
+  void summarizeModel(RunSummary& summary) const {
+    const map::PartialModel& model = planner->map();
+    const auto all = model.counts();
+    const double cell = std::pow(config.map.resolution, 3);
+    summary.unknown_voxels = all.unknown;
+    summary.visible_unknown_voxels = all.visible_unknown;
+    summary.unknown_volume_m3 = static_cast<double>(all.unknown) * cell;
+    Aabb region = world->scene.object.bounds();
+    region.min -= Vec3::Constant(config.map.resolution);
+    region.max += Vec3::Constant(config.map.resolution);
+    const auto in_region = model.countsIn(region);
+    summary.object_region_unknown_voxels = in_region.unknown;
+    summary.object_region_unknown_volume_m3 = static_cast<double>(in_region.unknown) * cell;
   }
 
   static void fillPlannerStats(IterationRecord& rec, const planning::PlanResult& plan) {

@@ -39,6 +39,13 @@ struct IterationRecord {
   std::string planner_status;
   std::size_t planner_vertices = 0, planner_attempts = 0, planner_evaluated = 0, planner_collisions = 0;
   double planner_nn_s = 0.0, planner_steer_s = 0.0, planner_collision_s = 0.0, planner_eval_s = 0.0;
+  /// Why the planning call that chose `state` tried harder (recon.stall_*): "" (it did not),
+  /// "stall" (the previous plans' gains were tiny) or "no_information" (the first plan found none).
+  std::string escalation;
+  double escalation_first_score = 0.0;  ///< best score of the first plan (before trying harder)
+  double escalation_score = 0.0;        ///< best score of the larger plan
+  long long escalation_vertices = 0;    ///< K of the larger plan
+  bool escalation_used = false;         ///< the larger plan's state was taken
 };
 
 /// Why the loop ended.
@@ -67,6 +74,13 @@ struct RunSummary {
     double best_score = 0.0;  ///< the highest score seen
     double seconds = 0.0;
   } failed_plan;
+  /// The partial model when the run stopped: unknown voxels in W_box (visible or not), their
+  /// volume, and those inside the object's region (its bounding box grown by one voxel; the
+  /// simulator knows it), which a no_information stop leaves to no view.
+  std::size_t unknown_voxels = 0, visible_unknown_voxels = 0, object_region_unknown_voxels = 0;
+  double unknown_volume_m3 = 0.0, object_region_unknown_volume_m3 = 0.0;
+  int escalations = 0;       ///< planning calls that tried harder (recon.stall_*)
+  int escalations_used = 0;  ///< of which the larger plan was taken
 };
 
 /// Observes the loop as it runs (the CLI prints progress from it).

@@ -85,6 +85,12 @@ json iterationValue(const IterationRecord& r) {
                      {"t_collision_s", r.planner_collision_s},
                      {"t_evaluation_s", r.planner_eval_s}};
   }
+  if (!r.escalation.empty())
+    it["escalation"] = {{"reason", r.escalation},
+                        {"first_score", r.escalation_first_score},
+                        {"score", r.escalation_score},
+                        {"vertices", r.escalation_vertices},
+                        {"used", r.escalation_used}};
   return it;
 }
 
@@ -97,7 +103,14 @@ json summaryValue(const RunSummary& summary, const std::string& state) {
        {"total_plan_s", summary.total_plan_s},
        {"total_move_s", summary.total_move_s},
        {"total_update_s", summary.total_update_s},
-       {"wall_s", summary.wall_s}};
+       {"wall_s", summary.wall_s},
+       {"unknown_voxels", summary.unknown_voxels},
+       {"visible_unknown_voxels", summary.visible_unknown_voxels},
+       {"unknown_volume_m3", summary.unknown_volume_m3},
+       {"object_region_unknown_voxels", summary.object_region_unknown_voxels},
+       {"object_region_unknown_volume_m3", summary.object_region_unknown_volume_m3},
+       {"escalations", summary.escalations},
+       {"escalations_used", summary.escalations_used}};
   if (!summary.failed_plan.status.empty()) {
     const auto& f = summary.failed_plan;
     j["failed_plan"] = {{"status", f.status},         {"vertices", f.vertices},

@@ -39,6 +39,14 @@ MapConfig smallBox() {
   return c;
 }
 
+// The same with map.protect_surface and map.keep_unseen_sides on.
+MapConfig smallBoxSides() {
+  MapConfig c = smallBox();
+  c.protect_surface = true;
+  c.keep_unseen_sides = true;
+  return c;
+}
+
 const Aabb kTable{Vec3(-0.3, -0.3, 0.0), Vec3(0.3, 0.3, 0.43)};
 
 }  // namespace
@@ -98,13 +106,46 @@ TEST(PartialModel, OneRayAlongXThroughTheBox) {
   EXPECT_EQ(c.free, 25u);
   EXPECT_EQ(c.occupied, 1u);
   EXPECT_EQ(c.unknown, 43200u - 26u);
-  // Clearing the occupied voxel takes three passing rays: logit(0.7) + n logit(0.4).
+  // With OctoMap's update (map.protect_surface off) three rays passing through the occupied voxel
+  // clear it: logit(0.7) + n logit(0.4).
+  MapConfig classic;
+  classic.protect_surface = false;
+  PartialModel o(classic);
   const Vec3 v(0.11, 0.01, 0.69);
+  scan(o, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
   for (int n = 1; n <= 3; ++n) {
-    scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
-    EXPECT_NEAR(m.probability(v), sigmoid(logit(0.7) + n * logit(0.4)), 1e-6) << n;
+    scan(o, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+    EXPECT_NEAR(o.probability(v), sigmoid(logit(0.7) + n * logit(0.4)), 1e-6) << n;
   }
-  EXPECT_EQ(m.classify(v), VoxelClass::kFree);  // p = 0.409
+  EXPECT_EQ(o.classify(v), VoxelClass::kFree);  // p = 0.409
+  // With map.protect_surface they lower it to the least occupied log-odds at most:
+  // logit(0.7) + logit(0.4) = 0.442 (p = 0.609), then logit(0.55) = 0.2007 instead of 0.037.
+  MapConfig protect;
+  protect.protect_surface = true;
+  m = PartialModel(protect);
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+  EXPECT_NEAR(m.probability(v), sigmoid(logit(0.7) + logit(0.4)), 1e-6);
+  for (int n = 2; n <= 3; ++n) scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+  EXPECT_GT(m.probability(v), 0.55);
+  EXPECT_NEAR(m.probability(v), 0.55, 1e-6);
+  // With map.keep_unseen_sides the surface stays: those rays end 10 cells behind it. With
+  // map.prob_miss_surface = 0.46 they are weaker misses, down to p = 0.55 at most.
+  MapConfig sides = protect;
+  sides.keep_unseen_sides = true;
+  m = PartialModel(sides);
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  for (int n = 1; n <= 3; ++n) scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+  EXPECT_NEAR(m.probability(v), 0.7, 1e-6);
+  MapConfig weak = sides;
+  weak.prob_miss_surface = 0.46;
+  m = PartialModel(weak);
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.111, 0.01, 0.69)}, {1});
+  scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+  EXPECT_NEAR(m.probability(v), sigmoid(logit(0.7) + logit(0.46)), 1e-6);
+  for (int n = 2; n <= 6; ++n) scan(m, Vec3(-1.0, 0.01, 0.69), {Vec3(0.301, 0.01, 0.69)}, {1});
+  EXPECT_NEAR(m.probability(v), 0.55, 1e-6);
+  EXPECT_EQ(m.classify(v), VoxelClass::kOccupied);
 }
 
 TEST(PartialModel, OccupiedWinsAndOneUpdatePerScan) {
@@ -336,6 +377,143 @@ TEST(GridFile, RoundTrip) {
     std::ofstream(dir / "short.vgrd", std::ios::binary) << s.substr(0, s.size() - 7);
   }
   EXPECT_THROW(readGridFile(dir / "short.vgrd"), Error);
+  std::filesystem::remove_all(dir);
+}
+
+// A rod thinner than a voxel in the centre cell (1, 1, 1) of the 3 x 3 x 3 box of 0.1 m voxels,
+// seen from -x; then rays from -y pass beside it through the same cell (no return: misses).
+TEST(PartialModel, ThinRodSeenFromOneSideStaysOccupied) {
+  const Vec3 centre(0.15, 0.15, 0.15), before(0.15, 0.05, 0.15), after(0.15, 0.25, 0.15);
+  const auto seeRod = [](PartialModel& m) {
+    return scan(m, Vec3(-0.5, 0.12, 0.15), {Vec3(0.14, 0.12, 0.15)}, {1});
+  };
+  const auto passBeside = [](PartialModel& m) {
+    return scan(m, Vec3(0.18, -0.5, 0.15), {Vec3(0.18, 1.0, 0.15)}, {0});
+  };
+  {
+    PartialModel m(smallBoxSides());
+    const auto st = seeRod(m);
+    EXPECT_EQ(st.voxels_occupied, 1u);
+    EXPECT_EQ(st.voxels_free, 1u);  // (0, 1, 1): in front of the seen surface, a full miss
+    EXPECT_NEAR(m.probability(centre), 0.7, 1e-6);
+    EXPECT_NEAR(m.probability(Vec3(0.05, 0.15, 0.15)), 0.4, 1e-6);
+    // The ray crosses (1, 0, 1), (1, 1, 1), (1, 2, 1): the rod's cell and two of its face
+    // neighbours, and ends nowhere near a surface: by default no evidence about them.
+    for (int n = 0; n < 3; ++n) {
+      EXPECT_EQ(passBeside(m).voxels_free, 0u) << n;
+      EXPECT_NEAR(m.probability(centre), 0.7, 1e-6) << n;
+      EXPECT_DOUBLE_EQ(m.probability(before), 0.5) << n;
+      EXPECT_DOUBLE_EQ(m.probability(after), 0.5) << n;
+    }
+    // So the rod's unseen sides stay unknown; a ray that sees the rod through (1, 2, 1) clears it.
+    scan(m, Vec3(0.13, 1.0, 0.15), {Vec3(0.13, 0.16, 0.15)}, {1});
+    EXPECT_NEAR(m.probability(after), 0.4, 1e-6);
+  }
+  // With map.prob_miss_surface = 0.46 they are weaker misses, logit(0.46) = -0.160 each, and the
+  // rod's cell is not lowered below occupied.
+  MapConfig weak = smallBoxSides();
+  weak.prob_miss_surface = 0.46;
+  PartialModel m(weak);
+  seeRod(m);
+  passBeside(m);
+  EXPECT_NEAR(m.probability(centre), sigmoid(logit(0.7) + logit(0.46)), 1e-6);  // 0.665
+  EXPECT_NEAR(m.probability(before), 0.46, 1e-6);
+  EXPECT_NEAR(m.probability(after), 0.46, 1e-6);
+  EXPECT_EQ(m.classify(before), VoxelClass::kUnknown);
+  passBeside(m);
+  EXPECT_NEAR(m.probability(centre), sigmoid(logit(0.7) + 2 * logit(0.46)), 1e-6);  // 0.626
+  EXPECT_NEAR(m.probability(before), sigmoid(2 * logit(0.46)), 1e-6);  // 0.420: free after two scans
+  for (int n = 0; n < 5; ++n) passBeside(m);
+  EXPECT_GT(m.probability(centre), 0.55);
+  EXPECT_NEAR(m.probability(centre), 0.55, 1e-6);
+  EXPECT_EQ(m.classify(centre), VoxelClass::kOccupied);
+
+  // OctoMap's update loses the rod after two passes beside it: logit(0.7) + 2 logit(0.4) = 0.037,
+  // p = 0.509 (unknown), then free.
+  MapConfig classic = smallBox();
+  classic.protect_surface = false;
+  PartialModel o(classic);
+  seeRod(o);
+  passBeside(o);
+  EXPECT_NEAR(o.probability(centre), sigmoid(logit(0.7) + logit(0.4)), 1e-6);
+  EXPECT_NEAR(o.probability(before), 0.4, 1e-6);
+  passBeside(o);
+  EXPECT_NEAR(o.probability(centre), sigmoid(logit(0.7) + 2 * logit(0.4)), 1e-6);
+  EXPECT_EQ(o.classify(centre), VoxelClass::kUnknown);
+  passBeside(o);
+  EXPECT_EQ(o.classify(centre), VoxelClass::kFree);
+}
+
+TEST(PartialModel, ThinRodScannedFromTwoSidesStaysOccupied) {
+  // The rod's cell hit from -x, then from +y: two hits; the cells in front of each seen side are
+  // cleared by the rays that saw it (they end in the next cell: a full miss).
+  PartialModel m(smallBoxSides());
+  scan(m, Vec3(-0.5, 0.12, 0.15), {Vec3(0.14, 0.12, 0.15)}, {1});
+  scan(m, Vec3(0.13, 1.0, 0.15), {Vec3(0.13, 0.16, 0.15)}, {1});
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.15, 0.15)), sigmoid(2 * logit(0.7)), 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.05, 0.15, 0.15)), 0.4, 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.25, 0.15)), 0.4, 1e-6);
+  EXPECT_DOUBLE_EQ(m.probability(Vec3(0.15, 0.05, 0.15)), 0.5);  // the -y side: not seen yet
+}
+
+TEST(PartialModel, RaysEndingBesideASurfaceAreFullMisses) {
+  // (1, 1, 1) holds a hit; rays from -y cross (1, 0, 1) and (1, 1, 1) and end in hits in
+  // (1, 2, 1): another surface seen right behind (1, 1, 1), so a full miss there, down to the
+  // least occupied log-odds at most: logit(0.7) + logit(0.4) = 0.442, then logit(0.55) = 0.2007
+  // instead of 0.037. (1, 0, 1) is two cells from that end: weaker misses.
+  MapConfig weak = smallBoxSides();
+  weak.prob_miss_surface = 0.46;
+  PartialModel m(weak);
+  const Vec3 centre(0.15, 0.15, 0.15);
+  scan(m, Vec3(-0.5, 0.12, 0.15), {Vec3(0.14, 0.12, 0.15)}, {1});
+  scan(m, Vec3(0.18, -0.5, 0.15), {Vec3(0.18, 0.22, 0.15)}, {1});
+  EXPECT_NEAR(m.probability(centre), sigmoid(logit(0.7) + logit(0.4)), 1e-6);
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.05, 0.15)), 0.46, 1e-6);  // beside it, two cells from the end
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.25, 0.15)), 0.7, 1e-6);
+  for (int n = 0; n < 3; ++n) {
+    scan(m, Vec3(0.18, -0.5, 0.15), {Vec3(0.18, 0.22, 0.15)}, {1});
+    EXPECT_GT(m.probability(centre), 0.55) << n;
+    EXPECT_NEAR(m.probability(centre), 0.55, 1e-6) << n;
+  }
+  EXPECT_NEAR(m.probability(Vec3(0.15, 0.05, 0.15)), sigmoid(4 * logit(0.46)), 1e-6);
+}
+
+TEST(PartialModel, MovedObstacleIsClearedOnlyWithoutSurfaceProtection) {
+  // A surface seen at (1, 1, 1) that is gone: later rays pass through where it was and end far
+  // behind. The static-scene rule keeps it (it cannot tell a gone surface from one thinner than
+  // the voxel that the rays missed); OctoMap's update clears it in three scans.
+  for (const bool protect : {true, false}) {
+    MapConfig c = smallBox();
+    c.protect_surface = protect;
+    c.keep_unseen_sides = protect;
+    c.prob_miss_surface = 0.46;
+    PartialModel m(c);
+    scan(m, Vec3(-0.5, 0.15, 0.15), {Vec3(0.12, 0.15, 0.15)}, {1});
+    for (int n = 0; n < 3; ++n) scan(m, Vec3(-0.5, 0.15, 0.15), {Vec3(1.0, 0.15, 0.15)}, {0});
+    if (protect) {
+      // logit(0.7) + 3 logit(0.46) = 0.366 (p = 0.59): still occupied, and never below it.
+      EXPECT_NEAR(m.probability(Vec3(0.15, 0.15, 0.15)), sigmoid(logit(0.7) + 3 * logit(0.46)), 1e-6);
+      EXPECT_EQ(m.classify(Vec3(0.15, 0.15, 0.15)), VoxelClass::kOccupied);
+    } else {
+      EXPECT_NEAR(m.probability(Vec3(0.15, 0.15, 0.15)), sigmoid(logit(0.7) + 3 * logit(0.4)), 1e-6);
+      EXPECT_EQ(m.classify(Vec3(0.15, 0.15, 0.15)), VoxelClass::kFree);
+    }
+  }
+}
+
+TEST(PartialModel, ProtectedSurfaceSurvivesSaveAndLoad) {
+  // The rule reads only the log-odds (a hit leaves them > 0, misses alone never do), so a saved
+  // and reloaded map integrates the next scan exactly as the map in memory.
+  const auto dir = tempDir("protect");
+  PartialModel m(smallBoxSides());
+  scan(m, Vec3(-0.5, 0.12, 0.15), {Vec3(0.14, 0.12, 0.15)}, {1});
+  m.save(dir / "m.ot");
+  PartialModel r = PartialModel::load(dir / "m.ot", smallBoxSides());
+  for (PartialModel* p : {&m, &r}) scan(*p, Vec3(0.18, -0.5, 0.15), {Vec3(0.18, 1.0, 0.15)}, {0});
+  for (double x : {0.05, 0.15, 0.25})
+    for (double y : {0.05, 0.15, 0.25})
+      for (double z : {0.05, 0.15, 0.25})
+        EXPECT_EQ(m.probability(Vec3(x, y, z)), r.probability(Vec3(x, y, z))) << x << " " << y << " " << z;
   std::filesystem::remove_all(dir);
 }
 

@@ -283,6 +283,7 @@ TEST(Reconstruction, PlannerWithoutInformationEndsRunAndSavesResults) {
   // min_overlap = 1: no view may touch a visible unknown voxel, which every view does.
   Config c = tinyConfig();
   c.utility.min_overlap = 1.0;
+  c.recon.stall_scans = 2;
   const fs::path dir = freshDir("noinfo");
   Reconstruction r(c, RunOptions{dir, false});
   const RunSummary s = r.run();
@@ -302,7 +303,61 @@ TEST(Reconstruction, PlannerWithoutInformationEndsRunAndSavesResults) {
   EXPECT_GT(f.at("seconds").get<double>(), 0.0);
   EXPECT_EQ(s.failed_plan.status, "no_information");
   EXPECT_TRUE(fs::exists(dir / "cloud.ply"));
+  // Before stopping it tried once more with 4 K vertices (recon.stall_*), in vain; and the run
+  // says what the model still had to see: the stop came from the utility, not from the model.
+  EXPECT_EQ(s.escalations, 1);
+  EXPECT_EQ(s.escalations_used, 0);
+  const auto& sj = j.at("summary");
+  EXPECT_EQ(sj.at("escalations"), 1);
+  EXPECT_GT(sj.at("unknown_voxels").get<long long>(), 0);
+  EXPECT_GT(sj.at("object_region_unknown_voxels").get<long long>(), 0);
+  EXPECT_LE(sj.at("object_region_unknown_voxels").get<long long>(), sj.at("unknown_voxels").get<long long>());
+  EXPECT_NEAR(sj.at("unknown_volume_m3").get<double>(), sj.at("unknown_voxels").get<double>() * 8e-6, 1e-12);
+  EXPECT_EQ(sj.at("unknown_voxels").get<std::size_t>(), r.iterations().back().unknown_voxels);
   fs::remove_all(dir);
+}
+
+TEST(Reconstruction, TinyGainsMakeThePlannerTryHarderDeterministically) {
+  // stall_gain = 1: every plan below the best so far is tiny; after one such plan the next one is
+  // planned again with min(4 K, 1000) vertices, a step of 2 x 0.3 and its own seed stream.
+  Config c = tinyConfig();
+  c.recon.max_scans = 6;
+  c.recon.stall_scans = 1;
+  c.recon.stall_gain = 1.0;
+  c.recon.stall_max_vertices = 1000;
+  const auto runOnce = [&](const std::string& name, int threads) {
+    Config cc = c;
+    cc.recon.threads = threads;
+    const fs::path dir = freshDir(name);
+    Reconstruction r(cc, RunOptions{dir, false});
+    const RunSummary s = r.run();
+    auto j = readJson(dir / "run.json");
+    fs::remove_all(dir);
+    return std::make_pair(s, j);
+  };
+  const auto [s, j] = runOnce("stall1", 1);
+  ASSERT_GT(s.escalations, 0);
+  int seen = 0;
+  for (const auto& it : j.at("iterations")) {
+    if (!it.contains("escalation")) continue;
+    ++seen;
+    const auto& e = it.at("escalation");
+    EXPECT_TRUE(e.at("reason") == "stall" || e.at("reason") == "no_information");
+    EXPECT_EQ(e.at("vertices"), 1000);
+    // The kept plan is the better one.
+    const double kept = it.at("best_utility").get<double>();
+    EXPECT_EQ(kept, std::max(e.at("first_score").get<double>(), e.at("score").get<double>()));
+    EXPECT_EQ(e.at("used").get<bool>(), e.at("score").get<double>() > e.at("first_score").get<double>());
+  }
+  // The last plan's escalation has no scan to record it when the run stops after planning.
+  EXPECT_GE(seen, s.escalations - 1);
+  const auto [s2, j2] = runOnce("stall2", 2);
+  ASSERT_EQ(j.at("iterations").size(), j2.at("iterations").size());
+  for (std::size_t i = 0; i < j.at("iterations").size(); ++i) {
+    EXPECT_EQ(j.at("iterations")[i].at("state"), j2.at("iterations")[i].at("state")) << i;
+    EXPECT_EQ(j.at("iterations")[i].value("escalation", nlohmann::json()), j2.at("iterations")[i].value("escalation", nlohmann::json())) << i;
+  }
+  EXPECT_EQ(s.escalations, s2.escalations);
 }
 
 }  // namespace
