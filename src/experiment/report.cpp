@@ -369,8 +369,11 @@ void claimD(const SummaryView& v, std::vector<ClaimResult>& out) {
 std::string seriesLabel(const SummaryView& v, const ConfigRows& c,
                         const std::vector<std::string>& short_names) {
   std::string s;
-  for (std::size_t i = 0; i < v.param_keys.size(); ++i)
-    s += (s.empty() ? "" : ", ") + short_names[i] + " = " + c.params.at(v.param_keys[i]);
+  for (std::size_t i = 0; i < v.param_keys.size(); ++i) {
+    // A linked axis ("a.x, b.y") reads as its values alone: "[0.002, 0.003]".
+    const bool linked = v.param_keys[i].find(',') != std::string::npos;
+    s += (s.empty() ? "" : ", ") + (linked ? "" : short_names[i] + " = ") + c.params.at(v.param_keys[i]);
+  }
   return s.empty() ? "all runs" : s;
 }
 
