@@ -240,9 +240,11 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
       "updates %.1f s; wall %.1f s\n",
       vantage::recon::toString(s.reason).c_str(), s.scans, 100.0 * s.final_coverage, s.total_path_length,
       s.total_plan_s, s.total_move_s, s.total_update_s, s.wall_s);
-  std::printf("left unknown: %zu voxels in W_box (%.1f cm^3), %zu in the object's region (%.1f cm^3); tried harder %d times (%d used)\n",
+  std::printf("left unknown: %zu voxels in W_box (%.1f cm^3), %zu in the object's region (%.1f cm^3)",
               s.unknown_voxels, 1e6 * s.unknown_volume_m3, s.object_region_unknown_voxels,
-              1e6 * s.object_region_unknown_volume_m3, s.escalations, s.escalations_used);
+              1e6 * s.object_region_unknown_volume_m3);
+  if (s.escalations > 0) std::printf("; tried harder %d times (%d used)", s.escalations, s.escalations_used);
+  std::printf("\n");
   std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
   return 0;
 }

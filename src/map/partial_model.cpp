@@ -452,8 +452,7 @@ bool PartialModel::isVisibleUnknown(const Vec3& p) const {
 
 VoxelCounts PartialModel::counts() const { return countsIn(objectBoxVoxelBounds()); }
 
-VoxelCounts PartialModel::countsIn(const Aabb& region) const {
-  const DenseGrid g = snapshot();
+VoxelCounts countVoxels(const DenseGrid& g, const Aabb& region) {
   VoxelCounts c;
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
@@ -469,6 +468,8 @@ VoxelCounts PartialModel::countsIn(const Aabb& region) const {
       }
   return c;
 }
+
+VoxelCounts PartialModel::countsIn(const Aabb& region) const { return countVoxels(snapshot(), region); }
 
 double PartialModel::unknownVolume() const {
   const double r = impl_->res;

@@ -52,6 +52,9 @@ struct VoxelCounts {
 /// tolerance). Classes by occupancy probability p: free p < unknown_min, occupied
 /// p > unknown_max, unknown otherwise. Outside W_box, p is 1 inside a known occupied box and 0
 /// elsewhere (known with certainty, entropy 0).
+/// Class counts over the W_box voxels of `grid` (a snapshot) whose centre lies in `region`.
+VoxelCounts countVoxels(const DenseGrid& grid, const Aabb& region);
+
 class PartialModel {
  public:
   /// An all-unknown model of W_box = config.object_box. `known_occupied`: boxes (metres) known to

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "vantage/core/timer.h"
 #include "vantage/recon/world.h"
@@ -39,12 +40,25 @@ registration::SupportPlane movedPlane(const registration::SupportPlane& plane, c
   return out;
 }
 
+/// The sigmas the gate assumes: the positioning error, at least the floors.
+std::pair<double, double> gateSigmas(const Config& config) {
+  const RegistrationConfig& rc = config.registration;
+  return {std::max(config.robot.translation_error, rc.sigma_floor_translation),
+          std::max(config.robot.rotation_error, rc.sigma_floor_rotation)};
+}
+
 }  // namespace
 
+Pose tableLevelling(const registration::SupportPlane& plane, const Vec3& origin, double table_height) {
+  Pose level = Pose::Identity();
+  level.linear() = Eigen::Quaterniond::FromTwoVectors(plane.normal, Vec3::UnitZ()).toRotationMatrix();
+  level.translation() = origin - level.linear() * origin;
+  level.translation().z() += table_height - (level * (plane.normal * plane.offset)).z();
+  return level;
+}
+
 double correctionSigmas(const Config& config, const Pose& correction, const Vec3& origin) {
-  const RegistrationConfig& rc = config.registration;
-  const double s_t = std::max(config.robot.translation_error, rc.sigma_floor_translation);
-  const double s_r = std::max(config.robot.rotation_error, rc.sigma_floor_rotation);
+  const auto [s_t, s_r] = gateSigmas(config);
   return std::hypot((correction * origin - origin).norm() / s_t, rotationAngle(correction.linear()) / s_r);
 }
 
@@ -56,8 +70,7 @@ ModelRegistration registerToModel(const Config& config, const PointCloud& object
     out.outcome = "no_points";
     return out;
   }
-  const double s_t = std::max(config.robot.translation_error, rc.sigma_floor_translation);
-  const double s_r = std::max(config.robot.rotation_error, rc.sigma_floor_rotation);
+  const auto [s_t, s_r] = gateSigmas(config);
   // The largest misalignment the gate allows at the object: where ICP's matching starts.
   Vec3 centroid = Vec3::Zero();
   for (const auto& p : object_points) centroid += p.cast<double>();
@@ -131,10 +144,7 @@ Observation observe(const World& world, nbv::ViewPlanner& planner, registration:
   if (rc.enabled && uncertain && obs.table.fitted) {
     // The table top is level at scene.table_height: its fitted plane gives the scan's tilt and
     // height error. Rotate about the sensor to level it, then shift it to its height.
-    Pose level = Pose::Identity();
-    level.linear() = Eigen::Quaterniond::FromTwoVectors(obs.table.normal, Vec3::UnitZ()).toRotationMatrix();
-    level.translation() = origin - level.linear() * origin;
-    level.translation().z() += world.scene.table_height - (level * (obs.table.normal * obs.table.offset)).z();
+    const Pose level = tableLevelling(obs.table, origin, world.scene.table_height);
     if (correctionSigmas(config, level, origin) <= rc.gate) {
       correction = level;
       table_corrected = true;

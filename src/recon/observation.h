@@ -35,8 +35,9 @@ struct Observation {
   /// correction is not consistent with the configured positioning error); "off"
   /// (registration.enabled false); "first_scan" (P_obj is still empty); "no_points".
   std::string registration_outcome = "off";
-  /// ICP's correction (accepted or not) as a sensor displacement (metres) and rotation angle
-  /// (radians), and its Mahalanobis distance under the positioning error (see registration.gate).
+  /// The correction applied (the table's levelling and an accepted ICP correction) as a sensor
+  /// displacement (metres) and rotation angle (radians), and its Mahalanobis distance under the
+  /// positioning error (see registration.gate).
   double correction_translation = 0.0;
   double correction_rotation = 0.0;
   double correction_sigmas = 0.0;
@@ -61,6 +62,10 @@ struct Observation {
 /// errors drawn from N(0, config.translation_error) per axis and N(0, config.rotation_error) per
 /// axis of a rotation vector. No draw at all when both are 0.
 Pose applyPositioningError(const Pose& pose, const RobotConfig& config, Rng& rng);
+
+/// The rigid motion that levels a scan on the table: a rotation about the sensor at `origin`
+/// that makes the fitted `plane` level, then a vertical shift that puts it at `table_height`.
+Pose tableLevelling(const registration::SupportPlane& plane, const Vec3& origin, double table_height);
 
 /// The Mahalanobis distance of `correction` (world frame) under the positioning error: the
 /// sensor at `origin` moves by d and turns by a, sqrt((|d| / s_t)^2 + (a / s_r)^2) with the

@@ -148,7 +148,8 @@ struct Reconstruction::Impl {
     rec.unknown_voxels = counts.unknown;
     rec.free_voxels = counts.free;
     rec.visible_unknown_voxels = counts.visible_unknown;
-    rec.unknown_volume_m3 = model.unknownVolume();
+    const double r = config.map.resolution;  // as PartialModel::unknownVolume(), without a second snapshot
+    rec.unknown_volume_m3 = static_cast<double>(counts.unknown) * r * r * r;
     const auto& robot_model = planner->robot();
     rec.link_poses.resize(static_cast<std::size_t>(robot_model.numLinks()));
     robot_model.linkPoses(x.data(), rec.link_poses.data());
@@ -290,18 +291,18 @@ struct Reconstruction::Impl {
     }
   }
 
-  /// The model's unknown voxels for the summary: in W_box, and in the object's region.
-  void summarizeModel(RunSummary& summary) const {
-    const map::PartialModel& model = planner->map();
-    const auto all = model.counts();
+  /// The model's unknown voxels for the summary: in W_box (the last scan's counts: planning does
+  /// not change the map), and in the object's region (from the planner's snapshot).
+  void summarizeModel(RunSummary& summary) {
+    const IterationRecord& last = records.back();
     const double cell = std::pow(config.map.resolution, 3);
-    summary.unknown_voxels = all.unknown;
-    summary.visible_unknown_voxels = all.visible_unknown;
-    summary.unknown_volume_m3 = static_cast<double>(all.unknown) * cell;
+    summary.unknown_voxels = last.unknown_voxels;
+    summary.visible_unknown_voxels = last.visible_unknown_voxels;
+    summary.unknown_volume_m3 = static_cast<double>(last.unknown_voxels) * cell;
     Aabb region = world->scene.object.bounds();
     region.min -= Vec3::Constant(config.map.resolution);
     region.max += Vec3::Constant(config.map.resolution);
-    const auto in_region = model.countsIn(region);
+    const auto in_region = map::countVoxels(*planner->snapshot(), region);
     summary.object_region_unknown_voxels = in_region.unknown;
     summary.object_region_unknown_volume_m3 = static_cast<double>(in_region.unknown) * cell;
   }

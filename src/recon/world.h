@@ -44,8 +44,8 @@ struct World {
   /// with band 0 (exact poses), or too few table points, the known plane z = table_height.
   [[nodiscard]] registration::SupportPlane tablePlane(const PointCloud& world_points, double band) const;
 
-  /// The points of `world_points` that belong to the object: inside W_box (its bottom lowered to
-  /// the table's band when the plane was fitted) and above `table` by more than the range noise
+  /// The points of `world_points` that belong to the object: inside W_box (with a fitted plane its
+  /// bottom is released by half the box's height: the plane decides) and above `table` by more than the range noise
   /// (4 mm) or 4 sigma of the plane fit, whichever is larger.
   [[nodiscard]] PointCloud objectPoints(const PointCloud& world_points, const registration::SupportPlane& table) const;
   /// objectPoints() above the known table top (exact poses).

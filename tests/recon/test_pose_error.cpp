@@ -58,10 +58,7 @@ struct TwoViews : ::testing::Test {
     const registration::SupportPlane table = world->tablePlane(points, tableBand(config));
     EXPECT_TRUE(table.fitted);
     const Vec3 o = believed.translation();
-    Pose level = Pose::Identity();
-    level.linear() = Eigen::Quaterniond::FromTwoVectors(table.normal, Vec3::UnitZ()).toRotationMatrix();
-    level.translation() = o - level.linear() * o;
-    level.translation().z() += world->scene.table_height - (level * (table.normal * table.offset)).z();
+    const Pose level = tableLevelling(table, o, world->scene.table_height);
     PointCloud object;
     PointCloud object_truth;
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -105,14 +102,16 @@ TEST_F(TwoViews, ExactPosesAreNotMoved) {
   const sensor::Scan z = world->simulator->scan(actual, rng);
   const PointCloud object = world->objectPoints(z.points_world);
   const ModelRegistration reg = registerToModel(config, object, actual.translation(), Pose::Identity(), false, target);
-  if (reg.accepted) {
-    EXPECT_LE((reg.correction * actual.translation() - actual.translation()).norm(), 0.001 + 1e-9);
-    EXPECT_LE(Eigen::AngleAxisd(reg.correction.linear()).angle(), 0.001 + 1e-9);
+  // The exact scan stays where it is: whatever ICP proposes, the correction applied moves no
+  // object point by more than the floors allow (1 mm plus 1 mrad at the point's distance).
+  const Pose applied = reg.accepted ? reg.correction : Pose::Identity();
+  for (const Vec3f& p : object) {
+    const Vec3 q = p.cast<double>();
+    const double lever = (q - actual.translation()).norm();
+    EXPECT_LE((applied * q - q).norm(), 0.001 + 0.001 * lever + 1e-9);
   }
-  // Whatever ICP proposes beyond the floors is refused.
-  EXPECT_TRUE(reg.accepted || reg.outcome == "rejected_icp" || reg.outcome == "rejected_gate") << reg.outcome;
-  EXPECT_LE(correctionSigmas(config, reg.accepted ? reg.correction : Pose::Identity(), actual.translation()),
-            config.registration.gate);
+  EXPECT_LE((applied * actual.translation() - actual.translation()).norm(), 0.001 + 1e-9);
+  EXPECT_LE(Eigen::AngleAxisd(applied.linear()).angle(), 0.001 + 1e-9);
 }
 
 }  // namespace
