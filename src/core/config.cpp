@@ -122,6 +122,7 @@ std::vector<Field> fields(Config& c) {
       {"registration", "convergence_translation", &c.registration.convergence_translation, 0.0, 1},
       {"registration", "convergence_rotation", &c.registration.convergence_rotation, 0.0, 1},
       {"registration", "min_fitness", &c.registration.min_fitness, 0.0, 1.0},
+      {"registration", "min_constraint", &c.registration.min_constraint, 0.0, 1.0},
       {"registration", "gate", &c.registration.gate, 0.0, 1000, true},
       {"registration", "sigma_floor_translation", &c.registration.sigma_floor_translation, 0.0, 1.0, true},
       {"registration", "sigma_floor_rotation", &c.registration.sigma_floor_rotation, 0.0, 1.0, true},

@@ -219,6 +219,14 @@ struct RegistrationConfig {
   /// register): at 0.3, one run of the ORT-vs-RS study (seed 7) accepted a correction at 47 %
   /// overlap on perfectly placed scans and ended at 85 % coverage instead of 98 %.
   double min_fitness = 0.5;
+  /// ICP leaves unchanged every motion whose constraint (eigenvalue of the scaled normal matrix)
+  /// is below this fraction of the strongest: a direction held by a sliver of the overlap (a
+  /// box's second face seen by a few per cent of the points, the border of a plane) lets ICP
+  /// slide along a face by the error of those few points. 0.01 was best on the pose-error study's
+  /// objects (docs/registration.md): 0.001 let the box drift, 0.03 - 0.1 froze motions the
+  /// spider's legs did determine. Gently curved surfaces (a few millimetres of relief over a
+  /// scan) hold their tangential motions more weakly than that and need a lower value.
+  double min_constraint = 0.01;
   /// A correction is accepted only when it is consistent with the configured positioning error:
   /// its sensor displacement d and rotation angle a must satisfy
   /// (|d| / s_t)^2 + (a / s_r)^2 <= gate^2, with s_t = max(robot.translation_error,

@@ -79,6 +79,7 @@ ModelRegistration registerToModel(const Config& config, const PointCloud& object
   registration::IcpOptions options;
   options.start_correspondence = rc.gate * (s_t + (centroid - o).norm() * s_r);
   options.planar = planar;  // tilt and height are known from the table
+  options.viewpoint = o;     // P_obj's normals face their sensors: match front to front
   out.icp = registration::registerPointToPlane(object_points, object_cloud, Pose::Identity(), rc, options);
   out.correction = out.icp.transform * prior;
   if (!(out.icp.converged && out.icp.fitness >= rc.min_fitness)) {

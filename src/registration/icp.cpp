@@ -19,6 +19,7 @@ constexpr double kTruncate = 3.0;  // robust cost: residuals beyond 3 sigma coun
 constexpr double kMadToSigma = 1.4826;
 constexpr double kMinSigma = 1e-5;
 constexpr int kCycleIterations = 4;
+constexpr int kFaceSearch = 16;   // target points searched for one facing the source point's way
 constexpr double kCycleFactor = 5.0;
 constexpr double kTangentialGate = 2.5;  // x the median tangential offset  // metres: keeps the scales positive on noise-free data
 
@@ -34,8 +35,9 @@ struct SourceAdaptor {
 using SourceTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, SourceAdaptor>,
                                                        SourceAdaptor, 3, std::uint32_t>;
 
-// Unoriented PCA normals of the source (zero where the neighbourhood is degenerate).
-std::vector<Vec3> sourceNormals(const PointCloud& source) {
+// PCA normals of the source (zero where the neighbourhood is degenerate), facing `viewpoint`
+// when given, else unoriented.
+std::vector<Vec3> sourceNormals(const PointCloud& source, const std::optional<Vec3>& viewpoint) {
   std::vector<Vec3> normals(source.size(), Vec3::Zero());
   if (source.size() < 3) return normals;
   SourceAdaptor adaptor{&source};
@@ -57,7 +59,9 @@ std::vector<Vec3> sourceNormals(const PointCloud& source) {
     }
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     if (eig.eigenvalues()(1) <= 1e-12 * std::max(1e-30, eig.eigenvalues()(2))) continue;
-    normals[i] = eig.eigenvectors().col(0).normalized();
+    Vec3 normal = eig.eigenvectors().col(0).normalized();
+    if (viewpoint && normal.dot(*viewpoint - source[i].cast<double>()) < 0.0) normal = -normal;
+    normals[i] = normal;
   }
   return normals;
 }
@@ -76,8 +80,8 @@ struct Matching {
   std::size_t within = 0;      // source points with any target point within the distance gate
 };
 
-Matching match(const PointCloud& source, const std::vector<Vec3>& source_normals, const ObjectCloud& target,
-               const Pose& t, double max_dist) {
+Matching match(const PointCloud& source, const std::vector<Vec3>& source_normals, bool oriented,
+               const ObjectCloud& target, const Pose& t, double max_dist) {
   Matching m;
   m.matches.reserve(source.size());
   const float max2 = static_cast<float>(max_dist * max_dist);
@@ -87,13 +91,36 @@ Matching match(const PointCloud& source, const std::vector<Vec3>& source_normals
   for (std::size_t k = 0; k < source.size(); ++k) {
     const Vec3 p = t * source[k].cast<double>();
     float d2 = 0.0f;
-    const int i = target.nearest(p.cast<float>(), &d2);
+    int i = target.nearest(p.cast<float>(), &d2);
     if (i < 0 || d2 > max2) continue;
     ++m.within;
-    const Vec3 n = normals[static_cast<std::size_t>(i)].cast<double>();
-    if (n.squaredNorm() == 0.0) continue;  // no plane estimate: counts for fitness only
     const Vec3& ns = source_normals[k];
-    if (ns.squaredNorm() > 0.0 && std::abs((t.linear() * ns).dot(n)) < min_cos) continue;
+    const Vec3 ns_t = t.linear() * ns;
+    // A target point with a normal that agrees with the source point's (in sign as well when
+    // oriented); a source point without a normal takes any target normal.
+    const auto compatible = [&](int j) {
+      const Vec3 n = normals[static_cast<std::size_t>(j)].cast<double>();
+      if (n.squaredNorm() == 0.0) return false;
+      if (ns.squaredNorm() == 0.0) return true;
+      const double c = ns_t.dot(n);
+      return (oriented ? c : std::abs(c)) >= min_cos;
+    };
+    if (!compatible(i)) {
+      // No plane estimate, or across an edge: counts for fitness only.
+      if (!oriented || !(ns_t.dot(normals[static_cast<std::size_t>(i)].cast<double>()) <= -min_cos)) continue;
+      // The nearest point faces the opposite way (the other side of a part thinner than the
+      // distance gate): the nearest of the next few that faces this way, if any.
+      i = -1;
+      for (const std::uint32_t j : target.kNearest(p.cast<float>(), kFaceSearch)) {
+        if ((pts[j].cast<double>() - p).squaredNorm() > max_dist * max_dist) break;
+        if (compatible(static_cast<int>(j))) {
+          i = static_cast<int>(j);
+          break;
+        }
+      }
+      if (i < 0) continue;
+    }
+    const Vec3 n = normals[static_cast<std::size_t>(i)].cast<double>();
     const Vec3 d = p - pts[static_cast<std::size_t>(i)].cast<double>();
     const double r = n.dot(d);
     m.matches.push_back({p, n, r, (d - r * n).norm(), k});
@@ -159,7 +186,8 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
   result.transform = initial;
   if (source.empty() || target.size() < 3) return result;
 
-  const std::vector<Vec3> source_normals = sourceNormals(source);
+  const std::vector<Vec3> source_normals = sourceNormals(source, options.viewpoint);
+  const bool oriented = options.viewpoint.has_value();
   Vec3 mean = Vec3::Zero();
   for (const Vec3f& p : source) mean += p.cast<double>();
   mean /= static_cast<double>(source.size());
@@ -174,7 +202,7 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
   for (int it = 1; it <= config.max_iterations; ++it) {
     const Vec3 center = t * mean;
     const bool final_gate = gate <= config.max_correspondence;
-    const Matching m = match(source, source_normals, target, t, gate);
+    const Matching m = match(source, source_normals, oriented, target, t, gate);
     gate = std::max(config.max_correspondence, gate * kCorrespondenceShrink);
     if (m.matches.size() < 6) break;
     result.iterations = it;
@@ -195,14 +223,21 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
     ata.triangularView<Eigen::StrictlyLower>() = ata.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(ata);
     const double lmax = eig.eigenvalues().maxCoeff();
-    // (Planar: the three fixed motions have zero rows, so their eigenvalues are 0 and they get no update.)
+    // (Planar: the three fixed motions have zero rows, so their eigenvalues are 0 and they get no
+    // update; the constraint is that of the three free motions.)
     if (!(lmax > 0.0)) break;
-    result.constraint = std::max(0.0, eig.eigenvalues().minCoeff()) / lmax;
+    double lmin = lmax;
+    for (int k = 0; k < 6; ++k) {
+      const auto v = eig.eigenvectors().col(k);
+      const bool free_motion = !options.planar || v(2) * v(2) + v(3) * v(3) + v(4) * v(4) > 0.5;
+      if (free_motion) lmin = std::min(lmin, eig.eigenvalues()(k));
+    }
+    result.constraint = std::max(0.0, lmin) / lmax;
     // Pseudo-inverse: directions the target leaves (nearly) unconstrained get no update.
     Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
     for (int k = 0; k < 6; ++k) {
       const double l = eig.eigenvalues()(k);
-      if (l > kMinConstraint * lmax) {
+      if (l > config.min_constraint * lmax) {
         const auto v = eig.eigenvectors().col(k);
         x -= v * (v.dot(atb) / l);
       }
@@ -229,8 +264,8 @@ IcpResult registerPointToPlane(const PointCloud& source, const ObjectCloud& targ
     }
   }
 
-  const Matching final_match = match(source, source_normals, target, t, config.max_correspondence);
-  const Matching initial_match = match(source, source_normals, target, initial, config.max_correspondence);
+  const Matching final_match = match(source, source_normals, oriented, target, t, config.max_correspondence);
+  const Matching initial_match = match(source, source_normals, oriented, target, initial, config.max_correspondence);
   const double c = kTruncate * std::max(kMinSigma, robustSigma(final_match.matches));
   std::vector<std::uint8_t> used(source.size(), 0);
   for (const Match& x : final_match.matches) used[x.k] = 1;

@@ -2,6 +2,8 @@
 /// @file
 /// RegisterTo of the paper's Algorithm 1: point-to-plane ICP of a scan against P_obj.
 
+#include <optional>
+
 #include "vantage/core/config.h"
 #include "vantage/core/types.h"
 #include "vantage/registration/object_cloud.h"
@@ -36,17 +38,15 @@ struct IcpResult {
   double cost_final = 0.0;
   /// Ratio of the smallest to the largest eigenvalue of the final 6x6 normal matrix (rotation
   /// scaled by the scan's radius of gyration): near 0 when the overlap leaves a motion
-  /// unconstrained (a sphere rotating about its centre, a plane sliding). Directions below
-  /// kMinConstraint get no update.
+  /// unconstrained (a sphere rotating about its centre, a plane sliding); with
+  /// IcpOptions::planar, that of the three free motions. Directions below
+  /// config.min_constraint get no update.
   double constraint = 0.0;
 };
 
 /// Smallest relative decrease of the robust cost for a correction to be accepted. Fitting noise
 /// alone lowers it by about 6 / N for N correspondences; a real misalignment by far more.
 inline constexpr double kMinImprovement = 0.1;
-/// Eigen-directions of the scaled normal matrix below this fraction of the largest are treated
-/// as unconstrained and left unchanged.
-inline constexpr double kMinConstraint = 1e-3;
 /// Factor by which the correspondence distance shrinks per iteration from start_correspondence.
 inline constexpr double kCorrespondenceShrink = 0.7;
 /// Largest angle between a source point's normal and its target point's normal for a match,
@@ -62,16 +62,22 @@ struct IcpOptions {
   /// Only the motions that keep world z and the horizontal plane: a rotation about the vertical
   /// and a horizontal translation (the other three are known, e.g. from the table top).
   bool planar = false;
+  /// The sensor origin in the source's frame (before `initial`). With it, the source normals are
+  /// turned to face it and a match needs the two normals to agree in sign as well (the target's
+  /// face their own viewpoints, ObjectCloud::append): a scan of the back of a part thinner than
+  /// the correspondence distance is then never paired with its front, which would pull the scan
+  /// through the part by its thickness. Without it the normals are compared unoriented.
+  std::optional<Vec3> viewpoint;
 };
 
 /// Robust point-to-plane ICP. Each iteration matches every transformed source point to its
 /// nearest target point within config.max_correspondence (metres), rejects the match if the
 /// target point has no normal or the normals (PCA over the 10 nearest source points, and the
-/// target's) differ by more than kMaxNormalAngle, weights the point-to-plane residuals
+/// target's; oriented when IcpOptions::viewpoint is given) differ by more than kMaxNormalAngle, weights the point-to-plane residuals
 /// r = n_q . (R p + t - q) by Huber's function with scale 1.345 sigma (sigma = 1.4826 x the
 /// median |r|), and solves the weighted linearised least squares for a small rotation about the
 /// scan's centroid and a translation; directions the target does not constrain (below
-/// kMinConstraint of the largest eigenvalue) are left unchanged; matches whose tangential offset
+/// config.min_constraint of the largest eigenvalue) are left unchanged; matches whose tangential offset
 /// exceeds 2.5 x the median (a scan point past the border of P_obj paired with the border) are
 /// dropped. Iterates until the increment is below the convergence thresholds or
 /// max_iterations. The result is accepted (`converged`) only when the iterations settled, the

@@ -86,9 +86,9 @@ RegistrationConfig testConfig() {
 
 // The scan seen from a pose that is off by `truth`: registering must return `truth`.
 void expectRecovers(const ObjectCloud& target, const PointCloud& surface_points, const Pose& truth, double tol_t,
-                    double tol_r) {
+                    double tol_r, const RegistrationConfig& config = testConfig()) {
   const PointCloud scan = transformed(surface_points, truth.inverse());
-  const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
+  const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), config);
   EXPECT_TRUE(r.converged);
   EXPECT_LT((r.transform.translation() - truth.translation()).norm(), tol_t);
   EXPECT_LT(rotationError(r.transform, truth), tol_r);
@@ -233,7 +233,18 @@ TEST(Icp, RecoversSmallTransformOnBumpyPatch) {
   const PointCloud surface = bumpRandom(0.24, 4000, 0.0, rng);
   const Pose truth = Eigen::Translation3d(-0.01, 0.02, 0.005) * Eigen::AngleAxisd(2.0 * kPi / 180.0, Vec3::UnitZ()) *
                      Eigen::AngleAxisd(1.5 * kPi / 180.0, Vec3::UnitX());
-  expectRecovers(target, surface, truth, 5e-4, 3e-3);
+  // Its tangential motions are held by the relief alone, more weakly than min_constraint's
+  // default lets ICP move: with a lower value it recovers the whole pose ...
+  RegistrationConfig loose = testConfig();
+  loose.min_constraint = 0.001;
+  expectRecovers(target, surface, truth, 5e-4, 3e-3, loose);
+  // ... with the default it corrects what the relief holds firmly and leaves the rest, and is
+  // never further from the truth than where it started.
+  const PointCloud scan = transformed(surface, truth.inverse());
+  const IcpResult r = registerPointToPlane(scan, target, Pose::Identity(), testConfig());
+  const double start_t = truth.translation().norm(), start_r = rotationError(Pose::Identity(), truth);
+  EXPECT_LE((r.transform.translation() - truth.translation()).norm(), start_t);
+  EXPECT_LE(rotationError(r.transform, truth), start_r);
 }
 
 TEST(Icp, RecoversWithNoise) {
@@ -298,7 +309,56 @@ TEST(Icp, CorrectionWithLessThanHalfOverlapIsRejectedByDefault) {
   const IcpResult loose = registerPointToPlane(scan, target, Pose::Identity(), c);
   ASSERT_TRUE(loose.converged);
   EXPECT_NEAR(loose.fitness, 0.4, 0.03);
-  EXPECT_LT((loose.transform.translation() - truth.translation()).norm(), 5e-4);
+  // The far plane leaves one motion held by the corner's 40 % only: within 1 mm of the truth.
+  EXPECT_LT((loose.transform.translation() - truth.translation()).norm(), 1e-3);
+}
+
+// A plate 10 mm thick, faces x = 0 (back) and x = 0.01 (front), over [0, 0.2]^2 in y and z.
+PointCloud plateFace(double x, double spacing) {
+  PointCloud c;
+  const int n = static_cast<int>(std::round(0.2 / spacing));
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      c.emplace_back(static_cast<float>(x), static_cast<float>(i * spacing), static_cast<float>(j * spacing));
+  return c;
+}
+
+TEST(Icp, TheBackOfAThinPartIsNotPulledOntoItsFront) {
+  // P_obj holds the front face, seen from +x. A scan of the back face from -x, taken exactly where
+  // the robot believed: unoriented normals pair it with the front 10 mm away and ICP "corrects"
+  // it by 10 mm through the plate; oriented, the faces point opposite ways and it stays put.
+  ObjectCloud target;
+  target.append(plateFace(0.01, 0.004), Vec3(1.0, 0.1, 0.1));
+  const PointCloud back = plateFace(0.0, 0.005);
+  const IcpResult unoriented = registerPointToPlane(back, target, Pose::Identity(), testConfig());
+  ASSERT_TRUE(unoriented.converged);
+  EXPECT_NEAR(unoriented.transform.translation().x(), 0.01, 1e-4);  // the failure this guards against
+  IcpOptions options;
+  options.viewpoint = Vec3(-1.0, 0.1, 0.1);
+  const IcpResult oriented = registerPointToPlane(back, target, Pose::Identity(), testConfig(), options);
+  EXPECT_FALSE(oriented.converged);
+  EXPECT_TRUE(oriented.transform.isApprox(Pose::Identity()));
+  EXPECT_EQ(oriented.fitness, 1.0);  // within the distance gate, yet no match
+}
+
+TEST(Icp, OnAThinPartItMatchesTheFaceThatFacesTheSameWay) {
+  // P_obj holds both faces of a 3 mm plate, each seen from its own side. A back-face scan off by
+  // 2 mm toward the front lies nearer the front face (1 mm) than its own (2 mm): oriented, every
+  // point finds the back face among its nearest and ICP recovers the 2 mm; unoriented it snaps
+  // onto the front.
+  ObjectCloud target;
+  target.append(plateFace(0.003, 0.002), Vec3(1.0, 0.1, 0.1));
+  target.append(plateFace(0.0, 0.002), Vec3(-1.0, 0.1, 0.1));
+  const PointCloud scan = plateFace(0.002, 0.005);  // the back face, 2 mm off in +x
+  RegistrationConfig c = testConfig();
+  c.max_correspondence = 0.01;
+  IcpOptions options;
+  options.viewpoint = Vec3(-1.0, 0.1, 0.1);
+  const IcpResult oriented = registerPointToPlane(scan, target, Pose::Identity(), c, options);
+  ASSERT_TRUE(oriented.converged);
+  EXPECT_NEAR(oriented.transform.translation().x(), -0.002, 1e-4);
+  const IcpResult unoriented = registerPointToPlane(scan, target, Pose::Identity(), c);
+  EXPECT_FALSE(unoriented.converged && std::abs(unoriented.transform.translation().x() + 0.002) < 1e-3);
 }
 
 TEST(Icp, EmptyInputsAndBadConfig) {
