@@ -31,6 +31,9 @@ base:
     clamp_min: 0.12
     clamp_max: 0.97
     integrate_misses: true
+    protect_surface: false
+    keep_unseen_sides: false
+    prob_miss_surface: 0.5
     workspace: {min: [-1.8, -1.8, 0], max: [1.8, 1.8, 2]}
     object_box: {min: [-0.4, -0.4, 0.43], max: [0.4, 0.4, 0.95]}
   eval:
@@ -48,6 +51,12 @@ base:
     collision_margin: 0
     translation_error: 0
     rotation_error: 0
+    sensor_link: auto
+    sensor_convention: x_forward
+    mesh_path: none
+    mesh_spheres: 32
+    mesh_tolerance: 0.01
+    default_velocity: 1
   planner:
     planner: ort
     vertices: 10000
@@ -61,11 +70,20 @@ base:
     screen_keep: 0.5
     screen_min: 64
     screen_max: 128
+    shortcut: false
+    adaptive: false
+    min_vertices: 1000
+    max_vertices: 20000
+    patience: 2000
+    adaptive_gain: 0.02
+    view_bias: 0
+    rewire_factor: 1
   utility:
     metric: fig
     min_overlap: 0.5
     distance: none
     distance_lambda: 1
+    scan_time: 5
     full_rays: false
     ray_spacing: 0.6
     screen_spacing: 1.25
@@ -76,6 +94,7 @@ base:
     convergence_translation: 0.00001
     convergence_rotation: 0.00001
     min_fitness: 0.5
+    min_constraint: 0.01
     gate: 5
     sigma_floor_translation: 0.0002
     sigma_floor_rotation: 0.0002
@@ -84,6 +103,11 @@ base:
     target_coverage: 0
     seed: 1
     threads: 0
+    stall_scans: 0
+    stall_gain: 0.02
+    stall_vertices: 4
+    stall_max_vertices: 40000
+    stall_step: 2
 sweep:
   scene.object: [bunny, spider, box]
   robot.translation_error, robot.rotation_error: [[0, 0], [0.002, 0.002], [0.005, 0.005], [0.01, 0.01]]
