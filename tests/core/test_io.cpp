@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
 #include "vantage/core/ply.h"
@@ -10,12 +11,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-fs::path tempDir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("vantage_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return vantage::test::tempDir("vantage_test", name); }
 }  // namespace
 
 TEST(AtomicFile, WritesAndLeavesNoTemporary) {

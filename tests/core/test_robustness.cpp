@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/core/ply.h"
@@ -24,7 +25,8 @@ std::string errorOf(const std::function<void()>& f) {
 }
 
 std::filesystem::path tempFile(const std::string& name, const std::string& content) {
-  const auto p = std::filesystem::temp_directory_path() / ("vantage-robust-" + std::to_string(::getpid()) + "-" + name);
+  static const std::filesystem::path dir = vantage::test::tempDir("vantage_robust", "files");
+  const auto p = dir / name;
   std::ofstream(p, std::ios::binary) << content;
   return p;
 }

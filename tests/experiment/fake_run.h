@@ -11,20 +11,14 @@
 
 #include <unistd.h>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/config.h"
 
 namespace vantage::experiment::fake {
 
-/// A fresh, empty folder for one test: `prefix`_`name`_`pid` under the temp folder (CTest runs
-/// the tests of a file in parallel processes).
-inline std::filesystem::path tempDir(const std::string& prefix, const std::string& name) {
-  const std::filesystem::path d =
-      std::filesystem::temp_directory_path() / (prefix + "_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+/// A fresh, empty folder for one test, removed when the test process ends.
+using vantage::test::tempDir;
 
 /// A whole (small) file; empty when it cannot be read.
 inline std::string readText(const std::filesystem::path& p) {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/error.h"
 #include "vantage/map/detail/octomap_output.h"
 #include "vantage/map/partial_model.h"
@@ -23,12 +24,7 @@ using testing::internal::GetCapturedStdout;
 
 namespace {
 
-std::filesystem::path tempDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() /
-           ("vantage_test_octomap_output_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path tempDir(const std::string& name) { return vantage::test::tempDir("vantage_test_octomap_output", name); }
 
 PartialModel someModel() {
   MapConfig c;

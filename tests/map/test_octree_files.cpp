@@ -8,18 +8,14 @@
 #include <fstream>
 #include <random>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/error.h"
 #include "vantage/map/partial_model.h"
 
 namespace vantage::map {
 namespace {
 
-std::filesystem::path freshDir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("vantage_octree_files_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path freshDir(const std::string& name) { return vantage::test::tempDir("vantage_octree_files", name); }
 
 std::string readAll(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/error.h"
 #include "vantage/map/detail/octree_access.h"
 #include "vantage/map/partial_model.h"
@@ -18,11 +19,7 @@ namespace {
 double sigmoid(double l) { return 1.0 / (1.0 + std::exp(-l)); }
 double logit(double p) { return std::log(p / (1.0 - p)); }
 
-std::filesystem::path tempDir(const std::string& name) {
-  auto d = std::filesystem::temp_directory_path() / ("vantage_test_map_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path tempDir(const std::string& name) { return vantage::test::tempDir("vantage_test_map", name); }
 
 // One ray (or several) from the same origin.
 IntegrationStats scan(PartialModel& m, const Vec3& origin, const std::vector<Vec3>& ends, const std::vector<std::uint8_t>& hits) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/nbv/view_planner.h"
@@ -100,7 +101,7 @@ TEST(ViewPlanner, AnOctreeInMemoryEqualsTheSameOctreeFromAFile) {
   ViewPlanner a(oneRayConfig(), freeFlyer());
   for (double y = -0.19; y < 0.2; y += 0.02)
     a.integrate(Vec3(-1.3, y, 0.69), PointCloud{Vec3f(0.05f, static_cast<float>(y), 0.69f)});
-  const fs::path file = fs::temp_directory_path() / ("vantage_nbv_" + std::to_string(::getpid()) + ".ot");
+  const fs::path file = vantage::test::tempDir("vantage_nbv", "map") / "map.ot";
   a.map().save(file);
 
   ViewPlanner from_file(oneRayConfig(), freeFlyer());

@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include "vantage_test/temp_dir.h"
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
@@ -43,9 +44,9 @@ Config tinyConfig() {
 }
 
 // Per process: CTest runs the tests of this file in parallel processes.
+// The path of a folder that does not exist yet (the run creates it); removed at exit.
 fs::path freshDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("vantage_test_recon_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir = vantage::test::tempDir("vantage_test_recon", name);
   fs::remove_all(dir);
   return dir;
 }
