@@ -22,6 +22,7 @@ planner:
   max_vertices: 20000
   patience: 2000
   adaptive_gain: 0.02
+  adaptive_growth: 0
   view_bias: 0
   rewire_factor: 1
 utility:

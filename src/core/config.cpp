@@ -106,6 +106,7 @@ std::vector<Field> fields(Config& c) {
       {"planner", "max_vertices", &c.planner.max_vertices, 1, 10000000},
       {"planner", "patience", &c.planner.patience, 1, 10000000},
       {"planner", "adaptive_gain", &c.planner.adaptive_gain, 0.0, 100.0},
+      {"planner", "adaptive_growth", &c.planner.adaptive_growth, 0.0, 10.0},
       {"planner", "view_bias", &c.planner.view_bias, 0.0, 1.0},
       {"planner", "rewire_factor", &c.planner.rewire_factor, 0.0, 100.0, true},
       {"utility", "metric", &c.utility.metric},

@@ -177,6 +177,11 @@ struct PlannerConfig {
   int max_vertices = 20000;
   int patience = 2000;
   double adaptive_gain = 0.02;
+  /// Adaptive size: the minimum grows as the expected gain falls, to
+  /// min_vertices * (g_first / g)^adaptive_growth (at most max_vertices), g the best score of the
+  /// growing tree and g_first the best score of the first plan (of the run, or of the
+  /// nbv::ViewPlanner): small trees early, larger ones late. 0: the minimum stays min_vertices.
+  double adaptive_growth = 0.0;
   /// View-space bias (future work ii): this share of the samples is drawn next to a tree vertex
   /// chosen uniformly among the occupied cells of a view-space grid of the tree's sensor poses
   /// (position and viewing direction), so rarely seen views get expanded; 0: uniform samples.

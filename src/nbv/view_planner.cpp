@@ -91,6 +91,7 @@ void ViewPlanner::setUtility(const UtilityConfig& utility) {
   (void)metrics::makeMetric(utility.metric);
   (void)distanceFactor(utility, 0.0);
   config_ = std::move(next);
+  gain_reference_ = 0.0;  // scores of another utility do not compare
   if (grid_)
     evaluator_ =
         std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
@@ -107,7 +108,17 @@ planning::PlanResult ViewPlanner::plan(const std::vector<double>& state, std::ui
 planning::PlanResult ViewPlanner::plan(const planning::PlanRequest& request) {
   checkState(request.start, "plan: the start state");
   refresh();
-  return planner_->plan(*context_, *evaluator_, request);
+  planning::PlanResult result;
+  if (request.adaptive && request.adaptive_growth > 0.0 && !(request.adaptive_reference > 0.0) &&
+      gain_reference_ > 0.0) {
+    planning::PlanRequest with_reference = request;
+    with_reference.adaptive_reference = gain_reference_;
+    result = planner_->plan(*context_, *evaluator_, with_reference);
+  } else {
+    result = planner_->plan(*context_, *evaluator_, request);
+  }
+  if (!(gain_reference_ > 0.0) && result.status == planning::PlanStatus::kSuccess) gain_reference_ = result.best_score;
+  return result;
 }
 
 StateScore ViewPlanner::score(const std::vector<double>& state, double path_length) {

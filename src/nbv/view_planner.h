@@ -88,8 +88,15 @@ class ViewPlanner {
   /// Throws vantage::Error when `state` has the wrong size or lies outside the joint limits
   /// (the message names the joint); a start in collision is PlanStatus::kInvalidStart.
   [[nodiscard]] planning::PlanResult plan(const std::vector<double>& state, std::uint64_t seed);
-  /// Plans with a request of one's own (start, K, step, screening, seed, ...).
+  /// Plans with a request of one's own (start, K, step, screening, seed, ...). A request with
+  /// the adaptive size, adaptive_growth > 0 and no adaptive_reference gets gainReference().
   [[nodiscard]] planning::PlanResult plan(const planning::PlanRequest& request);
+  /// The best score of the first successful plan since construction, setUtility() or
+  /// setGainReference() (0: none yet): the reference of the adaptive size's growth
+  /// (planner.adaptive_growth), so that the trees grow as the expected gain falls over a run.
+  [[nodiscard]] double gainReference() const { return gain_reference_; }
+  /// Sets the reference (e.g. 0 to start a new object: the next successful plan sets it again).
+  void setGainReference(double score) { gain_reference_ = score; }
   /// g(x) and its factors at `state` as the planner would score it there, at a path length of
   /// `path_length` (for the distance factor). Throws as plan() on a malformed state.
   [[nodiscard]] StateScore score(const std::vector<double>& state, double path_length = 0.0);
@@ -128,6 +135,7 @@ class ViewPlanner {
   std::shared_ptr<const map::DenseGrid> grid_;
   std::unique_ptr<UtilityEvaluator> evaluator_;
   bool dirty_ = true;
+  double gain_reference_ = 0.0;
 };
 
 }  // namespace vantage::nbv

@@ -65,6 +65,16 @@ class ViewGrid {
   std::vector<std::vector<int>> cells_;
 };
 
+/// The adaptive size's minimum for a tree whose best screened score so far is `best`: min_vertices,
+/// raised as `best` falls below the reference (PlanRequest::adaptive_growth).
+long long minimumVertices(const PlanRequest& request, double best) {
+  const double base = request.min_vertices;
+  if (!(request.adaptive_growth > 0.0) || !(request.adaptive_reference > 0.0) || !(best > 0.0)) return request.min_vertices;
+  const double ratio = std::max(1.0, request.adaptive_reference / best);
+  const double need = std::min<double>(request.max_vertices, base * std::pow(ratio, request.adaptive_growth));
+  return std::max<long long>(request.min_vertices, static_cast<long long>(std::ceil(need)));
+}
+
 class OrtPlanner final : public Planner {
  public:
   explicit OrtPlanner(bool star) : star_(star) {}
@@ -74,7 +84,8 @@ class OrtPlanner final : public Planner {
         "vertices",     "step",         "time_budget_s", "max_failed_extensions", "batch_size",
         "extension_batch", "screen",    "screen_keep",   "screen_min",            "screen_max",
         "shortcut",     "adaptive",     "min_vertices",  "max_vertices",          "patience",
-        "adaptive_gain", "adaptive_check", "view_bias",  "view_cell",             "view_epoch"};
+        "adaptive_gain", "adaptive_check", "adaptive_growth", "adaptive_reference", "view_bias", "view_cell",
+        "view_epoch"};
     if (star_) names.push_back("rewire_factor");
     return names;
   }
@@ -173,7 +184,7 @@ class OrtPlanner final : public Planner {
       best_history.push_back(best_so_far);
       const long long m = st.vertices_added;
       const std::size_t back = static_cast<std::size_t>(request.patience / request.adaptive_check);
-      if (m < request.min_vertices || best_history.size() <= back || !(best_so_far > 0.0)) return;
+      if (m < minimumVertices(request, best_so_far) || best_history.size() <= back || !(best_so_far > 0.0)) return;
       const double before = best_history[best_history.size() - 1 - back];
       if (best_so_far <= before * (1.0 + request.adaptive_gain)) converged = true;
     };

@@ -53,6 +53,7 @@ PlanRequest makePlanRequest(const PlannerConfig& config, std::vector<double> sta
   r.max_vertices = config.max_vertices;
   r.patience = config.patience;
   r.adaptive_gain = config.adaptive_gain;
+  r.adaptive_growth = config.adaptive_growth;
   r.view_bias = config.view_bias;
   r.rewire_factor = config.rewire_factor;
   return r;
@@ -162,6 +163,12 @@ const std::vector<ParamEntry>& paramTable() {
       {{"adaptive_gain", "adaptive: relative growth of the best score that counts", 0, kInf, false, false, ""},
        &PlanRequest::adaptive_gain},
       {{"adaptive_check", "adaptive: vertices between checkpoints", 1, kIntMax}, &PlanRequest::adaptive_check},
+      {{"adaptive_growth", "adaptive: minimum grows as (reference / best score)^growth", 0, kInf, false, false,
+        "0: the minimum is min_vertices"},
+       &PlanRequest::adaptive_growth},
+      {{"adaptive_reference", "adaptive: the score the growth compares with", 0, kInf, false, false,
+        "0: none"},
+       &PlanRequest::adaptive_reference},
       {{"view_bias", "ORT: share of samples drawn near view-space-novel vertices", 0, 1, false, false, ""},
        &PlanRequest::view_bias},
       {{"view_cell", "view bias: grid cell, metres", 0, kInf, true, false, ""}, &PlanRequest::view_cell},

@@ -74,6 +74,15 @@ struct PlanRequest {
   int patience = 2000;
   double adaptive_gain = 0.02;
   int adaptive_check = 250;
+  /// ORT, adaptive size: a tree grows longer as the expected gain falls. With adaptive_growth > 0
+  /// and adaptive_reference > 0, the minimum at a checkpoint is
+  /// min_vertices * (adaptive_reference / best)^adaptive_growth (never below min_vertices, never
+  /// above max_vertices), `best` the best screened score so far: a tree whose best view is worth a
+  /// tenth of the reference grows at least 10^adaptive_growth times min_vertices. The reference is
+  /// a score of the same utility, e.g. the best score of a run's first plan (nbv::ViewPlanner
+  /// keeps that one); 0: no reference, the minimum is min_vertices.
+  double adaptive_growth = 0.0;
+  double adaptive_reference = 0.0;
   /// ORT: share of the samples drawn near a vertex chosen uniformly among the occupied cells of a
   /// view-space grid of the tree's sensor poses (view_cell metres, directions in 54 bins); the
   /// grid is refreshed every view_epoch extension attempts, at fixed attempt counts, so the tree

@@ -174,6 +174,43 @@ TEST(ViewPlanner, PlansAreValidPathsAndRepeatWithTheSeed) {
   EXPECT_NE(r3.states, r1.states);
 }
 
+// The adaptive size's growth compares each tree's best with the best score of the first plan
+// (planner.adaptive_growth): the planner keeps that score, hands it to later plans, and forgets
+// it when the utility changes.
+TEST(ViewPlanner, KeepsTheFirstBestScoreAsTheAdaptiveSizesReference) {
+  Config c;
+  c.robot.urdf = "free_flyer";
+  c.sensor.width = 40;
+  c.sensor.height = 30;
+  c.utility.min_overlap = 0.0;
+  c.planner.adaptive = true;
+  c.planner.min_vertices = 200;
+  c.planner.max_vertices = 2000;
+  c.planner.patience = 250;
+  c.planner.adaptive_growth = 0.5;
+  ViewPlanner planner(c, freeFlyer());
+  const std::vector<double> start = freeFlyer().defaultState();
+  EXPECT_EQ(planner.gainReference(), 0.0);
+  const auto r1 = planner.plan(start, 7);
+  ASSERT_EQ(r1.status, planning::PlanStatus::kSuccess);
+  EXPECT_EQ(planner.gainReference(), r1.best_score);
+  // The next plan is the plan of a request that names the reference itself.
+  const auto r2 = planner.plan(start, 9);
+  planning::PlanRequest named = planning::makePlanRequest(c.planner, start, 9);
+  named.adaptive_reference = r1.best_score;
+  EXPECT_EQ(planner.plan(named).states, r2.states);
+  EXPECT_EQ(planner.gainReference(), r1.best_score);  // later plans do not move it
+  // A reference far above every score: the trees grow larger, within max_vertices.
+  planner.setGainReference(100.0 * r1.best_score);
+  const auto grown = planner.plan(start, 9);
+  EXPECT_GT(grown.stats.vertices_added, r2.stats.vertices_added);
+  EXPECT_LE(grown.stats.vertices_added, 2000);
+  UtilityConfig u = planner.config().utility;
+  u.metric = "vuv";
+  planner.setUtility(u);
+  EXPECT_EQ(planner.gainReference(), 0.0);
+}
+
 TEST(ViewPlanner, SetUtilityChangesTheMetric) {
   ViewPlanner planner(oneRayConfig(), freeFlyer());
   const double fig = planner.score(lookingAlongX(0.01)).factors.information;

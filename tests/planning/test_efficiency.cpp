@@ -255,6 +255,57 @@ TEST(Adaptive, StopsWhenTheBestStopsGrowingWithinMinAndMax) {
     }
 }
 
+// adaptive_growth: the minimum rises to min_vertices * (reference / best)^growth, bounded by
+// max_vertices; without a reference, with growth 0 or with a best at the reference, the tree is
+// the plain adaptive one.
+TEST(Adaptive, GrowthRaisesTheMinimumAsTheBestFallsBelowTheReference) {
+  const PointRobot2D ctx = wallWorld();
+  const FunctionEvaluator flat([](const double* x) { return x[0] < 3.0 ? 1.0 + 0.001 * x[0] : 0.5; });
+  PlanRequest req = wallRequest(100, 2);
+  req.adaptive = true;
+  req.min_vertices = 600;
+  req.max_vertices = 6000;
+  req.patience = 500;
+  req.adaptive_check = 100;
+  const PlanResult plain = makeOrtPlanner()->plan(ctx, flat, req);
+  ASSERT_EQ(plain.status, PlanStatus::kSuccess);
+  ASSERT_LT(plain.stats.vertices_added, 2000);
+  const auto grown = [&](double growth, double reference) {
+    PlanRequest q = req;
+    q.adaptive_growth = growth;
+    q.adaptive_reference = reference;
+    return makeOrtPlanner()->plan(ctx, flat, q);
+  };
+  EXPECT_EQ(grown(0.5, 0.0).states, plain.states);   // no reference
+  EXPECT_EQ(grown(0.0, 10.0).states, plain.states);  // growth off
+  EXPECT_EQ(grown(0.5, 1.0).states, plain.states);   // the best (about 1.003) is at the reference
+  // A tenth of the reference: at least 600 * 10^0.5 = 1,897 vertices, then the plain rule (the best
+  // has long saturated, so it stops at the first checkpoint past the minimum).
+  const PlanResult tenth = grown(0.5, 10.0);
+  ASSERT_EQ(tenth.status, PlanStatus::kSuccess);
+  const double need = 600.0 * std::sqrt(10.0 / tenth.best_score);
+  EXPECT_GE(tenth.stats.vertices_added, need);
+  EXPECT_LT(tenth.stats.vertices_added, need + req.patience + req.adaptive_check);
+  EXPECT_GT(tenth.stats.vertices_added, plain.stats.vertices_added);
+  // The tree grows on from the plain one: the same first vertices.
+  EXPECT_TRUE(std::equal(plain.states.begin(), plain.states.end(), tenth.states.begin()));
+  // Larger growth, a larger minimum; never beyond max_vertices.
+  EXPECT_GT(grown(1.0, 10.0).stats.vertices_added, tenth.stats.vertices_added);
+  EXPECT_EQ(grown(1.0, 1000.0).stats.vertices_added, req.max_vertices);
+  // The same tree for every thread count and extension batch.
+  for (int t : {1, 2})
+    for (int b : {1, 32}) {
+      tbb::global_control threads(tbb::global_control::max_allowed_parallelism, t);
+      PlanRequest q = req;
+      q.adaptive_growth = 0.5;
+      q.adaptive_reference = 10.0;
+      q.extension_batch = b;
+      const PlanResult again = makeOrtPlanner()->plan(ctx, flat, q);
+      EXPECT_EQ(again.states, tenth.states);
+      EXPECT_EQ(again.best, tenth.best);
+    }
+}
+
 TEST(ViewBias, DeterministicDrawsNearViewNovelVerticesAndValidPaths) {
   const BoxSpace8D ctx(std::vector<BoxSpace8D::Box>{{{-0.2, -0.2, -0.2}, {0.2, 0.2, 0.2}}});
   const FunctionEvaluator eval([](const double* x) { return 1.0 + x[0] + x[1]; });
