@@ -16,7 +16,7 @@
 #   adaptive   [ort, false, none, true, 0, 0, 10, 0]            (min 1000, max 20000, patience 2000, gain 2 %)
 #   view bias  [ort, false, none, false, 0.2, 0, 10, 0]
 #   first combination [ort, true, time, true, 0.2, 0, 10, 0]
-#   combination (configs/fast.yaml) [ort, true, time, true, 0.2, 0.3, 15, 2]
+#   combination (configs/fast.yaml) [ort, true, time, true, 0.2, 0.3, 10, 2]
 name: efficiency
 description: robot time to coverage, the paper's ORT against the combination of shortcutting, the time-aware utility, the adaptive tree size (with and without a growing minimum) and the view-space bias
 base_config: ../configs/paper.yaml
@@ -26,11 +26,11 @@ base:
 sweep:
   scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans:
     - [bunny, ort, false, none, false, 0, 0, 10, 0]
-    - [bunny, ort, true, time, true, 0.2, 0.3, 15, 2]
+    - [bunny, ort, true, time, true, 0.2, 0.3, 10, 2]
     - [cylinder, ort, false, none, false, 0, 0, 10, 0]
-    - [cylinder, ort, true, time, true, 0.2, 0.3, 15, 2]
+    - [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2]
     - [box, ort, false, none, false, 0, 0, 10, 0]
-    - [box, ort, true, time, true, 0.2, 0.3, 15, 2]
+    - [box, ort, true, time, true, 0.2, 0.3, 10, 2]
     - [bunny, ort, true, time, true, 0.2, 0, 10, 0]
     - [cylinder, ort, true, time, true, 0.2, 0, 10, 0]
     - [box, ort, true, time, true, 0.2, 0, 10, 0]
