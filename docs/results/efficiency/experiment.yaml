@@ -1,5 +1,5 @@
 name: efficiency
-description: robot time to coverage, the paper's ORT against shortcutting, ort_star, the time-aware utility, the adaptive tree size, the view-space bias and their combination
+description: robot time to coverage, the paper's ORT against the combination of shortcutting, the time-aware utility, the adaptive tree size (with and without a growing minimum) and the view-space bias
 base:
   scene:
     object: bunny
@@ -31,11 +31,15 @@ base:
     clamp_min: 0.12
     clamp_max: 0.97
     integrate_misses: true
+    protect_surface: false
+    keep_unseen_sides: false
+    prob_miss_surface: 0.5
     workspace: {min: [-1.8, -1.8, 0], max: [1.8, 1.8, 2]}
     object_box: {min: [-0.4, -0.4, 0.43], max: [0.4, 0.4, 0.95]}
   eval:
     gt_density: 400000
     coverage_threshold: 0.003
+    accuracy_threshold: 0.003
     gt_seed: 7
     gt_max_incidence: 1.3089969389957472
   robot:
@@ -47,6 +51,12 @@ base:
     collision_margin: 0
     translation_error: 0
     rotation_error: 0
+    sensor_link: auto
+    sensor_convention: x_forward
+    mesh_path: none
+    mesh_spheres: 32
+    mesh_tolerance: 0.01
+    default_velocity: 1
   planner:
     planner: ort
     vertices: 10000
@@ -66,6 +76,7 @@ base:
     max_vertices: 20000
     patience: 2000
     adaptive_gain: 0.02
+    adaptive_growth: 0
     view_bias: 0
     rewire_factor: 0.5
   utility:
@@ -73,7 +84,7 @@ base:
     min_overlap: 0.5
     distance: none
     distance_lambda: 1
-    scan_time: 10
+    scan_time: 5
     full_rays: false
     ray_spacing: 0.6
     screen_spacing: 1.25
@@ -84,11 +95,19 @@ base:
     convergence_translation: 0.00001
     convergence_rotation: 0.00001
     min_fitness: 0.5
+    gate: 5
+    sigma_floor_translation: 0.0002
+    sigma_floor_rotation: 0.0002
   recon:
     max_scans: 25
     target_coverage: 0
     seed: 1
     threads: 0
+    stall_scans: 0
+    stall_gain: 0.02
+    stall_vertices: 4
+    stall_max_vertices: 40000
+    stall_step: 2
 sweep:
-  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias: [[bunny, ort, false, none, false, 0], [bunny, ort, true, none, false, 0], [bunny, ort, true, time, true, 0.2], [cylinder, ort, false, none, false, 0], [cylinder, ort, true, time, true, 0.2], [box, ort, false, none, false, 0], [box, ort, true, time, true, 0.2], [bunny, ort, false, time, false, 0], [bunny, ort, false, none, true, 0], [bunny, ort, false, none, false, 0.2], [bunny, ort_star, false, none, false, 0], [cylinder, ort, true, none, false, 0], [box, ort, true, none, false, 0]]
+  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans: [[bunny, ort, false, none, false, 0, 0, 10, 0], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2], [cylinder, ort, false, none, false, 0, 0, 10, 0], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2], [box, ort, false, none, false, 0, 0, 10, 0], [box, ort, true, time, true, 0.2, 0.3, 10, 2], [bunny, ort, true, time, true, 0.2, 0, 10, 0], [cylinder, ort, true, time, true, 0.2, 0, 10, 0], [box, ort, true, time, true, 0.2, 0, 10, 0]]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
