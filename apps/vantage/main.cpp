@@ -245,6 +245,19 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
               1e6 * s.object_region_unknown_volume_m3);
   if (s.escalations > 0) std::printf("; tried harder %d times (%d used)", s.escalations, s.escalations_used);
   std::printf("\n");
+  // Parts thinner than a voxel: their far sides share the voxels already seen, so a stop for lack
+  // of information may leave them unseen. Say so when they are a good share of the object.
+  if (s.object_region_thin_voxels > 0 && 10 * s.object_region_thin_voxels >= s.object_region_occupied_voxels) {
+    std::printf(
+        "thin parts: %zu of the %zu occupied voxels in the object's region have free space on two opposite "
+        "sides (parts thinner than map.resolution = %g m); their far sides share those voxels, so no view "
+        "counts as new there%s\n",
+        s.object_region_thin_voxels, s.object_region_occupied_voxels, recon.config().map.resolution,
+        s.reason == vantage::recon::StopReason::kNoInformation
+            ? ": this stop may leave them unseen; a finer map.resolution (below the thinnest part) lets the "
+              "planner look for them"
+            : "");
+  }
   std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
   return 0;
 }

@@ -1,3 +1,4 @@
+#include "vantage/map/thin_parts.h"
 #include "vantage/recon/reconstruction.h"
 
 #include <tbb/global_control.h>
@@ -305,6 +306,9 @@ struct Reconstruction::Impl {
     const auto in_region = map::countVoxels(*planner->snapshot(), region);
     summary.object_region_unknown_voxels = in_region.unknown;
     summary.object_region_unknown_volume_m3 = static_cast<double>(in_region.unknown) * cell;
+    const auto thin = map::countThinOccupied(*planner->snapshot(), region);
+    summary.object_region_occupied_voxels = thin.occupied;
+    summary.object_region_thin_voxels = thin.thin;
   }
 
   static void fillPlannerStats(IterationRecord& rec, const planning::PlanResult& plan) {

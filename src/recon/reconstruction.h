@@ -96,6 +96,10 @@ struct RunSummary {
   /// simulator knows it), which a no_information stop leaves to no view.
   std::size_t unknown_voxels = 0, visible_unknown_voxels = 0, object_region_unknown_voxels = 0;
   double unknown_volume_m3 = 0.0, object_region_unknown_volume_m3 = 0.0;
+  /// Occupied voxels in the object's region, and those of them with free space on two opposite
+  /// sides (map::countThinOccupied): parts thinner than a voxel, whose unseen far side shares the
+  /// voxel with the side seen, so no view can add information there at this map.resolution.
+  std::size_t object_region_occupied_voxels = 0, object_region_thin_voxels = 0;
   int escalations = 0;       ///< planning calls that tried harder (recon.stall_*)
   int escalations_used = 0;  ///< of which the larger plan was taken
 };

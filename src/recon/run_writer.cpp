@@ -128,6 +128,8 @@ json summaryValue(const RunSummary& summary, const std::string& state) {
        {"unknown_volume_m3", summary.unknown_volume_m3},
        {"object_region_unknown_voxels", summary.object_region_unknown_voxels},
        {"object_region_unknown_volume_m3", summary.object_region_unknown_volume_m3},
+       {"object_region_occupied_voxels", summary.object_region_occupied_voxels},
+       {"object_region_thin_voxels", summary.object_region_thin_voxels},
        {"escalations", summary.escalations},
        {"escalations_used", summary.escalations_used}};
   if (!summary.failed_plan.status.empty()) {
