@@ -449,7 +449,10 @@ TEST(ViewServer, SlowConnectionsDoNotDelayOthers) {
   const Response r = fetch(s.port(), "/run/run.json");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.status, 200);
-  EXPECT_LT(seconds, 1.0);
+  // Held up behind the idle connections, the request would wait for their 2 s timeout; served
+  // at once it takes milliseconds. 1.5 s tells the two apart with room for a loaded machine
+  // (the suite runs two tests at a time; one CI run saw 1.02 s while an experiment test ran).
+  EXPECT_LT(seconds, 1.5);
   // The server closes connections that stay silent: reading one of them ends within a few s.
   const auto t0 = std::chrono::steady_clock::now();
   char buf[256];
