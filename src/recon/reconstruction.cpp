@@ -1,4 +1,3 @@
-#include "vantage/map/thin_parts.h"
 #include "vantage/recon/reconstruction.h"
 
 #include <tbb/global_control.h>
@@ -10,6 +9,7 @@
 #include "vantage/core/paths.h"
 #include "vantage/core/rng.h"
 #include "vantage/core/timer.h"
+#include "vantage/map/thin_parts.h"
 #include "vantage/nbv/state_check.h"
 #include "vantage/nbv/view_planner.h"
 #include "vantage/planning/planner.h"
@@ -91,6 +91,8 @@ struct Reconstruction::Impl {
     rec.registration_converged = obs.icp.converged;
     rec.registration_fitness = obs.icp.fitness;
     rec.registration_rmse = obs.icp.rmse;
+    rec.sensor_pose = obs.registered;
+    rec.points_added = obs.appended_to_target ? obs.object_points.size() : 0;
     rec.registration_outcome = obs.registration_outcome;
     rec.registration_correction_m = obs.correction_translation;
     rec.registration_correction_rad = obs.correction_rotation;
@@ -303,10 +305,11 @@ struct Reconstruction::Impl {
     Aabb region = world->scene.object.bounds();
     region.min -= Vec3::Constant(config.map.resolution);
     region.max += Vec3::Constant(config.map.resolution);
-    const auto in_region = map::countVoxels(*planner->snapshot(), region);
+    const auto grid = planner->snapshot();
+    const auto in_region = map::countVoxels(*grid, region);
     summary.object_region_unknown_voxels = in_region.unknown;
     summary.object_region_unknown_volume_m3 = static_cast<double>(in_region.unknown) * cell;
-    const auto thin = map::countThinOccupied(*planner->snapshot(), region);
+    const auto thin = map::countThinOccupied(*grid, region);
     summary.object_region_occupied_voxels = thin.occupied;
     summary.object_region_thin_voxels = thin.thin;
   }

@@ -31,7 +31,7 @@ struct IterationRecord {
   std::vector<double> state;        ///< the planned state of this scan
   Pose sensor_pose = Pose::Identity();  ///< where the sensor believed it was (after registration)
   std::vector<Pose> link_poses;     ///< world poses of the robot's links at `state`
-  std::size_t points_added = 0;     ///< object points this scan added to P_obj
+  std::size_t points_added = 0;     ///< object points this scan added to P_obj (0 while it waits to be registered)
   bool registration_converged = false;
   double registration_fitness = 0.0;
   double registration_rmse = 0.0;

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -200,6 +201,31 @@ TEST(Reconstruction, RunFolderComplete) {
   const auto j = readJson(run.dir / "run.json");
   EXPECT_EQ(j.at("state"), "finished");
   EXPECT_EQ(j.at("format"), "vantage-run");
+}
+
+// Each scan's record says where the sensor was and how many object points it gave P_obj: with
+// exact poses, the sensor pose of the recorded state, and the points of scans/NNN/points.ply.
+TEST(Reconstruction, RecordsGiveTheSensorPoseAndThePointsAdded) {
+  const auto& run = TinyRun::get();
+  const robot::RobotModel robot = robot::loadRobot(run.config.robot, dataDir());
+  const auto j = readJson(run.dir / "run.json");
+  ASSERT_EQ(j.at("iterations").size(), run.records.size());
+  for (std::size_t s = 0; s < run.records.size(); ++s) {
+    const IterationRecord& r = run.records[s];
+    const Pose expected = robot.sensorPose(r.state.data());
+    EXPECT_LT((r.sensor_pose.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12) << "scan " << r.scan;
+    const auto& pose = j.at("iterations")[s].at("sensor_pose");  // x, y, z, qx, qy, qz, qw
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(pose[a].get<double>(), expected.translation()[a], 1e-9);
+    char name[8];
+    std::snprintf(name, sizeof name, "%03d", r.scan);
+    std::ifstream ply(run.dir / "scans" / name / "points.ply", std::ios::binary);
+    std::size_t vertices = 0;
+    for (std::string line; std::getline(ply, line) && line != "end_header";)
+      if (line.rfind("element vertex ", 0) == 0) vertices = std::stoul(line.substr(15));
+    EXPECT_GT(r.points_added, 0u) << "scan " << r.scan;
+    EXPECT_EQ(r.points_added, vertices) << "scan " << r.scan;
+    EXPECT_EQ(j.at("iterations")[s].at("points_added").get<std::size_t>(), vertices);
+  }
 }
 
 TEST(Reconstruction, RunJsonRecordsWhatMadeIt) {
