@@ -45,6 +45,9 @@ struct VoxelCounts {
   std::size_t visible_unknown = 0;
 };
 
+/// Class counts over the W_box voxels of `grid` (a snapshot) whose centre lies in `region`.
+VoxelCounts countVoxels(const DenseGrid& grid, const Aabb& region);
+
 /// Probabilistic occupancy octree restricted to W_box (SPEC section 2).
 ///
 /// Voxels are the octree's cells (edge MapConfig.resolution, boundaries at multiples of it). A
@@ -52,9 +55,6 @@ struct VoxelCounts {
 /// tolerance). Classes by occupancy probability p: free p < unknown_min, occupied
 /// p > unknown_max, unknown otherwise. Outside W_box, p is 1 inside a known occupied box and 0
 /// elsewhere (known with certainty, entropy 0).
-/// Class counts over the W_box voxels of `grid` (a snapshot) whose centre lies in `region`.
-VoxelCounts countVoxels(const DenseGrid& grid, const Aabb& region);
-
 class PartialModel {
  public:
   /// An all-unknown model of W_box = config.object_box. `known_occupied`: boxes (metres) known to

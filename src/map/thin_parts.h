@@ -11,12 +11,14 @@
 
 namespace vantage::map {
 
-/// Occupied W_box cells of `grid` whose centre lies in `region` and whose two neighbours along
-/// x, along y or along z are both free (a neighbour beyond the grid counts as not free).
+/// Occupied cells in a region, and those of them with free space on two opposite sides.
 struct ThinCounts {
   std::size_t occupied = 0;  ///< occupied cells in the region
   std::size_t thin = 0;      ///< of which with free space on two opposite sides
 };
+/// The occupied W_box cells of `grid` whose centre lies in `region`, and those of them whose two
+/// neighbours along x, along y or along z are both free (a neighbour beyond the grid counts as
+/// not free).
 ThinCounts countThinOccupied(const DenseGrid& grid, const Aabb& region);
 
 }  // namespace vantage::map

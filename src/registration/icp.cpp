@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,11 +18,11 @@ constexpr int kNormalNeighbors = 10;
 constexpr double kHuber = 1.345;   // Huber's constant (95 % efficiency for Gaussian residuals)
 constexpr double kTruncate = 3.0;  // robust cost: residuals beyond 3 sigma count as outliers
 constexpr double kMadToSigma = 1.4826;
-constexpr double kMinSigma = 1e-5;
+constexpr double kMinSigma = 1e-5;  // metres: keeps the scales positive on noise-free data
 constexpr int kCycleIterations = 4;
 constexpr int kFaceSearch = 16;   // target points searched for one facing the source point's way
 constexpr double kCycleFactor = 5.0;
-constexpr double kTangentialGate = 2.5;  // x the median tangential offset  // metres: keeps the scales positive on noise-free data
+constexpr double kTangentialGate = 2.5;  // x the median tangential offset
 
 struct SourceAdaptor {
   const PointCloud* pts = nullptr;
@@ -96,24 +97,25 @@ Matching match(const PointCloud& source, const std::vector<Vec3>& source_normals
     ++m.within;
     const Vec3& ns = source_normals[k];
     const Vec3 ns_t = t.linear() * ns;
-    // A target point with a normal that agrees with the source point's (in sign as well when
-    // oriented); a source point without a normal takes any target normal.
-    const auto compatible = [&](int j) {
-      const Vec3 n = normals[static_cast<std::size_t>(j)].cast<double>();
-      if (n.squaredNorm() == 0.0) return false;
-      if (ns.squaredNorm() == 0.0) return true;
-      const double c = ns_t.dot(n);
-      return (oriented ? c : std::abs(c)) >= min_cos;
+    // The cosine between the source point's normal and target point j's: NaN without a target
+    // normal (no match), 1 without a source normal (any target normal will do).
+    const auto cosine = [&](std::size_t j) {
+      const Vec3 n = normals[j].cast<double>();
+      if (n.squaredNorm() == 0.0) return std::numeric_limits<double>::quiet_NaN();
+      return ns.squaredNorm() == 0.0 ? 1.0 : ns_t.dot(n);
     };
-    if (!compatible(i)) {
+    // The normals agree (in sign as well when oriented); false for NaN.
+    const auto agree = [&](double c) { return (oriented ? c : std::abs(c)) >= min_cos; };
+    const double c = cosine(static_cast<std::size_t>(i));
+    if (!agree(c)) {
       // No plane estimate, or across an edge: counts for fitness only.
-      if (!oriented || !(ns_t.dot(normals[static_cast<std::size_t>(i)].cast<double>()) <= -min_cos)) continue;
+      if (!oriented || !(c <= -min_cos)) continue;
       // The nearest point faces the opposite way (the other side of a part thinner than the
       // distance gate): the nearest of the next few that faces this way, if any.
       i = -1;
       for (const std::uint32_t j : target.kNearest(p.cast<float>(), kFaceSearch)) {
         if ((pts[j].cast<double>() - p).squaredNorm() > max_dist * max_dist) break;
-        if (compatible(static_cast<int>(j))) {
+        if (agree(cosine(j))) {
           i = static_cast<int>(j);
           break;
         }

@@ -30,6 +30,7 @@ class TempDirRegistry {
   TempDirRegistry(const TempDirRegistry&) = delete;
   TempDirRegistry& operator=(const TempDirRegistry&) = delete;
   ~TempDirRegistry() {
+    if (::getpid() != owner_) return;  // a forked child leaving: the folders are its parent's
     const char* keep = std::getenv("VANTAGE_KEEP_TEST_DIRS");
     if (keep != nullptr && std::string(keep) != "0") return;
     for (const auto& p : paths_) {
@@ -39,7 +40,8 @@ class TempDirRegistry {
   }
 
  private:
-  TempDirRegistry() = default;
+  TempDirRegistry() : owner_(::getpid()) {}
+  pid_t owner_;
   std::mutex mutex_;
   std::vector<std::filesystem::path> paths_;
 };
