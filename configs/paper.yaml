@@ -32,5 +32,6 @@ utility:
   distance_lambda: 1
   scan_time: 5
   full_rays: false
+  near_factor: false
   ray_spacing: 0.6
   screen_spacing: 1.25

@@ -24,16 +24,16 @@ base:
   recon: {max_scans: 25}
   planner: {rewire_factor: 0.5}
 sweep:
-  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans:
-    - [bunny, ort, false, none, false, 0, 0, 10, 0]
-    - [bunny, ort, true, time, true, 0.2, 0.3, 10, 2]
-    - [cylinder, ort, false, none, false, 0, 0, 10, 0]
-    - [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2]
-    - [box, ort, false, none, false, 0, 0, 10, 0]
-    - [box, ort, true, time, true, 0.2, 0.3, 10, 2]
-    - [bunny, ort, true, time, true, 0.2, 0, 10, 0]
-    - [cylinder, ort, true, time, true, 0.2, 0, 10, 0]
-    - [box, ort, true, time, true, 0.2, 0, 10, 0]
+  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor:
+    - [bunny, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false]
+    - [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true]
+    - [cylinder, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false]
+    - [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true]
+    - [box, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false]
+    - [box, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true]
+    - [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false]
+    - [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false]
+    - [box, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false]
 seeds: {count: 10, first: 1}
 quick:
   seeds: 2

@@ -201,6 +201,10 @@ struct UtilityConfig {
   std::string distance = "none";
   double distance_lambda = 1.0;
   double scan_time = 5.0;          ///< t_scan of "time", seconds
+  /// Near factor n(x): I(x) is scaled by the share of the view's rays that do not meet an
+  /// occupied voxel nearer than sensor.min_range (the sensor returns nothing for a surface that
+  /// close, so those rays add no information). Off: n = 1, as in the paper.
+  bool near_factor = false;
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
   /// Largest spacing of neighbouring rays of the distance-adapted evaluation, in voxels at the
   /// far side of W_box (metrics::ViewRays::forView).

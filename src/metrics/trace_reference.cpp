@@ -85,4 +85,42 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
   return s;
 }
 
+std::int64_t nearBlockedRays(const map::DenseGrid& grid, const Pose& sensor_pose, const RaySet& rays,
+                             double near_range) {
+  if (!(near_range > 0.0)) return 0;
+  checkGrid(grid, near_range);
+  const Vec3 origin = sensor_pose.translation();
+  const Aabb box = grid.bounds();
+  if (distanceToBox(box, origin) >= near_range) return 0;
+  // Only the rays that can reach the grid within near_range.
+  Aabb near = box;
+  for (int a = 0; a < 3; ++a) {
+    near.min[a] = std::max(box.min[a], origin[a] - near_range);
+    near.max[a] = std::min(box.max[a], origin[a] + near_range);
+  }
+  const PixelRect rect = raysReaching(rays, sensor_pose, near, near_range);
+  if (rect.empty()) return 0;
+  const Eigen::Matrix3d rot = sensor_pose.linear();
+  const map::VoxelClass* cls = grid.cls.data();
+  std::int64_t blocked = 0;
+  for (int row = rect.row_begin; row < rect.row_end; ++row) {
+    for (int col = rect.col_begin; col < rect.col_end; ++col) {
+      const float* dir = rays.dirs.data() + 3 * (static_cast<std::size_t>(row) * rays.cols + col);
+      const Vec3 d = detail::rotateDirection(rot, dir[0], dir[1], dir[2]);
+      const detail::WalkResult w = detail::walkRay(grid, origin, d, near_range, [&](std::size_t c) {
+        return cls[c] != map::VoxelClass::kOccupied;
+      });
+      if (w.end == detail::WalkEnd::kStopped) ++blocked;
+    }
+  }
+  return blocked;
+}
+
+std::int64_t nearBlockedRays(const map::DenseGrid& grid, const Pose& sensor_pose, const ViewRays& rays,
+                             double max_range, double near_range, RayChoice choice) {
+  const RaySet& set =
+      choice == RayChoice::kFull ? rays.full() : rays.forView(grid, sensor_pose.translation(), max_range);
+  return nearBlockedRays(grid, sensor_pose, set, near_range);
+}
+
 }  // namespace vantage::metrics

@@ -3,6 +3,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "vantage/core/error.h"
@@ -22,16 +23,25 @@ namespace {
 
 /// g = p r d I in cascade: r first (a view that cannot be registered is worth nothing), then d,
 /// then I. p = 1 for every vertex a planner asks about.
+/// `near_blocked`: the rays of the trace that meet an occupied voxel within the sensor's minimum
+/// range (a callable, so that it runs only when the cascade gets that far and n(x) is on).
+template <class NearBlocked>
 UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::InformationMetric& metric,
-                       const UtilityConfig& config, const VertexQuery& q, double overlap_slack = 0.0) {
+                       const UtilityConfig& config, const VertexQuery& q, NearBlocked&& near_blocked,
+                       double overlap_slack = 0.0) {
   UtilityFactors f;
   f.overlap = metrics::overlap(stats);
   f.registration = f.overlap >= config.min_overlap - overlap_slack ? 1.0 : 0.0;
   if (f.registration == 0.0) return f;
   f.distance = distanceFactor(config, q.path_length, q.motion_time);
   if (f.distance == 0.0) return f;
+  if (config.near_factor && stats.rays_in_grid > 0) {
+    const auto blocked = static_cast<double>(near_blocked());
+    f.near = std::max(0.0, 1.0 - blocked / static_cast<double>(stats.rays_in_grid));
+    if (f.near == 0.0) return f;
+  }
   f.information = metric.value(stats);
-  f.utility = f.registration * f.distance * f.information;
+  f.utility = f.registration * f.distance * f.near * f.information;
   return f;
 }
 
@@ -66,6 +76,7 @@ UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, c
       rays_(sensor, utility.ray_spacing),
       config_(utility),
       max_range_(max_range),
+      min_range_(sensor.min_range),
       metric_(metrics::makeMetric(utility.metric)) {
   (void)distanceFactor(config_, 0.0);  // rejects an unknown distance factor now, not mid-plan
   if (!config_.full_rays && config_.screen_spacing > 0.0) {
@@ -88,9 +99,16 @@ metrics::ViewStats UtilityEvaluator::traceFull(const Pose& pose, metrics::TraceS
   return stats;
 }
 
+std::int64_t UtilityEvaluator::nearBlocked(const Pose& pose, const metrics::ViewStats& stats) const {
+  // The same rays as the trace that gave `stats` (traceFull: every ray, or the adaptive subset).
+  const auto choice = stats.ray_weight > 1.0 ? metrics::RayChoice::kAdaptive : metrics::RayChoice::kFull;
+  return metrics::nearBlockedRays(*grid_, pose, rays_, max_range_, min_range_, choice);
+}
+
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
   scoreAll(queries, scores, "evaluate", [&](const VertexQuery& q, metrics::TraceScratch& s) {
-    return cascade(traceFull(q.sensor_pose, s, metric_->fields()), *metric_, config_, q).utility;
+    const metrics::ViewStats stats = traceFull(q.sensor_pose, s, metric_->fields());
+    return cascade(stats, *metric_, config_, q, [&] { return nearBlocked(q.sensor_pose, stats); }).utility;
   });
 }
 
@@ -102,7 +120,10 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
   scoreAll(queries, estimates, "screen", [&](const VertexQuery& q, metrics::TraceScratch& s) {
     const auto stats = metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s,
                                       metrics::RayChoice::kAdaptive, metric_->fields());
-    return cascade(stats, *metric_, config_, q, kScreenOverlapSlack).utility;
+    const auto near = [&] {
+      return metrics::nearBlockedRays(*grid_, q.sensor_pose, *screen_rays_, max_range_, min_range_);
+    };
+    return cascade(stats, *metric_, config_, q, near, kScreenOverlapSlack).utility;
   });
 }
 
@@ -113,9 +134,10 @@ UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_le
   q.sensor_pose = sensor_pose;
   q.path_length = path_length;
   q.motion_time = motion_time;
-  UtilityFactors f = cascade(stats, *metric_, config_, q);
+  UtilityFactors f = cascade(stats, *metric_, config_, q, [&] { return nearBlocked(sensor_pose, stats); });
   f.unknown_cells = stats.unknown;
-  if (f.registration == 0.0) f.information = metric_->value(stats);  // reported even where r = 0
+  // I is reported even where r = 0 or n = 0.
+  if (f.registration == 0.0 || f.near == 0.0) f.information = metric_->value(stats);
   return f;
 }
 

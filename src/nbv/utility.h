@@ -19,6 +19,9 @@ namespace vantage::nbv {
 struct UtilityFactors {
   double registration = 0.0;       ///< r(x): 1 if overlap >= min_overlap, else 0
   double distance = 0.0;           ///< d(x)
+  /// n(x) (utility.near_factor): the share of the view's rays that reach the grid and do not meet
+  /// an occupied voxel nearer than the sensor's minimum range; 1 when the factor is off.
+  double near = 1.0;
   double information = 0.0;        ///< I(x), the chosen metric
   double overlap = 0.0;            ///< occupied / (occupied + visible unknown) among the touched voxels
   double utility = 0.0;            ///< g(x)
@@ -64,12 +67,15 @@ class UtilityEvaluator final : public VertexEvaluator {
   /// distance-adapted rays, re-traced with every ray near the overlap threshold.
   metrics::ViewStats traceFull(const Pose& pose, metrics::TraceScratch& scratch,
                                metrics::TraceFields fields) const;
+  /// The rays of the trace that gave `stats` that meet an occupied voxel nearer than min_range_.
+  [[nodiscard]] std::int64_t nearBlocked(const Pose& pose, const metrics::ViewStats& stats) const;
 
   std::shared_ptr<const map::DenseGrid> grid_;
   metrics::ViewRays rays_;
   std::unique_ptr<metrics::ViewRays> screen_rays_;  ///< null: no screening
   UtilityConfig config_;
   double max_range_;
+  double min_range_;  ///< the sensor's minimum range, for n(x)
   std::unique_ptr<metrics::InformationMetric> metric_;
 };
 

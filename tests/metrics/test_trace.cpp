@@ -56,6 +56,33 @@ TEST(Trace, FigCountsSharedCellsOnceSigPerRay) {
   EXPECT_EQ(s.vuv, 0);
 }
 
+// Three rays with tan = +0.25, 0, -0.25 from the centre of cell (0, 1, 1). Cell (3, 1, 1) is
+// occupied: the centre ray enters it at x = 0.3 m, 0.25 m from the sensor. The outer rays cross
+// into rows 2 and 0 at x = 0.25 m and walk free cells. Cell (5, 2, 1) is occupied too: the upper
+// ray enters it at x = 0.5 m, sqrt(0.45^2 + 0.1125^2) = 0.4638 m away.
+TEST(Trace, NearBlockedRaysCountsTheRaysThatMeetAnOccupiedCellWithinTheRange) {
+  map::DenseGrid g = grid();
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) set(g, i, j, k, 0.2f);
+  set(g, 3, 1, 1, 0.9f);
+  set(g, 5, 2, 1, 0.9f);
+  testing::finalize(g);
+  const RaySet rays = ViewRays(sensor(3, 0.25)).full();
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.2), 0);   // nothing within 0.2 m
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.3), 1);   // the centre ray
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.46), 1);  // the upper ray's cell lies at 0.4638 m
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.47), 2);
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.0), 0);
+  // The full trace of the same rays is not changed by the near range: it still stops at both.
+  TraceScratch scratch;
+  EXPECT_EQ(trace(g, kAtCell0, rays, 1.8, scratch).occupied, 2);
+  // A sensor 1 m before the grid: no cell within 0.5 m, so no ray is walked or blocked.
+  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-1.0, 0.15, 0.15, 0, 0, 0), rays, 0.5), 0);
+  // 1.05 m to cell (3, 1, 1) from there.
+  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-0.75, 0.15, 0.15, 0, 0, 0), rays, 1.06), 1);
+}
+
 TEST(Trace, StopsAtTheFirstOccupiedCellAndCountsTheRearVoxel) {
   map::DenseGrid g = grid();
   set(g, 3, 1, 1, 0.9f);

@@ -206,6 +206,56 @@ TEST(Utility, MaxRangeStopsTheRay) {
   EXPECT_DOUBLE_EQ(f.utility, 0.0);
 }
 
+TEST(Utility, NearFactorDropsTheRaysThatMeetASurfaceWithinTheMinimumRange) {
+  // The ray enters the occupied cell 4 at 0.9 m from the sensor.
+  UtilityConfig u;
+  u.near_factor = true;
+  SensorConfig s = oneRay();
+  s.min_range = 0.95;  // nearer than the sensor can measure: the ray returns nothing
+  UtilityFactors f = UtilityEvaluator(handGrid(), s, u, 1.8).factors(kView, 0.0);
+  EXPECT_DOUBLE_EQ(f.registration, 1.0);
+  EXPECT_DOUBLE_EQ(f.near, 0.0);
+  EXPECT_DOUBLE_EQ(f.utility, 0.0);
+  EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);  // still reported
+  s.min_range = 0.85;  // the walk over [0, 0.85] ends in cell 3 (0.8 - 0.9 m), unknown: n = 1
+  f = UtilityEvaluator(handGrid(), s, u, 1.8).factors(kView, 0.0);
+  EXPECT_DOUBLE_EQ(f.near, 1.0);
+  EXPECT_NEAR(f.utility, 2 * std::log(2.0), 1e-6);
+  // Off (the paper's utility), the surface's distance does not matter.
+  u.near_factor = false;
+  s.min_range = 0.95;
+  f = UtilityEvaluator(handGrid(), s, u, 1.8).factors(kView, 0.0);
+  EXPECT_DOUBLE_EQ(f.near, 1.0);
+  EXPECT_NEAR(f.utility, 2 * std::log(2.0), 1e-6);
+}
+
+TEST(Utility, NearFactorIsTheShareOfRaysThatCanReturn) {
+  // Two rays 0.02 rad apart from the boundary of rows y = 1 and y = 2: ray 0 runs along row 2
+  // (all free, it leaves the grid), ray 1 along the middle row into the occupied cell 4 at 0.9 m.
+  // With a 0.95 m minimum range one of the two rays in the grid is blocked: n = 1/2. FIG counts
+  // the unknown cells 2 and 3 of ray 1 (the trace is unchanged), so g = 2 ln 2 / 2.
+  UtilityConfig u;
+  u.near_factor = true;
+  SensorConfig s;
+  s.width = 2;
+  s.height = 1;
+  s.fov_h = 0.02;
+  s.min_range = 0.95;
+  const Pose view = poseFromXyzRpy(-0.5, 0.2, 0.15, 0, 0, 0);
+  const UtilityEvaluator eval(handGrid(), s, u, 1.8);
+  const UtilityFactors f = eval.factors(view, 0.0);
+  EXPECT_DOUBLE_EQ(f.near, 0.5);
+  EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);
+  EXPECT_NEAR(f.utility, std::log(2.0), 1e-6);
+  // evaluate() and screen() apply the same factor (both rays survive every stride).
+  const VertexQuery q{nullptr, view, 0.0};
+  double score = -1, estimate = -1;
+  eval.evaluate(std::span(&q, 1), std::span(&score, 1));
+  eval.screen(std::span(&q, 1), std::span(&estimate, 1));
+  EXPECT_NEAR(score, std::log(2.0), 1e-6);
+  EXPECT_NEAR(estimate, std::log(2.0), 1e-6);
+}
+
 TEST(Utility, BatchEqualsSingleAndIgnoresThreadCount) {
   UtilityConfig u;
   SensorConfig s;  // the full 176 x 144 sensor
