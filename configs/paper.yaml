@@ -1,8 +1,10 @@
 # The paper's planner and utility (Vantage's defaults before issue 16): the ORT of Algorithms 2
 # and 3 with K = 10,000 uniform samples, no path shortcutting, no adaptive size, no view-space
-# bias, FIG, d(x) = 1. Every key of the two sections is pinned, so this file keeps giving exactly
-# that behaviour whatever the defaults become. The paper studies (experiments/paper-*.yaml) use
-# it as their base_config. Any other section keeps the current defaults.
+# bias, FIG, d(x) = 1, no near factor, and no second plan when views add nothing
+# (recon.stall_scans 0). Every key of the planner and utility sections, and the recon.stall_*
+# keys, are pinned, so this file keeps giving exactly that behaviour whatever the defaults become.
+# The paper studies (experiments/paper-*.yaml) and the registration and mapping studies use it as
+# their base_config. Any other key keeps the current default.
 planner:
   planner: ort
   vertices: 10000
@@ -35,3 +37,9 @@ utility:
   near_factor: false
   ray_spacing: 0.6
   screen_spacing: 1.25
+recon:
+  stall_scans: 0
+  stall_gain: 0.02
+  stall_vertices: 4
+  stall_max_vertices: 40000
+  stall_step: 2

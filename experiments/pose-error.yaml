@@ -4,6 +4,7 @@
 # (thin legs) and the box (flat faces), 15 scans, 10 seeds; otherwise the default settings.
 name: pose-error
 description: coverage and cloud accuracy against positioning error, registration on and off
+base_config: ../configs/paper.yaml   # measured with the paper's planner and utility (the defaults until issue 16)
 base:
   recon: {max_scans: 15}
 sweep:

@@ -5,6 +5,7 @@
 # cylinder, 25 scans, 10 seeds, otherwise the default settings.
 name: stalls
 description: coverage with and without the stall escalation
+base_config: ../configs/paper.yaml   # measured with the paper's planner and utility (the defaults until issue 16)
 base:
   recon: {max_scans: 25}
 sweep:

@@ -4,6 +4,7 @@
 # seeds, otherwise the default settings. Coverage is of the observable surface and of the whole.
 name: thin-mapping
 description: coverage with and without the thin-surface mapping rules
+base_config: ../configs/paper.yaml   # measured with the paper's planner and utility (the defaults until issue 16)
 base:
   recon: {max_scans: 15}
 sweep:

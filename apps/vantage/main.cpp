@@ -112,6 +112,17 @@ int runScan(const ConfigOptions& opts, const std::string& object, const std::vec
   return 0;
 }
 
+constexpr const char* kVerticesHelp =
+    "K: a tree of exactly K vertices (ORT: turns planner.adaptive off) or K samples (RS)";
+
+/// `--vertices K` asks for a tree of K vertices: planner.vertices = K, and the adaptive size
+/// (which would choose its own size) off. Nothing when K is 0 (not given).
+void fixTreeSize(Config& config, int vertices) {
+  if (vertices <= 0) return;
+  config.planner.vertices = vertices;
+  config.planner.adaptive = false;
+}
+
 int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::string& state_text,
             const std::string& planner, const std::string& metric, int vertices, long long seed,
             const std::string& robot, const std::string& out) {
@@ -119,7 +130,7 @@ int runPlan(const ConfigOptions& opts, const std::string& map_path, const std::s
   if (!planner.empty()) config.planner.planner = planner;
   if (!metric.empty()) config.utility.metric = metric;
   if (!robot.empty()) config.robot.urdf = robot;
-  if (vertices > 0) config.planner.vertices = vertices;
+  fixTreeSize(config, vertices);
   if (seed >= 0) config.recon.seed = static_cast<std::uint64_t>(seed);
   vantage::validateConfig(config, "command line");
   config = vantage::recon::settledConfig(config, vantage::dataDir());  // map.object_box: auto
@@ -483,7 +494,7 @@ int main(int argc, char** argv) {
       ->default_str(key(defaults.utility.metric, "utility.metric"));
   plan_cmd->add_option("--robot", plan_robot, "mobile_manipulator, free_flyer, or a URDF file")
       ->default_str(key(defaults.robot.urdf, "robot.urdf"));
-  plan_cmd->add_option("--vertices", plan_vertices, "K: tree vertices (ORT) or samples (RS)")
+  plan_cmd->add_option("--vertices", plan_vertices, kVerticesHelp)
       ->check(kPositive)
       ->default_str(key(defaults.planner.vertices, "planner.vertices"));
   plan_cmd->add_option("--seed", plan_seed, "Seed of the planner's random draws")
@@ -532,7 +543,7 @@ int main(int argc, char** argv) {
       ->default_str(key(defaults.planner.planner, "planner.planner"));
   rec_cmd->add_option("--metric", rec_metric, "Information metric: " + join(vantage::metrics::metricNames()))
       ->default_str(key(defaults.utility.metric, "utility.metric"));
-  rec_cmd->add_option("--vertices", rec_vertices, "K: tree vertices (ORT) or samples (RS)")
+  rec_cmd->add_option("--vertices", rec_vertices, kVerticesHelp)
       ->check(kPositive)
       ->default_str(key(defaults.planner.vertices, "planner.vertices"));
   rec_cmd->add_option("--scans", rec_scans, "Maximum number of scans")
@@ -712,7 +723,7 @@ int main(int argc, char** argv) {
       if (!rec_robot.empty()) config.robot.urdf = rec_robot;
       if (!rec_planner.empty()) config.planner.planner = rec_planner;
       if (!rec_metric.empty()) config.utility.metric = rec_metric;
-      if (rec_vertices > 0) config.planner.vertices = rec_vertices;
+      fixTreeSize(config, rec_vertices);
       if (rec_scans > 0) config.recon.max_scans = rec_scans;
       if (rec_seed >= 0) config.recon.seed = static_cast<std::uint64_t>(rec_seed);
       if (rec_threads >= 0) config.recon.threads = rec_threads;

@@ -26,6 +26,7 @@ py::dict scoreDict(const nbv::StateScore& s) {
   d["information"] = s.factors.information;
   d["registration"] = s.factors.registration;
   d["distance"] = s.factors.distance;
+  d["near"] = s.factors.near;
   d["overlap"] = s.factors.overlap;
   d["unknown_cells"] = s.factors.unknown_cells;
   d["sensor_pose"] = toNumpy(s.sensor_pose);
@@ -66,6 +67,9 @@ planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<doubl
       throw py::type_error("plan: parameter '" + name + "': expected a number");
     planning::setParam(request, name, value.cast<double>());
   }
+  // vertices=K asks for a tree of K vertices, as `--vertices` does: the adaptive size, which would
+  // choose its own, is off for this call unless `adaptive` is given too.
+  if (params.contains("vertices") && !params.contains("adaptive")) request.adaptive = false;
   bool interrupted = false;
   auto last = std::chrono::steady_clock::now();
   request.should_stop = [&] {
@@ -86,9 +90,12 @@ planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<doubl
   return result;
 }
 
-nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& x, double path_length) {
+nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& x, double path_length,
+                          double motion_time) {
+  if (!(path_length >= 0.0) || !std::isfinite(path_length)) raise("score: path_length must be a finite number >= 0");
+  if (!(motion_time >= 0.0) || !std::isfinite(motion_time)) raise("score: motion_time must be a finite number >= 0");
   py::gil_scoped_release release;
-  return planner.score(x, path_length);
+  return planner.score(x, path_length, motion_time);
 }
 
 PyPlanner makePlanner(const Config& c, const PyRobot* robot) {
@@ -135,6 +142,12 @@ void bindPlanning(py::module_& m) {
       .def_property_readonly(
           "motion_time", [](const planning::PlanResult& r) { return r.motion_time; },
           "Seconds along the path under the joint velocity limits.")
+      .def_property_readonly(
+          "tree_path_length", [](const planning::PlanResult& r) { return r.tree_path_length; },
+          "Length of the chosen vertex's path in the tree, before shortcutting (what it was scored by).")
+      .def_property_readonly(
+          "tree_motion_time", [](const planning::PlanResult& r) { return r.tree_motion_time; },
+          "Seconds along the chosen vertex's path in the tree, before shortcutting.")
       .def_property_readonly(
           "stats", [](const planning::PlanResult& r) { return statsDict(r.stats); },
           "Counters and timings of the call.")
@@ -219,7 +232,8 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           "status 'invalid_start'. Ctrl-C ends the search early and raises KeyboardInterrupt. Further "
           "keyword "
           "arguments set the planner's parameters by name for this call (Planner.params() lists them), e.g. "
-          "plan(state, vertices=2000, step=0.2).")
+          "plan(state, vertices=2000, step=0.2); vertices=K grows exactly K vertices (the adaptive size off "
+          "unless adaptive=1 is given too).")
       .def(
           "params",
           [](const PyPlanner& p) {
@@ -245,13 +259,15 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           "range.")
       .def(
           "score",
-          [](PyPlanner& p, const py::handle& state, double path_length) {
+          [](PyPlanner& p, const py::handle& state, double path_length, double motion_time) {
             const auto x = toState(state, p.robot->dof(), "Planner.score: state");
-            return scoreDict(scoreWith(*p.planner, x, path_length));
+            return scoreDict(scoreWith(*p.planner, x, path_length, motion_time));
           },
-          py::arg("state"), py::arg("path_length") = 0.0,
-          "g(x) and its factors at `state`: {'utility', 'information' (the metric's value), 'registration', "
-          "'distance', 'overlap', 'unknown_cells', 'valid', 'sensor_pose'}.")
+          py::arg("state"), py::arg("path_length") = 0.0, py::arg("motion_time") = 0.0,
+          "g(x) and its factors at `state`, at the end of a path of `path_length` and `motion_time` "
+          "seconds (a plan's vertex is scored by its tree path: PlanResult.tree_path_length, "
+          "tree_motion_time): {'utility', 'information' (the metric's value), 'registration', "
+          "'distance', 'near', 'overlap', 'unknown_cells', 'valid', 'sensor_pose'}.")
       .def(
           "is_valid",
           [](PyPlanner& p, const py::handle& state) {
@@ -277,13 +293,14 @@ field between calls, so repeated calls are cheaper than vantage.plan().
   m.def(
       "score",
       [](const map::PartialModel& model, const PyRobot& robot, const py::handle& state, const Config& c,
-         double path_length) {
+         double path_length, double motion_time) {
         const auto x = toState(state, robot.model->dof(), "score: state");
         PyPlanner p = makePlanner(c, &robot);
         p.planner->setMap(model);
-        return scoreDict(scoreWith(*p.planner, x, path_length));
+        return scoreDict(scoreWith(*p.planner, x, path_length, motion_time));
       },
       py::arg("model"), py::arg("robot"), py::arg("state"), py::arg("config"), py::arg("path_length") = 0.0,
+      py::arg("motion_time") = 0.0,
       "g(x) and its factors at `state` on `model` (see Planner.score).");
   m.def(
       "reconstruct",

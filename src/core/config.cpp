@@ -528,9 +528,10 @@ std::vector<CostEstimate> estimateCosts(const Config& c, double object_area_m2) 
   out.push_back({"ray-cell updates per scan", "sensor.width, sensor.height, map.max_range, map.resolution", updates,
                  kMaxRayCellUpdates, "about " + humanSeconds(1e-7 * updates) + " per scan"});
   const double vertices = c.planner.adaptive ? c.planner.max_vertices : c.planner.vertices;
-  out.push_back({"sensor rays x tree vertices per planning call", "sensor.width, sensor.height, planner.vertices", rays * vertices,
+  const std::string vertex_key = c.planner.adaptive ? "planner.max_vertices" : "planner.vertices";
+  out.push_back({"sensor rays x tree vertices per planning call", "sensor.width, sensor.height, " + vertex_key, rays * vertices,
                  kMaxRayVertexProducts, "up to " + humanSeconds(rays * vertices / 2e7) + " per planning call with every ray traced"});
-  out.push_back({"tree vertices", "planner.vertices", vertices, kMaxTreeVertices, "about " + humanBytes(250.0 * vertices)});
+  out.push_back({"tree vertices", vertex_key, vertices, kMaxTreeVertices, "about " + humanBytes(250.0 * vertices)});
   if (object_area_m2 >= 0.0) {
     const double points = c.eval.gt_density * object_area_m2;
     out.push_back({"ground-truth points (eval.gt_density x " + shortNumber(object_area_m2) + " m^2 of object surface)",

@@ -146,7 +146,10 @@ struct RobotConfig {
 /// The NBVS planner (ORT or RS).
 struct PlannerConfig {
   std::string planner = "ort";     ///< "ort", "ort_star" (RRT*-style rewiring) or "rs"
-  int vertices = 10000;            ///< K: tree vertices (ORT) or samples (RS)
+  /// K: tree vertices (ORT) or samples (RS); with the adaptive size (the default) the ORT's size
+  /// is chosen between min_vertices and max_vertices instead, and K applies to RS and to a fixed
+  /// tree (adaptive: false, or `--vertices` on the command line).
+  int vertices = 10000;
   double step = 0.3;               ///< maximum step of one extension, in the weighted state distance
   double time_budget_s = 0.0;      ///< 0: no time limit
   int max_failed_extensions = 0;   ///< stop after this many failed extensions in a row; 0: 10 * K
@@ -167,25 +170,29 @@ struct PlannerConfig {
   int screen_max = 128;
   /// Shorten the chosen path: greedy shortcuts, then random shortcuts between points on its edges
   /// (seeded by the request), each new edge checked as tree edges are; kept only where the
-  /// motion time falls. The end state is unchanged.
-  bool shortcut = false;
+  /// motion time falls. The end state is unchanged. On by default (issue 16); off in
+  /// configs/paper.yaml, the paper's setup.
+  bool shortcut = true;
   /// Adaptive tree size (the paper's future work i): grow at least min_vertices and at most
   /// max_vertices, and stop once the best screened score has not grown by adaptive_gain (a
-  /// fraction) over the last `patience` vertices. Off: exactly `vertices`.
-  bool adaptive = false;
-  int min_vertices = 1000;
+  /// fraction) over the last `patience` vertices. Off: exactly `vertices`. The defaults (4,000 -
+  /// 20,000, 1 % over 5,000) were tuned on the bunny, a cylinder and a box
+  /// (docs/results/efficiency): smaller trees (1,000, 2 % over 2,000) left the cylinder's top face
+  /// unseen for many scans.
+  bool adaptive = true;
+  int min_vertices = 4000;
   int max_vertices = 20000;
-  int patience = 2000;
-  double adaptive_gain = 0.02;
+  int patience = 5000;
+  double adaptive_gain = 0.01;
   /// Adaptive size: the minimum grows as the expected gain falls, to
   /// min_vertices * (g_first / g)^adaptive_growth (at most max_vertices), g the best score of the
   /// growing tree and g_first the best score of the first plan (of the run, or of the
   /// nbv::ViewPlanner): small trees early, larger ones late. 0: the minimum stays min_vertices.
-  double adaptive_growth = 0.0;
+  double adaptive_growth = 0.3;
   /// View-space bias (future work ii): this share of the samples is drawn next to a tree vertex
   /// chosen uniformly among the occupied cells of a view-space grid of the tree's sensor poses
   /// (position and viewing direction), so rarely seen views get expanded; 0: uniform samples.
-  double view_bias = 0.0;
+  double view_bias = 0.2;
   /// "ort_star": choose-parent and rewiring among the k = rewire_factor * e (1 + 1/d) ln(n)
   /// nearest vertices (cost: motion time).
   double rewire_factor = 1.0;
@@ -198,13 +205,14 @@ struct UtilityConfig {
   /// "none" (d = 1), "inverse" 1/(1 + lambda L), "exp" exp(-lambda L) of the path length L, or
   /// "time": t_scan / (t_scan + t), t the path's motion time in seconds, so that g ranks views by
   /// expected information per second of motion plus a fixed per-scan cost t_scan (scan_time).
-  std::string distance = "none";
+  /// Default "time" with t_scan 10 s (issue 16); the paper's d = 1 is "none" (configs/paper.yaml).
+  std::string distance = "time";
   double distance_lambda = 1.0;
-  double scan_time = 5.0;          ///< t_scan of "time", seconds
+  double scan_time = 10.0;         ///< t_scan of "time", seconds
   /// Near factor n(x): I(x) is scaled by the share of the view's rays that do not meet an
   /// occupied voxel nearer than sensor.min_range (the sensor returns nothing for a surface that
-  /// close, so those rays add no information). Off: n = 1, as in the paper.
-  bool near_factor = false;
+  /// close, so those rays add no information). Off: n = 1, as in the paper (configs/paper.yaml).
+  bool near_factor = true;
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
   /// Largest spacing of neighbouring rays of the distance-adapted evaluation, in voxels at the
   /// far side of W_box (metrics::ViewRays::forView).
@@ -257,9 +265,9 @@ struct ReconConfig {
   /// stall_gain times the best score of any plan of the run so far. After stall_scans tiny plans
   /// in a row, and whenever a plan finds no information, the loop plans once more from the same
   /// state with stall_vertices times K vertices (at most stall_max_vertices), a step stall_step
-  /// times planner.step, and a fresh seed, and keeps the better of the two. 0 (default): off; 2
-  /// changed the default bunny run to 98.0 % at scan 23 (no_information) from 98.6 % at 25.
-  int stall_scans = 0;
+  /// times planner.step, and a fresh seed, and keeps the better of the two (with the adaptive size
+  /// the second tree is sized by the same rule). 0: off (configs/paper.yaml); default 2.
+  int stall_scans = 2;
   double stall_gain = 0.02;
   double stall_vertices = 4.0;
   int stall_max_vertices = 40000;

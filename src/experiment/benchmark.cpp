@@ -156,6 +156,7 @@ struct Bench {
     planner->setUtility(u);
     PlannerConfig pc = config.planner;
     pc.vertices = vertices;
+    pc.adaptive = false;  // a tree of exactly `vertices`, whatever the config's size rule
     pc.time_budget_s = 0.0;
     planning::PlanResult r = planner->plan(planning::makePlanRequest(pc, x, seed));
     planner->setUtility(config.utility);
@@ -167,11 +168,14 @@ struct Bench {
     const int n = r.vertexCount();
     const auto metric = metrics::makeMetric(config.utility.metric);
     const metrics::ViewRays rays(config.sensor, config.utility.ray_spacing);
-    std::vector<double> path(static_cast<std::size_t>(n), 0.0);
-    for (int v = 1; v < n; ++v)
-      path[v] =
-          path[r.parent[v]] + (r.parent[v] >= 0 ? context->distance(r.state(r.parent[v]), r.state(v)) : 0.0);
+    std::vector<double> path(static_cast<std::size_t>(n), 0.0), time(static_cast<std::size_t>(n), 0.0);
+    for (int v = 1; v < n; ++v) {
+      if (r.parent[v] < 0) continue;
+      path[v] = path[r.parent[v]] + context->distance(r.state(r.parent[v]), r.state(v));
+      time[v] = time[r.parent[v]] + context->motionTime(r.state(r.parent[v]), r.state(v));
+    }
     std::vector<double> i_fast(n, 0.0), i_full(n, 0.0), g_full(n, 0.0);
+    const Aabb occupied = metrics::occupiedBounds(*grid);
     std::vector<char> flip(n, 0);
     tbb::enumerable_thread_specific<metrics::TraceScratch> scratch;
     tbb::parallel_for(tbb::blocked_range<int>(1, std::max(1, n), 16),
@@ -187,9 +191,15 @@ struct Bench {
                                                            metrics::RayChoice::kFull, metric->fields());
                           i_fast[v] = metric->value(fast);
                           i_full[v] = metric->value(full);
-                          // g = r d I in cascade, as the evaluator computes it.
+                          // g = r d n I in cascade, as the evaluator computes it (n: the near factor).
                           const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
-                          if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v]) * i_full[v];
+                          double near = 1.0;
+                          if (r_full && config.utility.near_factor && full.rays_in_grid > 0) {
+                            const auto blocked =
+                                metrics::nearBlockedRays(*grid, pose, rays.full(), config.sensor.min_range, occupied);
+                            near = 1.0 - static_cast<double>(blocked) / static_cast<double>(full.rays_in_grid);
+                          }
+                          if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v], time[v]) * near * i_full[v];
                           flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
                         }
                       });

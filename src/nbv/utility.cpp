@@ -79,6 +79,7 @@ UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, c
       min_range_(sensor.min_range),
       metric_(metrics::makeMetric(utility.metric)) {
   (void)distanceFactor(config_, 0.0);  // rejects an unknown distance factor now, not mid-plan
+  if (config_.near_factor && grid_) occupied_ = metrics::occupiedBounds(*grid_);
   if (!config_.full_rays && config_.screen_spacing > 0.0) {
     screen_rays_ = std::make_unique<metrics::ViewRays>(sensor, config_.screen_spacing);
   }
@@ -102,7 +103,7 @@ metrics::ViewStats UtilityEvaluator::traceFull(const Pose& pose, metrics::TraceS
 std::int64_t UtilityEvaluator::nearBlocked(const Pose& pose, const metrics::ViewStats& stats) const {
   // The same rays as the trace that gave `stats` (traceFull: every ray, or the adaptive subset).
   const auto choice = stats.ray_weight > 1.0 ? metrics::RayChoice::kAdaptive : metrics::RayChoice::kFull;
-  return metrics::nearBlockedRays(*grid_, pose, rays_, max_range_, min_range_, choice);
+  return metrics::nearBlockedRays(*grid_, pose, rays_, max_range_, min_range_, occupied_, choice);
 }
 
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
@@ -121,7 +122,7 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
     const auto stats = metrics::trace(*grid_, q.sensor_pose, *screen_rays_, max_range_, s,
                                       metrics::RayChoice::kAdaptive, metric_->fields());
     const auto near = [&] {
-      return metrics::nearBlockedRays(*grid_, q.sensor_pose, *screen_rays_, max_range_, min_range_);
+      return metrics::nearBlockedRays(*grid_, q.sensor_pose, *screen_rays_, max_range_, min_range_, occupied_);
     };
     return cascade(stats, *metric_, config_, q, near, kScreenOverlapSlack).utility;
   });

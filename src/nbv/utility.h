@@ -76,6 +76,7 @@ class UtilityEvaluator final : public VertexEvaluator {
   UtilityConfig config_;
   double max_range_;
   double min_range_;  ///< the sensor's minimum range, for n(x)
+  Aabb occupied_;     ///< the grid's occupied cells (metrics::occupiedBounds), for n(x)
   std::unique_ptr<metrics::InformationMetric> metric_;
 };
 

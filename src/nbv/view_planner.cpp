@@ -121,13 +121,13 @@ planning::PlanResult ViewPlanner::plan(const planning::PlanRequest& request) {
   return result;
 }
 
-StateScore ViewPlanner::score(const std::vector<double>& state, double path_length) {
+StateScore ViewPlanner::score(const std::vector<double>& state, double path_length, double motion_time) {
   checkState(state, "score: the state");
   refresh();
   StateScore s;
   s.valid = context_->isStateValid(state.data());
   s.sensor_pose = context_->sensorPose(state.data());
-  s.factors = evaluator_->factors(s.sensor_pose, path_length);
+  s.factors = evaluator_->factors(s.sensor_pose, path_length, motion_time);
   return s;
 }
 

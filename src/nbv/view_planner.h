@@ -97,9 +97,13 @@ class ViewPlanner {
   [[nodiscard]] double gainReference() const { return gain_reference_; }
   /// Sets the reference (e.g. 0 to start a new object: the next successful plan sets it again).
   void setGainReference(double score) { gain_reference_ = score; }
-  /// g(x) and its factors at `state` as the planner would score it there, at a path length of
-  /// `path_length` (for the distance factor). Throws as plan() on a malformed state.
-  [[nodiscard]] StateScore score(const std::vector<double>& state, double path_length = 0.0);
+  /// g(x) and its factors at `state` as the planner would score it there, at the end of a path of
+  /// `path_length` (weighted state distance) and `motion_time` seconds (the distance factor reads
+  /// one of them: "time", the default, the motion time). A planner scores a vertex by its tree
+  /// path (PlanResult::tree_path_length, tree_motion_time), before any shortcut. Throws as plan()
+  /// on a malformed state.
+  [[nodiscard]] StateScore score(const std::vector<double>& state, double path_length = 0.0,
+                                 double motion_time = 0.0);
   /// Within limits and collision free against the current map (throws on a malformed state).
   [[nodiscard]] bool isStateValid(const std::vector<double>& state);
   /// World pose of the sensor at `state` (throws on a malformed state).

@@ -13,7 +13,7 @@ assert os.path.realpath(vantage.data_dir()).startswith(prefix), vantage.data_dir
 
 os.chdir(tempfile.mkdtemp())
 cfg = vantage.Config()
-cfg.set("planner.vertices", 3000)
+cfg.set("planner.max_vertices", 8000)
 robot = vantage.Robot.load("mobile_manipulator")
 state = robot.initial_state
 pose = robot.sensor_pose(state)

@@ -42,6 +42,25 @@ TEST(Config, DefaultsAreTheSpecValues) {
   EXPECT_NO_THROW(vantage::validateConfig(c));
 }
 
+// Since issue 16 the planner and utility default to the combination of configs/fast.yaml
+// (docs/results/efficiency); configs/paper.yaml is the paper's setup.
+TEST(Config, DefaultsAreTheEfficiencyCombination) {
+  const Config c;
+  EXPECT_EQ(c.planner.planner, "ort");
+  EXPECT_TRUE(c.planner.shortcut);
+  EXPECT_TRUE(c.planner.adaptive);
+  EXPECT_EQ(c.planner.min_vertices, 4000);
+  EXPECT_EQ(c.planner.max_vertices, 20000);
+  EXPECT_EQ(c.planner.patience, 5000);
+  EXPECT_DOUBLE_EQ(c.planner.adaptive_gain, 0.01);
+  EXPECT_DOUBLE_EQ(c.planner.adaptive_growth, 0.3);
+  EXPECT_DOUBLE_EQ(c.planner.view_bias, 0.2);
+  EXPECT_EQ(c.utility.distance, "time");
+  EXPECT_DOUBLE_EQ(c.utility.scan_time, 10.0);
+  EXPECT_TRUE(c.utility.near_factor);
+  EXPECT_EQ(c.recon.stall_scans, 2);
+}
+
 TEST(Config, ReadsKeysOverDefaults) {
   const Config c = parseConfig("sensor:\n  height: 174\nplanner:\n  vertices: 2500\n  planner: rs\n", "t");
   EXPECT_EQ(c.sensor.height, 174);

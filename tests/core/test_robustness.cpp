@@ -97,16 +97,27 @@ TEST(CostEstimates, DefaultsPassAndEachLimitIsNamed) {
   };
   for (const Case& k : {Case{"map.resolution=0.001", "grid cells of W_box"},
                         Case{"sensor.width=4096", "ray-cell updates per scan"},
-                        Case{"planner.vertices=10000000", "tree vertices"},
+                        Case{"planner.max_vertices=10000000", "tree vertices"},
                         Case{"eval.gt_density=1e9", "ground-truth points"}}) {
     Config d;
     if (std::string(k.set) == "sensor.width=4096") vantage::applyOverride(d, "sensor.height=4096");
     vantage::applyOverride(d, k.set);
     const std::string msg = errorOf([&] { vantage::checkCosts(d, false, 0.28, "cmd"); });
     EXPECT_NE(msg.find(k.named), std::string::npos) << k.set << ": " << msg;
+    // The key named is the one that was set (with the adaptive size, the default, the tree's
+    // bound is planner.max_vertices).
+    const std::string key = std::string(k.set).substr(0, std::string(k.set).find('='));
+    EXPECT_NE(msg.find(key), std::string::npos) << k.set << ": " << msg;
     EXPECT_NE(msg.find("--force"), std::string::npos) << msg;
     EXPECT_NO_THROW(vantage::checkCosts(d, true, 0.28, "cmd"));
   }
+  // A fixed tree is bounded by planner.vertices.
+  Config fixed;
+  vantage::applyOverride(fixed, "planner.adaptive=false");
+  vantage::applyOverride(fixed, "planner.vertices=10000000");
+  const std::string msg = errorOf([&] { vantage::checkCosts(fixed, false, 0.28, "cmd"); });
+  EXPECT_NE(msg.find("tree vertices"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("planner.vertices"), std::string::npos) << msg;
 }
 
 TEST(CostEstimates, ObjectBoxWithinTheOctreeKeys) {

@@ -69,18 +69,30 @@ TEST(Trace, NearBlockedRaysCountsTheRaysThatMeetAnOccupiedCellWithinTheRange) {
   set(g, 5, 2, 1, 0.9f);
   testing::finalize(g);
   const RaySet rays = ViewRays(sensor(3, 0.25)).full();
-  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.2), 0);   // nothing within 0.2 m
-  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.3), 1);   // the centre ray
-  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.46), 1);  // the upper ray's cell lies at 0.4638 m
-  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.47), 2);
-  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.0), 0);
+  // The occupied cells span x 0.3 - 0.6, y 0.1 - 0.3, z 0.1 - 0.2.
+  const Aabb occ = occupiedBounds(g);
+  EXPECT_NEAR((occ.min - Vec3(0.3, 0.1, 0.1)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((occ.max - Vec3(0.6, 0.3, 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.2, occ), 0);   // nothing within 0.2 m
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.3, occ), 1);   // the centre ray
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.46, occ), 1);  // the upper ray's cell lies at 0.4638 m
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.47, occ), 2);
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.0, occ), 0);
+  // The whole grid as the box gives the same counts (the box only saves walks).
+  EXPECT_EQ(nearBlockedRays(g, kAtCell0, rays, 0.47, g.bounds()), 2);
   // The full trace of the same rays is not changed by the near range: it still stops at both.
   TraceScratch scratch;
   EXPECT_EQ(trace(g, kAtCell0, rays, 1.8, scratch).occupied, 2);
   // A sensor 1 m before the grid: no cell within 0.5 m, so no ray is walked or blocked.
-  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-1.0, 0.15, 0.15, 0, 0, 0), rays, 0.5), 0);
+  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-1.0, 0.15, 0.15, 0, 0, 0), rays, 0.5, occ), 0);
   // 1.05 m to cell (3, 1, 1) from there.
-  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-0.75, 0.15, 0.15, 0, 0, 0), rays, 1.06), 1);
+  EXPECT_EQ(nearBlockedRays(g, poseFromXyzRpy(-0.75, 0.15, 0.15, 0, 0, 0), rays, 1.06, occ), 1);
+  // No occupied cell at all: an empty box.
+  map::DenseGrid empty = grid();
+  testing::finalize(empty);
+  const Aabb none = occupiedBounds(empty);
+  EXPECT_GT(none.min.x(), none.max.x());
+  EXPECT_EQ(nearBlockedRays(empty, kAtCell0, rays, 1.0, none), 0);
 }
 
 TEST(Trace, StopsAtTheFirstOccupiedCellAndCountsTheRearVoxel) {

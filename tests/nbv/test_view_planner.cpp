@@ -165,9 +165,12 @@ TEST(ViewPlanner, PlansAreValidPathsAndRepeatWithTheSeed) {
     EXPECT_TRUE(context.isStateValid(r1.path[i + 1].data()));
     EXPECT_TRUE(context.isMotionValid(r1.path[i].data(), r1.path[i + 1].data())) << "edge " << i;
   }
-  // The chosen state is scored as the planner scored it.
-  EXPECT_NEAR(planner.score(r1.best_state, r1.path_length).factors.utility, r1.best_score,
+  // The chosen state is scored as the planner scored it: by its path in the tree (the default
+  // time-aware utility reads the motion time), which the shortcut only shortens.
+  EXPECT_NEAR(planner.score(r1.best_state, r1.tree_path_length, r1.tree_motion_time).factors.utility, r1.best_score,
               1e-9 * r1.best_score);
+  EXPECT_LE(r1.motion_time, r1.tree_motion_time + 1e-9);
+  EXPECT_GT(planner.score(r1.best_state, 0.0, 0.0).factors.utility, r1.best_score);  // d = 1 at no motion
   const auto r2 = planner.plan(start, 7);
   EXPECT_EQ(r2.states, r1.states);
   EXPECT_EQ(r2.best, r1.best);

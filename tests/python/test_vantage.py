@@ -26,7 +26,7 @@ def one_ray_config():
     cfg.set("sensor.width", 1).set("sensor.height", 1)
     cfg.set("utility.min_overlap", 0.0)
     cfg.set("utility.full_rays", True)
-    cfg.set("planner.vertices", 200)
+    cfg.set("planner.adaptive", False).set("planner.vertices", 200)
     return cfg
 
 
@@ -43,7 +43,7 @@ def free_flyer():
 def test_the_documented_example_runs_as_written(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cfg = vantage.Config()
-    cfg.set("planner.vertices", 3000)
+    cfg.set("planner.max_vertices", 8000)
     robot = vantage.Robot.load("mobile_manipulator")
     state = robot.initial_state
     assert state.shape == (8,)
@@ -63,7 +63,7 @@ def test_the_documented_example_runs_as_written(tmp_path, monkeypatch):
     assert result.path.ndim == 2 and result.path.shape[1] == 8
     assert result.utility > 0
     assert result.status == "success"
-    assert isinstance(result.stats, dict) and result.stats["vertices_added"] == 3000
+    assert isinstance(result.stats, dict) and 4000 <= result.stats["vertices_added"] <= 8000
     seen = []
     run = vantage.reconstruct(cfg, "runs/py", on_scan=lambda rec: seen.append(rec["coverage"]))
     assert len(seen) == run["scans"] == 25
@@ -118,7 +118,7 @@ def test_save_and_load_keep_the_model(tmp_path, free_flyer):
 def test_plans_are_valid_and_repeat_with_the_seed(free_flyer):
     cfg = vantage.Config()
     cfg.set("robot.urdf", "free_flyer").set("sensor.width", 40).set("sensor.height", 30)
-    cfg.set("utility.min_overlap", 0.0).set("planner.vertices", 300)
+    cfg.set("utility.min_overlap", 0.0).set("planner.adaptive", False).set("planner.vertices", 300)
     planner = vantage.Planner(cfg, free_flyer)
     start = free_flyer.initial_state
     r1 = planner.plan(start, seed=5)
@@ -127,7 +127,11 @@ def test_plans_are_valid_and_repeat_with_the_seed(free_flyer):
     np.testing.assert_array_equal(r1.path[-1], r1.state)
     assert all(planner.is_valid(x) for x in r1.path)
     assert np.all(r1.path >= free_flyer.lower_limits - 1e-9) and np.all(r1.path <= free_flyer.upper_limits + 1e-9)
-    assert planner.score(r1.state, r1.path_length)["utility"] == pytest.approx(r1.utility, rel=1e-9)
+    # Scored by its tree path, before the shortcut (the default time-aware utility reads the time).
+    assert planner.score(r1.state, r1.tree_path_length, r1.tree_motion_time)["utility"] == pytest.approx(r1.utility, rel=1e-9)
+    assert r1.motion_time <= r1.tree_motion_time + 1e-9
+    with pytest.raises(vantage.Error, match="motion_time"):
+        planner.score(r1.state, 0.0, -1.0)
     r2 = planner.plan(start, seed=5)
     np.testing.assert_array_equal(r2.vertices, r1.vertices)
     assert r2.best_index == r1.best_index
@@ -140,7 +144,7 @@ def test_plans_are_valid_and_repeat_with_the_seed(free_flyer):
 def test_the_by_hand_loop_builds_the_built_in_loops_map(tmp_path):
     """Scanning the built-in run's states through Simulator and PartialModel gives its voxel counts."""
     cfg = vantage.Config()
-    cfg.set("sensor.width", 60).set("sensor.height", 48).set("planner.vertices", 500)
+    cfg.set("sensor.width", 60).set("sensor.height", 48).set("planner.adaptive", False).set("planner.vertices", 500)
     cfg.set("recon.max_scans", 4).set("registration.enabled", False).set("eval.gt_density", 20000)
     run = vantage.reconstruct(cfg, None)
     robot = vantage.Robot.load("mobile_manipulator")
@@ -210,7 +214,7 @@ def test_malformed_arrays_raise(free_flyer):
 
 def test_the_gil_is_released_while_planning(free_flyer):
     cfg = vantage.Config()
-    cfg.set("robot.urdf", "free_flyer").set("planner.vertices", 4000).set("utility.min_overlap", 0.0)
+    cfg.set("robot.urdf", "free_flyer").set("planner.adaptive", False).set("planner.vertices", 4000).set("utility.min_overlap", 0.0)
     planner = vantage.Planner(cfg, free_flyer)
     planner.plan(free_flyer.initial_state, seed=1)  # warm up: snapshot and distance field
     counter = [0]
@@ -237,7 +241,7 @@ def test_the_gil_is_released_while_planning(free_flyer):
 
 def test_an_exception_in_on_scan_stops_the_run():
     cfg = vantage.Config()
-    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.vertices", 300)
+    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.adaptive", False).set("planner.vertices", 300)
     cfg.set("eval.gt_density", 20000).set("utility.min_overlap", 0.0)
     calls = []
 
@@ -314,7 +318,7 @@ def test_ctrl_c_and_the_time_budget_end_a_long_plan(free_flyer):
     import signal
 
     cfg = vantage.Config()
-    cfg.set("robot.urdf", "free_flyer").set("planner.vertices", 5_000_000).set("utility.min_overlap", 0.0)
+    cfg.set("robot.urdf", "free_flyer").set("planner.adaptive", False).set("planner.vertices", 5_000_000).set("utility.min_overlap", 0.0)
     cfg.set("sensor.width", 20).set("sensor.height", 15)
     planner = vantage.Planner(cfg, free_flyer)
     r = planner.plan(free_flyer.initial_state, seed=1, time_budget=0.3)
@@ -334,12 +338,17 @@ def test_ctrl_c_and_the_time_budget_end_a_long_plan(free_flyer):
 def test_planner_parameters_by_name(free_flyer):
     cfg = vantage.Config()
     cfg.set("robot.urdf", "free_flyer").set("utility.min_overlap", 0.0).set("planner.vertices", 100)
+    cfg.set("planner.min_vertices", 600).set("planner.patience", 500)
     planner = vantage.Planner(cfg, free_flyer)
     params = {p["name"]: p for p in planner.params()}
     assert params["vertices"]["value"] == 100 and params["vertices"]["min"] == 1
     assert "extension_batch" in params and "rs_connect_tries" not in params  # the ORT's own
+    # The adaptive size (the default) chooses its own size, at least min_vertices ...
+    assert planner.plan(free_flyer.initial_state, seed=3).stats["vertices_added"] >= 600
+    # ... and vertices=K asks for exactly K (the adaptive size off for this call).
     r = planner.plan(free_flyer.initial_state, seed=3, vertices=250)
     assert r.stats["vertices_added"] == 250
+    assert planner.plan(free_flyer.initial_state, seed=3, vertices=250, adaptive=1).stats["vertices_added"] >= 600
     with pytest.raises(vantage.Error, match="has no parameter 'rs_connect_tries'"):
         planner.plan(free_flyer.initial_state, rs_connect_tries=5)
     with pytest.raises(vantage.Error, match="vertices is 0"):
@@ -351,7 +360,7 @@ def test_planner_parameters_by_name(free_flyer):
 
 def test_reconstruct_keeps_another_runs_folder_unless_overwrite(tmp_path):
     cfg = vantage.Config()
-    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.vertices", 200)
+    cfg.set("sensor.width", 40).set("sensor.height", 30).set("planner.adaptive", False).set("planner.vertices", 200)
     cfg.set("eval.gt_density", 20000).set("utility.min_overlap", 0.0).set("recon.max_scans", 2)
     out = tmp_path / "run"
     vantage.reconstruct(cfg, out)
@@ -363,7 +372,7 @@ def test_reconstruct_keeps_another_runs_folder_unless_overwrite(tmp_path):
     assert (out / "stale.txt").exists()  # nothing was touched
     vantage.reconstruct(other, out, overwrite=True)
     assert not (out / "stale.txt").exists() and (out / "run.json").exists()
-    huge = cfg.copy().set("planner.vertices", 5_000_000)
+    huge = cfg.copy().set("planner.adaptive", False).set("planner.vertices", 5_000_000)
     with pytest.raises(vantage.Error, match="--force"):
         vantage.reconstruct(huge, None)
 

@@ -34,6 +34,7 @@ Config tinyConfig() {
   applyOverride(c, "scene.object_height=0.25");
   applyOverride(c, "sensor.width=40");
   applyOverride(c, "sensor.height=30");
+  applyOverride(c, "planner.adaptive=false");  // a fixed tree of 300 vertices
   applyOverride(c, "planner.vertices=300");
   applyOverride(c, "recon.max_scans=3");
   applyOverride(c, "eval.gt_density=20000");
