@@ -4,21 +4,21 @@
 # time (planning + motion + update) to 90 % and 95 % surface coverage, coverage at scans 10, 15
 # and 25, path length and planning time; the report plots coverage against robot time.
 # The configurations (one linked axis): object, planner, shortcut, distance factor, adaptive size,
-# view bias, growth of the adaptive minimum, t_scan, stall scans. On each object the paper's setup,
-# the first combination (adaptive size without growth, t_scan 10 s) and the combination of
-# configs/fast.yaml. The single additions (shortcut, ort_star, time, adaptive, view bias alone)
-# were measured in the earlier run of this study (docs/results/efficiency/README.md); add their
-# rows back to measure them again:
-#   paper      [ort, false, none, false, 0, 0, 10, 0]
-#   shortcut   [ort, true, none, false, 0, 0, 10, 0]
-#   ort_star   [ort_star, false, none, false, 0, 0, 10, 0]      (rewire_factor 0.5)
-#   time       [ort, false, time, false, 0, 0, 10, 0]           (utility.scan_time 10 s)
-#   adaptive   [ort, false, none, true, 0, 0, 10, 0]            (min 1000, max 20000, patience 2000, gain 2 %)
-#   view bias  [ort, false, none, false, 0.2, 0, 10, 0]
-#   first combination [ort, true, time, true, 0.2, 0, 10, 0]
-#   combination (configs/fast.yaml) [ort, true, time, true, 0.2, 0.3, 10, 2]
+# view bias, growth of the adaptive minimum, t_scan, stall scans, the adaptive size's minimum,
+# patience and gain, near factor. On each object the paper's setup, the combination
+# (configs/fast.yaml, Vantage's defaults since this study) and the previous round's combination
+# (smaller adaptive trees, no near factor). The single additions (shortcut, ort_star, time,
+# adaptive, view bias alone) were measured in the first run of this study
+# (docs/results/efficiency/README.md); add their rows back to measure them again (the last four
+# values as in the paper row):
+#   paper      [ort, false, none, false, 0, 0, 10, 0, ...]
+#   shortcut   [ort, true, none, false, 0, 0, 10, 0, ...]
+#   ort_star   [ort_star, false, none, false, 0, 0, 10, 0, ...]      (rewire_factor 0.5)
+#   time       [ort, false, time, false, 0, 0, 10, 0, ...]           (utility.scan_time 10 s)
+#   adaptive   [ort, false, none, true, 0, 0, 10, 0, ...]            (min 1000, max 20000, patience 2000, gain 2 %)
+#   view bias  [ort, false, none, false, 0.2, 0, 10, 0, ...]
 name: efficiency
-description: robot time to coverage, the paper's ORT against the combination of shortcutting, the time-aware utility, the adaptive tree size (with and without a growing minimum) and the view-space bias
+description: robot time to coverage, the paper's ORT against the combination of shortcutting, the time-aware utility, the near factor, the adaptive tree size with a growing minimum, the view-space bias and the stall escalation, and against the previous round's combination
 base_config: ../configs/paper.yaml
 base:
   recon: {max_scans: 25}

@@ -224,10 +224,14 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
   vantage::recon::prepareRunFolder(out_dir, config, overwrite);
   vantage::recon::Reconstruction recon(config, {out_dir, true});
   const bool tty = ::isatty(STDOUT_FILENO);
-  std::printf("reconstructing '%s' with %s, planner %s (K = %d), metric %s, seed %llu -> %s\n",
-              recon.config().scene.object.c_str(), recon.config().robot.urdf.c_str(),
-              recon.config().planner.planner.c_str(), recon.config().planner.vertices,
-              recon.config().utility.metric.c_str(),
+  const auto& pc = recon.config().planner;
+  // RS draws exactly K samples; the ORT's adaptive size chooses K between its bounds.
+  const std::string size = pc.adaptive && pc.planner != "rs"
+                               ? "adaptive K = " + std::to_string(pc.min_vertices) + " - " + std::to_string(pc.max_vertices)
+                               : "K = " + std::to_string(pc.vertices);
+  std::printf("reconstructing '%s' with %s, planner %s (%s), metric %s, utility distance %s, seed %llu -> %s\n",
+              recon.config().scene.object.c_str(), recon.config().robot.urdf.c_str(), pc.planner.c_str(),
+              size.c_str(), recon.config().utility.metric.c_str(), recon.config().utility.distance.c_str(),
               static_cast<unsigned long long>(recon.config().recon.seed), out_dir.c_str());
   std::printf("%5s %9s %8s %8s %8s %9s %8s %10s\n", "scan", "coverage", "dc", "t_plan", "t_mov", "t_update",
               "path", "utility");
@@ -268,6 +272,13 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
             ? ": this stop may leave them unseen; a finer map.resolution (below the thinnest part) lets the "
               "planner look for them"
             : "");
+    // The time-aware utility's near, cheap views leave such parts seen from too few sides before
+    // the voxels count as known (docs/results/efficiency-more-objects: the stick figure, 85.7 %
+    // at scan 25 with it, 93.5 % with d = 1).
+    if (recon.config().utility.distance == "time")
+      std::printf(
+          "  the time-aware utility (utility.distance: time, the default) favours near views; on thin "
+          "objects --set utility.distance=none (information alone) covers more\n");
   }
   std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
   return 0;

@@ -21,8 +21,8 @@ double distanceFactor(const UtilityConfig& config, double path_length, double mo
 
 namespace {
 
-/// g = p r d I in cascade: r first (a view that cannot be registered is worth nothing), then d,
-/// then I. p = 1 for every vertex a planner asks about.
+/// g = p r d n I in cascade: r first (a view that cannot be registered is worth nothing), then d,
+/// then n (utility.near_factor), then I. p = 1 for every vertex a planner asks about.
 /// `near_blocked`: the rays of the trace that meet an occupied voxel within the sensor's minimum
 /// range (a callable, so that it runs only when the cascade gets that far and n(x) is on).
 template <class NearBlocked>

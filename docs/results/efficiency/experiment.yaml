@@ -86,6 +86,7 @@ base:
     distance_lambda: 1
     scan_time: 5
     full_rays: false
+    near_factor: false
     ray_spacing: 0.6
     screen_spacing: 1.25
   registration:
@@ -95,6 +96,7 @@ base:
     convergence_translation: 0.00001
     convergence_rotation: 0.00001
     min_fitness: 0.5
+    min_constraint: 0.01
     gate: 5
     sigma_floor_translation: 0.0002
     sigma_floor_rotation: 0.0002
@@ -109,5 +111,5 @@ base:
     stall_max_vertices: 40000
     stall_step: 2
 sweep:
-  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans: [[bunny, ort, false, none, false, 0, 0, 10, 0], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2], [cylinder, ort, false, none, false, 0, 0, 10, 0], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2], [box, ort, false, none, false, 0, 0, 10, 0], [box, ort, true, time, true, 0.2, 0.3, 10, 2], [bunny, ort, true, time, true, 0.2, 0, 10, 0], [cylinder, ort, true, time, true, 0.2, 0, 10, 0], [box, ort, true, time, true, 0.2, 0, 10, 0]]
+  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor: [[bunny, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [cylinder, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [box, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false]]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
