@@ -206,6 +206,9 @@ struct UtilityConfig {
   /// "time": t_scan / (t_scan + t), t the path's motion time in seconds, so that g ranks views by
   /// expected information per second of motion plus a fixed per-scan cost t_scan (scan_time).
   /// Default "time" with t_scan 10 s (issue 16); the paper's d = 1 is "none" (configs/paper.yaml).
+  /// On objects with parts thinner than a voxel "none" covers more: "time" favours near views, which
+  /// see such parts from few sides before their voxels count as known (the stick figure: 85.7 % at
+  /// scan 25 with "time", 93.5 % with "none"; docs/results/efficiency-more-objects).
   std::string distance = "time";
   double distance_lambda = 1.0;
   double scan_time = 10.0;         ///< t_scan of "time", seconds
