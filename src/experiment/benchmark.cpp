@@ -21,6 +21,7 @@
 #include "vantage/core/timer.h"
 #include "vantage/map/detail/octree_access.h"
 #include "vantage/metrics/metric.h"
+#include "vantage/metrics/near_range.h"
 #include "vantage/metrics/trace.h"
 #include "vantage/nbv/utility.h"
 #include "vantage/nbv/view_planner.h"
@@ -193,12 +194,12 @@ struct Bench {
                           i_full[v] = metric->value(full);
                           // g = r d n I in cascade, as the evaluator computes it (n: the near factor).
                           const bool r_full = metrics::overlap(full) >= config.utility.min_overlap;
-                          double near = 1.0;
-                          if (r_full && config.utility.near_factor && full.rays_in_grid > 0) {
-                            const auto blocked =
-                                metrics::nearBlockedRays(*grid, pose, rays.full(), config.sensor.min_range, occupied);
-                            near = 1.0 - static_cast<double>(blocked) / static_cast<double>(full.rays_in_grid);
-                          }
+                          const double near =
+                              r_full && config.utility.near_factor
+                                  ? nbv::nearFactor(metrics::nearBlockedRays(*grid, pose, rays.full(),
+                                                                             config.sensor.min_range, occupied),
+                                                    full.rays_in_grid)
+                                  : 1.0;
                           if (r_full) g_full[v] = nbv::distanceFactor(config.utility, path[v], time[v]) * near * i_full[v];
                           flip[v] = r_full != (metrics::overlap(fast) >= config.utility.min_overlap);
                         }

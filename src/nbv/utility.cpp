@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "vantage/core/error.h"
+#include "vantage/metrics/near_range.h"
 #include "vantage/metrics/trace.h"
 
 namespace vantage::nbv {
@@ -17,6 +18,11 @@ double distanceFactor(const UtilityConfig& config, double path_length, double mo
   if (config.distance == "exp") return std::exp(-config.distance_lambda * path_length);
   if (config.distance == "time") return config.scan_time / (config.scan_time + motion_time);
   throw Error("utility.distance: got '" + config.distance + "', expected one of: none, inverse, exp, time");
+}
+
+double nearFactor(std::int64_t blocked, std::int64_t rays_in_grid) {
+  if (rays_in_grid <= 0) return 1.0;
+  return std::max(0.0, 1.0 - static_cast<double>(blocked) / static_cast<double>(rays_in_grid));
 }
 
 namespace {
@@ -36,8 +42,7 @@ UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::Informati
   f.distance = distanceFactor(config, q.path_length, q.motion_time);
   if (f.distance == 0.0) return f;
   if (config.near_factor && stats.rays_in_grid > 0) {
-    const auto blocked = static_cast<double>(near_blocked());
-    f.near = std::max(0.0, 1.0 - blocked / static_cast<double>(stats.rays_in_grid));
+    f.near = nearFactor(near_blocked(), stats.rays_in_grid);
     if (f.near == 0.0) return f;
   }
   f.information = metric.value(stats);

@@ -34,6 +34,10 @@ struct UtilityFactors {
 /// second of the robot's time (motion plus a fixed cost per scan), scaled to I at t = 0.
 double distanceFactor(const UtilityConfig& config, double path_length, double motion_time = 0.0);
 
+/// n(x) (utility.near_factor): the share of a view's `rays_in_grid` rays (ViewStats::rays_in_grid)
+/// that are not among the `blocked` ones (metrics::nearBlockedRays); 1 when no ray reaches the grid.
+double nearFactor(std::int64_t blocked, std::int64_t rays_in_grid);
+
 /// Scores views against one snapshot of the partial model. p(x) is 1 for every vertex a planner
 /// asks about (the ORT and RS only ask about valid states reached along valid edges). Thread
 /// safe; evaluate() runs the batch in parallel and its scores do not depend on the thread count.

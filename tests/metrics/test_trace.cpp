@@ -10,6 +10,7 @@
 #include "vantage/core/error.h"
 #include "hand_grid.h"
 #include "vantage/metrics/metric.h"
+#include "vantage/metrics/near_range.h"
 #include "vantage/metrics/trace.h"
 
 namespace vantage::metrics {

@@ -229,6 +229,13 @@ TEST(Utility, NearFactorDropsTheRaysThatMeetASurfaceWithinTheMinimumRange) {
   EXPECT_NEAR(f.utility, 2 * std::log(2.0), 1e-6);
 }
 
+TEST(Utility, NearFactorByHand) {
+  EXPECT_DOUBLE_EQ(nearFactor(1, 4), 0.75);
+  EXPECT_DOUBLE_EQ(nearFactor(0, 7), 1.0);
+  EXPECT_DOUBLE_EQ(nearFactor(7, 7), 0.0);
+  EXPECT_DOUBLE_EQ(nearFactor(0, 0), 1.0);  // no ray in the grid: nothing to scale
+}
+
 TEST(Utility, NearFactorIsTheShareOfRaysThatCanReturn) {
   // Two rays 0.02 rad apart from the boundary of rows y = 1 and y = 2: ray 0 runs along row 2
   // (all free, it leaves the grid), ray 1 along the middle row into the occupied cell 4 at 0.9 m.
