@@ -6,7 +6,9 @@
 # by 1 % over 5,000, with a minimum that grows as (g_first / g)^0.3 once the best score g falls
 # below the first plan's), the view-space bias (a fifth of the samples next to rarely seen views),
 # and after two plans in a row worth under 2 % of the run's best (or one with no information), a
-# second plan from the same state with twice the step and a fresh seed, the better one kept.
+# second plan from the same state with twice the step and a fresh seed, the better one kept; and
+# the far sides of parts thinner than a voxel count as left to see until a ray has looked at them
+# (utility.unseen_faces: thin).
 # configs/paper.yaml is the paper's setup.
 planner:
   planner: ort
@@ -23,5 +25,6 @@ utility:
   distance: time
   scan_time: 10
   near_factor: true
+  unseen_faces: thin
 recon:
   stall_scans: 2

@@ -35,6 +35,7 @@ utility:
   scan_time: 5
   full_rays: false
   near_factor: false
+  unseen_faces: none
   ray_spacing: 0.6
   screen_spacing: 1.25
 recon:

@@ -258,27 +258,29 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
   std::printf("left unknown: %zu voxels in W_box (%.1f cm^3), %zu in the object's region (%.1f cm^3)",
               s.unknown_voxels, 1e6 * s.unknown_volume_m3, s.object_region_unknown_voxels,
               1e6 * s.object_region_unknown_volume_m3);
+  const std::string& faces = recon.config().utility.unseen_faces;
+  std::printf("; %zu occupied voxels there with a side not yet looked at (%s)", s.object_region_unseen_face_voxels,
+              faces == "none" ? "the thin rule; utility.unseen_faces is none" : ("utility.unseen_faces " + faces).c_str());
   if (s.escalations > 0) std::printf("; tried harder %d times (%d used)", s.escalations, s.escalations_used);
   std::printf("\n");
-  // Parts thinner than a voxel: their far sides share the voxels already seen, so a stop for lack
-  // of information may leave them unseen. Say so when they are a good share of the object.
+  // Parts thinner than a voxel: their far sides share the voxels already seen. With
+  // utility.unseen_faces those sides count as information until a ray has looked at them; without
+  // it no view counts as new there. Say so when they are a good share of the object.
   if (s.object_region_thin_voxels > 0 && 10 * s.object_region_thin_voxels >= s.object_region_occupied_voxels) {
-    std::printf(
-        "thin parts: %zu of the %zu occupied voxels in the object's region have free space on two opposite "
-        "sides (parts thinner than map.resolution = %g m); their far sides share those voxels, so no view "
-        "counts as new there%s\n",
-        s.object_region_thin_voxels, s.object_region_occupied_voxels, recon.config().map.resolution,
-        s.reason == vantage::recon::StopReason::kNoInformation
-            ? ": this stop may leave them unseen; a finer map.resolution (below the thinnest part) lets the "
-              "planner look for them"
-            : "");
-    // The time-aware utility's near, cheap views leave such parts seen from too few sides before
-    // the voxels count as known (docs/results/efficiency-more-objects: the stick figure, 85.7 %
-    // at scan 25 with it, 93.5 % with d = 1).
-    if (recon.config().utility.distance == "time")
-      std::printf(
-          "  the time-aware utility (utility.distance: time, the default) favours near views; on thin "
-          "objects --set utility.distance=none (information alone) covers more\n");
+    const bool stopped_early = s.reason == vantage::recon::StopReason::kNoInformation;
+    std::printf("thin parts: %zu of the %zu occupied voxels in the object's region have free space on two opposite "
+                "sides (parts thinner than map.resolution = %g m)",
+                s.object_region_thin_voxels, s.object_region_occupied_voxels, recon.config().map.resolution);
+    if (faces == "none") {
+      std::printf("; their far sides share those voxels, so no view counts as new there: --set "
+                  "utility.unseen_faces=thin counts them as left to see%s\n",
+                  stopped_early ? ", or a finer map.resolution (below the thinnest part)" : "");
+    } else if (stopped_early) {
+      std::printf("; every side of them has been looked at, yet the planner found nothing left: a finer "
+                  "map.resolution (below the thinnest part) may show more\n");
+    } else {
+      std::printf("\n");
+    }
   }
   std::printf("wrote %s/run.json, cloud.ply, map.ot, map.bt, scans/\n", out_dir.c_str());
   return 0;

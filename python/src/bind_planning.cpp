@@ -29,6 +29,7 @@ py::dict scoreDict(const nbv::StateScore& s) {
   d["near"] = s.factors.near;
   d["overlap"] = s.factors.overlap;
   d["unknown_cells"] = s.factors.unknown_cells;
+  d["unseen_faces"] = s.factors.unseen_faces;
   d["sensor_pose"] = toNumpy(s.sensor_pose);
   return d;
 }
@@ -266,8 +267,9 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           py::arg("state"), py::arg("path_length") = 0.0, py::arg("motion_time") = 0.0,
           "g(x) and its factors at `state`, at the end of a path of `path_length` and `motion_time` "
           "seconds (a plan's vertex is scored by its tree path: PlanResult.tree_path_length, "
-          "tree_motion_time): {'utility', 'information' (the metric's value), 'registration', "
-          "'distance', 'near', 'overlap', 'unknown_cells', 'valid', 'sensor_pose'}.")
+          "tree_motion_time): {'utility', 'information' (the metric's value, plus the unseen faces' "
+          "worth with utility.unseen_faces), 'registration', 'distance', 'near', 'overlap', "
+          "'unknown_cells', 'unseen_faces', 'valid', 'sensor_pose'}.")
       .def(
           "is_valid",
           [](PyPlanner& p, const py::handle& state) {

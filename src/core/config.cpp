@@ -116,6 +116,7 @@ std::vector<Field> fields(Config& c) {
       {"utility", "scan_time", &c.utility.scan_time, 0.0, 1e6, true},
       {"utility", "full_rays", &c.utility.full_rays},
       {"utility", "near_factor", &c.utility.near_factor},
+      {"utility", "unseen_faces", &c.utility.unseen_faces, -kInf, kInf, false, {"none", "thin", "all"}},
       {"utility", "ray_spacing", &c.utility.ray_spacing, 0.0, 100.0, true},
       {"utility", "screen_spacing", &c.utility.screen_spacing, 0.0, 100.0},
       {"registration", "enabled", &c.registration.enabled},

@@ -206,9 +206,6 @@ struct UtilityConfig {
   /// "time": t_scan / (t_scan + t), t the path's motion time in seconds, so that g ranks views by
   /// expected information per second of motion plus a fixed per-scan cost t_scan (scan_time).
   /// Default "time" with t_scan 10 s (issue 16); the paper's d = 1 is "none" (configs/paper.yaml).
-  /// On objects with parts thinner than a voxel "none" covers more: "time" favours near views, which
-  /// see such parts from few sides before their voxels count as known (the stick figure: 85.7 % at
-  /// scan 25 with "time", 93.5 % with "none"; docs/results/efficiency-more-objects).
   std::string distance = "time";
   double distance_lambda = 1.0;
   double scan_time = 10.0;         ///< t_scan of "time", seconds
@@ -216,6 +213,14 @@ struct UtilityConfig {
   /// occupied voxel nearer than sensor.min_range (the sensor returns nothing for a surface that
   /// close, so those rays add no information). Off: n = 1, as in the paper (configs/paper.yaml).
   bool near_factor = true;
+  /// Sides of the surface left to see, beside the unknown voxels (map::UnseenFaces): "none" (the
+  /// paper: only unknown voxels are information; configs/paper.yaml), "thin" (the default: a face
+  /// of an occupied voxel that no ray of any scan has entered, with free space on it and on the
+  /// opposite face: the far side of a part thinner than the voxel, which shares the voxel with the
+  /// near side already seen), or "all" (every such face with free space on it). Each occupied
+  /// voxel a view's rays enter through such a face adds to I(x) what the metric gives one unknown
+  /// voxel (H = ln 2, one ray), and a `no_information` stop then waits for those sides too.
+  std::string unseen_faces = "thin";
   bool full_rays = false;          ///< evaluate with every sensor ray instead of the distance-adapted subset
   /// Largest spacing of neighbouring rays of the distance-adapted evaluation, in voxels at the
   /// far side of W_box (metrics::ViewRays::forView).

@@ -41,6 +41,16 @@ struct DenseGrid {
   /// cells along some axis, so unique-cell traces jump that far (metrics::trace). Built by
   /// buildFreeCubes(); it describes `cls` when it was built, so rebuild it after changing `cls`.
   std::vector<std::uint8_t> free_cube;
+  /// Per cell, the faces through which the scans have looked into it: every face a ray entered it
+  /// through, and the face of the cell right behind a hit that the hit's ray would have entered
+  /// next. Bit 2a is the cell's lower face along axis a (x, y, z = 0, 1, 2), bit 2a + 1 its upper
+  /// face, so a ray moving up axis a enters through bit 2a. kAllFaces outside W_box and wherever no
+  /// record exists (a model read from an octree file). Empty: no record (every face seen).
+  std::vector<std::uint8_t> seen_faces;
+  /// Optional (empty: none). Per occupied cell, the faces whose hit would show a side of the
+  /// surface not yet seen (markUnseenFaces(), utility.unseen_faces); 0 elsewhere. A trace counts
+  /// the cells a ray enters through such a face (metrics::ViewStats::unseen_faces).
+  std::vector<std::uint8_t> unseen_faces;
 
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
@@ -63,6 +73,9 @@ struct DenseGrid {
     return {origin, origin + resolution * Vec3(nx, ny, nz)};
   }
 };
+
+/// All six face bits of DenseGrid::seen_faces.
+inline constexpr std::uint8_t kAllFaces = 0x3F;
 
 /// Largest value stored in DenseGrid::free_cube.
 inline constexpr int kMaxFreeCube = 255;

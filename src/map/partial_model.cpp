@@ -39,6 +39,27 @@ VoxelClass classOfProbability(double p, const MapConfig& c) {
   return VoxelClass::kUnknown;
 }
 
+// The axis and direction through which the segment from `origin` to `end`, continued, leaves the
+// cell holding `end`: the slab it would cross first (the walk's next step). Returns the axis, or
+// -1 for a zero segment; `up` is set when it leaves through the upper face.
+int exitAxis(const Vec3& origin, const Vec3& end, bool& up) {
+  int axis = -1;
+  double first = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const double d = end[a] - origin[a];
+    if (d == 0.0) continue;
+    const double c = std::floor(end[a]);
+    const double plane = d > 0.0 ? c + 1.0 : c;
+    const double t = (plane - origin[a]) / d;
+    if (t < first) {
+      first = t;
+      axis = a;
+      up = d > 0.0;
+    }
+  }
+  return axis;
+}
+
 // Same formula as OctoMap's probability(logodds), so queries agree with the octree bit for bit.
 double probabilityOfLogOdds(float l) { return 1.0 - (1.0 / (1.0 + std::exp(static_cast<double>(l)))); }
 
@@ -83,12 +104,17 @@ struct PartialModel::Impl {
   int i0 = 0, j0 = 0, k0 = 0;  // global cell index of the W_box min cell: floor(x / res)
   int nx = 0, ny = 0, nz = 0;
   std::vector<float> logodds;   // mirror of the octree leaves over W_box (0: never observed)
+  // Per W_box cell, the faces the scans have looked into it through (DenseGrid::seen_faces). A
+  // model read from an octree has no such record: every face counts as seen (kAllFaces).
+  std::vector<std::uint8_t> seen_faces;
   // Per-scan scratch bits: 1 crossed (free), 2 endpoint (occupied wins). Rays are split into a
   // fixed number of chunks, each marking its own array; the arrays are OR-ed, so the result
   // does not depend on the thread count or schedule.
   static constexpr int kChunks = 4;
   std::vector<std::uint8_t> marks;
   std::array<std::vector<std::uint8_t>, kChunks> chunk_marks;
+  // Per chunk, per cell, the faces (DenseGrid::seen_faces bits) its rays entered the cell through.
+  std::array<std::vector<std::uint8_t>, kChunks> chunk_faces;
   // MapConfig::keep_unseen_sides: per cell, 2 if it holds a recorded surface (log-odds > 0 before
   // the scan, or a hit of this scan), 1 if it shares a face with one. Empty when the rule is off.
   std::vector<std::uint8_t> near_surface;
@@ -121,8 +147,10 @@ struct PartialModel::Impl {
         std::abs(static_cast<long long>(k0)) + nz >= max_cells)
       throw Error("map.object_box lies beyond the octree's reach (32768 voxels from the origin per axis)");
     logodds.assign(size(), 0.0f);
+    seen_faces.assign(size(), 0);
     marks.assign(size(), 0);
     for (auto& cm : chunk_marks) cm.assign(size(), 0);
+    for (auto& cf : chunk_faces) cf.assign(size(), 0);
   }
 
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
@@ -204,8 +232,10 @@ struct PartialModel::Impl {
   }
 
   // Marks the W_box voxels crossed by the segment a -> b (local voxel units) as free
-  // (Amanatides-Woo traversal clipped to the box), with passMark() (`near` null: every one 1).
-  bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk, const std::uint8_t* near, std::ptrdiff_t hit_cell) const {
+  // (Amanatides-Woo traversal clipped to the box), with passMark() (`near` null: every one 1),
+  // and in `faces` the face through which the segment entered each cell after the first.
+  bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk, std::uint8_t* faces, const std::uint8_t* near,
+                std::ptrdiff_t hit_cell) const {
     const Vec3 d = b - a;
     const double n[3] = {static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
     double t_in = 0.0, t_out = 1.0;
@@ -228,7 +258,9 @@ struct PartialModel::Impl {
     std::ptrdiff_t step[3];
     double t_max[3], t_delta[3];
     std::ptrdiff_t idx = 0;
+    std::uint8_t entry[3] = {0, 0, 0};  // the face bit a step along each axis enters by
     for (int ax = 0; ax < 3; ++ax) {
+      entry[ax] = static_cast<std::uint8_t>(1u << (2 * ax + (d[ax] > 0.0 ? 0 : 1)));
       const int c = std::clamp(static_cast<int>(std::floor(p[ax])), 0, lim[ax] - 1);
       const int e = std::clamp(static_cast<int>(std::floor(q[ax])), 0, lim[ax] - 1);
       idx += c * stride[ax];
@@ -258,6 +290,7 @@ struct PartialModel::Impl {
       ax = (t_max[2] < t_max[ax]) ? 2 : ax;
       idx += step[ax];
       mk[idx] |= passMark(idx, near, hit_cell);
+      faces[idx] |= entry[ax];
       if (--remaining[ax] == 0)
         t_max[ax] = std::numeric_limits<double>::infinity();
       else
@@ -289,6 +322,7 @@ PartialModel::PartialModel(const PartialModel& other) {
   auto tree = std::make_unique<octomap::OcTree>(*other.impl_->tree);
   impl_ = std::make_unique<Impl>(other.impl_->cfg, other.impl_->known, std::move(tree));
   impl_->logodds = other.impl_->logodds;
+  impl_->seen_faces = other.impl_->seen_faces;
 }
 
 PartialModel& PartialModel::operator=(const PartialModel& other) {
@@ -373,6 +407,8 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
   tbb::parallel_for(0, Impl::kChunks, [&](int chunk) {
     std::uint8_t* mk = m.chunk_marks[chunk].data();
     std::fill(mk, mk + m.size(), std::uint8_t{0});
+    std::uint8_t* fc = m.chunk_faces[chunk].data();
+    std::fill(fc, fc + m.size(), std::uint8_t{0});
     const auto [r0, r1] = chunkRange(chunk);
     for (std::size_t r = r0; r < r1; ++r) {
       const Impl::RayEnd& end = m.ray_ends[r];
@@ -380,7 +416,7 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
       const Vec3& e_local = end.local;
       const Vec3 lo = o_local.cwiseMin(e_local), hi = o_local.cwiseMax(e_local);
       if (hi.x() < 0 || hi.y() < 0 || hi.z() < 0 || lo.x() >= m.nx || lo.y() >= m.ny || lo.z() >= m.nz) continue;
-      bool crossed = m.walkFree(o_local, e_local, mk, near, end.cell);
+      bool crossed = m.walkFree(o_local, e_local, mk, fc, near, end.cell);
       if (end.cell >= 0) {
         mk[end.cell] |= 2;
         crossed = true;
@@ -398,6 +434,30 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
                        *c3 = m.chunk_marks[3].data();
     std::uint8_t* out = m.marks.data();
     for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(c0[i] | c1[i] | c2[i] | c3[i]);
+  }
+
+  // The sides of the surface the scan has looked at (OR-ed, so in any order): every face a ray
+  // entered a cell through, and for each hit the face its ray would enter the next cell through.
+  // A surface thinner than the voxel may lie in a cell that rays beside it cleared: the hit then
+  // lands in the cell in front of the one holding the part's other side, which counts as seen.
+  {
+    const std::uint8_t *f0 = m.chunk_faces[0].data(), *f1 = m.chunk_faces[1].data(), *f2 = m.chunk_faces[2].data(),
+                       *f3 = m.chunk_faces[3].data();
+    std::uint8_t* seen = m.seen_faces.data();
+    for (std::size_t i = 0, n = m.size(); i < n; ++i) seen[i] |= static_cast<std::uint8_t>(f0[i] | f1[i] | f2[i] | f3[i]);
+  }
+  const std::ptrdiff_t strides[3] = {1, m.nx, static_cast<std::ptrdiff_t>(m.nx) * m.ny};
+  const int dims[3] = {m.nx, m.ny, m.nz};
+  for (const Impl::RayEnd& end : m.ray_ends) {
+    if (end.cell < 0) continue;
+    bool up = false;
+    const int a = exitAxis(o_local, end.local, up);
+    if (a < 0) continue;
+    const std::ptrdiff_t at[3] = {end.cell % m.nx, (end.cell / m.nx) % m.ny, end.cell / strides[2]};
+    const std::ptrdiff_t next = at[a] + (up ? 1 : -1);
+    if (next < 0 || next >= dims[a]) continue;
+    m.seen_faces[static_cast<std::size_t>(end.cell + (up ? strides[a] : -strides[a]))] |=
+        static_cast<std::uint8_t>(1u << (2 * a + (up ? 0 : 1)));
   }
 
   octomap::OcTree& tree = *m.tree;
@@ -499,6 +559,7 @@ DenseGrid PartialModel::snapshot() const {
   g.flags.assign(n, 0);
   g.probability.resize(n);
   g.entropy.resize(n);
+  g.seen_faces.assign(n, kAllFaces);
   for (int k = 0; k < g.nz; ++k)
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
@@ -507,8 +568,10 @@ DenseGrid PartialModel::snapshot() const {
         const bool in_box = li >= 0 && lj >= 0 && lk >= 0 && li < m.nx && lj < m.ny && lk < m.nz;
         double p;
         if (in_box) {
-          p = probabilityOfLogOdds(m.logodds[m.index(li, lj, lk)]);
+          const std::size_t local = m.index(li, lj, lk);
+          p = probabilityOfLogOdds(m.logodds[local]);
           g.flags[c] = kFlagInBox;
+          g.seen_faces[c] = m.seen_faces[local];
         } else {
           p = m.priorOccupied(m.i0 + li, m.j0 + lj, m.k0 + lk) ? 1.0 : 0.0;
         }
@@ -741,6 +804,7 @@ PartialModel PartialModel::adopt(std::unique_ptr<octomap::OcTree> tree, const Ma
   PartialModel model(config, std::move(known_occupied));
   model.impl_->tree = std::move(tree);
   model.impl_->mirrorFromTree();
+  std::fill(model.impl_->seen_faces.begin(), model.impl_->seen_faces.end(), kAllFaces);
   return model;
 }
 

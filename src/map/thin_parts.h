@@ -5,6 +5,9 @@
 /// left to see; a run that stops for lack of information with many of them needs a finer map.
 
 #include <cstddef>
+#include <cstdint>
+
+#include <string>
 
 #include "vantage/core/types.h"
 #include "vantage/map/dense_grid.h"
@@ -20,5 +23,25 @@ struct ThinCounts {
 /// neighbours along x, along y or along z are both free (a neighbour beyond the grid counts as
 /// not free).
 ThinCounts countThinOccupied(const DenseGrid& grid, const Aabb& region);
+
+/// Which faces of an occupied cell count as a side left to see (utility.unseen_faces).
+enum class UnseenFaces : std::uint8_t {
+  kNone,  ///< none: only unknown voxels are information (the paper)
+  /// A face no hit has entered, whose neighbour is free and whose opposite neighbour is free too:
+  /// the far side of a part thinner than the voxel, which shares the voxel with the near side.
+  kThin,
+  kAll,   ///< every face no hit has entered whose neighbour is free
+};
+/// Parses "none", "thin" or "all"; throws vantage::Error naming `key` and the valid values.
+UnseenFaces parseUnseenFaces(const std::string& value, const std::string& key = "utility.unseen_faces");
+
+/// Fills grid.unseen_faces from grid.cls and grid.seen_faces by `rule` for the occupied W_box
+/// cells (kFlagInBox); clears it for kNone or when grid.seen_faces is empty. A neighbour beyond
+/// the grid counts as not free. Throws vantage::Error when the arrays do not match the grid.
+void markUnseenFaces(DenseGrid& grid, UnseenFaces rule);
+
+/// Occupied W_box cells of `grid` whose centre lies in `region` and whose grid.unseen_faces is
+/// not 0: the sides of the surface the model still has to see beside its unknown voxels.
+std::size_t countUnseenFaceCells(const DenseGrid& grid, const Aabb& region);
 
 }  // namespace vantage::map

@@ -32,11 +32,12 @@ void checkGrid(const map::DenseGrid& grid, double max_range) {
   }
   const std::size_t n = grid.size();
   if (grid.cls.size() != n || grid.flags.size() != n || grid.probability.size() != n ||
-      grid.entropy.size() != n) {
+      grid.entropy.size() != n || (!grid.unseen_faces.empty() && grid.unseen_faces.size() != n)) {
     throw Error("metrics::trace: grid arrays (cls " + std::to_string(grid.cls.size()) + ", flags " +
                 std::to_string(grid.flags.size()) + ", probability " +
                 std::to_string(grid.probability.size()) + ", entropy " + std::to_string(grid.entropy.size()) +
-                ") must all hold nx*ny*nz = " + std::to_string(n) + " cells");
+                ", unseen_faces " + std::to_string(grid.unseen_faces.size()) +
+                ") must all hold nx*ny*nz = " + std::to_string(n) + " cells (unseen_faces may be empty)");
   }
   if (!(max_range > 0.0)) {
     throw Error("metrics::trace: max_range must be > 0 metres, got " + std::to_string(max_range));
@@ -159,6 +160,10 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   const float* prob = grid.probability.data();
   const float* ent = grid.entropy.data();
   const std::uint8_t* cubes = kSkip ? grid.free_cube.data() : nullptr;
+  const std::uint8_t* unseen = grid.unseen_faces.empty() ? nullptr : grid.unseen_faces.data();
+  const std::int64_t nx = grid.nx, nxy = static_cast<std::int64_t>(grid.nx) * grid.ny;
+  std::vector<std::int64_t>& face_hits = scratch.face_hits;
+  face_hits.clear();
 
   SetupView view;
   view.rot = sensor_pose.linear();
@@ -194,6 +199,11 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   UniqueWalk unique{
       cls,         flags, ent, cubes,   static_cast<std::int64_t>(grid.size()),
       range_fixed, marks, gen, nullptr, static_cast<std::int64_t>(grid.nx) + grid.ny + grid.nz + 2};
+  unique.unseen = unseen;
+  unique.face_hits = &face_hits;
+  unique.starts = &starts;
+  unique.nx = nx;
+  unique.nxy = nxy;
   if constexpr (kVectorWalk) {
     if (use_avx512) {
       starts.events.resize(static_cast<std::size_t>(16 * unique.capacity));
@@ -249,6 +259,10 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
       // ray lies inside the grid and is unknown.
       const auto stopAtOccupied = [&](bool fresh, int axis) {
         occupied += fresh;
+        if (unseen != nullptr && unseen[cell] != 0) {
+          const int face = entryFace(starts, static_cast<std::size_t>(r), cell, nx, nxy);
+          if (face >= 0 && (unseen[cell] >> face & 1u) != 0) face_hits.push_back(cell);
+        }
         if (((packed + inc[axis]) & kGuards) == 0 &&
             cls[static_cast<std::size_t>(cell + dcell[axis])] == map::VoxelClass::kUnknown) {
           ++rsv;
@@ -374,6 +388,7 @@ ViewStats traceFast(const map::DenseGrid& grid, const Pose& sensor_pose, const R
   s.vuv = vuv;
   s.rsv = rsv;
   s.occupied = occupied;
+  s.unseen_faces = countDistinct(face_hits);
   s.unknown = unknown;
   s.touched = touched;
   s.rays_in_grid = in_grid;

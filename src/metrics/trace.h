@@ -40,6 +40,9 @@ struct ViewStats {
   /// P_v(j), the visibility-weighted count of unknown cells.
   double unobserved_voxel = 0.0;
   std::int64_t occupied = 0;  ///< unique occupied cells in f(x) (each ray hits at most one)
+  /// Unique occupied cells of f(x) that a ray enters through a face flagged in the grid's
+  /// map::DenseGrid::unseen_faces (0 when the grid has none): sides of the surface not yet seen.
+  std::int64_t unseen_faces = 0;
   std::int64_t unknown = 0;   ///< unique unknown cells in f(x)
   /// Unique cells in f(x). Gathered by TraceFields::kAll only (0 otherwise: the unique-cell walk
   /// may skip free cells, and marking every free cell is what kPerRaySums saves).
@@ -93,6 +96,8 @@ struct TraceScratch {
   std::uint32_t free_generation = 0;
   /// The walks' set-up for one image row (internal to trace()).
   detail::RayStarts ray_starts;
+  /// The cells hit through an unseen face in the current view (internal to trace()).
+  std::vector<std::int64_t> face_hits;
   /// Use AVX-512 where the CPU has it (the default; see detail::avx512Available()). The scalar
   /// code gives the same bits; tests turn this off to check that.
   bool use_avx512 = true;

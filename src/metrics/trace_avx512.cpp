@@ -168,6 +168,7 @@ struct Lanes {
   __mmask8 valid = 0, act = 0, left = 0;
   int lanes = 0;
   std::int64_t* events = nullptr;  // lane l's notes at events[l * capacity]
+  int base = 0;                    // lane l walks ray base + l of the row
   __m512i count;                   // notes per lane
   __m512i lane_offset;             // l * capacity
   __m512d sig, oa, uv, vis;        // the all-fields walk's per-ray sums and visibility
@@ -197,6 +198,7 @@ VANTAGE_AVX512 inline void loadLanes(Lanes& g, const detail::RayStarts& st, int 
   g.valid = g.act = valid;
   g.left = 0;
   g.lanes = lanes;
+  g.base = base;
   g.count = _mm512_setzero_si512();
   g.sig = g.oa = g.uv = _mm512_setzero_pd();
   g.vis = _mm512_set1_pd(1.0);
@@ -379,6 +381,11 @@ VANTAGE_AVX512 inline void finishLanes(const Lanes& g, UniqueWalk& u) {
       } else {
         occupied += fresh;
         rsv += kind == 3;
+        if (u.unseen != nullptr && u.unseen[c] != 0) {
+          const auto cell = static_cast<std::int64_t>(c);
+          const int face = entryFace(*u.starts, static_cast<std::size_t>(g.base + l), cell, u.nx, u.nxy);
+          if (face >= 0 && (u.unseen[c] >> face & 1u) != 0) u.face_hits->push_back(cell);
+        }
       }
     }
   }

@@ -20,6 +20,8 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
   const std::uint8_t* flags = grid.flags.data();
   const float* prob = grid.probability.data();
   const float* ent = grid.entropy.data();
+  const std::uint8_t* unseen = grid.unseen_faces.empty() ? nullptr : grid.unseen_faces.data();
+  scratch.face_hits.clear();
 
   ViewStats s;
   s.rays = rays.count;
@@ -36,8 +38,10 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
     std::int64_t ray_steps = 0;
     // Per-ray sums first, then added to the view's (every trace sums in this order).
     double ray_sig = 0.0, ray_oa = 0.0, ray_uv = 0.0;
+    std::size_t last_cell = 0;
     const detail::WalkResult w = detail::walkRay(grid, origin, d, max_range, [&](std::size_t c) {
       ++ray_steps;
+      last_cell = c;
       const map::VoxelClass k = cls[c];
       const double h = ent[c];
       ray_sig += h;
@@ -69,7 +73,12 @@ ViewStats tracePlain(const map::DenseGrid& grid, const Pose& sensor_pose, const 
         cls[static_cast<std::size_t>(w.next_cell)] == map::VoxelClass::kUnknown) {
       ++rsv;
     }
+    if (unseen != nullptr && w.end == detail::WalkEnd::kStopped && w.entry_face >= 0 &&
+        (unseen[last_cell] >> w.entry_face & 1u) != 0) {
+      scratch.face_hits.push_back(static_cast<std::int64_t>(last_cell));
+    }
   }
+  s.unseen_faces = countDistinct(scratch.face_hits);
   s.fig = fig;
   s.sig = sig;
   s.occlusion_aware = oa;

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "vantage/core/error.h"
+#include "vantage/map/thin_parts.h"
 #include "vantage/metrics/near_range.h"
 #include "vantage/metrics/trace.h"
 
@@ -25,16 +26,35 @@ double nearFactor(std::int64_t blocked, std::int64_t rays_in_grid) {
   return std::max(0.0, 1.0 - static_cast<double>(blocked) / static_cast<double>(rays_in_grid));
 }
 
+double unknownVoxelValue(const metrics::InformationMetric& metric) {
+  metrics::ViewStats one;
+  const double h = std::log(2.0);
+  one.fig = one.sig = one.occlusion_aware = h;
+  one.vuv = one.rsv = one.unknown = one.touched = 1;
+  one.unobserved_voxel = 1.0;
+  one.rays = one.rays_in_grid = one.steps = one.visits = 1;
+  one.ray_weight = 1.0;
+  return metric.value(one);
+}
+
 namespace {
 
 /// g = p r d n I in cascade: r first (a view that cannot be registered is worth nothing), then d,
 /// then n (utility.near_factor), then I. p = 1 for every vertex a planner asks about.
 /// `near_blocked`: the rays of the trace that meet an occupied voxel within the sensor's minimum
 /// range (a callable, so that it runs only when the cascade gets that far and n(x) is on).
+/// I(x): the metric plus the unseen faces' worth.
+double information(const metrics::ViewStats& stats, const metrics::InformationMetric& metric, double face_value) {
+  const double i = metric.value(stats);
+  return stats.unseen_faces > 0 && face_value > 0.0 ? i + face_value * static_cast<double>(stats.unseen_faces) : i;
+}
+
+/// `face_value`: the worth of one unseen face in I (unknownVoxelValue; ViewStats::unseen_faces is
+/// 0 unless the grid marks such faces).
 template <class NearBlocked>
 UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::InformationMetric& metric,
-                       const UtilityConfig& config, const VertexQuery& q, NearBlocked&& near_blocked,
-                       double overlap_slack = 0.0) {
+                       const UtilityConfig& config, const VertexQuery& q, double face_value,
+                       NearBlocked&& near_blocked, double overlap_slack = 0.0) {
   UtilityFactors f;
   f.overlap = metrics::overlap(stats);
   f.registration = f.overlap >= config.min_overlap - overlap_slack ? 1.0 : 0.0;
@@ -45,7 +65,8 @@ UtilityFactors cascade(const metrics::ViewStats& stats, const metrics::Informati
     f.near = nearFactor(near_blocked(), stats.rays_in_grid);
     if (f.near == 0.0) return f;
   }
-  f.information = metric.value(stats);
+  f.unseen_faces = stats.unseen_faces;
+  f.information = information(stats, metric, face_value);
   f.utility = f.registration * f.distance * f.near * f.information;
   return f;
 }
@@ -85,6 +106,9 @@ UtilityEvaluator::UtilityEvaluator(std::shared_ptr<const map::DenseGrid> grid, c
       metric_(metrics::makeMetric(utility.metric)) {
   (void)distanceFactor(config_, 0.0);  // rejects an unknown distance factor now, not mid-plan
   if (config_.near_factor && grid_) occupied_ = metrics::occupiedBounds(*grid_);
+  (void)map::parseUnseenFaces(config_.unseen_faces);  // rejects an unknown rule now
+  // The grid's unseen faces count only with the rule on (the ViewPlanner marks them by it).
+  face_value_ = config_.unseen_faces == "none" ? 0.0 : unknownVoxelValue(*metric_);
   if (!config_.full_rays && config_.screen_spacing > 0.0) {
     screen_rays_ = std::make_unique<metrics::ViewRays>(sensor, config_.screen_spacing);
   }
@@ -114,7 +138,7 @@ std::int64_t UtilityEvaluator::nearBlocked(const Pose& pose, const metrics::View
 void UtilityEvaluator::evaluate(std::span<const VertexQuery> queries, std::span<double> scores) const {
   scoreAll(queries, scores, "evaluate", [&](const VertexQuery& q, metrics::TraceScratch& s) {
     const metrics::ViewStats stats = traceFull(q.sensor_pose, s, metric_->fields());
-    return cascade(stats, *metric_, config_, q, [&] { return nearBlocked(q.sensor_pose, stats); }).utility;
+    return cascade(stats, *metric_, config_, q, face_value_, [&] { return nearBlocked(q.sensor_pose, stats); }).utility;
   });
 }
 
@@ -129,7 +153,7 @@ void UtilityEvaluator::screen(std::span<const VertexQuery> queries, std::span<do
     const auto near = [&] {
       return metrics::nearBlockedRays(*grid_, q.sensor_pose, *screen_rays_, max_range_, min_range_, occupied_);
     };
-    return cascade(stats, *metric_, config_, q, near, kScreenOverlapSlack).utility;
+    return cascade(stats, *metric_, config_, q, face_value_, near, kScreenOverlapSlack).utility;
   });
 }
 
@@ -140,10 +164,11 @@ UtilityFactors UtilityEvaluator::factors(const Pose& sensor_pose, double path_le
   q.sensor_pose = sensor_pose;
   q.path_length = path_length;
   q.motion_time = motion_time;
-  UtilityFactors f = cascade(stats, *metric_, config_, q, [&] { return nearBlocked(sensor_pose, stats); });
+  UtilityFactors f = cascade(stats, *metric_, config_, q, face_value_, [&] { return nearBlocked(sensor_pose, stats); });
   f.unknown_cells = stats.unknown;
+  f.unseen_faces = stats.unseen_faces;
   // I is reported even where r = 0 or n = 0.
-  if (f.registration == 0.0 || f.near == 0.0) f.information = metric_->value(stats);
+  if (f.registration == 0.0 || f.near == 0.0) f.information = information(stats, *metric_, face_value_);
   return f;
 }
 

@@ -22,7 +22,11 @@ struct UtilityFactors {
   /// n(x) (utility.near_factor): the share of the view's rays that reach the grid and do not meet
   /// an occupied voxel nearer than the sensor's minimum range; 1 when the factor is off.
   double near = 1.0;
-  double information = 0.0;        ///< I(x), the chosen metric
+  /// I(x): the chosen metric, plus, with utility.unseen_faces, face_value per unseen face cell.
+  double information = 0.0;
+  /// Occupied voxels the view's rays enter through an unseen face (utility.unseen_faces;
+  /// metrics::ViewStats::unseen_faces), each worth what the metric gives one unknown voxel.
+  std::int64_t unseen_faces = 0;
   double overlap = 0.0;            ///< occupied / (occupied + visible unknown) among the touched voxels
   double utility = 0.0;            ///< g(x)
   std::int64_t unknown_cells = 0;  ///< unknown voxels the view would touch
@@ -37,6 +41,10 @@ double distanceFactor(const UtilityConfig& config, double path_length, double mo
 /// n(x) (utility.near_factor): the share of a view's `rays_in_grid` rays (ViewStats::rays_in_grid)
 /// that are not among the `blocked` ones (metrics::nearBlockedRays); 1 when no ray reaches the grid.
 double nearFactor(std::int64_t blocked, std::int64_t rays_in_grid);
+
+/// What `metric` gives one unknown voxel (H = ln 2) that one ray of a full-density trace touches,
+/// first and visible: the worth of one unseen face in I(x) (utility.unseen_faces).
+double unknownVoxelValue(const metrics::InformationMetric& metric);
 
 /// Scores views against one snapshot of the partial model. p(x) is 1 for every vertex a planner
 /// asks about (the ORT and RS only ask about valid states reached along valid edges). Thread
@@ -81,6 +89,7 @@ class UtilityEvaluator final : public VertexEvaluator {
   double max_range_;
   double min_range_;  ///< the sensor's minimum range, for n(x)
   Aabb occupied_;     ///< the grid's occupied cells (metrics::occupiedBounds), for n(x)
+  double face_value_ = 0.0;  ///< unknownVoxelValue(metric), for utility.unseen_faces
   std::unique_ptr<metrics::InformationMetric> metric_;
 };
 

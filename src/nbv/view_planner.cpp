@@ -5,6 +5,7 @@
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
 #include "vantage/core/timer.h"
+#include "vantage/map/thin_parts.h"
 #include "vantage/metrics/metric.h"
 #include "vantage/nbv/state_check.h"
 
@@ -56,7 +57,11 @@ RefreshTimes ViewPlanner::refresh() {
   RefreshTimes t;
   if (!dirty_) return t;
   Stopwatch w;
-  grid_ = std::make_shared<const map::DenseGrid>(map_->snapshot());
+  {
+    map::DenseGrid grid = map_->snapshot();
+    map::markUnseenFaces(grid, map::parseUnseenFaces(config_.utility.unseen_faces));
+    grid_ = std::make_shared<const map::DenseGrid>(std::move(grid));
+  }
   t.snapshot_s = w.seconds();
   w = Stopwatch();
   context_->setMap(*grid_);
@@ -90,8 +95,15 @@ void ViewPlanner::setUtility(const UtilityConfig& utility) {
   validateConfig(next, "utility");
   (void)metrics::makeMetric(utility.metric);
   (void)distanceFactor(utility, 0.0);
+  const map::UnseenFaces faces = map::parseUnseenFaces(utility.unseen_faces);
+  const bool faces_changed = utility.unseen_faces != config_.utility.unseen_faces;
   config_ = std::move(next);
   gain_reference_ = 0.0;  // scores of another utility do not compare
+  if (grid_ && faces_changed) {  // the same snapshot with the other rule's faces
+    map::DenseGrid grid = *grid_;
+    map::markUnseenFaces(grid, faces);
+    grid_ = std::make_shared<const map::DenseGrid>(std::move(grid));
+  }
   if (grid_)
     evaluator_ =
         std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);

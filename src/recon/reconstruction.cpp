@@ -312,6 +312,13 @@ struct Reconstruction::Impl {
     const auto thin = map::countThinOccupied(*grid, region);
     summary.object_region_occupied_voxels = thin.occupied;
     summary.object_region_thin_voxels = thin.thin;
+    if (!grid->unseen_faces.empty()) {
+      summary.object_region_unseen_face_voxels = map::countUnseenFaceCells(*grid, region);
+    } else {
+      map::DenseGrid faces = *grid;
+      map::markUnseenFaces(faces, map::UnseenFaces::kThin);
+      summary.object_region_unseen_face_voxels = map::countUnseenFaceCells(faces, region);
+    }
   }
 
   static void fillPlannerStats(IterationRecord& rec, const planning::PlanResult& plan) {

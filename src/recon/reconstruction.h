@@ -100,6 +100,10 @@ struct RunSummary {
   /// sides (map::countThinOccupied): parts thinner than a voxel, whose unseen far side shares the
   /// voxel with the side seen, so no view can add information there at this map.resolution.
   std::size_t object_region_occupied_voxels = 0, object_region_thin_voxels = 0;
+  /// Occupied voxels in the object's region with a side not yet seen (map::countUnseenFaceCells
+  /// under utility.unseen_faces, "thin" when that is "none"): surface the model still has to see
+  /// beside its unknown voxels.
+  std::size_t object_region_unseen_face_voxels = 0;
   int escalations = 0;       ///< planning calls that tried harder (recon.stall_*)
   int escalations_used = 0;  ///< of which the larger plan was taken
 };

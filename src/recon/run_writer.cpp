@@ -130,6 +130,7 @@ json summaryValue(const RunSummary& summary, const std::string& state) {
        {"object_region_unknown_volume_m3", summary.object_region_unknown_volume_m3},
        {"object_region_occupied_voxels", summary.object_region_occupied_voxels},
        {"object_region_thin_voxels", summary.object_region_thin_voxels},
+       {"object_region_unseen_face_voxels", summary.object_region_unseen_face_voxels},
        {"escalations", summary.escalations},
        {"escalations_used", summary.escalations_used}};
   if (!summary.failed_plan.status.empty()) {

@@ -32,7 +32,7 @@ explicit=(--set planner.planner=ort --set planner.step=0.3 --set planner.screen=
   --set planner.time_budget_s=0 --set planner.max_failed_extensions=0
   --set utility.metric=fig --set utility.min_overlap=0.5 --set utility.distance=none
   --set utility.full_rays=false --set utility.ray_spacing=0.6 --set utility.screen_spacing=1.25
-  --set utility.near_factor=false --set recon.stall_scans=0)
+  --set utility.near_factor=false --set utility.unseen_faces=none --set recon.stall_scans=0)
 small=(--scans 4 --set planner.vertices=3000 --seed 2 --threads 2)
 "$V" reconstruct --config configs/paper.yaml "${small[@]}" --out "$out/paper" > /dev/null
 "$V" reconstruct "${explicit[@]}" "${small[@]}" --out "$out/explicit" > /dev/null

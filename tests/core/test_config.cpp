@@ -58,6 +58,7 @@ TEST(Config, DefaultsAreTheEfficiencyCombination) {
   EXPECT_EQ(c.utility.distance, "time");
   EXPECT_DOUBLE_EQ(c.utility.scan_time, 10.0);
   EXPECT_TRUE(c.utility.near_factor);
+  EXPECT_EQ(c.utility.unseen_faces, "thin");
   EXPECT_EQ(c.recon.stall_scans, 2);
 }
 
@@ -109,6 +110,9 @@ TEST(Config, WrongTypeIsAnError) {
 TEST(Config, ChoicesAreListed) {
   const std::string msg = errorOf("utility:\n  distance: far\n");
   EXPECT_NE(msg.find("none, inverse, exp"), std::string::npos) << msg;
+  const std::string faces = errorOf("utility:\n  unseen_faces: some\n");
+  EXPECT_NE(faces.find("unseen_faces"), std::string::npos) << faces;
+  EXPECT_NE(faces.find("none, thin, all"), std::string::npos) << faces;
 }
 
 TEST(Config, CollisionCheckKeys) {

@@ -268,6 +268,54 @@ TEST(Trace, MismatchedGridThrows) {
   testing::finalize(g);
   g.entropy.pop_back();
   EXPECT_THROW(run(g, kAtCell0, sensor(1, 0.1)), Error);
+  map::DenseGrid f = grid();
+  testing::finalize(f);
+  f.unseen_faces.assign(5, 0);  // neither empty nor one per cell
+  EXPECT_THROW(run(f, kAtCell0, sensor(1, 0.1)), Error);
+}
+
+// Cell (3, 1, 1) occupied, marked as having unseen faces; the centre ray from cell 0 along +x
+// enters it through its lower x face (bit 0), a ray along -x from cell 5 through its upper x face
+// (bit 1), a ray down from (3, 1, 2) through its upper z face (bit 5). Every trace (plain, scalar,
+// vectorised, each field set) counts the cell once, however many rays enter it that way.
+TEST(Trace, UnseenFacesCountTheCellsARayEntersThroughAMarkedFace) {
+  map::DenseGrid g = grid();
+  set(g, 3, 1, 1, 0.9f);
+  testing::finalize(g);
+  const std::size_t hit = g.index(3, 1, 1);
+  const Pose from_high_x = poseFromXyzRpy(0.55, 0.15, 0.15, 0, 0, M_PI);
+  const Pose from_above = poseFromXyzRpy(0.35, 0.15, 0.25, 0, M_PI / 2, 0);
+  const auto count = [&](const Pose& pose, const SensorConfig& s) {
+    TraceScratch plain, scalar, vec;
+    scalar.use_avx512 = false;
+    const ViewRays view_rays(s);
+    const RaySet& rays = view_rays.full();
+    const std::int64_t n = tracePlain(g, pose, rays, 1.8, plain).unseen_faces;
+    for (TraceFields f : {TraceFields::kAll, TraceFields::kPerRaySums, TraceFields::kUniqueCells}) {
+      EXPECT_EQ(trace(g, pose, rays, 1.8, scalar, f).unseen_faces, n);
+      EXPECT_EQ(trace(g, pose, rays, 1.8, vec, f).unseen_faces, n);
+    }
+    return n;
+  };
+  EXPECT_EQ(count(kAtCell0, sensor(1, 0.1)), 0);  // no mask: nothing counts
+  g.unseen_faces.assign(g.size(), 0);
+  g.unseen_faces[hit] = 1u << 1;  // the upper x face only
+  EXPECT_EQ(count(kAtCell0, sensor(1, 0.1)), 0);
+  EXPECT_EQ(count(from_high_x, sensor(1, 0.1)), 1);
+  EXPECT_EQ(count(from_above, sensor(1, 0.1)), 0);
+  g.unseen_faces[hit] = 1u << 0 | 1u << 5;  // the lower x and the upper z face
+  EXPECT_EQ(count(kAtCell0, sensor(1, 0.1)), 1);
+  EXPECT_EQ(count(from_high_x, sensor(1, 0.1)), 0);
+  EXPECT_EQ(count(from_above, sensor(1, 0.1)), 1);
+  // Three rays into the same cell (RSV counts 3): the cell once.
+  TraceScratch scratch;
+  const ViewRays three_rays(sensor(3, 0.05));
+  const ViewStats three = trace(g, kAtCell0, three_rays.full(), 1.8, scratch);
+  EXPECT_EQ(three.rsv, 3);
+  EXPECT_EQ(three.unseen_faces, 1);
+  EXPECT_EQ(count(kAtCell0, sensor(3, 0.05)), 1);
+  // A sensor inside the marked cell enters it through no face.
+  EXPECT_EQ(count(poseFromXyzRpy(0.35, 0.15, 0.15, 0, 0, 0), sensor(1, 0.1)), 0);
 }
 
 }  // namespace

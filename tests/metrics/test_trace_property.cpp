@@ -15,6 +15,15 @@
 namespace vantage::metrics {
 namespace {
 
+// Random unseen-face masks on half the occupied cells (every trace must count the cells a ray
+// enters through a marked face alike).
+void markRandomUnseenFaces(map::DenseGrid& g, Rng& rng) {
+  g.unseen_faces.assign(g.size(), 0);
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (g.cls[c] == map::VoxelClass::kOccupied && rng.uniform() < 0.5)
+      g.unseen_faces[c] = static_cast<std::uint8_t>(1 + rng.below(63));
+}
+
 map::DenseGrid randomGrid(Rng& rng, double p_free, double p_occupied) {
   map::DenseGrid g = testing::makeGrid(20, 17, 13, 0.05, Vec3(-0.3, 0.1, 0.2));
   for (float& p : g.probability) {
@@ -24,6 +33,7 @@ map::DenseGrid randomGrid(Rng& rng, double p_free, double p_occupied) {
                                               : static_cast<float>(rng.uniform(0.45, 0.55)));
   }
   testing::finalize(g, true);
+  markRandomUnseenFaces(g, rng);
   return g;
 }
 
@@ -76,6 +86,7 @@ void expectSameUniqueCellFields(const ViewStats& u, const ViewStats& p, int view
   EXPECT_EQ(u.vuv, p.vuv) << view;
   EXPECT_EQ(u.rsv, p.rsv) << view;
   EXPECT_EQ(u.occupied, p.occupied) << view;
+  EXPECT_EQ(u.unseen_faces, p.unseen_faces) << view;
   EXPECT_EQ(u.unknown, p.unknown) << view;
   EXPECT_EQ(u.steps, p.steps) << view;
   EXPECT_EQ(u.rays, p.rays) << view;
@@ -208,6 +219,7 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
   TraceScratch a, b;
   const Vec3 centre = g.bounds().center();
   int culled = 0, traced = 0;
+  std::int64_t unseen_faces = 0;
   for (int view = 0; view < 200; ++view) {
     const Vec3 o = centre + rng.uniform(0.0, 2.5) * randomUnit(rng);
     const Vec3 to = (view % 3 == 0 ? randomUnit(rng) : Vec3(centre + 0.2 * randomUnit(rng) - o));
@@ -226,6 +238,7 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     EXPECT_EQ(q.vuv, p.vuv) << view;
     EXPECT_EQ(q.rsv, p.rsv) << view;
     EXPECT_EQ(q.occupied, p.occupied) << view;
+    EXPECT_EQ(q.unseen_faces, p.unseen_faces) << view;
     EXPECT_EQ(q.unknown, p.unknown) << view;
     EXPECT_EQ(q.steps, p.steps) << view;
     EXPECT_EQ(q.touched, 0) << view;
@@ -240,6 +253,9 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
     EXPECT_EQ(f.vuv, p.vuv) << view;
     EXPECT_EQ(f.rsv, p.rsv) << view;
     EXPECT_EQ(f.occupied, p.occupied) << view;
+    EXPECT_EQ(f.unseen_faces, p.unseen_faces) << view;
+    EXPECT_LE(f.unseen_faces, f.occupied) << view;
+    unseen_faces += p.unseen_faces;
     EXPECT_EQ(f.unknown, p.unknown) << view;
     EXPECT_EQ(f.touched, p.touched) << view;
     EXPECT_EQ(f.rays, p.rays) << view;
@@ -252,6 +268,7 @@ TEST(TraceProperty, FastTraceEqualsPlainTraceExactly) {
   }
   EXPECT_GT(culled, 50);  // the culling is exercised
   EXPECT_GT(traced, 50);  // and so is the walk
+  EXPECT_GT(unseen_faces, 200);  // and the entry faces
 }
 
 // A grid that is mostly free space with a few blobs of occupied and unknown cells, as the partial
@@ -276,6 +293,7 @@ TEST(TraceProperty, FreeSpaceSkippingKeepsEveryUniqueCellField) {
         g.probability[g.index(i, j, k)] = p;
       }
   testing::finalize(g, true);
+  markRandomUnseenFaces(g, rng);
   map::DenseGrid skipping = g;
   map::buildFreeCubes(skipping);
   const ViewRays rays(smallSensor());
@@ -358,6 +376,7 @@ TEST(TraceProperty, Avx512GivesTheScalarResults) {
         EXPECT_EQ(v.vuv, c.vuv) << view;
         EXPECT_EQ(v.rsv, c.rsv) << view;
         EXPECT_EQ(v.occupied, c.occupied) << view;
+        EXPECT_EQ(v.unseen_faces, c.unseen_faces) << view;
         EXPECT_EQ(v.unknown, c.unknown) << view;
         EXPECT_EQ(v.touched, c.touched) << view;
         EXPECT_EQ(v.rays_in_grid, c.rays_in_grid) << view;
@@ -375,6 +394,7 @@ TEST(TraceProperty, Avx512GivesTheScalarResults) {
     EXPECT_EQ(v.sig, p.sig) << view;
     EXPECT_EQ(v.steps, p.steps) << view;
     EXPECT_EQ(v.rsv, p.rsv) << view;
+    EXPECT_EQ(v.unseen_faces, p.unseen_faces) << view;
   }
   EXPECT_EQ(axis_aligned, 60);
 }

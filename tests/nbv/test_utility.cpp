@@ -7,6 +7,7 @@
 
 #include "vantage/core/error.h"
 #include "vantage/map/dense_grid.h"
+#include "vantage/metrics/metric.h"
 #include "vantage/nbv/utility.h"
 
 namespace vantage::nbv {
@@ -193,6 +194,43 @@ TEST(Utility, MetricsByHand) {
   EXPECT_NEAR(UtilityEvaluator(handGrid(), oneRay(), u, 1.8).factors(kView, 0).utility, 1.0, 1e-12);
   u.metric = "nope";
   EXPECT_THROW(UtilityEvaluator(handGrid(), oneRay(), u, 1.8), Error);
+}
+
+TEST(Utility, UnseenFacesAddWhatTheMetricGivesOneUnknownVoxel) {
+  // The ray from -x enters the occupied cell 4 through its lower x face (bit 0).
+  auto g = std::make_shared<DenseGrid>(*handGrid());
+  g->unseen_faces.assign(g->size(), 0);
+  g->unseen_faces[g->index(4, 1, 1)] = 1u << 0;
+  UtilityConfig u;
+  u.unseen_faces = "thin";
+  UtilityFactors f = UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0.0);
+  EXPECT_EQ(f.unseen_faces, 1);
+  EXPECT_NEAR(f.information, 3 * std::log(2.0), 1e-6);  // FIG 2 ln 2 + one unknown voxel's ln 2
+  EXPECT_NEAR(f.utility, 3 * std::log(2.0), 1e-6);
+  u.metric = "vuv";  // 1 visible unknown voxel + 1
+  EXPECT_NEAR(UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0).utility, 2.0, 1e-12);
+  u.metric = "rsv";  // 1 ray with an unknown voxel behind its hit + 1
+  EXPECT_NEAR(UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0).utility, 2.0, 1e-12);
+  u.metric = "sig";
+  EXPECT_NEAR(UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0).utility,
+              2 * h(0.3) + 3 * std::log(2.0) + h(0.9), 1e-5);
+  // The face the ray enters is not the marked one: nothing added.
+  g->unseen_faces[g->index(4, 1, 1)] = 1u << 1;
+  u.metric = "fig";
+  f = UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0.0);
+  EXPECT_EQ(f.unseen_faces, 0);
+  EXPECT_NEAR(f.information, 2 * std::log(2.0), 1e-6);
+  // With the rule off ("none", the paper) a marked face adds nothing; a bad rule is an error.
+  g->unseen_faces[g->index(4, 1, 1)] = 1u << 0;
+  u.unseen_faces = "none";
+  EXPECT_NEAR(UtilityEvaluator(g, oneRay(), u, 1.8).factors(kView, 0).information, 2 * std::log(2.0), 1e-6);
+  u.unseen_faces = "most";
+  EXPECT_THROW(UtilityEvaluator(g, oneRay(), u, 1.8), Error);
+  // One unknown voxel's worth per metric: H = ln 2 for the entropy sums, 1 for the counts.
+  EXPECT_NEAR(unknownVoxelValue(*metrics::makeMetric("fig")), std::log(2.0), 1e-15);
+  EXPECT_NEAR(unknownVoxelValue(*metrics::makeMetric("occlusion_aware")), std::log(2.0), 1e-15);
+  EXPECT_DOUBLE_EQ(unknownVoxelValue(*metrics::makeMetric("unobserved_voxel")), 1.0);
+  EXPECT_DOUBLE_EQ(unknownVoxelValue(*metrics::makeMetric("vuv")), 1.0);
 }
 
 TEST(Utility, MaxRangeStopsTheRay) {

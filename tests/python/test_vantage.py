@@ -78,7 +78,7 @@ def test_hand_worked_fig_of_one_row(free_flyer):
     s = vantage.score(model, free_flyer, looking_along_x(0.01), cfg)
     # 40 unknown voxels (centres x = -0.39 ... 0.39), each of entropy ln 2.
     assert s["valid"]
-    assert s["unknown_cells"] == 40
+    assert s["unknown_cells"] == 40 and s["unseen_faces"] == 0
     assert s["information"] == pytest.approx(40 * LN2, abs=1e-5)
     assert s["utility"] == pytest.approx(40 * LN2, abs=1e-5)
 

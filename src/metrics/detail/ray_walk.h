@@ -26,6 +26,10 @@ struct WalkResult {
   /// After kStopped: flat index of the cell the ray would enter next, or -1 when that cell lies
   /// outside the grid.
   std::int64_t next_cell = -1;
+  /// After kStopped: the face of the stopped cell the ray entered it through
+  /// (map::DenseGrid::seen_faces numbering: 2a lower, 2a + 1 upper face along axis a), or -1 when
+  /// the walk started in that cell.
+  int entry_face = -1;
 };
 
 /// `rot` applied to the sensor-frame direction (x, y, z), each component summed in this fixed
@@ -90,14 +94,17 @@ inline WalkResult walkRay(const map::DenseGrid& grid, const Vec3& origin, const 
     }
   }
   std::int64_t cell = c[0] + stride[1] * c[1] + stride[2] * c[2];
+  int entered = -1;  // the axis of the last step
   for (;;) {
     const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
     if (!visit(static_cast<std::size_t>(cell))) {
       const int next = c[a] + step[a];
       WalkResult r{WalkEnd::kStopped, -1};
       if (step[a] != 0 && next >= 0 && next < n[a]) r.next_cell = cell + step[a] * stride[a];
+      if (entered >= 0) r.entry_face = 2 * entered + (step[entered] > 0 ? 0 : 1);
       return r;
     }
+    entered = a;
     if (t_max[a] >= max_range) return {WalkEnd::kMaxRange, -1};
     c[a] += step[a];
     if (c[a] < 0 || c[a] >= n[a]) return {WalkEnd::kLeftGrid, -1};

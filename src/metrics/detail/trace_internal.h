@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <vector>
 
 #include "vantage/map/dense_grid.h"
 #include "vantage/metrics/trace.h"
@@ -79,6 +80,35 @@ inline std::int64_t toFixed(double t) {
   return static_cast<std::int64_t>(std::min(t, kFixedCap) * kFixedScale + 0.5);
 }
 
+// The face (map::DenseGrid::seen_faces numbering) through which walk `w` of `st` entered `cell`,
+// or -1 when the walk started there. The walk crossed |cell_a - start_a| faces along each axis a;
+// the face it entered `cell` through is its last crossing, the one with the latest parameter
+// t_a + (m_a - 1) dt_a. Equal parameters are taken z first, then y, then x (the walk's rule), so
+// of tied axes x was crossed last. `nx`, `nxy`: cells per row and per layer.
+inline int entryFace(const RayStarts& st, std::size_t w, std::int64_t cell, std::int64_t nx, std::int64_t nxy) {
+  const std::int64_t start = st.cell[w];
+  const std::int64_t to[3] = {cell % nx, (cell % nxy) / nx, cell / nxy};
+  const std::int64_t from[3] = {start % nx, (start % nxy) / nx, start / nxy};
+  int face = -1;
+  std::int64_t last = -1;
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t m = to[a] > from[a] ? to[a] - from[a] : from[a] - to[a];
+    if (m == 0) continue;
+    const std::int64_t t = st.t[a][w] + (m - 1) * st.dt[a][w];
+    if (t > last) {
+      last = t;
+      face = 2 * a + (st.dcell[a][w] > 0 ? 0 : 1);
+    }
+  }
+  return face;
+}
+
+// The cells of `hits` (unsorted, repeats allowed), each once; `hits` is sorted on return.
+inline std::int64_t countDistinct(std::vector<std::int64_t>& hits) {
+  std::sort(hits.begin(), hits.end());
+  return std::unique(hits.begin(), hits.end()) - hits.begin();
+}
+
 // What the vectorised walks read and where they add their sums.
 struct UniqueWalk {
   const map::VoxelClass* cls;
@@ -95,6 +125,12 @@ struct UniqueWalk {
   const float* prob = nullptr;
   std::uint32_t* free_marks = nullptr;  // one per cell
   std::uint32_t free_gen = 0;
+  // map::DenseGrid::unseen_faces (nullptr: none): the occupied cells a ray enters through such a
+  // face go to face_hits. `starts` is the row's set-up (for entryFace()).
+  const std::uint8_t* unseen = nullptr;
+  std::vector<std::int64_t>* face_hits = nullptr;
+  const RayStarts* starts = nullptr;
+  std::int64_t nx = 0, nxy = 0;
   // Sums, added to.
   double fig = 0.0, sig = 0.0, oa = 0.0, uv = 0.0;
   std::int64_t vuv = 0, rsv = 0, occupied = 0, unknown = 0, steps = 0, visits = 0, touched_free = 0;
