@@ -7,6 +7,7 @@
 
 #include "vantage/map/detail/octree_access.h"
 #include "vantage/map/partial_model.h"
+#include "vantage/map/thin_parts.h"
 
 using namespace vantage;
 
@@ -102,6 +103,20 @@ void BM_FreeCubes(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(g.size());
 }
 BENCHMARK(BM_FreeCubes)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// The unseen faces the planner's snapshot carries (utility.unseen_faces: thin), alone.
+void BM_MarkUnseenFaces(benchmark::State& state) {
+  const Scan scan = sphereScan();
+  map::PartialModel model(MapConfig{}, {kTable});
+  model.integrate(scan.origin, scan.endpoints, scan.hit);
+  map::DenseGrid g = model.snapshot();
+  for (auto _ : state) {
+    map::markUnseenFaces(g, map::UnseenFaces::kThin);
+    benchmark::DoNotOptimize(g.unseen_faces.data());
+  }
+  state.counters["cells"] = static_cast<double>(g.size());
+}
+BENCHMARK(BM_MarkUnseenFaces)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace
 

@@ -82,8 +82,19 @@ Pose lookAt(const Vec3& from, const Vec3& target, double roll = 0.0) {
 // The benchmark view: ~1 m from the centre, from the scanned side, slightly above.
 Pose benchView() { return lookAt(kCentre + 1.0 * Vec3(-1.0, -0.6, 0.35).normalized(), kCentre); }
 
+// The scene grid with every face of every occupied W_box cell marked unseen (utility.unseen_faces'
+// worst case: every ray that stops checks and finds its entry face).
+vantage::map::DenseGrid withUnseenFaces(vantage::map::DenseGrid g) {
+  g.unseen_faces.assign(g.size(), 0);
+  for (std::size_t c = 0; c < g.size(); ++c)
+    if (g.cls[c] == vantage::map::VoxelClass::kOccupied && (g.flags[c] & vantage::map::kFlagInBox))
+      g.unseen_faces[c] = vantage::map::kAllFaces;
+  return g;
+}
+
 struct Fixture {
   vantage::map::DenseGrid grid = sceneGrid();
+  vantage::map::DenseGrid faces = withUnseenFaces(grid);
   vm::ViewRays rays{vantage::SensorConfig{}};
 };
 const Fixture& fixture() {
@@ -256,19 +267,22 @@ void BM_Walk(benchmark::State& state, bool fast, vm::RayChoice choice) {
 
 // The unique-cell walk (FIG, VUV, RSV) with every sensor ray, AVX-512 against the scalar code on
 // the same view: the same cells, the same result.
-void BM_UniqueWalk(benchmark::State& state, bool avx512) {
+// `faces`: on the grid whose occupied cells all have unseen faces (against the same grid without).
+void BM_UniqueWalk(benchmark::State& state, bool avx512, bool faces) {
   const Fixture& f = fixture();
   const Pose view = benchView();
   vm::TraceScratch scratch;
   scratch.use_avx512 = avx512;
-  std::int64_t visits = 0;
+  std::int64_t visits = 0, unseen = 0;
   for (auto _ : state) {
     const vm::ViewStats s =
-        vm::trace(f.grid, view, f.rays.full(), kMaxRange, scratch, vm::TraceFields::kUniqueCells);
+        vm::trace(faces ? f.faces : f.grid, view, f.rays.full(), kMaxRange, scratch, vm::TraceFields::kUniqueCells);
     visits = s.visits;
+    unseen = s.unseen_faces;
     benchmark::DoNotOptimize(s.fig);
   }
   state.counters["visits"] = static_cast<double>(visits);
+  state.counters["unseen_faces"] = static_cast<double>(unseen);
 }
 
 void BM_OctomapFig(benchmark::State& state) {
@@ -304,10 +318,14 @@ int main(int argc, char** argv) {
       std::printf("BM_UniqueWalk/avx512 not run: this CPU has no AVX-512\n");
       continue;
     }
-    benchmark::RegisterBenchmark(avx512 ? "BM_UniqueWalk/avx512/full" : "BM_UniqueWalk/scalar/full", BM_UniqueWalk, avx512)
-        ->Unit(benchmark::kMicrosecond)
-        ->Repetitions(3)
-        ->ReportAggregatesOnly(true);
+    for (const bool faces : {false, true})
+      benchmark::RegisterBenchmark((std::string(avx512 ? "BM_UniqueWalk/avx512/full" : "BM_UniqueWalk/scalar/full") +
+                                    (faces ? "/unseen_faces" : ""))
+                                       .c_str(),
+                                   BM_UniqueWalk, avx512, faces)
+          ->Unit(benchmark::kMicrosecond)
+          ->Repetitions(3)
+          ->ReportAggregatesOnly(true);
   }
   benchmark::RegisterBenchmark("BM_OctomapFig/full", BM_OctomapFig)->Unit(benchmark::kMillisecond);
   benchmark::RunSpecifiedBenchmarks();

@@ -37,6 +37,11 @@ foreach(robot rover_arm pantilt_rover)
   set_tests_properties(cli_vendor_robot_${robot} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# Thin parts: a no_information stop only when no side is left to see (issue 15, item 3).
+add_test(NAME cli_thin_parts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_thin_parts.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/thin_parts WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_thin_parts PROPERTIES TIMEOUT 300)
+
 add_test(NAME cli_robustness COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_robustness.sh $<TARGET_FILE:vantage>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_robustness PROPERTIES TIMEOUT 600)

@@ -102,6 +102,30 @@ def test_integrating_one_point_by_hand(free_flyer):
     assert s["unknown_cells"] == 0 and s["information"] == 0.0
 
 
+def test_the_far_side_of_a_thin_part_is_left_to_see(free_flyer):
+    cfg = one_ray_config()
+    model = vantage.PartialModel(cfg)
+    # Seen from -x: a hit in the voxel x in [0.04, 0.06]. From +x a ray that returns nothing ends
+    # just before it (x = 0.065): the voxels on both sides of it are free, its +x face was never
+    # looked through (the far side of a part thinner than the voxel).
+    model.integrate(np.array([[0.05, 0.01, 0.69]]), np.array([-1.3, 0.01, 0.69]))
+    model.integrate(np.array([[0.065, 0.01, 0.69]]), np.array([1.3, 0.01, 0.69]), hit=np.array([0]))
+    from_high_x = np.array([1.3, 0.01, 0.69, np.pi, 0.0, 0.0])  # yaw pi: looking along -x
+    s = vantage.score(model, free_flyer, from_high_x, cfg)
+    assert s["valid"] and s["unknown_cells"] == 0
+    assert s["unseen_faces"] == 1  # utility.unseen_faces: thin, the default
+    assert s["information"] == pytest.approx(LN2, abs=1e-9)  # one unknown voxel's worth
+    # From -x the ray enters through the face already seen: nothing left there.
+    s = vantage.score(model, free_flyer, looking_along_x(0.01), cfg)
+    assert s["unseen_faces"] == 0 and s["information"] == 0.0
+    # The paper's utility sees nothing left from either side.
+    cfg.set("utility.unseen_faces", "none")
+    s = vantage.score(model, free_flyer, from_high_x, cfg)
+    assert s["unseen_faces"] == 0 and s["information"] == 0.0
+    with pytest.raises(vantage.Error, match="utility.unseen_faces"):
+        cfg.set("utility.unseen_faces", "some")
+
+
 def test_save_and_load_keep_the_model(tmp_path, free_flyer):
     cfg = one_ray_config()
     model = vantage.PartialModel(cfg)

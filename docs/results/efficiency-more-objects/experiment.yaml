@@ -87,6 +87,7 @@ base:
     scan_time: 5
     full_rays: false
     near_factor: false
+    unseen_faces: none
     ray_spacing: 0.6
     screen_spacing: 1.25
   registration:
@@ -112,5 +113,5 @@ base:
     stall_step: 2
 sweep:
   scene.object, scene.object_height: [[sphere, 0.3], [torus, 0.15], [spider, 0.3], [stick_figure, 0.3]]
-  planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor: [[false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true]]
+  planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor, utility.unseen_faces: [[false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false, none], [true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, thin], [true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, none]]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]

@@ -1,5 +1,5 @@
 name: efficiency
-description: robot time to coverage, the paper's ORT against the combination of shortcutting, the time-aware utility, the adaptive tree size (with and without a growing minimum) and the view-space bias
+description: robot time to coverage, the paper's ORT against the defaults (shortcutting, the time-aware utility, the near factor, the adaptive tree size with a growing minimum, the view-space bias, the stall escalation and the unseen faces of thin parts), and against the defaults without the unseen faces
 base:
   scene:
     object: bunny
@@ -87,6 +87,7 @@ base:
     scan_time: 5
     full_rays: false
     near_factor: false
+    unseen_faces: none
     ray_spacing: 0.6
     screen_spacing: 1.25
   registration:
@@ -111,5 +112,5 @@ base:
     stall_max_vertices: 40000
     stall_step: 2
 sweep:
-  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor: [[bunny, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [cylinder, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [box, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 1000, 2000, 0.02, false]]
+  scene.object, planner.planner, planner.shortcut, utility.distance, planner.adaptive, planner.view_bias, planner.adaptive_growth, utility.scan_time, recon.stall_scans, planner.min_vertices, planner.patience, planner.adaptive_gain, utility.near_factor, utility.unseen_faces: [[bunny, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false, none], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, thin], [cylinder, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false, none], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, thin], [box, ort, false, none, false, 0, 0, 10, 0, 1000, 2000, 0.02, false, none], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, thin], [bunny, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, none], [cylinder, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, none], [box, ort, true, time, true, 0.2, 0.3, 10, 2, 4000, 5000, 0.01, true, none]]
 seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
