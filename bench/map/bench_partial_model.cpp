@@ -90,12 +90,17 @@ void BM_Snapshot(benchmark::State& state) {
 }
 BENCHMARK(BM_Snapshot)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
-// The free-space cubes the snapshot builds (part of BM_Snapshot), alone.
-void BM_FreeCubes(benchmark::State& state) {
+// The snapshot of the default model after the sphere scan.
+map::DenseGrid scannedGrid() {
   const Scan scan = sphereScan();
   map::PartialModel model(MapConfig{}, {kTable});
   model.integrate(scan.origin, scan.endpoints, scan.hit);
-  map::DenseGrid g = model.snapshot();
+  return model.snapshot();
+}
+
+// The free-space cubes the snapshot builds (part of BM_Snapshot), alone.
+void BM_FreeCubes(benchmark::State& state) {
+  map::DenseGrid g = scannedGrid();
   for (auto _ : state) {
     map::buildFreeCubes(g);
     benchmark::DoNotOptimize(g.free_cube.data());
@@ -106,10 +111,7 @@ BENCHMARK(BM_FreeCubes)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAg
 
 // The unseen faces the planner's snapshot carries (utility.unseen_faces: thin), alone.
 void BM_MarkUnseenFaces(benchmark::State& state) {
-  const Scan scan = sphereScan();
-  map::PartialModel model(MapConfig{}, {kTable});
-  model.integrate(scan.origin, scan.endpoints, scan.hit);
-  map::DenseGrid g = model.snapshot();
+  map::DenseGrid g = scannedGrid();
   for (auto _ : state) {
     map::markUnseenFaces(g, map::UnseenFaces::kThin);
     benchmark::DoNotOptimize(g.unseen_faces.data());

@@ -2,15 +2,15 @@
 # Robots as vendors ship them (issue 19): the two example robots of data/robots/examples load from
 # their URDFs (package:// meshes, REP-103 optical camera frames, joints without velocity limits)
 # and reconstruct the bunny to at least 90 % in 15 scans; the run carries their visual geometry
-# for the viewer. With the default K = 10,000 they reach 97.8 % and 92.3 % (docs/robots.md); the
-# test grows trees of K = 4,000 to take a fraction of the time (96.2 % and 91.2 %, same seed).
+# for the viewer. Seed 1, 15 scans: 95.4 % (rover_arm, whose config sets utility.distance: none)
+# and 91.2 % (pantilt_rover, the defaults) (docs/robots.md).
 #   cli_vendor_robots.sh VANTAGE OUT_DIR ROBOT    (ROBOT: rover_arm or pantilt_rover)
 set -euo pipefail
 source "$(dirname "$0")/lib.sh"
 V="$1"; OUT="$2"; ROBOT="$3"
 rm -rf "$OUT"; mkdir -p "$OUT"
 
-"$V" reconstruct --config "data/robots/examples/$ROBOT.yaml" --set recon.max_scans=15 --set planner.vertices=4000 --out "$OUT/run" \
+"$V" reconstruct --config "data/robots/examples/$ROBOT.yaml" --set recon.max_scans=15 --out "$OUT/run" \
   > "$OUT/stdout.txt" 2> "$OUT/stderr.txt" || fail "$ROBOT: reconstruct failed: $(cat "$OUT/stderr.txt")"
 grep -q "warning: .*joint '.*' has no velocity limit" "$OUT/stderr.txt" || fail "$ROBOT: no default-velocity warning"
 python3 - "$OUT/run" "$ROBOT" <<'PY'

@@ -7,3 +7,8 @@ robot:
   sensor_link: camera_optical_frame
   sensor_convention: optical
   initial_state: [-1.7, 0, 0, 0, 0, 0, 0.35, 0, 0]
+# The time-aware utility (utility.distance: time, the default) keeps this rover's views close to
+# the last one: on the bunny it ends 15 scans at 89.7, 84.2, 70.6 and 88.3 % (seeds 1 - 4), the
+# back of the object unseen. Information alone (d = 1) drives it around: 95.4, 96.4, 96.7, 95.7 %.
+utility:
+  distance: none
