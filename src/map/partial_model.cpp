@@ -432,20 +432,22 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
     const std::size_t n = m.size();
     const std::uint8_t *c0 = m.chunk_marks[0].data(), *c1 = m.chunk_marks[1].data(), *c2 = m.chunk_marks[2].data(),
                        *c3 = m.chunk_marks[3].data();
-    std::uint8_t* out = m.marks.data();
-    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(c0[i] | c1[i] | c2[i] | c3[i]);
-  }
-
-  // The sides of the surface the scan has looked at (OR-ed, so in any order): every face a ray
-  // entered a cell through, and for each hit the face its ray would enter the next cell through.
-  // A surface thinner than the voxel may lie in a cell that rays beside it cleared: the hit then
-  // lands in the cell in front of the one holding the part's other side, which counts as seen.
-  {
+    // With them, the sides of the surface the scan has looked at: every face a ray entered a cell
+    // through (OR-ed, so in any order).
     const std::uint8_t *f0 = m.chunk_faces[0].data(), *f1 = m.chunk_faces[1].data(), *f2 = m.chunk_faces[2].data(),
                        *f3 = m.chunk_faces[3].data();
+    std::uint8_t* out = m.marks.data();
     std::uint8_t* seen = m.seen_faces.data();
-    for (std::size_t i = 0, n = m.size(); i < n; ++i) seen[i] |= static_cast<std::uint8_t>(f0[i] | f1[i] | f2[i] | f3[i]);
+    for (std::size_t i = 0; i < n; ++i) {
+      out[i] = static_cast<std::uint8_t>(c0[i] | c1[i] | c2[i] | c3[i]);
+      seen[i] |= static_cast<std::uint8_t>(f0[i] | f1[i] | f2[i] | f3[i]);
+    }
   }
+
+  // For each hit, the face its ray would enter the next cell through (the faces its rays entered
+  // went to `seen_faces` with the marks above): a surface thinner than the voxel may lie in a cell
+  // that rays beside it cleared; the hit then lands in the cell in front of the one holding the
+  // part's other side, which counts as seen.
   const std::ptrdiff_t strides[3] = {1, m.nx, static_cast<std::ptrdiff_t>(m.nx) * m.ny};
   const int dims[3] = {m.nx, m.ny, m.nz};
   for (const Impl::RayEnd& end : m.ray_ends) {

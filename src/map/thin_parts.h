@@ -27,10 +27,11 @@ ThinCounts countThinOccupied(const DenseGrid& grid, const Aabb& region);
 /// Which faces of an occupied cell count as a side left to see (utility.unseen_faces).
 enum class UnseenFaces : std::uint8_t {
   kNone,  ///< none: only unknown voxels are information (the paper)
-  /// A face no hit has entered, whose neighbour is free and whose opposite neighbour is free too:
-  /// the far side of a part thinner than the voxel, which shares the voxel with the near side.
+  /// A face no ray has looked through (DenseGrid::seen_faces), whose neighbour is free and whose
+  /// opposite neighbour is free too: the far side of a part thinner than the voxel, which shares
+  /// the voxel with the near side.
   kThin,
-  kAll,   ///< every face no hit has entered whose neighbour is free
+  kAll,   ///< every face no ray has looked through whose neighbour is free
 };
 /// Parses "none", "thin" or "all"; throws vantage::Error naming `key` and the valid values.
 UnseenFaces parseUnseenFaces(const std::string& value, const std::string& key = "utility.unseen_faces");
@@ -40,8 +41,10 @@ UnseenFaces parseUnseenFaces(const std::string& value, const std::string& key = 
 /// the grid counts as not free. Throws vantage::Error when the arrays do not match the grid.
 void markUnseenFaces(DenseGrid& grid, UnseenFaces rule);
 
-/// Occupied W_box cells of `grid` whose centre lies in `region` and whose grid.unseen_faces is
-/// not 0: the sides of the surface the model still has to see beside its unknown voxels.
-std::size_t countUnseenFaceCells(const DenseGrid& grid, const Aabb& region);
+/// Occupied W_box cells of `grid` whose centre lies in `region` and which have a face that counts
+/// by `rule` (the faces markUnseenFaces() would mark; read from grid.cls and grid.seen_faces, not
+/// from grid.unseen_faces): the sides of the surface the model still has to see beside its unknown
+/// voxels. 0 without a record (seen_faces empty) or for kNone. Throws as markUnseenFaces().
+std::size_t countUnseenFaceCells(const DenseGrid& grid, const Aabb& region, UnseenFaces rule);
 
 }  // namespace vantage::map

@@ -312,13 +312,9 @@ struct Reconstruction::Impl {
     const auto thin = map::countThinOccupied(*grid, region);
     summary.object_region_occupied_voxels = thin.occupied;
     summary.object_region_thin_voxels = thin.thin;
-    if (!grid->unseen_faces.empty()) {
-      summary.object_region_unseen_face_voxels = map::countUnseenFaceCells(*grid, region);
-    } else {
-      map::DenseGrid faces = *grid;
-      map::markUnseenFaces(faces, map::UnseenFaces::kThin);
-      summary.object_region_unseen_face_voxels = map::countUnseenFaceCells(faces, region);
-    }
+    const map::UnseenFaces rule = map::parseUnseenFaces(config.utility.unseen_faces);
+    summary.object_region_unseen_face_voxels =
+        map::countUnseenFaceCells(*grid, region, rule == map::UnseenFaces::kNone ? map::UnseenFaces::kThin : rule);
   }
 
   static void fillPlannerStats(IterationRecord& rec, const planning::PlanResult& plan) {

@@ -124,7 +124,7 @@ TEST(UnseenFaces, AModelReadFromAFileHasNoRecordSoEveryFaceCountsAsSeen) {
   DenseGrid g = PartialModel::load(file, tinyBox()).snapshot();
   for (std::size_t c = 0; c < g.size(); ++c) ASSERT_EQ(g.seen_faces[c], kAllFaces) << c;
   markUnseenFaces(g, UnseenFaces::kAll);
-  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere), 0u);
+  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere, UnseenFaces::kAll), 0u);
 }
 
 TEST(UnseenFaces, AThinWallSeenFromOneSideHasItsFarSideLeft) {
@@ -143,7 +143,7 @@ TEST(UnseenFaces, AThinWallSeenFromOneSideHasItsFarSideLeft) {
   EXPECT_EQ(g.unseen_faces[g.index(3, 3, 3)], kHighX);
   EXPECT_EQ(g.unseen_faces[g.index(3, 1, 3)], kHighX);
   EXPECT_EQ(g.unseen_faces[g.index(2, 3, 3)], 0);  // free cells carry none
-  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere), 25u);
+  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere, UnseenFaces::kThin), 25u);
   // All: also the edges' open faces (the cell at j = 1 has free space at j = 0).
   markUnseenFaces(g, UnseenFaces::kAll);
   EXPECT_EQ(g.unseen_faces[g.index(3, 3, 3)], kHighX);
@@ -153,7 +153,7 @@ TEST(UnseenFaces, AThinWallSeenFromOneSideHasItsFarSideLeft) {
   for (int k = 1; k < 6; ++k)
     for (int j = 1; j < 6; ++j) g.seen_faces[g.index(3, j, k)] |= kHighX;
   markUnseenFaces(g, UnseenFaces::kThin);
-  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere), 0u);
+  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere, UnseenFaces::kThin), 0u);
   // None, or no record: no mask at all.
   markUnseenFaces(g, UnseenFaces::kNone);
   EXPECT_TRUE(g.unseen_faces.empty());
@@ -172,7 +172,7 @@ TEST(UnseenFaces, ASolidBlockHasNoThinSideAndUnknownOrEdgeNeighboursAreNotOpen) 
         g.seen_faces[g.index(i, j, k)] = kHighZ;  // seen from above only
       }
   markUnseenFaces(g, UnseenFaces::kThin);
-  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere), 0u);
+  EXPECT_EQ(countUnseenFaceCells(g, kEverywhere, UnseenFaces::kThin), 0u);
   // All: the side faces of the block count, its top (seen) and inner faces (occupied) do not.
   markUnseenFaces(g, UnseenFaces::kAll);
   EXPECT_EQ(g.unseen_faces[g.index(3, 3, 4)], 0);             // the top's centre
