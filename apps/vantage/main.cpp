@@ -4,6 +4,7 @@
 #include <unistd.h>
 #include <charconv>
 #include <climits>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -214,18 +215,47 @@ int runIntegrate(const IntegrateArgs& a) {
   return 0;
 }
 
-int runReconstruct(Config config, const std::string& out, bool overwrite) {
+/// Set by the first SIGINT or SIGTERM: the run ends its current step and writes "interrupted".
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void onStopSignal(int signal) {
+  g_stop_signal = signal;
+  // A second signal ends the process at once (every file is written atomically).
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+int runReconstruct(Config config, const std::string& out, bool overwrite, const std::string& resume_dir) {
+  std::string out_dir = out;
+  if (!resume_dir.empty()) {
+    out_dir = resume_dir;
+    const std::string status = vantage::recon::runFolderStatus(resume_dir);
+    if (status != "running" && status != "interrupted") {
+      if (status.empty())
+        throw vantage::Error("--resume '" + resume_dir + "': no run.json of a run there (is it a run folder?)");
+      std::printf("%s: the run is finished already (%s); nothing to resume\n", resume_dir.c_str(), status.c_str());
+      return 0;
+    }
+  }
   vantage::validateConfig(config, "command line");
   vantage::recon::checkRunCosts(config, g_force, "command line");
-  std::string out_dir = out;
   if (out_dir.empty()) {
     char name[64];
     const std::time_t now = std::time(nullptr);
     std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
     out_dir = name;
   }
-  vantage::recon::prepareRunFolder(out_dir, config, overwrite);
-  vantage::recon::Reconstruction recon(config, {out_dir, true});
+  if (resume_dir.empty()) vantage::recon::prepareRunFolder(out_dir, config, overwrite);
+  vantage::recon::RunOptions options;
+  options.out_dir = out_dir;
+  options.resume = !resume_dir.empty();
+  options.should_stop = [] { return g_stop_signal != 0; };
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  vantage::recon::Reconstruction recon(config, options);
+  if (options.resume)
+    std::printf("resuming %s after scan %d (the %d scans recorded there taken again)\n", out_dir.c_str(),
+                recon.summary().resumed_scans, recon.summary().resumed_scans);
   const bool tty = ::isatty(STDOUT_FILENO);
   const auto& pc = recon.config().planner;
   // RS draws exactly K samples; the ORT's adaptive size chooses K between its bounds.
@@ -252,6 +282,12 @@ int runReconstruct(Config config, const std::string& out, bool overwrite) {
     std::fflush(stdout);
   };
   const auto s = recon.run(progress);
+  if (s.interrupted) {
+    std::printf("\ninterrupted after scan %d (signal %d): %s/run.json says so; continue with\n  vantage reconstruct "
+                "--resume %s\n",
+                s.scans, static_cast<int>(g_stop_signal), out_dir.c_str(), out_dir.c_str());
+    return 130;
+  }
   std::printf(
       "\nstopped: %s after %d scans; final coverage %.2f %%; path length %.2f; planning %.1f s, motion %.1f "
       "s, "
@@ -597,6 +633,10 @@ int main(int argc, char** argv) {
   bool rec_overwrite = false;
   rec_cmd->add_flag("--overwrite", rec_overwrite,
                     "Clear a non-empty --out that holds another run first (default: off)");
+  std::string rec_resume;
+  rec_cmd->add_option("--resume", rec_resume,
+                      "Continue the interrupted (or killed) run in this folder from its last complete scan, to the "
+                      "result an uninterrupted run gives");
 
   // vantage experiment
   ExperimentArgs exp;
@@ -778,7 +818,16 @@ int main(int argc, char** argv) {
       if (rec_scans > 0) config.recon.max_scans = rec_scans;
       if (rec_seed >= 0) config.recon.seed = static_cast<std::uint64_t>(rec_seed);
       if (rec_threads >= 0) config.recon.threads = rec_threads;
-      return runReconstruct(config, rec_out, rec_overwrite);
+      if (!rec_resume.empty()) {
+        // The run goes on with the config it was made with; only the thread count may change.
+        for (const auto* o : rec_cmd->get_options())
+          if (o->count() > 0 && o->get_name() != "--resume" && o->get_name() != "--threads")
+            throw vantage::Error(o->get_name() + ": --resume continues the run with the config in '" + rec_resume +
+                                 "/config.yaml'; give only --resume (and --threads)");
+        config = vantage::recon::runFolderConfig(rec_resume);
+        if (rec_threads >= 0) config.recon.threads = rec_threads;
+      }
+      return runReconstruct(config, rec_out, rec_overwrite, rec_resume);
     }
   } catch (const vantage::Error& e) {
     std::cerr << "vantage: error: " << e.what() << "\n";

@@ -320,7 +320,7 @@ field between calls, so repeated calls are cheaper than vantage.plan().
         recon::RunSummary summary;
         {
           py::gil_scoped_release release;
-          run.emplace(c, recon::RunOptions{dir, write_scan_files});
+          run.emplace(c, recon::RunOptions{dir, write_scan_files, {}, false});
           recon::ProgressSink sink;
           sink.scan_done = [&](const recon::IterationRecord& rec) {
             records.push_back(recon::toJson(rec));

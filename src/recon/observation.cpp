@@ -110,19 +110,35 @@ std::vector<std::size_t> retryPending(const Config& config, std::vector<PendingS
   return accepted;
 }
 
+Capture simulateCapture(const World& world, const nbv::ViewPlanner& planner, const std::vector<double>& x, Rng& rng,
+                        bool moved) {
+  Stopwatch clock;
+  Capture c;
+  c.state = x;
+  c.believed = planner.sensorPose(x);
+  c.actual = moved ? applyPositioningError(c.believed, world.config.robot, rng) : c.believed;
+  c.scan = world.simulator->scan(c.actual, rng);
+  c.seconds = clock.seconds();
+  return c;
+}
+
 Observation observe(const World& world, nbv::ViewPlanner& planner, registration::ObjectCloud& object_cloud,
                     const std::vector<double>& x, Rng& rng, bool moved) {
+  return observeCapture(world, planner, object_cloud, simulateCapture(world, planner, x, rng, moved), moved);
+}
+
+Observation observeCapture(const World& world, nbv::ViewPlanner& planner, registration::ObjectCloud& object_cloud,
+                           const Capture& capture, bool moved) {
   const Config& config = world.config;
   Observation obs;
-  Stopwatch clock;
-  obs.believed = planner.sensorPose(x);
-  obs.actual = moved ? applyPositioningError(obs.believed, config.robot, rng) : obs.believed;
-  const sensor::Scan z = world.simulator->scan(obs.actual, rng);
+  obs.believed = capture.believed;
+  obs.actual = capture.actual;
+  const sensor::Scan& z = capture.scan;
   obs.hits = z.points_world.size();
-  obs.scan_s = clock.seconds();
+  obs.scan_s = capture.seconds;
 
   // The robot only knows the believed pose: express the scan there, then let ICP correct it.
-  clock = Stopwatch();
+  Stopwatch clock;
   PointCloud points(z.points_sensor.size());
   for (std::size_t i = 0; i < points.size(); ++i)
     points[i] = (obs.believed * z.points_sensor[i].cast<double>()).cast<float>();

@@ -105,6 +105,26 @@ std::vector<std::size_t> retryPending(const Config& config, std::vector<PendingS
 /// plus 4 sigma of the range noise), metres.
 double tableBand(const Config& config);
 
+/// One scan as the loop takes it: the robot's state when it scanned and the sensor's rays.
+/// simulateCapture() makes one; a real sensor's scan is one too (the configured sensor's rays, its
+/// pose the believed one).
+struct Capture {
+  std::vector<double> state;            ///< the robot's joint values when it scanned
+  Pose believed = Pose::Identity();     ///< the sensor pose at `state` (forward kinematics)
+  Pose actual = Pose::Identity();       ///< where the sensor really was (simulator truth; else `believed`)
+  sensor::Scan scan;                    ///< the rays, taken from `actual` (scan.sensor_pose)
+  double seconds = 0.0;                 ///< taking it (Observation::scan_s)
+};
+
+/// Positioning and Observation at the state `x`: the pose the robot reaches (with the positioning
+/// error unless `moved` is false) and the simulated scan from there. Draws from `rng` in that order.
+Capture simulateCapture(const World& world, const nbv::ViewPlanner& planner, const std::vector<double>& x, Rng& rng,
+                        bool moved = true);
+
+/// RegisterTo and UpdatePartialModel for `capture` (see observe()); `moved` as there. Draws nothing.
+Observation observeCapture(const World& world, nbv::ViewPlanner& planner, registration::ObjectCloud& object_cloud,
+                           const Capture& capture, bool moved = true);
+
 /// Positioning, Observation, RegisterTo and UpdatePartialModel at the state `x`: scans from the
 /// perturbed pose (unless `moved` is false: the robot is still where it started, so the first
 /// scan defines the model's frame exactly), expresses the scan at the believed pose, removes the
@@ -112,7 +132,8 @@ double tableBand(const Config& config);
 /// registers its object points to `object_cloud` (when config.registration.enabled and the
 /// cloud is not empty; the correction is applied only when ICP accepts it and it lies within
 /// registration.gate sigma of the positioning error), appends them to it, and integrates the
-/// registered scan into `planner`'s map. Draws from `rng` in that order.
+/// registered scan into `planner`'s map. Draws from `rng` in that order. The same as
+/// observeCapture(simulateCapture(...)).
 Observation observe(const World& world, nbv::ViewPlanner& planner, registration::ObjectCloud& object_cloud,
                     const std::vector<double>& x, Rng& rng, bool moved = true);
 

@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "vantage/core/error.h"
 #include "vantage/core/format.h"
@@ -23,6 +27,17 @@
 #include "vantage/robot/robot_model.h"
 
 namespace vantage::recon {
+namespace {
+
+std::string readWholeFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("no such file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
 
 std::string toString(StopReason reason) {
   switch (reason) {
@@ -66,8 +81,11 @@ struct Reconstruction::Impl {
     else
       checkInitialState();
     world->config = config;  // run folders record the state the run starts from
+    if (options.resume && options.out_dir.empty()) throw Error("resume: no run folder given");
     if (!options.out_dir.empty())
       writer = std::make_unique<RunWriter>(options.out_dir, config, world->scene, planner->robot());
+    startLoop();
+    if (options.resume) resume();
   }
 
   /// No robot.initial_state: the robot's default state if it is valid and sees W_box, else a
@@ -105,12 +123,12 @@ struct Reconstruction::Impl {
   }
 
   /// Positioning, Observation, RegisterTo and UpdatePartialModel for the state `x`, and the records of it.
-  IterationRecord observeAndRecord(int scan, const std::vector<double>& x, Rng& rng) {
+  IterationRecord observeAndRecord(int scan, const Capture& capture) {
     IterationRecord rec;
     rec.scan = scan;
-    rec.state = x;
-    // The first scan is taken where the robot starts: it has not moved, so no positioning error.
-    const Observation obs = observe(*world, *planner, object_cloud, x, rng, /*moved=*/scan > 1);
+    rec.state = capture.state;
+    const std::vector<double>& x = capture.state;
+    const Observation obs = observeCapture(*world, *planner, object_cloud, capture, /*moved=*/scan > 1);
     rec.t_update_s = obs.scan_s + obs.registration_s + obs.map_update_s;
     rec.registration_converged = obs.icp.converged;
     rec.registration_fitness = obs.icp.fitness;
@@ -133,7 +151,7 @@ struct Reconstruction::Impl {
     scan_accurate.push_back(accurate);
     world->coverage->add(obs.object_points);
     if (world->coverage_whole) world->coverage_whole->add(obs.object_points);
-    if (writer) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
+    if (writer && !replaying) writer->writeScanPoints(scan, obs.object_points, options.write_scan_files);
     if (!obs.appended_to_target) {
       pending.push_back({scan, obs.object_points, obs.believed.translation(), obs.registered * obs.believed.inverse(),
                          obs.planar, false});
@@ -148,7 +166,7 @@ struct Reconstruction::Impl {
           const auto i = static_cast<std::size_t>(p.scan - 1);
           scan_points[i] = p.object_points;
           scan_accurate[i] = world->surface->countWithin(p.object_points);
-          if (writer) writer->writeScanPoints(p.scan, p.object_points, options.write_scan_files);
+          if (writer && !replaying) writer->writeScanPoints(p.scan, p.object_points, options.write_scan_files);
           rec.registration_rescued.push_back(p.scan);
         }
       }
@@ -183,109 +201,296 @@ struct Reconstruction::Impl {
     return rec;
   }
 
-  RunSummary run(const ProgressSink& progress) {
-    Stopwatch wall;
-    std::unique_ptr<tbb::global_control> threads;
+  // --- The loop's state between steps -------------------------------------------------------
+  std::unique_ptr<tbb::global_control> threads;
+  Rng rng{1}, sim_rng{1};
+  std::vector<double> x;                 ///< where the robot is: the state of the next scan
+  Reconstruction::Phase phase = Reconstruction::Phase::kObserve;
+  RunSummary summary;
+  Stopwatch wall;
+  double wall_before = 0.0;              ///< wall time of the run before it was resumed
+  double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
+  planning::PlanResult last_plan;
+  bool have_plan = false;
+  double best_gain = 0.0;  // the best score of any plan so far
+  int tiny_plans = 0;      // plans in a row whose gain was tiny (recon.stall_gain)
+  nbv::RefreshTimes refreshed;
+  LoopState checkpoint;    ///< the loop after the last complete scan (run.json "resume")
+  bool replaying = false;  ///< RunOptions::resume: taking the recorded scans again
+
+  void startLoop() {
     if (config.recon.threads > 0)
       threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                       static_cast<std::size_t>(config.recon.threads));
-    Rng rng(config.recon.seed);
-    Rng sim_rng = rng.split(1);
-    std::vector<double> x = config.robot.initial_state;
-    RunSummary summary;
-    double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
-    planning::PlanResult last_plan;
-    bool have_plan = false;
-    double best_gain = 0.0;  // the best score of any plan so far
-    int tiny_plans = 0;      // plans in a row whose gain was tiny (recon.stall_gain)
-    for (int scan = 1;; ++scan) {
-      IterationRecord rec = observeAndRecord(scan, x, sim_rng);
-      rec.t_plan_s = t_plan;
-      rec.t_move_s = t_move;
-      rec.path_length = path_length;
-      rec.best_utility = utility;
-      if (have_plan) fillPlannerStats(rec, last_plan);
-      if (have_plan && !escalation.reason.empty()) {
-        rec.escalation = escalation.reason;
-        rec.escalation_first_score = escalation.first_score;
-        rec.escalation_score = escalation.score;
-        rec.escalation_vertices = escalation.vertices;
-        rec.escalation_used = escalation.used;
-      }
-      const double dt = rec.t_plan_s + rec.t_move_s + rec.t_update_s;
-      rec.efficiency = dt > 0 ? rec.coverage_increment / dt : 0.0;
-      summary.total_path_length += rec.path_length;
-      summary.total_plan_s += rec.t_plan_s;
-      summary.total_move_s += rec.t_move_s;
-      summary.total_update_s += rec.t_update_s;
-      records.push_back(rec);
-      summary.scans = scan;
-      summary.final_coverage = rec.coverage;
+    rng = Rng(config.recon.seed);
+    sim_rng = rng.split(1);
+    x = config.robot.initial_state;
+  }
 
-      // The snapshot of M after this scan; the robot's distance field follows it (timed as planning).
-      const nbv::RefreshTimes refreshed = planner->refresh();
+  void expect(Reconstruction::Phase p, const char* what) const {
+    if (phase == p) return;
+    const char* now = phase == Reconstruction::Phase::kDone ? "the run has stopped (" : phase == Reconstruction::Phase::kPlan
+                                                                                           ? "plan() comes next ("
+                                                                                           : "observe() comes next (";
+    throw Error(std::string(what) + ": " + now + std::to_string(records.size()) + " scans so far)");
+  }
+
+  Capture simulate() {
+    expect(Reconstruction::Phase::kObserve, "simulate");
+    // The first scan is taken where the robot starts: it has not moved, so no positioning error.
+    return simulateCapture(*world, *planner, x, sim_rng, /*moved=*/!records.empty());
+  }
+
+  /// One scan into the loop: its record, the stop criteria, the scan's files and run.json.
+  const IterationRecord& observe(const Capture& capture) {
+    expect(Reconstruction::Phase::kObserve, "observe");
+    nbv::checkStateAgainstLimits(planner->robot(), capture.state, "observe: the capture's state");
+    const int scan = static_cast<int>(records.size()) + 1;
+    IterationRecord rec = observeAndRecord(scan, capture);
+    rec.t_plan_s = t_plan;
+    rec.t_move_s = t_move;
+    rec.path_length = path_length;
+    rec.best_utility = utility;
+    if (have_plan) fillPlannerStats(rec, last_plan);
+    if (have_plan && !escalation.reason.empty()) {
+      rec.escalation = escalation.reason;
+      rec.escalation_first_score = escalation.first_score;
+      rec.escalation_score = escalation.score;
+      rec.escalation_vertices = escalation.vertices;
+      rec.escalation_used = escalation.used;
+    }
+    if (replaying) replayRecord(rec);
+    const double dt = rec.t_plan_s + rec.t_move_s + rec.t_update_s;
+    rec.efficiency = dt > 0 ? rec.coverage_increment / dt : 0.0;
+    if (replaying) checkReplayed(rec);
+    summary.total_path_length += rec.path_length;
+    summary.total_plan_s += rec.t_plan_s;
+    summary.total_move_s += rec.t_move_s;
+    summary.total_update_s += rec.t_update_s;
+    records.push_back(rec);
+    summary.scans = scan;
+    summary.final_coverage = rec.coverage;
+    x = capture.state;
+
+    // The snapshot of M after this scan; the robot's distance field follows it (timed as planning).
+    if (!replaying) {
+      refreshed = planner->refresh();
       if (writer && options.write_scan_files) {
         writer->writeGrid(scan, *planner->snapshot());
         if (have_plan) writer->writeTree(scan, last_plan, planner->context());
       }
-      if (progress.scan_done) progress.scan_done(rec);
+    }
+    checkpoint = {scan, x, planner->gainReference(), best_gain, tiny_plans, summary.escalations,
+                  summary.escalations_used};
+    phase = Reconstruction::Phase::kPlan;
+    if (config.recon.target_coverage > 0 && rec.coverage >= config.recon.target_coverage) {
+      summary.reason = StopReason::kTargetCoverage;
+      phase = Reconstruction::Phase::kDone;
+    } else if (scan >= config.recon.max_scans) {
+      summary.reason = StopReason::kMaxScans;
+      phase = Reconstruction::Phase::kDone;
+    }
+    if (!replaying) {
+      if (phase == Reconstruction::Phase::kDone) summarizeModel(summary);
+      writeRun(phase == Reconstruction::Phase::kDone ? "finished" : "running");
+    }
+    return records.back();
+  }
 
-      bool stop = false;
-      if (config.recon.target_coverage > 0 && rec.coverage >= config.recon.target_coverage) {
-        summary.reason = StopReason::kTargetCoverage;
-        stop = true;
-      } else if (scan >= config.recon.max_scans) {
-        summary.reason = StopReason::kMaxScans;
-        stop = true;
-      }
-      if (!stop) {
-        if (progress.planning_started) progress.planning_started(scan + 1);
-        Stopwatch clock;
-        last_plan = planner->plan(x, rng.split(100 + scan).next());
-        escalation = {};
-        const bool stalled = config.recon.stall_scans > 0 && tiny_plans >= config.recon.stall_scans;
-        const bool empty = config.recon.stall_scans > 0 && last_plan.status == planning::PlanStatus::kNoInformation;
-        if (stalled || empty) tryHarder(x, scan, rng, empty ? "no_information" : "stall", last_plan, summary);
-        t_plan = refreshed.distance_field_s + clock.seconds();
-        have_plan = true;
-        if (last_plan.status == planning::PlanStatus::kSuccess) {
-          // Tiny relative to the best gain of the run so far; trying harder starts the count anew.
-          const bool tiny = last_plan.best_score < config.recon.stall_gain * best_gain;
-          tiny_plans = escalation.reason.empty() && tiny ? tiny_plans + 1 : 0;
-          best_gain = std::max(best_gain, last_plan.best_score);
-        }
-        if (last_plan.status != planning::PlanStatus::kSuccess) {
-          const auto& st = last_plan.stats;
-          summary.failed_plan = {std::string(planning::toString(last_plan.status)),
-                                 st.vertices_added,
-                                 st.attempts,
-                                 st.evaluated,
-                                 st.screened,
-                                 st.collisions_rejected,
-                                 last_plan.best_score,
-                                 t_plan,
-                                 st.rejections};
-          summary.reason =
-              last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
-              : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
-                                                                       : StopReason::kNoValidState;
-          stop = true;
-        } else {
-          x = last_plan.best_state;
-          path_length = last_plan.path_length;
-          utility = last_plan.best_score;
-          t_move = last_plan.motion_time;
-        }
-      }
+  const planning::PlanResult& plan(const std::function<bool()>& should_stop) {
+    expect(Reconstruction::Phase::kPlan, "plan");
+    const int scan = static_cast<int>(records.size());
+    Stopwatch clock;
+    bool stopped = false;
+    const auto stop = [&] {
+      if (!stopped && ((should_stop && should_stop()) || (options.should_stop && options.should_stop()))) stopped = true;
+      return stopped;
+    };
+    // Abandoned: the loop's state is left as it was, so the plan can be made again.
+    const int escalations = summary.escalations, escalations_used = summary.escalations_used;
+    const double gain_reference = planner->gainReference();
+    const auto abandon = [&]() -> const planning::PlanResult& {
+      summary.escalations = escalations;
+      summary.escalations_used = escalations_used;
+      planner->setGainReference(gain_reference);
+      last_plan.stats.stopped_early = true;
+      return last_plan;
+    };
+    planning::PlanRequest request = planning::makePlanRequest(config.planner, x, rng.split(100 + scan).next());
+    request.should_stop = stop;
+    last_plan = planner->plan(request);
+    if (stopped) return abandon();
+    escalation = {};
+    const bool stalled = config.recon.stall_scans > 0 && tiny_plans >= config.recon.stall_scans;
+    const bool empty = config.recon.stall_scans > 0 && last_plan.status == planning::PlanStatus::kNoInformation;
+    if (stalled || empty) tryHarder(x, scan, rng, empty ? "no_information" : "stall", last_plan, summary, stop);
+    if (stopped) return abandon();
+    t_plan = refreshed.distance_field_s + clock.seconds();
+    have_plan = true;
+    if (last_plan.status == planning::PlanStatus::kSuccess) {
+      // Tiny relative to the best gain of the run so far; trying harder starts the count anew.
+      const bool tiny = last_plan.best_score < config.recon.stall_gain * best_gain;
+      tiny_plans = escalation.reason.empty() && tiny ? tiny_plans + 1 : 0;
+      best_gain = std::max(best_gain, last_plan.best_score);
+      x = last_plan.best_state;
+      path_length = last_plan.path_length;
+      utility = last_plan.best_score;
+      t_move = last_plan.motion_time;
+      phase = Reconstruction::Phase::kObserve;
+      writeRun("running");
+    } else {
+      const auto& st = last_plan.stats;
+      summary.failed_plan = {std::string(planning::toString(last_plan.status)),
+                             st.vertices_added,
+                             st.attempts,
+                             st.evaluated,
+                             st.screened,
+                             st.collisions_rejected,
+                             last_plan.best_score,
+                             t_plan,
+                             st.rejections};
+      summary.reason = last_plan.status == planning::PlanStatus::kNoInformation ? StopReason::kNoInformation
+                       : last_plan.status == planning::PlanStatus::kUnreachable ? StopReason::kUnreachable
+                                                                                : StopReason::kNoValidState;
+      phase = Reconstruction::Phase::kDone;
       summarizeModel(summary);
-      summary.wall_s = wall.seconds();
-      if (writer) writer->writeRun(records, summary, stop ? "finished" : "running");
-      if (stop) break;
+      writeRun("finished");
+    }
+    return last_plan;
+  }
+
+  void writeRun(const char* status) {
+    summary.wall_s = wall_before + wall.seconds();
+    if (writer) writer->writeRun(records, summary, status, checkpoint);
+  }
+
+  RunSummary finish(bool interrupted) {
+    if (interrupted) {
+      summary.interrupted = true;
+      writeRun("interrupted");
+      return summary;
+    }
+    if (phase != Reconstruction::Phase::kDone) {
+      // A loop of one's own may end before a stop criterion: the run is finished where it is.
+      if (records.empty()) throw Error("finish: no scan was observed");
+      summary.reason = StopReason::kMaxScans;
+      summarizeModel(summary);
+      phase = Reconstruction::Phase::kDone;
     }
     if (writer) writer->writeFinal(planner->map());
-    summary.wall_s = wall.seconds();
-    if (writer) writer->writeRun(records, summary, "finished");
+    writeRun("finished");
     return summary;
+  }
+
+  RunSummary run(const ProgressSink& progress) {
+    const auto interrupted = [&] { return options.should_stop && options.should_stop(); };
+    while (phase != Reconstruction::Phase::kDone) {
+      if (interrupted()) return finish(true);
+      if (phase == Reconstruction::Phase::kObserve) {
+        const IterationRecord& rec = observe(simulate());
+        if (progress.scan_done) progress.scan_done(rec);
+      } else {
+        if (progress.planning_started) progress.planning_started(static_cast<int>(records.size()) + 1);
+        const planning::PlanResult& p = plan({});
+        if (p.stats.stopped_early && phase == Reconstruction::Phase::kPlan) return finish(true);
+      }
+    }
+    return finish(false);
+  }
+
+  // --- Resuming ------------------------------------------------------------------------------
+  nlohmann::json replay_records;  ///< the recorded scans, while replaying
+
+  /// Takes the scans recorded in out_dir again (RunOptions::resume).
+  void resume() {
+    const std::filesystem::path file = options.out_dir / "run.json";
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(readWholeFile(file));
+    } catch (const std::exception& e) {
+      throw Error("--resume: cannot read '" + file.string() + "': " + e.what());
+    }
+    const std::string status = j.value("state", "");
+    if (status != "running" && status != "interrupted")
+      throw Error("--resume: '" + file.string() + "' is a run that is " +
+                  (status == "finished" ? "finished already" : "'" + status + "'") +
+                  ": only a running or interrupted run can be resumed");
+    if (!j.contains("resume") || !j["iterations"].is_array())
+      throw Error("--resume: '" + file.string() + "' has no resume point (written by an older Vantage?)");
+    const nlohmann::json& cp = j["resume"];
+    const auto scans = cp.at("scans").get<std::size_t>();
+    if (scans > j["iterations"].size())
+      throw Error("--resume: '" + file.string() + "': the resume point is after the recorded scans");
+    if (writer) writer->setStarted(j["provenance"].value("date", ""));
+    wall_before = j["summary"].value("wall_s", 0.0);
+    replaying = true;
+    for (std::size_t i = 0; i < scans; ++i) {
+      replay_records = j["iterations"][i];
+      if (i > 0) x = replay_records.at("state").get<std::vector<double>>();
+      observe(simulate());
+      if (writer) writer->writeScanPoints(static_cast<int>(i + 1), scan_points[i], false);
+      // The recorded scan's plan was made: the next recorded scan follows (a stop criterion the
+      // recorded run did not meet cannot hold here, as the scans are the same).
+      if (i + 1 < scans) phase = Reconstruction::Phase::kObserve;
+    }
+    replaying = false;
+    replay_records = nullptr;
+    planner->setGainReference(cp.at("gain_reference").get<double>());
+    best_gain = cp.at("best_gain").get<double>();
+    tiny_plans = cp.at("tiny_plans").get<int>();
+    summary.escalations = cp.at("escalations").get<int>();
+    summary.escalations_used = cp.at("escalations_used").get<int>();
+    summary.resumed_scans = static_cast<int>(scans);
+    checkpoint = {static_cast<int>(scans), x, planner->gainReference(), best_gain, tiny_plans, summary.escalations,
+                  summary.escalations_used};
+    if (phase == Reconstruction::Phase::kDone) summarizeModel(summary);
+    refreshed = planner->refresh();
+  }
+
+  /// A replayed scan takes its plan's figures and its timings from its record.
+  void replayRecord(IterationRecord& rec) const {
+    const nlohmann::json& r = replay_records;
+    rec.t_plan_s = r.at("t_plan_s").get<double>();
+    rec.t_move_s = r.at("t_move_s").get<double>();
+    rec.t_update_s = r.at("t_update_s").get<double>();
+    rec.path_length = r.at("path_length").get<double>();
+    rec.best_utility = r.at("best_utility").get<double>();
+    if (r.contains("planner")) {
+      const auto& p = r["planner"];
+      rec.planner_status = p.at("status").get<std::string>();
+      rec.planner_vertices = p.at("vertices").get<std::size_t>();
+      rec.planner_attempts = p.at("attempts").get<std::size_t>();
+      rec.planner_evaluated = p.at("evaluated").get<std::size_t>();
+      rec.planner_collisions = p.at("collisions_rejected").get<std::size_t>();
+      rec.planner_nn_s = p.at("t_nearest_s").get<double>();
+      rec.planner_steer_s = p.at("t_steer_s").get<double>();
+      rec.planner_collision_s = p.at("t_collision_s").get<double>();
+      rec.planner_eval_s = p.at("t_evaluation_s").get<double>();
+    }
+    if (r.contains("escalation")) {
+      const auto& e = r["escalation"];
+      rec.escalation = e.at("reason").get<std::string>();
+      rec.escalation_first_score = e.at("first_score").get<double>();
+      rec.escalation_score = e.at("score").get<double>();
+      rec.escalation_vertices = e.at("vertices").get<long long>();
+      rec.escalation_used = e.at("used").get<bool>();
+    }
+  }
+
+  /// A replayed scan must give its record exactly: else the run folder was made by another
+  /// version, another build or another config, and resuming would not give the run's result.
+  void checkReplayed(const IterationRecord& rec) const {
+    const nlohmann::json now = nlohmann::json::parse(toJson(rec));
+    if (now == replay_records) return;
+    std::string key = "?";
+    for (auto it = now.begin(); it != now.end(); ++it)
+      if (!replay_records.contains(it.key()) || replay_records[it.key()] != it.value()) {
+        key = it.key();
+        break;
+      }
+    throw Error("--resume: scan " + std::to_string(rec.scan) + " does not replay to its record in '" +
+                (options.out_dir / "run.json").string() + "' (first difference: '" + key +
+                "'): the run was made by another Vantage build or config; run it again without --resume");
   }
 
   /// What the last planning call's escalation did (recon.stall_*), for the next scan's record.
@@ -299,9 +504,10 @@ struct Reconstruction::Impl {
   /// Plans again from `x` with a larger tree, a longer step and a fresh seed stream, and keeps
   /// the better plan in `plan`.
   void tryHarder(const std::vector<double>& x, int scan, const Rng& rng, const char* reason, planning::PlanResult& plan,
-                 RunSummary& summary) {
+                 RunSummary& summary, const std::function<bool()>& should_stop) {
     const ReconConfig& rc = config.recon;
     planning::PlanRequest request = planning::makePlanRequest(config.planner, x, rng.split(100000 + scan).next());
+    request.should_stop = should_stop;
     const double grown = std::round(config.planner.vertices * rc.stall_vertices);
     request.vertices = std::max(config.planner.vertices, static_cast<int>(std::min<double>(grown, rc.stall_max_vertices)));
     request.step = config.planner.step * rc.stall_step;
@@ -361,6 +567,40 @@ Reconstruction::~Reconstruction() = default;
 RunSummary Reconstruction::run(const ProgressSink& progress) {
   return impl_->run(progress);
 }
+Reconstruction::Phase Reconstruction::phase() const {
+  return impl_->phase;
+}
+const std::vector<double>& Reconstruction::state() const {
+  return impl_->x;
+}
+Capture Reconstruction::simulate() {
+  return impl_->simulate();
+}
+const IterationRecord& Reconstruction::observe(const Capture& capture) {
+  return impl_->observe(capture);
+}
+const planning::PlanResult& Reconstruction::plan(const std::function<bool()>& should_stop) {
+  return impl_->plan(should_stop);
+}
+RunSummary Reconstruction::summary() const {
+  RunSummary s = impl_->summary;
+  s.wall_s = impl_->wall_before + impl_->wall.seconds();
+  return s;
+}
+RunSummary Reconstruction::finish(bool interrupted) {
+  return impl_->finish(interrupted);
+}
+PointCloud Reconstruction::cloud() const {
+  PointCloud out;
+  for (const auto& points : impl_->scan_points) out.insert(out.end(), points.begin(), points.end());
+  return out;
+}
+const World& Reconstruction::world() const {
+  return *impl_->world;
+}
+nbv::ViewPlanner& Reconstruction::planner() {
+  return *impl_->planner;
+}
 const std::vector<IterationRecord>& Reconstruction::iterations() const {
   return impl_->records;
 }
@@ -369,7 +609,9 @@ const Config& Reconstruction::config() const {
 }
 
 RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir) {
-  Reconstruction recon(config, {run_dir, true});
+  RunOptions options;
+  options.out_dir = run_dir;
+  Reconstruction recon(config, options);
   return recon.run();
 }
 

@@ -11,8 +11,12 @@
 
 #include "vantage/core/config.h"
 #include "vantage/core/types.h"
+#include "vantage/planning/planner.h"
+#include "vantage/recon/observation.h"
 
 namespace vantage::recon {
+
+struct World;
 
 /// What one iteration (one scan) of the loop measured (paper, "Performance metrics").
 struct IterationRecord {
@@ -108,6 +112,10 @@ struct RunSummary {
   std::size_t object_region_unseen_face_voxels = 0;
   int escalations = 0;       ///< planning calls that tried harder (recon.stall_*)
   int escalations_used = 0;  ///< of which the larger plan was taken
+  /// RunOptions::should_stop ended the run before a stop criterion (run.json: status
+  /// "interrupted"; RunOptions::resume continues it). `reason` is then meaningless.
+  bool interrupted = false;
+  int resumed_scans = 0;  ///< scans replayed from the run folder (RunOptions::resume), 0 for a new run
 };
 
 /// Observes the loop as it runs (the CLI prints progress from it).
@@ -119,7 +127,25 @@ struct ProgressSink {
 struct RunOptions {
   std::filesystem::path out_dir;  ///< empty: write nothing
   bool write_scan_files = true;   ///< scans/NNN/{grid.vgrd, points.ply, tree.vtre}
+  /// Polled between the loop's steps and during planning; true ends run() as interrupted: the
+  /// step under way ends (a planning call is abandoned), run.json says "interrupted" with every
+  /// complete scan, and `resume` continues from there. Empty: never.
+  std::function<bool()> should_stop;
+  /// Continue the run in out_dir (its run.json "running" or "interrupted") from its last complete
+  /// scan: the scans recorded there are taken again (same draws, no planning: their plans are
+  /// read back, and each scan must reproduce its record exactly, else vantage::Error), then the
+  /// loop goes on, to the result an uninterrupted run gives. The config must be the folder's
+  /// (runFolderConfig()).
+  bool resume = false;
 };
+
+/// The config a run folder was made with (its config.yaml). Throws vantage::Error naming the
+/// file when it is missing or invalid.
+Config runFolderConfig(const std::filesystem::path& run_dir);
+
+/// The status a run folder's run.json gives: "running", "interrupted", a stop reason
+/// ("max_scans", ...) once finished, or "" when it has no readable run.json.
+std::string runFolderStatus(const std::filesystem::path& run_dir);
 
 /// Runs Algorithm 1 for a config. Throws vantage::Error on bad input (unknown object, robot,
 /// metric or planner; a robot.initial_state out of limits, in collision, or from which the object
@@ -134,8 +160,45 @@ class Reconstruction {
   Reconstruction(const Reconstruction&) = delete;
   Reconstruction& operator=(const Reconstruction&) = delete;
 
-  /// Runs to a stop criterion. Writes the run folder after every scan (atomically).
+  /// Runs to a stop criterion (or RunOptions::should_stop): simulate(), observe() and plan() in
+  /// turn, then finish(). Writes the run folder after every scan (atomically).
   RunSummary run(const ProgressSink& progress = {});
+
+  // --- The loop's steps, for a loop of one's own (a real sensor instead of simulate()) --------
+  /// What the loop expects next: a scan (observe), a plan, or nothing (a stop criterion held or
+  /// planning failed: finish()).
+  enum class Phase { kObserve, kPlan, kDone };
+  [[nodiscard]] Phase phase() const;
+  /// The robot's state: where the next scan is to be taken (after a successful plan(), its
+  /// best state; at first robot.initial_state or the one chosen for it).
+  [[nodiscard]] const std::vector<double>& state() const;
+  /// Positioning and Observation at state() in the simulated world: the positioning error and the
+  /// scan, drawn from the run's simulator stream (Rng(recon.seed).split(1)), so the k-th call
+  /// gives the built-in loop's k-th scan. Throws vantage::Error unless phase() is kObserve.
+  [[nodiscard]] Capture simulate();
+  /// RegisterTo and UpdatePartialModel for one scan (simulate()'s, or a real sensor's with the
+  /// robot's state), its record, and the stop criteria (max_scans, target_coverage). Writes the
+  /// scan's files and run.json. Throws vantage::Error unless phase() is kObserve, or when the
+  /// capture's state has the wrong size.
+  const IterationRecord& observe(const Capture& capture);
+  /// Plans the next best view/state from state() as the built-in loop does: the seed of scan s's
+  /// plan is Rng(recon.seed).split(100 + s).next(), and a stalled or empty plan tries harder
+  /// (recon.stall_*) with Rng(recon.seed).split(100000 + s).next(). On success state() becomes the
+  /// plan's best state and phase() kObserve; on failure phase() is kDone with the stop reason in
+  /// summary(). `should_stop` (or RunOptions::should_stop) true abandons the call: nothing changes
+  /// and the returned plan's stats.stopped_early is set. Throws unless phase() is kPlan.
+  const planning::PlanResult& plan(const std::function<bool()>& should_stop = {});
+  /// The summary so far (after finish(): the final one).
+  [[nodiscard]] RunSummary summary() const;
+  /// Ends the run: the final map, map.bt and cloud.ply, and run.json "finished" (or "interrupted"
+  /// when `interrupted`, leaving out the final files, so that it can be resumed). Returns summary().
+  RunSummary finish(bool interrupted = false);
+  /// Every scan's object points (the reconstructed cloud P_obj, registered as now), in scan order.
+  [[nodiscard]] PointCloud cloud() const;
+  /// The simulated world (its scene, ground truth and coverage evaluators).
+  [[nodiscard]] const World& world() const;
+  /// The planner (the partial model M, the robot and its planning context).
+  [[nodiscard]] nbv::ViewPlanner& planner();
 
   [[nodiscard]] const std::vector<IterationRecord>& iterations() const;
   [[nodiscard]] const Config& config() const;

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "vantage/core/config.h"
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
@@ -57,6 +59,25 @@ void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config
         "--out '" + out_dir.string() + "' --overwrite: refusing to clear '" + target.string() +
         "' (the root, home or current folder, or one of its parents): choose a run folder of its own");
   for (const auto& entry : fs::directory_iterator(out_dir)) fs::remove_all(entry.path());
+}
+
+Config runFolderConfig(const std::filesystem::path& run_dir) {
+  const std::filesystem::path file = run_dir / "config.yaml";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw Error("'" + run_dir.string() + "' is not a run folder: it has no config.yaml");
+  return parseConfig(readText(file), file.string());
+}
+
+std::string runFolderStatus(const std::filesystem::path& run_dir) {
+  try {
+    const auto j = nlohmann::json::parse(readText(run_dir / "run.json"));
+    const std::string state = j.value("state", "");
+    if (state == "finished") return j.at("summary").value("status", "");
+    return state;
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 void checkRunCosts(const Config& config, bool force, const std::string& source) {

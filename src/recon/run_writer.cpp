@@ -115,7 +115,7 @@ json iterationValue(const IterationRecord& r) {
 
 json summaryValue(const RunSummary& summary, const std::string& state) {
   json j;
-  j = {{"status", state == "finished" ? toString(summary.reason) : "running"},
+  j = {{"status", state == "finished" ? toString(summary.reason) : state},
        {"scans", summary.scans},
        {"final_coverage", summary.final_coverage},
        {"total_path_length", summary.total_path_length},
@@ -296,7 +296,7 @@ void RunWriter::writeTree(int scan, const planning::PlanResult& plan, const Plan
 }
 
 void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunSummary& summary,
-                         const std::string& state) {
+                         const std::string& state, const LoopState& resume) {
   json j;
   j["format"] = "vantage-run";
   j["version"] = 1;
@@ -320,6 +320,14 @@ void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunS
   for (const auto& r : records) its.push_back(iterationValue(r));
   j["iterations"] = its;
   j["summary"] = summaryValue(summary, state);
+  if (state != "finished")
+    j["resume"] = {{"scans", resume.scans},
+                   {"state", resume.state},
+                   {"gain_reference", resume.gain_reference},
+                   {"best_gain", resume.best_gain},
+                   {"tiny_plans", resume.tiny_plans},
+                   {"escalations", resume.escalations},
+                   {"escalations_used", resume.escalations_used}};
   writeFileAtomic(dir_ / "run.json", j.dump(1) + "\n");
 }
 

@@ -108,7 +108,7 @@ struct TinyRun {
   std::vector<IterationRecord> records;
   RunSummary summary;
   TinyRun() {
-    Reconstruction r(config, RunOptions{dir, true});
+    Reconstruction r(config, RunOptions{dir, true, {}, false});
     summary = r.run();
     records = r.iterations();
     config = r.config();

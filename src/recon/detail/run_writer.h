@@ -18,6 +18,17 @@ namespace vantage { class PlanningContext; }
 
 namespace vantage::recon {
 
+/// The loop after its last complete scan: what resuming needs besides the scans themselves
+/// (run.json "resume").
+struct LoopState {
+  int scans = 0;               ///< complete scans
+  std::vector<double> state;   ///< the robot's state (that of the last scan)
+  double gain_reference = 0.0; ///< nbv::ViewPlanner::gainReference()
+  double best_gain = 0.0;      ///< the best score of any plan so far
+  int tiny_plans = 0;          ///< plans in a row whose gain was tiny
+  int escalations = 0, escalations_used = 0;
+};
+
 class RunWriter {
  public:
   /// Creates `dir` and writes the files that do not change during the run (robot.json, object.ply).
@@ -27,8 +38,14 @@ class RunWriter {
   void writeScanPoints(int scan, const PointCloud& points, bool write_file);
   void writeGrid(int scan, const map::DenseGrid& grid);
   void writeTree(int scan, const planning::PlanResult& plan, const PlanningContext& context);
-  /// run.json with every record so far; `state` is "running" or "finished".
-  void writeRun(const std::vector<IterationRecord>& records, const RunSummary& summary, const std::string& state);
+  /// run.json with every record so far; `state` is "running", "interrupted" or "finished";
+  /// `resume` is where a resumed run goes on from.
+  void writeRun(const std::vector<IterationRecord>& records, const RunSummary& summary, const std::string& state,
+                const LoopState& resume);
+  /// The date the run began (a resumed run keeps its first one).
+  void setStarted(std::string date) {
+    if (!date.empty()) started_ = std::move(date);
+  }
   /// map.ot, map.bt and cloud.ply.
   void writeFinal(const map::PartialModel& model);
 
