@@ -17,7 +17,7 @@ set(VANTAGE_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" C
 set(VANTAGE_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python/vantage)
 
 pybind11_add_module(vantage_python MODULE NO_EXTRAS src/module.cpp src/bind_core.cpp src/bind_map.cpp src/bind_planning.cpp
-                    src/bind_sim.cpp)
+                    src/bind_sim.cpp src/bind_recon.cpp)
 target_link_libraries(vantage_python PRIVATE vantage::nbv vantage::recon vantage::sim nlohmann_json::nlohmann_json
                                              vantage_warnings)
 file(RELATIVE_PATH VANTAGE_PYTHON_TO_LIB ${CMAKE_INSTALL_PREFIX}/${VANTAGE_PYTHON_INSTALL_DIR}/vantage

@@ -636,7 +636,8 @@ int main(int argc, char** argv) {
   std::string rec_resume;
   rec_cmd->add_option("--resume", rec_resume,
                       "Continue the interrupted (or killed) run in this folder from its last complete scan, to the "
-                      "result an uninterrupted run gives");
+                      "result an uninterrupted run gives")
+      ->default_str("none: a new run");
 
   // vantage experiment
   ExperimentArgs exp;

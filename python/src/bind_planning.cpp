@@ -71,23 +71,14 @@ planning::PlanResult planWith(nbv::ViewPlanner& planner, const std::vector<doubl
   // vertices=K asks for a tree of K vertices, as `--vertices` does: the adaptive size, which would
   // choose its own, is off for this call unless `adaptive` is given too.
   if (params.contains("vertices") && !params.contains("adaptive")) request.adaptive = false;
-  bool interrupted = false;
-  auto last = std::chrono::steady_clock::now();
-  request.should_stop = [&] {
-    if (interrupted) return true;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last < std::chrono::milliseconds(50)) return false;
-    last = now;
-    py::gil_scoped_acquire acquire;
-    interrupted = PyErr_CheckSignals() != 0;
-    return interrupted;
-  };
+  SignalPoll poll;
+  request.should_stop = std::ref(poll);
   planning::PlanResult result;
   {
     py::gil_scoped_release release;
     result = planner.plan(request);
   }
-  if (interrupted) throw py::error_already_set();
+  if (poll.interrupted) throw py::error_already_set();
   return result;
 }
 
@@ -320,15 +311,24 @@ field between calls, so repeated calls are cheaper than vantage.plan().
         recon::RunSummary summary;
         {
           py::gil_scoped_release release;
-          run.emplace(c, recon::RunOptions{dir, write_scan_files, {}, false});
+          // Ctrl-C ends the step under way: run.json says "interrupted" (Reconstruction(...,
+          // resume=True) continues it), then KeyboardInterrupt.
+          SignalPoll poll;
+          recon::RunOptions options{dir, write_scan_files, {}, false};
+          options.should_stop = std::ref(poll);
+          run.emplace(c, options);
           recon::ProgressSink sink;
           sink.scan_done = [&](const recon::IterationRecord& rec) {
             records.push_back(recon::toJson(rec));
+            if (on_scan.is_none()) return;
             py::gil_scoped_acquire acquire;
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C stops after this scan
-            if (!on_scan.is_none()) on_scan(fromJson(records.back()));
+            on_scan(fromJson(records.back()));
           };
           summary = run->run(sink);
+          if (poll.interrupted) {
+            py::gil_scoped_acquire acquire;
+            throw py::error_already_set();
+          }
         }
         py::dict out = fromJson(recon::toJson(summary));
         py::list recs;

@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,9 +57,26 @@ py::dict integratePoints(map::PartialModel& model, const py::handle& points, con
                          const py::handle& hit, const char* who);
 py::dict statsDict(const planning::PlanStats& stats);
 
+/// A should_stop for calls made with the GIL released: polls Python's signals (Ctrl-C) at most
+/// every 50 ms, and stays true once one was raised (then throw py::error_already_set()).
+struct SignalPoll {
+  bool interrupted = false;
+  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  bool operator()() {
+    if (interrupted) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(50)) return false;
+    last = now;
+    py::gil_scoped_acquire acquire;
+    interrupted = PyErr_CheckSignals() != 0;
+    return interrupted;
+  }
+};
+
 void bindCore(py::module_& m);
 void bindMap(py::module_& m);
 void bindPlanning(py::module_& m);
 void bindSim(py::module_& m);
+void bindRecon(py::module_& m);
 
 }  // namespace vantage::python

@@ -155,4 +155,5 @@ PYBIND11_MODULE(_vantage, m) {
   vp::bindMap(m);
   vp::bindSim(m);
   vp::bindPlanning(m);
+  vp::bindRecon(m);
 }

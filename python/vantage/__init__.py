@@ -12,6 +12,7 @@ The main objects::
     model.integrate(points, origin)              # one scan, world frame
     result = vantage.plan(model, robot, state, cfg)   # the next best view/state and its path
     vantage.reconstruct(cfg, "runs/py")          # the whole simulated loop
+    r = vantage.Reconstruction(cfg, "runs/mine") # the same loop, step by step (simulate/observe/plan)
 
 Every error Vantage reports is a ``vantage.Error`` (a ``ValueError``) with the message the
 command line prints. Units are metres and radians; poses are 4 x 4 homogeneous matrices
@@ -19,11 +20,13 @@ command line prints. Units are metres and radians; poses are 4 x 4 homogeneous m
 """
 
 from ._vantage import (  # noqa: F401
+    Capture,
     Config,
     Error,
     PartialModel,
     PlanResult,
     Planner,
+    Reconstruction,
     Robot,
     Scan,
     Simulator,
@@ -37,11 +40,13 @@ from ._vantage import (  # noqa: F401
 )
 
 __all__ = [
+    "Capture",
     "Config",
     "Error",
     "PartialModel",
     "PlanResult",
     "Planner",
+    "Reconstruction",
     "Robot",
     "Scan",
     "Simulator",

@@ -118,7 +118,30 @@ Capture simulateCapture(const World& world, const nbv::ViewPlanner& planner, con
   c.believed = planner.sensorPose(x);
   c.actual = moved ? applyPositioningError(c.believed, world.config.robot, rng) : c.believed;
   c.scan = world.simulator->scan(c.actual, rng);
+  // The rays without a return, as a driver hands them over (a point at the sensor's range limit).
+  const auto& sensor = world.simulator->sensor();
+  const double limit = world.config.sensor.max_range;
+  for (std::size_t i = 0; i < c.scan.status.size(); ++i)
+    if (c.scan.status[i] == sensor::RayStatus::kNoReturn)
+      c.misses.push_back((sensor.direction(static_cast<int>(i)).cast<double>() * limit).cast<float>());
   c.seconds = clock.seconds();
+  return c;
+}
+
+Capture cloudCapture(const std::vector<double>& state, const Pose& believed, const PointCloud& points,
+                     const PointCloud& misses) {
+  Capture c;
+  c.state = state;
+  c.believed = c.actual = believed;
+  c.scan.sensor_pose = believed;
+  const auto finite = [](const Vec3f& p) { return p.allFinite(); };
+  for (const auto& p : points)
+    if (finite(p)) {
+      c.scan.points_sensor.push_back(p);
+      c.scan.points_world.push_back((believed * p.cast<double>()).cast<float>());
+    }
+  for (const auto& p : misses)
+    if (finite(p)) c.misses.push_back(p);
   return c;
 }
 
@@ -207,8 +230,21 @@ Observation observeCapture(const World& world, nbv::ViewPlanner& planner, regist
   sensor::Scan registered = z;
   registered.sensor_pose = obs.registered;
   registered.points_world = std::move(points);
-  const auto rays = world.integrationRays(registered);
-  obs.integration = planner.integrate(rays.origin, rays.endpoints, rays.hit);
+  if (!z.status.empty()) {
+    const auto rays = world.integrationRays(registered);
+    obs.integration = planner.integrate(rays.origin, rays.endpoints, rays.hit);
+  } else {
+    // A cloud: its points are returns, its misses only clear (map.integrate_misses), as
+    // `vantage integrate` takes them; the map clips both at map.max_range.
+    PointCloud endpoints = registered.points_world;
+    std::vector<std::uint8_t> hit(endpoints.size(), 1);
+    if (config.map.integrate_misses)
+      for (const auto& m : capture.misses) {
+        endpoints.push_back((obs.registered * m.cast<double>()).cast<float>());
+        hit.push_back(0);
+      }
+    obs.integration = planner.integrate(obs.registered.translation(), endpoints, hit);
+  }
   obs.map_update_s = clock.seconds();
   return obs;
 }

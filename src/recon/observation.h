@@ -112,9 +112,19 @@ struct Capture {
   std::vector<double> state;            ///< the robot's joint values when it scanned
   Pose believed = Pose::Identity();     ///< the sensor pose at `state` (forward kinematics)
   Pose actual = Pose::Identity();       ///< where the sensor really was (simulator truth; else `believed`)
-  sensor::Scan scan;                    ///< the rays, taken from `actual` (scan.sensor_pose)
+  /// The rays, taken from `actual` (scan.sensor_pose). A simulated scan has every ray of the
+  /// configured sensor (range, status); a real sensor's cloud only its points (points_sensor and
+  /// points_world, `status` empty), its rays without a return in `misses`.
+  sensor::Scan scan;
+  /// Sensor frame: a point along each ray without a return (simulated: at sensor.max_range).
+  PointCloud misses;
   double seconds = 0.0;                 ///< taking it (Observation::scan_s)
 };
+
+/// A real sensor's cloud as a Capture at `state` (its pose the believed one, `believed`):
+/// `points` and `misses` in the sensor frame (+x forward), metres; non-finite points are dropped.
+Capture cloudCapture(const std::vector<double>& state, const Pose& believed, const PointCloud& points,
+                     const PointCloud& misses);
 
 /// Positioning and Observation at the state `x`: the pose the robot reaches (with the positioning
 /// error unless `moved` is false) and the simulated scan from there. Draws from `rng` in that order.

@@ -292,7 +292,8 @@ struct Reconstruction::Impl {
     }
     if (!replaying) {
       if (phase == Reconstruction::Phase::kDone) summarizeModel(summary);
-      writeRun(phase == Reconstruction::Phase::kDone ? "finished" : "running");
+      // "finished" only once finish() has written the final files.
+      writeRun("running");
     }
     return records.back();
   }
@@ -354,7 +355,7 @@ struct Reconstruction::Impl {
                                                                                 : StopReason::kNoValidState;
       phase = Reconstruction::Phase::kDone;
       summarizeModel(summary);
-      writeRun("finished");
+      writeRun("running");
     }
     return last_plan;
   }

@@ -65,3 +65,8 @@ endif()
 add_test(NAME cli_paper_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_paper_config.sh $<TARGET_FILE:vantage>
          ${CMAKE_CURRENT_BINARY_DIR}/paper_config WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_paper_config PROPERTIES TIMEOUT 300)
+
+# vantage reconstruct interrupted by SIGINT / SIGTERM and continued with --resume (issue 27).
+add_test(NAME cli_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/resume WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_resume PROPERTIES TIMEOUT 300)

@@ -344,7 +344,7 @@ TEST(Reconstruction, PlannerWithoutInformationEndsRunAndSavesResults) {
   c.utility.min_overlap = 1.0;
   c.recon.stall_scans = 2;
   const fs::path dir = freshDir("noinfo");
-  Reconstruction r(c, RunOptions{dir, false});
+  Reconstruction r(c, RunOptions{dir, false, {}, false});
   const RunSummary s = r.run();
   EXPECT_EQ(s.reason, StopReason::kNoInformation);
   ASSERT_EQ(r.iterations().size(), 1u);
@@ -388,7 +388,7 @@ TEST(Reconstruction, TinyGainsMakeThePlannerTryHarderDeterministically) {
     Config cc = c;
     cc.recon.threads = threads;
     const fs::path dir = freshDir(name);
-    Reconstruction r(cc, RunOptions{dir, false});
+    Reconstruction r(cc, RunOptions{dir, false, {}, false});
     const RunSummary s = r.run();
     auto j = readJson(dir / "run.json");
     fs::remove_all(dir);

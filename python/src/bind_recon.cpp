@@ -1,0 +1,225 @@
+// vantage.Reconstruction and vantage.Capture: the built-in loop as an object whose steps a Python
+// loop drives (simulate or a real sensor's cloud, observe, plan), with the built-in loop's rules.
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+#include "common.h"
+#include "vantage/core/error.h"
+#include "vantage/eval/coverage.h"
+#include "vantage/nbv/state_check.h"
+#include "vantage/nbv/view_planner.h"
+#include "vantage/recon/reconstruction.h"
+#include "vantage/recon/world.h"
+
+namespace vantage::python {
+namespace {
+
+using recon::Reconstruction;
+
+const char* phaseName(Reconstruction::Phase p) {
+  switch (p) {
+    case Reconstruction::Phase::kObserve:
+      return "observe";
+    case Reconstruction::Phase::kPlan:
+      return "plan";
+    case Reconstruction::Phase::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+py::dict summaryDict(const Reconstruction& r) {
+  const recon::RunSummary s = r.summary();
+  py::dict out = fromJson(recon::toJson(s));
+  if (r.phase() != Reconstruction::Phase::kDone) out["status"] = s.interrupted ? "interrupted" : "running";
+  return out;
+}
+
+}  // namespace
+
+void bindRecon(py::module_& m) {
+  py::class_<recon::Capture>(m, "Capture", R"doc(One scan as the loop takes it: the robot's state, where the
+sensor was believed to be (and, simulated, really was), and its rays. Reconstruction.simulate() makes
+one; Reconstruction.capture() wraps a real sensor's cloud.)doc")
+      .def_property_readonly("state", [](const recon::Capture& c) { return toNumpy(c.state); },
+                             "The robot's joint values when it scanned.")
+      .def_property_readonly("pose", [](const recon::Capture& c) { return toNumpy(c.believed); },
+                             "The believed sensor pose (4 x 4, sensor frame to world): the state's forward kinematics.")
+      .def_property_readonly("true_pose", [](const recon::Capture& c) { return toNumpy(c.actual); },
+                             "Where the sensor really was (the simulator's truth; a real sensor's: `pose`).")
+      .def_property_readonly("points", [](const recon::Capture& c) { return toNumpy(c.scan.points_sensor); },
+                             "The returns, (N, 3), sensor frame (+x forward), metres.")
+      .def_property_readonly("misses", [](const recon::Capture& c) { return toNumpy(c.misses); },
+                             "A cloud capture's rays without a return, (M, 3), sensor frame.")
+      .def_property_readonly("seconds", [](const recon::Capture& c) { return c.seconds; },
+                             "Taking it (part of the record's t_update_s).")
+      .def(
+          "__len__", [](const recon::Capture& c) { return c.scan.points_sensor.size(); }, "The number of returns.")
+      .def("__repr__", [](const recon::Capture& c) {
+        return "<vantage.Capture points=" + std::to_string(c.scan.points_sensor.size()) + ">";
+      });
+
+  py::class_<Reconstruction>(m, "Reconstruction", R"doc(Vantage's reconstruction loop (the paper's Algorithm 1) as
+an object, with the steps `vantage reconstruct` takes, so that a loop of one's own keeps its exact
+behaviour: the per-scan plan seed (Rng(recon.seed).split(100 + s)), trying harder after stalled or
+empty plans (recon.stall_*), registration, the records and the run folder::
+
+    r = vantage.Reconstruction(cfg, "runs/mine")
+    while not r.done:
+        if r.phase == "observe":
+            r.observe(r.simulate())      # or r.observe(r.capture(points_sensor, state=joints))
+        else:
+            plan = r.plan()              # then drive plan.path; r.state is where to scan next
+    summary = r.finish()
+
+With the simulator this gives `vantage reconstruct`'s run folder scan for scan (map.ot byte for
+byte). A real sensor's cloud replaces simulate() by capture(); coverage is then measured against
+the configured object (scene.object), meaningful only when that is the object scanned.)doc")
+      .def(py::init([](const Config& c, const py::object& out_dir, bool overwrite, bool resume, bool write_scan_files,
+                       bool force) {
+             std::filesystem::path dir;
+             if (!out_dir.is_none()) dir = py::str(out_dir).cast<std::string>();
+             Config config = c;
+             if (resume) {
+               if (dir.empty()) raise("Reconstruction: resume=True needs out_dir (the run folder to continue)");
+               config = recon::runFolderConfig(dir);
+             }
+             validateConfig(config, "Reconstruction: config");
+             recon::checkRunCosts(config, force, "Reconstruction: config");
+             if (!dir.empty() && !resume) recon::prepareRunFolder(dir, config, overwrite);
+             recon::RunOptions options;
+             options.out_dir = dir;
+             options.write_scan_files = write_scan_files;
+             options.resume = resume;
+             py::gil_scoped_release release;
+             return std::make_unique<Reconstruction>(config, options);
+           }),
+           py::arg("config"), py::arg("out_dir") = py::none(), py::arg("overwrite") = false, py::arg("resume") = false,
+           py::arg("write_scan_files") = true, py::arg("force") = false,
+           "Prepares the loop for `config` (the run folder `out_dir` as `vantage reconstruct --out`; None: no "
+           "files). resume=True continues the interrupted run in `out_dir` with its own config (`config` is "
+           "then ignored), as `vantage reconstruct --resume`.")
+      .def_property_readonly("phase", [](const Reconstruction& r) { return phaseName(r.phase()); },
+                             "What comes next: 'observe' (a scan), 'plan', or 'done' (then finish()).")
+      .def_property_readonly(
+          "done", [](const Reconstruction& r) { return r.phase() == Reconstruction::Phase::kDone; },
+          "True once a stop criterion held or planning failed (then finish()).")
+      .def_property_readonly("state", [](const Reconstruction& r) { return toNumpy(r.state()); },
+                             "The robot's state: where the next scan is to be taken.")
+      .def_property_readonly(
+          "scans", [](const Reconstruction& r) { return r.iterations().size(); }, "Scans observed so far.")
+      .def_property_readonly("config", [](const Reconstruction& r) { return r.config(); },
+                             "The config as the run uses it (W_box and the start state filled in).")
+      .def(
+          "simulate",
+          [](Reconstruction& r) {
+            py::gil_scoped_release release;
+            return r.simulate();
+          },
+          "The simulated scan at `state` (the run's positioning error and sensor draws).")
+      .def(
+          "capture",
+          [](Reconstruction& r, const py::handle& points, const py::handle& misses, const py::handle& state) {
+            const PointCloud pts = toPoints(points, "Reconstruction.capture: points");
+            const PointCloud miss =
+                misses.is_none() ? PointCloud{} : toPoints(misses, "Reconstruction.capture: misses");
+            std::vector<double> x = r.state();
+            if (!state.is_none()) x = toState(state, r.planner().robot().dof(), "Reconstruction.capture: state");
+            nbv::checkStateAgainstLimits(r.planner().robot(), x, "Reconstruction.capture: state");
+            return recon::cloudCapture(x, r.planner().sensorPose(x), pts, miss);
+          },
+          py::arg("points"), py::arg("misses") = py::none(), py::arg("state") = py::none(),
+          "A real sensor's scan: `points` (N, 3) its returns in the sensor frame (+x forward, metres), `misses` "
+          "(M, 3) a point along each ray without a return, `state` the robot's joint values when it scanned "
+          "(default: `state`).")
+      .def(
+          "observe",
+          [](Reconstruction& r, const recon::Capture& c) {
+            std::string record;
+            {
+              py::gil_scoped_release release;
+              record = recon::toJson(r.observe(c));
+            }
+            return fromJson(record);
+          },
+          py::arg("capture"),
+          "Registers and integrates one scan, records it (a dict as run.json's records) and checks the stop "
+          "criteria; writes the scan's files and run.json.")
+      .def(
+          "plan",
+          [](Reconstruction& r) {
+            SignalPoll poll;
+            planning::PlanResult result;
+            {
+              py::gil_scoped_release release;
+              result = r.plan(std::ref(poll));
+            }
+            if (poll.interrupted) throw py::error_already_set();
+            return result;
+          },
+          "Plans the next best view/state from `state` as the built-in loop does. Ctrl-C abandons the call "
+          "(nothing changes; plan() may be called again) and raises KeyboardInterrupt.")
+      .def(
+          "run",
+          [](Reconstruction& r, const py::object& on_scan) {
+            if (!on_scan.is_none() && !PyCallable_Check(on_scan.ptr()))
+              throw py::type_error("Reconstruction.run: on_scan must be callable");
+            recon::RunSummary s;
+            {
+              py::gil_scoped_release release;
+              recon::ProgressSink sink;
+              sink.scan_done = [&](const recon::IterationRecord& rec) {
+                if (on_scan.is_none()) return;
+                py::gil_scoped_acquire acquire;
+                on_scan(fromJson(recon::toJson(rec)));
+              };
+              s = r.run(sink);
+            }
+            return fromJson(recon::toJson(s));
+          },
+          py::arg("on_scan") = py::none(), "Runs the remaining steps and finish(); returns the summary.")
+      .def(
+          "finish",
+          [](Reconstruction& r) {
+            {
+              py::gil_scoped_release release;
+              r.finish();
+            }
+            return summaryDict(r);
+          },
+          "Ends the run (map.ot, map.bt, cloud.ply, run.json 'finished'); returns the summary.")
+      .def(
+          "interrupt",
+          [](Reconstruction& r) {
+            r.finish(/*interrupted=*/true);
+            return summaryDict(r);
+          },
+          "Writes run.json as 'interrupted' (no final files), so that resume=True can continue it.")
+      .def_property_readonly("summary", &summaryDict, "The summary so far (a dict as run.json's).")
+      .def_property_readonly(
+          "records",
+          [](const Reconstruction& r) {
+            py::list out;
+            for (const auto& rec : r.iterations()) out.append(fromJson(recon::toJson(rec)));
+            return out;
+          },
+          "Every scan's record (dicts as run.json's).")
+      .def_property_readonly("cloud", [](const Reconstruction& r) { return toNumpy(r.cloud()); },
+                             "The reconstructed object cloud P_obj so far, (N, 3), world frame.")
+      .def(
+          "coverage",
+          [](const Reconstruction& r, const py::handle& points) {
+            const recon::World& w = r.world();
+            const PointCloud cloud = points.is_none() ? r.cloud() : toPoints(points, "Reconstruction.coverage: points");
+            py::dict out;
+            out["observable"] = w.coverage->coverage(cloud);
+            out["whole"] = w.coverage_whole ? w.coverage_whole->coverage(cloud) : w.coverage->coverage(cloud);
+            return out;
+          },
+          py::arg("points") = py::none(),
+          "Surface coverage of `points` (N, 3, world frame; default: `cloud`) against the configured object's "
+          "ground truth: {'observable': share of the surface a sensor can see, 'whole': of all of it}.");
+}
+
+}  // namespace vantage::python
