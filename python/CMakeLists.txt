@@ -28,7 +28,7 @@ set_target_properties(vantage_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${VANTAGE_PYTHON_TO_LIB}")
 
 # The pure-Python part, copied beside the extension.
-set(VANTAGE_PYTHON_FILES __init__.py __init__.pyi py.typed)
+set(VANTAGE_PYTHON_FILES __init__.py __init__.pyi py.typed ros.py)
 foreach(f IN LISTS VANTAGE_PYTHON_FILES)
   configure_file(vantage/${f} ${VANTAGE_PYTHON_BUILD_DIR}/${f} COPYONLY)
   install(FILES vantage/${f} DESTINATION ${VANTAGE_PYTHON_INSTALL_DIR}/vantage COMPONENT python)
