@@ -11,6 +11,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcpp-httplib-dev libpng-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  python3-venv python3-pip python3-setuptools python3-wheel python3-setuptools-whl python3-wheel-whl
   clang libclang-rt-14-dev
   nodejs npm
   chromium
