@@ -380,11 +380,20 @@ int runExperimentCommand(ExperimentArgs& a) {
       c.recon.threads = forced_threads;
     else if (c.recon.threads == 0)
       c.recon.threads = threads_per_run;
-    vantage::recon::reconstructToFolder(c, dir);
+    vantage::recon::reconstructToFolder(c, dir, [] { return g_stop_signal != 0; });
   };
 
   if (!a.run_id.empty()) {
+    // One run (a Slurm array task, a GNU parallel job): SIGTERM (Slurm's time limit or preemption)
+    // or SIGINT ends it as interrupted, and the next attempt resumes it.
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
     const auto o = ex::runOne(spec, a.out, a.quick, a.run_id, run);
+    if (g_stop_signal != 0) {
+      std::fprintf(stderr, "vantage: run %s interrupted (signal %d); running it again resumes it\n", o.id.c_str(),
+                   static_cast<int>(g_stop_signal));
+      return 130;
+    }
     if (o.status == ex::RunStatus::kResumed)
       std::printf("%s: already finished in %s/runs/%s\n", o.id.c_str(), a.out.c_str(), o.id.c_str());
     else if (o.status == ex::RunStatus::kFinished)

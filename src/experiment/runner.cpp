@@ -21,6 +21,7 @@
 #include "vantage/experiment/csv.h"
 #include "vantage/core/provenance.h"
 #include "vantage/experiment/results.h"
+#include "vantage/recon/reconstruction.h"
 
 namespace vantage::experiment {
 namespace fs = std::filesystem;
@@ -36,8 +37,11 @@ RunFolderState runFolderState(const fs::path& run_dir) {
   if (j.value("format", "") != "vantage-run") return RunFolderState::kUnfinished;
   if (!j.contains("iterations") || !j["iterations"].is_array()) return RunFolderState::kUnfinished;
   if (!j.contains("summary") || !j["summary"].is_object()) return RunFolderState::kUnfinished;
+  // "finished" is written only once every file of the run is (running and interrupted runs say so).
   const auto& status = j["summary"]["status"];
-  if (!status.is_string() || status.get<std::string>() == "running" || status.get<std::string>().empty())
+  const std::string state = j.value("state", "finished");
+  if (!status.is_string() || status.get<std::string>().empty() || status.get<std::string>() == "running" ||
+      state != "finished")
     return RunFolderState::kUnfinished;
   return RunFolderState::kFinished;
 }
@@ -137,8 +141,10 @@ RunCheck inspectRun(const RunSpec& run, const fs::path& dir) {
   if (!j.contains("summary") || !j["summary"].is_object() || !j["summary"].contains("status") ||
       !j["summary"]["status"].is_string() || j["summary"]["status"].get<std::string>().empty())
     return {RunState::kCorrupt, "run.json has no \"summary.status\""};
-  if (j["summary"]["status"].get<std::string>() == "running")
-    return {RunState::kUnfinished, "run.json says it is still running (interrupted, or running now)"};
+  if (j.value("state", "") == "interrupted")
+    return {RunState::kUnfinished, "run.json says it was interrupted (the next attempt resumes it)"};
+  if (j.value("state", "finished") != "finished" || j["summary"]["status"].get<std::string>() == "running")
+    return {RunState::kUnfinished, "run.json says it is still running (killed, or running now)"};
   if (!j.contains("config") || !j["config"].is_object())
     return {RunState::kConfigDiffers, "run.json records no config, so it cannot be told to be this run"};
   Config recorded;
@@ -205,11 +211,18 @@ PreparedExperiment prepareExperiment(const ExperimentSpec& spec, const fs::path&
 
 std::string executeRun(const RunSpec& r, const fs::path& dir, const RunFunction& run) {
   std::string error;
+  bool interrupted = false;
   try {
-    fs::remove_all(dir);  // a partial folder from an interrupted or failed attempt
+    // A partial folder from a failed attempt goes; an interrupted (or killed) attempt of this run
+    // stays, for the run function to resume (recon::reconstructToFolder does).
+    std::error_code ec;
+    if (fs::exists(dir / "error.txt", ec) || !recon::resumableRun(dir, r.config)) fs::remove_all(dir);
     fs::create_directories(dir);
     run(r.config, dir);
-    if (runFolderState(dir) != RunFolderState::kFinished)
+    interrupted = recon::runFolderStatus(dir) == "interrupted";
+    if (interrupted)
+      error = "interrupted (run.json says so): the next attempt resumes it";
+    else if (runFolderState(dir) != RunFolderState::kFinished)
       error = "the run returned without writing a finished run.json (summary.status other than 'running')";
   } catch (const std::exception& e) {
     error = e.what();
@@ -220,7 +233,7 @@ std::string executeRun(const RunSpec& r, const fs::path& dir, const RunFunction&
   try {
     if (error.empty())
       writeProvenance(dir);
-    else
+    else if (!interrupted)
       writeFileAtomic(dir / "error.txt", error + "\n");
   } catch (const std::exception& e) {
     // The outcome still carries the failure (and reaches failures.csv through it).

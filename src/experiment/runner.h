@@ -36,7 +36,7 @@ struct RunOutcome {
 /// What a run folder holds, compared with the run the spec asks for.
 enum class RunState {
   kMissing,      ///< no folder: not run yet
-  kUnfinished,   ///< a folder whose run.json is absent or says "running" (interrupted, or still running)
+  kUnfinished,   ///< a folder whose run.json is absent, "running" (killed, or still running) or "interrupted"
   kFailed,       ///< error.txt: the run threw or returned without finishing
   kCorrupt,      ///< run.json is there but not a readable run (not JSON, wrong format, no iterations)
   kConfigDiffers,///< a finished run whose recorded config is not the spec's run (see configDifference)
@@ -121,7 +121,7 @@ struct ExperimentResult {
 enum class RunFolderState {
   kMissing,     ///< no folder
   kUnfinished,  ///< a folder without a finished run.json (interrupted, or failed: error.txt)
-  kFinished,    ///< run.json with "format": "vantage-run" and summary.status other than "running", no error.txt
+  kFinished,    ///< run.json with "format": "vantage-run", "state": "finished" and a summary.status, no error.txt
 };
 
 RunFolderState runFolderState(const std::filesystem::path& run_dir);

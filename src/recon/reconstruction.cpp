@@ -217,6 +217,7 @@ struct Reconstruction::Impl {
   nbv::RefreshTimes refreshed;
   LoopState checkpoint;    ///< the loop after the last complete scan (run.json "resume")
   bool replaying = false;  ///< RunOptions::resume: taking the recorded scans again
+  std::vector<int> resumed_after;  ///< complete scans at each resume (run.json "resumed_after")
 
   void startLoop() {
     if (config.recon.threads > 0)
@@ -281,7 +282,7 @@ struct Reconstruction::Impl {
       }
     }
     checkpoint = {scan, x, planner->gainReference(), best_gain, tiny_plans, summary.escalations,
-                  summary.escalations_used};
+                  summary.escalations_used, resumed_after};
     phase = Reconstruction::Phase::kPlan;
     if (config.recon.target_coverage > 0 && rec.coverage >= config.recon.target_coverage) {
       summary.reason = StopReason::kTargetCoverage;
@@ -442,8 +443,10 @@ struct Reconstruction::Impl {
     summary.escalations = cp.at("escalations").get<int>();
     summary.escalations_used = cp.at("escalations_used").get<int>();
     summary.resumed_scans = static_cast<int>(scans);
+    resumed_after = j.value("resumed_after", std::vector<int>{});
+    resumed_after.push_back(static_cast<int>(scans));
     checkpoint = {static_cast<int>(scans), x, planner->gainReference(), best_gain, tiny_plans, summary.escalations,
-                  summary.escalations_used};
+                  summary.escalations_used, resumed_after};
     if (phase == Reconstruction::Phase::kDone) summarizeModel(summary);
     refreshed = planner->refresh();
   }
@@ -609,9 +612,24 @@ const Config& Reconstruction::config() const {
   return impl_->config;
 }
 
-RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir) {
+RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir,
+                               const std::function<bool()>& should_stop) {
   RunOptions options;
   options.out_dir = run_dir;
+  options.should_stop = should_stop;
+  if (resumableRun(run_dir, config)) {
+    try {
+      options.resume = true;
+      Reconstruction recon(runFolderConfig(run_dir), options);
+      return recon.run();
+    } catch (const Error& e) {
+      std::cerr << "note: " << run_dir.string() << ": not resumed, run again from the start: " << e.what() << "\n";
+      options.resume = false;
+    }
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(run_dir, ec))
+    for (const auto& entry : std::filesystem::directory_iterator(run_dir)) std::filesystem::remove_all(entry.path());
   Reconstruction recon(config, options);
   return recon.run();
 }

@@ -225,7 +225,16 @@ void prepareRunFolder(const std::filesystem::path& run_dir, const Config& config
 /// vantage::Error with the estimate, the keys to change and --force; `source` names the config.
 void checkRunCosts(const Config& config, bool force, const std::string& source = "config");
 
-/// Runs one reconstruction of `config` into `run_dir` (the experiment runner's unit of work).
-RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir);
+/// True if `run_dir` holds an unfinished run ("running": killed; or "interrupted") of `config`
+/// (its config.yaml is this config) that RunOptions::resume can continue.
+bool resumableRun(const std::filesystem::path& run_dir, const Config& config);
+
+/// Runs one reconstruction of `config` into `run_dir` (the experiment runner's unit of work):
+/// resumes the unfinished run of `config` the folder holds (resumableRun()), else runs it anew
+/// into the (cleared) folder; when a resume is refused (a recorded scan does not replay), says so
+/// on stderr and runs anew. `should_stop` as RunOptions::should_stop (then run.json says
+/// "interrupted" and the summary `interrupted`).
+RunSummary reconstructToFolder(const Config& config, const std::filesystem::path& run_dir,
+                               const std::function<bool()>& should_stop = {});
 
 }  // namespace vantage::recon

@@ -61,6 +61,11 @@ void prepareRunFolder(const std::filesystem::path& out_dir, const Config& config
   for (const auto& entry : fs::directory_iterator(out_dir)) fs::remove_all(entry.path());
 }
 
+bool resumableRun(const std::filesystem::path& run_dir, const Config& config) {
+  const std::string status = runFolderStatus(run_dir);
+  return (status == "running" || status == "interrupted") && sameRun(run_dir, config);
+}
+
 Config runFolderConfig(const std::filesystem::path& run_dir) {
   const std::filesystem::path file = run_dir / "config.yaml";
   std::error_code ec;

@@ -320,6 +320,7 @@ void RunWriter::writeRun(const std::vector<IterationRecord>& records, const RunS
   for (const auto& r : records) its.push_back(iterationValue(r));
   j["iterations"] = its;
   j["summary"] = summaryValue(summary, state);
+  if (!resume.resumed_after.empty()) j["resumed_after"] = resume.resumed_after;
   if (state != "finished")
     j["resume"] = {{"scans", resume.scans},
                    {"state", resume.state},

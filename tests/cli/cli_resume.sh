@@ -43,6 +43,47 @@ interrupt_and_resume() {
 interrupt_and_resume INT 2
 interrupt_and_resume TERM 4
 
+# vantage experiment --run (a Slurm array task): SIGTERM (Slurm's time limit) ends the run as
+# interrupted (exit 130, no error.txt); running it again resumes it to the uninterrupted run.
+cat > "$W/sweep.yaml" <<YAML
+name: resume-sweep
+base:
+  scene: {object: bunny}
+  sensor: {width: 80, height: 60}
+  planner: {adaptive: false, vertices: 400}
+  recon: {max_scans: 6}
+sweep:
+  utility.metric: [fig]
+seeds: {count: 1, first: 1}
+YAML
+id=$("$V" experiment "$W/sweep.yaml" --list-runs)
+"$V" experiment "$W/sweep.yaml" --out "$W/exp_ref" --run "$id" > /dev/null
+run="$W/exp/runs/$id"
+"$V" experiment "$W/sweep.yaml" --out "$W/exp" --run "$id" > "$W/exp.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  if [ -f "$run/run.json" ] && [ "$($PY -c "import json,sys; print(len(json.load(open(sys.argv[1]))['iterations']))" "$run/run.json" 2>/dev/null || echo 0)" -ge 2 ]; then
+    break
+  fi
+  sleep 0.05
+done
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+if [ "$rc" -ne 0 ]; then
+  [ "$rc" -eq 130 ] || fail "experiment --run on SIGTERM: exit $rc, expected 130: $(tail -3 "$W/exp.log")"
+  grep -q "running it again resumes it" "$W/exp.log" || fail "experiment --run: no resume hint: $(cat "$W/exp.log")"
+  [ ! -e "$run/error.txt" ] || fail "an interrupted run is recorded as failed: $(cat "$run/error.txt")"
+  "$V" experiment "$W/sweep.yaml" --out "$W/exp" --status | grep -q "interrupted" ||
+    fail "--status does not say the run was interrupted: $("$V" experiment "$W/sweep.yaml" --out "$W/exp" --status)"
+  "$V" experiment "$W/sweep.yaml" --out "$W/exp" --run "$id" > /dev/null || fail "the second attempt failed"
+  $PY -c "import json,sys; assert json.load(open(sys.argv[1]))['resumed_after'], 'not resumed'" "$run/run.json" ||
+    fail "the second attempt started over instead of resuming"
+else
+  echo "note: the experiment run finished before SIGTERM arrived" >&2
+fi
+"$PY" "$COMPARE" "$W/exp_ref/runs/$id" "$run" || fail "the resumed experiment run differs from the uninterrupted one"
+
 # A finished run: nothing to do; bad uses: a clear error, exit 2.
 "$V" reconstruct --resume "$W/reference" | grep -q "finished already" || fail "--resume of a finished run"
 expect_error 2 "is not a run folder" -- "$V" reconstruct --resume "$W/nothing"

@@ -12,7 +12,7 @@ import sys
 
 TIMING_KEYS = {"t_plan_s", "t_update_s", "efficiency", "wall_s", "total_plan_s", "total_update_s",
                "t_nearest_s", "t_steer_s", "t_collision_s", "t_evaluation_s", "seconds"}
-BOOKKEEPING = {"provenance", "resume"}
+BOOKKEEPING = {"provenance", "resume", "resumed_after"}
 
 
 def strip(value):

@@ -70,7 +70,7 @@ nlohmann::json stripped(const nlohmann::json& j) {
   static const std::set<std::string> drop = {"t_plan_s",    "t_update_s",    "efficiency",     "wall_s",
                                              "total_plan_s", "total_update_s", "t_nearest_s",    "t_steer_s",
                                              "t_collision_s", "t_evaluation_s", "seconds",       "provenance",
-                                             "resume"};
+                                             "resume",        "resumed_after"};
   if (j.is_object()) {
     nlohmann::json out = nlohmann::json::object();
     for (auto it = j.begin(); it != j.end(); ++it)
@@ -213,6 +213,7 @@ void interruptAndResume(int variant, int k, bool mid_plan) {
   const RunSummary s = resumed.run();
   EXPECT_FALSE(s.interrupted);
   EXPECT_EQ(s.scans, 5);
+  EXPECT_EQ(nlohmann::json::parse(readBytes(dir / "run.json"))["resumed_after"], nlohmann::json::array({k}));
   expectSameRun(reference(variant), dir);
   fs::remove_all(dir);
 }

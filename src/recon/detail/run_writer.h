@@ -27,6 +27,8 @@ struct LoopState {
   double best_gain = 0.0;      ///< the best score of any plan so far
   int tiny_plans = 0;          ///< plans in a row whose gain was tiny
   int escalations = 0, escalations_used = 0;
+  /// The complete scans at each time the run was resumed (run.json "resumed_after"), oldest first.
+  std::vector<int> resumed_after;
 };
 
 class RunWriter {
