@@ -156,3 +156,28 @@ def test_steps_out_of_order_and_bad_captures():
         r.simulate()
     with pytest.raises(vantage.Error, match="resume=True needs out_dir"):
         vantage.Reconstruction(small_config(), resume=True)
+
+
+def test_ctrl_c_in_reconstruct_leaves_a_resumable_run(cli_run, tmp_path):
+    """Ctrl-C during vantage.reconstruct: KeyboardInterrupt, run.json 'interrupted' with every
+    complete scan; resume=True continues it to the uninterrupted run."""
+    import signal
+    import threading
+
+    out = tmp_path / "ctrl_c"
+    seen = []
+
+    def on_scan(record):
+        seen.append(record["scan"])
+        if record["scan"] == 2:  # Ctrl-C while scan 3 is being planned
+            threading.Timer(0.01, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+
+    with pytest.raises(KeyboardInterrupt):
+        vantage.reconstruct(small_config(), str(out), on_scan=on_scan)
+    run = json.loads((out / "run.json").read_text())
+    assert run["state"] == "interrupted" and run["summary"]["status"] == "interrupted"
+    assert len(run["iterations"]) == max(seen) >= 2 and run["resume"]["scans"] == len(run["iterations"])
+    assert not (out / "map.ot").exists()
+    resumed = vantage.Reconstruction(small_config(), str(out), resume=True)
+    resumed.run()
+    assert (out / "map.ot").read_bytes() == (cli_run / "map.ot").read_bytes()
