@@ -14,6 +14,44 @@ namespace vantage::python {
 
 namespace {
 
+py::array_t<double> trajectoryRows(const planning::Trajectory& t, const std::vector<double>& flat) {
+  py::array_t<double> out({static_cast<py::ssize_t>(t.size()), static_cast<py::ssize_t>(t.dof)});
+  std::copy(flat.begin(), flat.end(), out.mutable_data());
+  return out;
+}
+
+void bindTrajectory(py::module_& m) {
+  py::class_<planning::Trajectory>(m, "Trajectory", R"doc(
+A plan's path timed for a controller, in the fields of trajectory_msgs/JointTrajectory: the robot
+stops at every waypoint; each edge is a synchronized trapezoid (or triangle) within every joint's
+velocity limit and robot.max_acceleration (0: none, then only the waypoints, at zero velocity).
+)doc")
+      .def_property_readonly(
+          "joint_names", [](const planning::Trajectory& t) { return t.joint_names; }, "The joint of each column.")
+      .def_property_readonly(
+          "positions", [](const planning::Trajectory& t) { return trajectoryRows(t, t.positions); },
+          "Joint positions per point (N, dof), radians or metres.")
+      .def_property_readonly(
+          "velocities", [](const planning::Trajectory& t) { return trajectoryRows(t, t.velocities); },
+          "Joint velocities per point (N, dof), rad/s or m/s.")
+      .def_property_readonly(
+          "accelerations", [](const planning::Trajectory& t) { return trajectoryRows(t, t.accelerations); },
+          "Joint accelerations per point (N, dof), of the phase that starts at the point.")
+      .def_property_readonly(
+          "time_from_start", [](const planning::Trajectory& t) { return toNumpy(t.time_from_start); },
+          "Seconds from the start per point (N,); the last is the plan's motion_time.")
+      .def_property_readonly(
+          "waypoint", [](const planning::Trajectory& t) { return t.waypoint; },
+          "Per point its index in the plan's path, or -1 for a point between waypoints.")
+      .def_property_readonly(
+          "duration", [](const planning::Trajectory& t) { return t.duration(); }, "Seconds, the last time_from_start.")
+      .def("__len__", [](const planning::Trajectory& t) { return t.size(); })
+      .def("__repr__", [](const planning::Trajectory& t) {
+        return "<vantage.Trajectory " + std::to_string(t.size()) + " points, " + std::to_string(t.duration()) + " s>";
+      });
+}
+
+
 struct PyPlanner {
   std::unique_ptr<nbv::ViewPlanner> planner;
   std::shared_ptr<const robot::RobotModel> robot;
@@ -144,6 +182,9 @@ void bindPlanning(py::module_& m) {
           "motion_time", [](const planning::PlanResult& r) { return r.motion_time; },
           "Seconds along the path under the joint velocity limits.")
       .def_property_readonly(
+          "trajectory", [](const planning::PlanResult& r) { return r.trajectory; },
+          "The path timed for a controller (vantage.Trajectory): its duration is motion_time.")
+      .def_property_readonly(
           "tree_path_length", [](const planning::PlanResult& r) { return r.tree_path_length; },
           "Length of the chosen vertex's path in the tree, before shortcutting (what it was scored by).")
       .def_property_readonly(
@@ -179,6 +220,8 @@ void bindPlanning(py::module_& m) {
                " utility=" + std::to_string(r.best_score) + " path=" + std::to_string(r.path.size()) +
                " states>";
       });
+
+  bindTrajectory(m);
 
   py::class_<PyPlanner>(m, "Planner", R"doc(
 The next-best-view planner of one robot, with its own partial model: integrate scans, then plan

@@ -33,6 +33,7 @@ struct Field {
   bool lo_open = false;  ///< lo itself is not allowed
   std::vector<std::string> choices = {};
   bool* auto_flag = nullptr;  ///< an Aabb key that also takes the value "auto" (sets this flag)
+  bool scalar_list = false;   ///< a list key that also takes one number (a list of one)
 };
 
 std::vector<Field> fields(Config& c) {
@@ -89,6 +90,7 @@ std::vector<Field> fields(Config& c) {
       {"robot", "mesh_spheres", &c.robot.mesh_spheres, 1, 4096},
       {"robot", "mesh_tolerance", &c.robot.mesh_tolerance, 0.0, 1.0, true},
       {"robot", "default_velocity", &c.robot.default_velocity, 0.0, 1000.0, true},
+      {"robot", "max_acceleration", &c.robot.max_acceleration, 0.0, 1e6, false, {}, nullptr, true},
       {"robot", "base_pose", &c.robot.base_pose},
       {"robot", "sensor_parent", &c.robot.sensor_parent},
       {"robot", "sensor_offset", &c.robot.sensor_offset},
@@ -261,7 +263,11 @@ void readField(const YAML::Node& n, const Field& f, const std::string& source) {
           p->max = readVec3(n["max"], source, f);
           if (f.auto_flag) *f.auto_flag = false;
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-          if (!n.IsSequence()) badValue(source, f, nodeText(n), "a list of numbers");
+          if (f.scalar_list && n.IsScalar()) {
+            *p = {scalarAsDouble(n, source, f)};
+            return;
+          }
+          if (!n.IsSequence()) badValue(source, f, nodeText(n), f.scalar_list ? "a number or a list of numbers" : "a list of numbers");
           p->clear();
           for (const auto& item : n) p->push_back(scalarAsDouble(item, source, f));
         }
@@ -287,6 +293,10 @@ void writeField(YAML::Emitter& e, const Field& f) {
           for (int i = 0; i < 3; ++i) e << formatNumber(p->max[i]);
           e << YAML::EndSeq << YAML::EndMap << YAML::Block;
         } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          if (f.scalar_list && p->size() == 1) {
+            e << formatNumber((*p)[0]);
+            return;
+          }
           e << YAML::Flow << YAML::BeginSeq;
           for (double v : *p) e << formatNumber(v);
           e << YAML::EndSeq << YAML::Block;
@@ -434,6 +444,10 @@ void validateRanges(const Config& config, const std::string& source) {
             } else if (p->empty()) {
               badValue(source, f, "", "a non-empty string");
             }
+          } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+            for (double v : *p)
+              if (!(v >= f.lo && v <= f.hi) || (f.lo_open && v == f.lo))
+                badValue(source, f, formatNumber(v), "values in " + rangeText(f));
           } else if constexpr (std::is_same_v<T, Aabb>) {
             if (!p->valid()) badValue(source, f, "min " + formatNumber(p->min.x()) + "...", "min < max on every axis");
           }

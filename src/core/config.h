@@ -146,6 +146,13 @@ struct RobotConfig {
   /// Velocity limit given to a joint whose URDF `<limit velocity>` is missing or 0 (with a warning),
   /// rad/s or m/s.
   double default_velocity = 1.0;
+  /// Acceleration limit of the joints, rad/s^2 or m/s^2: one value for every joint, or one per
+  /// joint (in state order); 0: none (a joint whose URDF `<limit>` has the non-standard attribute
+  /// acceleration="..." takes that value). With no limit the trajectories and motion times are
+  /// the velocity-limited ones (the velocities jump at the waypoints); a real robot should set it,
+  /// which lengthens every edge by its ramps and so changes the time-aware utility's factor and
+  /// t_move (docs/real-robot.md).
+  std::vector<double> max_acceleration = {0.0};
   /// The root link's pose in the world, x y z (metres) roll pitch yaw (radians); empty: the
   /// identity. Places a fixed arm beside the table without editing its URDF.
   std::vector<double> base_pose;

@@ -6,15 +6,29 @@
 /// PlanningContext for URDF robots; the planning tests implement it for toy robots; the
 /// utility (recon) implements VertexEvaluator.
 
+#include <cmath>
 #include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "vantage/core/motion_profile.h"
 #include "vantage/core/rng.h"
 #include "vantage/core/types.h"
 
 namespace vantage {
+
+/// A piece of an edge timed as one rest-to-rest ramp (MotionRamp) of its own progress u in [0, 1]:
+/// the edge's progress t = t_begin + (t_end - t_begin) u, along which every coordinate moves
+/// evenly (straight in joint space, or a differential drive's arc of constant curvature, or its
+/// turn in place). The robot stops at every phase's end.
+struct EdgePhase {
+  double t_begin = 0.0;
+  double t_end = 1.0;
+  MotionRamp ramp;
+};
+/// The most phases an edge has (a differential drive's arc, then its turn in place).
+inline constexpr int kMaxEdgePhases = 2;
 
 /// Planners may call the const queries (distance, steer, interpolate, isStateValid,
 /// isMotionValid, sensorPose, motionTime) from several threads at once (the ORT checks a batch of
@@ -55,8 +69,39 @@ class PlanningContext {
   /// Pose of the sensor frame in the world (looks along its +x axis).
   [[nodiscard]] virtual Pose sensorPose(const double* x) const = 0;
 
-  /// Seconds to move along the edge from -> to under the joint velocity limits.
+  /// Seconds to move along the edge from -> to under the joint velocity (and acceleration)
+  /// limits: the sum of edgePhases()' MotionRamp::duration(), so that a plan's trajectory
+  /// (planning::Trajectory) takes exactly these seconds.
   [[nodiscard]] virtual double motionTime(const double* from, const double* to) const = 0;
+
+  /// How the edge from -> to is timed: writes at most kMaxEdgePhases phases, in order, covering
+  /// t in [0, 1], and returns their number. By default one phase with cruise_time =
+  /// motionTime() and no acceleration limit (a context whose motion is not straight in the
+  /// progress, or that has acceleration limits, overrides it and motionTime() together).
+  virtual int edgePhases(const double* from, const double* to, EdgePhase* out) const {
+    out[0] = EdgePhase{0.0, 1.0, MotionRamp{motionTime(from, to)}};
+    return 1;
+  }
+  /// The first and second derivatives of interpolate(from, to, t) with respect to t, per
+  /// coordinate, within the phase that contains t (at a phase boundary, the phase that starts
+  /// there). By default a straight edge: d1 = to - from (wrapped to [-pi, pi) where
+  /// wrapsAround()), d2 = 0.
+  virtual void edgeDerivatives(const double* from, const double* to, double t, double* d1, double* d2) const {
+    (void)t;
+    const std::vector<bool>& wraps = wrapsAround();
+    for (int i = 0; i < dimension(); ++i) {
+      double d = to[i] - from[i];
+      if (i < static_cast<int>(wraps.size()) && wraps[i]) d = std::remainder(d, 2.0 * 3.14159265358979323846);
+      d1[i] = d;
+      d2[i] = 0.0;
+    }
+  }
+  /// A name per state coordinate (a robot's joint names); by default "q0", "q1", ...
+  [[nodiscard]] virtual std::vector<std::string> coordinateNames() const {
+    std::vector<std::string> names;
+    for (int i = 0; i < dimension(); ++i) names.push_back("q" + std::to_string(i));
+    return names;
+  }
 
   /// What rejected states and edges (isStateValid, isMotionValid returning false) since the last
   /// resetRejections(), as (cause in words, count), most frequent first; empty when the context

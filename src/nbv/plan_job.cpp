@@ -10,6 +10,25 @@
 
 namespace vantage::nbv {
 
+std::string trajectoryJson(const planning::Trajectory& t) {
+  const auto rows = [&](const std::vector<double>& flat) {
+    nlohmann::json out = nlohmann::json::array();
+    for (int p = 0; p < t.size(); ++p) {
+      const auto begin = flat.begin() + static_cast<std::ptrdiff_t>(p) * t.dof;
+      out.push_back(std::vector<double>(begin, begin + t.dof));
+    }
+    return out;
+  };
+  nlohmann::json j;
+  j["joint_names"] = t.joint_names;
+  j["time_from_start"] = t.time_from_start;
+  j["positions"] = rows(t.positions);
+  j["velocities"] = rows(t.velocities);
+  j["accelerations"] = rows(t.accelerations);
+  j["waypoint"] = t.waypoint;
+  return j.dump();
+}
+
 planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
                                 const std::vector<double>& state, const std::filesystem::path& out_dir) {
   ViewPlanner planner(config);
@@ -39,6 +58,7 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
     j["path"] = result.path;
     j["path_length"] = result.path_length;
     j["motion_time_s"] = result.motion_time;
+    j["trajectory"] = nlohmann::json::parse(trajectoryJson(result.trajectory));
     nlohmann::json vertices = nlohmann::json::array();
     for (int v = 0; v < result.vertexCount(); ++v) {
       const auto& p = result.sensor_position[static_cast<std::size_t>(v)];

@@ -13,6 +13,11 @@ namespace vantage::nbv {
 /// Loads the map (.ot/.bt), checks `state` against the robot's limits and collisions (a
 /// vantage::Error says which joint or what is wrong), plans with config.planner and
 /// config.utility, and writes out_dir/plan.json if out_dir is given.
+/// The trajectory as the JSON object plan.json and run.json carry: {"joint_names": [...],
+/// "time_from_start": [s, ...], "positions": [[...], ...], "velocities": [[...], ...],
+/// "accelerations": [[...], ...], "waypoint": [path index or -1, ...]} (one row per point).
+std::string trajectoryJson(const planning::Trajectory& trajectory);
+
 planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
                                 const std::vector<double>& state, const std::filesystem::path& out_dir = {});
 

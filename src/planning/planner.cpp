@@ -596,6 +596,7 @@ PlanResult Planner::plan(const PlanningContext& context, const VertexEvaluator& 
   } else {
     doPlan(context, evaluator, request, t_start, result);
   }
+  result.trajectory = timePath(context, result.path);
   result.stats.seconds_total = detail::secondsBetween(t_start, std::chrono::steady_clock::now());
   return result;
 }

@@ -15,6 +15,7 @@
 #include "vantage/core/config.h"
 #include "vantage/core/planning_context.h"
 #include "vantage/core/types.h"
+#include "vantage/planning/trajectory.h"
 
 namespace vantage::planning {
 
@@ -174,6 +175,8 @@ struct PlanResult {
   /// The tree path's length and motion time before shortcutting (equal to the above without it).
   double tree_path_length = 0.0;
   double tree_motion_time = 0.0;
+  /// `path` timed for a controller (timePath()): its duration is motion_time, exactly.
+  Trajectory trajectory;
   int dimension = 0;
   std::vector<double> states;  ///< all vertices, flat, `dimension` doubles each
   std::vector<int> parent;     ///< -1 for the root (and for RS samples)

@@ -194,6 +194,7 @@ struct Reconstruction::Impl {
     std::vector<double> x = config.robot.initial_state;
     RunSummary summary;
     double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
+    planning::Trajectory trajectory;
     planning::PlanResult last_plan;
     bool have_plan = false;
     double best_gain = 0.0;  // the best score of any plan so far
@@ -203,6 +204,7 @@ struct Reconstruction::Impl {
       rec.t_plan_s = t_plan;
       rec.t_move_s = t_move;
       rec.path_length = path_length;
+      rec.trajectory = trajectory;
       rec.best_utility = utility;
       if (have_plan) fillPlannerStats(rec, last_plan);
       if (have_plan && !escalation.reason.empty()) {
@@ -275,6 +277,7 @@ struct Reconstruction::Impl {
           path_length = last_plan.path_length;
           utility = last_plan.best_score;
           t_move = last_plan.motion_time;
+          trajectory = last_plan.trajectory;
         }
       }
       summarizeModel(summary);

@@ -11,6 +11,7 @@
 
 #include "vantage/core/config.h"
 #include "vantage/core/types.h"
+#include "vantage/planning/trajectory.h"
 
 namespace vantage::recon {
 
@@ -27,6 +28,9 @@ struct IterationRecord {
   double t_update_s = 0.0;          ///< scan, registration and map update
   double efficiency = 0.0;          ///< dc / (t_plan + t_move + t_update) (eq. 11, 12), 1/s
   double path_length = 0.0;         ///< weighted state-space length of the path to this state
+  /// The path to this state timed for a controller (PlanResult::trajectory; empty for the first
+  /// scan); its duration is t_move_s.
+  planning::Trajectory trajectory;
   double best_utility = 0.0;        ///< g of this state when it was planned (0 for the first)
   std::vector<double> state;        ///< the planned state of this scan
   Pose sensor_pose = Pose::Identity();  ///< where the sensor believed it was (after registration)

@@ -13,6 +13,7 @@
 #include "vantage/core/ply.h"
 #include "vantage/core/provenance.h"
 #include "vantage/map/partial_model.h"
+#include "vantage/nbv/plan_job.h"
 #include "vantage/planning/planner.h"
 #include "vantage/recon/detail/colors.h"
 #include "vantage/robot/robot_model.h"
@@ -104,6 +105,7 @@ json iterationValue(const IterationRecord& r) {
                      {"t_collision_s", r.planner_collision_s},
                      {"t_evaluation_s", r.planner_eval_s}};
   }
+  if (r.trajectory.size() > 0) it["trajectory"] = json::parse(nbv::trajectoryJson(r.trajectory));
   if (!r.escalation.empty())
     it["escalation"] = {{"reason", r.escalation},
                         {"first_score", r.escalation_first_score},

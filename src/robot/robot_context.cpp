@@ -5,8 +5,29 @@
 #include <limits>
 
 #include "vantage/core/error.h"
+#include "vantage/core/format.h"
 
 namespace vantage::robot {
+
+namespace {
+/// Per joint: robot.max_acceleration's value (one for all, or one per joint) where > 0, else the
+/// URDF's <limit acceleration>, else 0 (none).
+std::vector<double> jointAccelerations(const RobotModel& model, const std::vector<double>& given) {
+  const int dof = model.dof();
+  if (given.size() != 1 && static_cast<int>(given.size()) != dof)
+    throw Error("key 'robot.max_acceleration': got " + std::to_string(given.size()) + " values, expected one (for every joint) or " +
+                std::to_string(dof) + " (one per joint of robot '" + model.name() + "', in state order)");
+  std::vector<double> out(static_cast<std::size_t>(dof), 0.0);
+  for (int i = 0; i < dof; ++i) {
+    const double a = given.size() == 1 ? given[0] : given[static_cast<std::size_t>(i)];
+    if (!std::isfinite(a) || a < 0.0)
+      throw Error("key 'robot.max_acceleration': got " + formatShortest(a) +
+                  ", expected finite values >= 0 (rad/s^2 or m/s^2; 0: none)");
+    out[static_cast<std::size_t>(i)] = a > 0.0 ? a : model.joints()[static_cast<std::size_t>(i)].max_acceleration;
+  }
+  return out;
+}
+}  // namespace
 
 RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& config,
                                            std::vector<Aabb> known_obstacles, bool floor,
@@ -33,6 +54,7 @@ RobotPlanningContext::RobotPlanningContext(RobotModel model, const RobotConfig& 
                 model.name() + "' (" + model.source() + ") has " + std::to_string(model.dof()) +
                 " moving joints");
   }
+  acceleration_ = jointAccelerations(model, config.max_acceleration);
   AllowedCollisions allowed = allowedCollisions(model, config);
   checker_ = CollisionChecker(std::move(model), CollisionWorld{std::move(known_obstacles), floor},
                               config.collision_margin, std::move(allowed));
@@ -189,23 +211,82 @@ bool RobotPlanningContext::isMotionValid(const double* from, const double* to) c
   return valid;
 }
 
-double RobotPlanningContext::motionTime(const double* from, const double* to) const {
+namespace {
+/// Folds one coordinate moving `distance` at most `velocity` and `acceleration` (0: none) into a
+/// phase's ramp.
+void addCoordinate(MotionRamp& ramp, double distance, double velocity, double acceleration) {
+  ramp.cruise_time = std::max(ramp.cruise_time, distance / velocity);
+  if (acceleration > 0.0 && distance > 0.0) ramp.acceleration = std::min(ramp.acceleration, acceleration / distance);
+}
+}  // namespace
+
+int RobotPlanningContext::edgePhases(const double* from, const double* to, EdgePhase* out) const {
   const StateSpace& space = stateSpace();
   const DifferentialDrive& dd = steering_.drive();
   const auto& joints = model().joints();
-  double time = 0.0;
-  for (int i = 0; i < space.dimension(); ++i) {
-    if (dd.enabled() && (i == dd.x || i == dd.y || i == dd.theta)) continue;
-    time = std::max(time, std::abs(space.difference(i, from[i], to[i])) / joints[i].max_velocity);
+  const auto is_base = [&](int i) { return dd.enabled() && (i == dd.x || i == dd.y || i == dd.theta); };
+  // The joints other than the base move evenly over the whole edge: over a phase, their share.
+  const auto add_joints = [&](MotionRamp& ramp, double share) {
+    for (int i = 0; i < space.dimension(); ++i) {
+      if (is_base(i)) continue;
+      const double d = share * std::abs(space.difference(i, from[i], to[i]));
+      addCoordinate(ramp, d, joints[i].max_velocity, acceleration_[i]);
+    }
+  };
+  if (!dd.enabled()) {
+    out[0] = EdgePhase{};
+    add_joints(out[0].ramp, 1.0);
+    return 1;
   }
-  if (dd.enabled()) {
-    const BaseMotion bm = steering_.baseMotion(from, to);
-    const double v = std::min(joints[dd.x].max_velocity, joints[dd.y].max_velocity);
-    const double w = joints[dd.theta].max_velocity;
-    const double base = std::max(bm.arc_length / v, std::abs(bm.arc_turn) / w) + std::abs(bm.turn) / w;
-    time = std::max(time, base);
+  const BaseMotion bm = steering_.baseMotion(from, to);
+  const double v = std::min(joints[dd.x].max_velocity, joints[dd.y].max_velocity);
+  const double w = joints[dd.theta].max_velocity;
+  const double ax = acceleration_[dd.x], ay = acceleration_[dd.y];
+  const double a_lin = ax > 0.0 && ay > 0.0 ? std::min(ax, ay) : std::max(ax, ay);
+  const double a_turn = acceleration_[dd.theta];
+  const double ts = bm.arc_fraction;
+  int n = 0;
+  if (ts > 0.0) {
+    EdgePhase& arc = out[n++];
+    arc = EdgePhase{0.0, ts, MotionRamp{}};
+    add_joints(arc.ramp, ts);
+    addCoordinate(arc.ramp, bm.arc_length, v, a_lin);
+    addCoordinate(arc.ramp, std::abs(bm.arc_turn), w, a_turn);
+  }
+  if (ts < 1.0) {
+    EdgePhase& turn = out[n++];
+    turn = EdgePhase{ts, 1.0, MotionRamp{}};
+    add_joints(turn.ramp, 1.0 - ts);
+    addCoordinate(turn.ramp, std::abs(bm.turn), w, a_turn);
+  }
+  return n;
+}
+
+double RobotPlanningContext::motionTime(const double* from, const double* to) const {
+  EdgePhase phases[kMaxEdgePhases];
+  const int n = edgePhases(from, to, phases);
+  double time = 0.0;
+  for (int p = 0; p < n; ++p) time += phases[p].ramp.duration();
+  if (n == 2 && !std::isfinite(phases[0].ramp.acceleration) && !std::isfinite(phases[1].ramp.acceleration)) {
+    // Where the other joints set the pace of both the arc and the turn, the sum is their own time
+    // max |d_i| / v_i split in two: that time itself, without the rounding of the split (so the
+    // figures of runs without acceleration limits stay those of the rule before the phases).
+    const StateSpace& space = stateSpace();
+    const DifferentialDrive& dd = steering_.drive();
+    double joints = 0.0;
+    for (int i = 0; i < space.dimension(); ++i) {
+      if (i == dd.x || i == dd.y || i == dd.theta) continue;
+      joints = std::max(joints, std::abs(space.difference(i, from[i], to[i])) / model().joints()[i].max_velocity);
+    }
+    if (time - joints <= 8.0 * std::numeric_limits<double>::epsilon() * joints) return joints;
   }
   return time;
+}
+
+std::vector<std::string> RobotPlanningContext::coordinateNames() const {
+  std::vector<std::string> names;
+  for (const auto& j : model().joints()) names.push_back(j.name);
+  return names;
 }
 
 }  // namespace vantage::robot

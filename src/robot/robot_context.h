@@ -105,10 +105,23 @@ class RobotPlanningContext final : public PlanningContext {
   /// k / motionCheckCount() and at `to`.
   [[nodiscard]] bool isMotionValid(const double* from, const double* to) const override;
   [[nodiscard]] Pose sensorPose(const double* x) const override { return model().sensorPose(x); }
-  /// The time of the slowest joint: |d_i| / v_i per joint; a differential base takes
-  /// max(L / v, |2 phi| / omega) on its arc plus |turn| / omega (v: the lower of the x and y
-  /// velocity limits, omega: theta's).
+  /// The sum of edgePhases()' durations (MotionRamp::duration()). Without acceleration limits
+  /// and without a differential drive: the time of the slowest joint, max |d_i| / v_i.
   [[nodiscard]] double motionTime(const double* from, const double* to) const override;
+  /// One phase for the whole edge; a differential base makes two where it both drives its arc and
+  /// turns in place (the robot stops between them). Per phase, every coordinate that moves D
+  /// (metres or radians) within it gives cruise_time >= D / v and acceleration <= a / D, the
+  /// base's arc counting as its length L (v, a: the lower of the x and y limits) and its turn
+  /// |2 phi| (theta's), the turn in place as |turn| (theta's). Acceleration limits: accelerations().
+  int edgePhases(const double* from, const double* to, EdgePhase* out) const override;
+  void edgeDerivatives(const double* from, const double* to, double t, double* d1, double* d2) const override {
+    steering_.derivatives(from, to, t, d1, d2);
+  }
+  /// The joint names.
+  [[nodiscard]] std::vector<std::string> coordinateNames() const override;
+  /// Per coordinate its acceleration limit (rad/s^2 or m/s^2; 0: none): robot.max_acceleration
+  /// where it is > 0, else the URDF's `<limit acceleration>`, else none.
+  [[nodiscard]] const std::vector<double>& accelerations() const { return acceleration_; }
   /// The causes CollisionChecker::causeName names (the floor, the table, the map, the joint limits,
   /// a pair of links).
   [[nodiscard]] std::vector<std::pair<std::string, long long>> rejections() const override;
@@ -135,6 +148,7 @@ class RobotPlanningContext final : public PlanningContext {
   double tolerance_;
   bool continuous_;
   std::vector<double> initial_;
+  std::vector<double> acceleration_;
   RejectionCounts rejected_;
 };
 

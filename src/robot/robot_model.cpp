@@ -445,6 +445,26 @@ Pose RobotModel::linkPose(int link, const double* q) const {
   return pose;
 }
 
+namespace {
+/// The non-standard `<limit acceleration="...">` of joint `name` (urdfdom does not read it); 0
+/// when absent.
+double limitAcceleration(const TiXmlElement* robot, const std::string& name, const std::string& source) {
+  for (const TiXmlElement* el = robot->FirstChildElement("joint"); el != nullptr; el = el->NextSiblingElement("joint")) {
+    const char* n = el->Attribute("name");
+    if (n == nullptr || name != n) continue;
+    const TiXmlElement* limit = el->FirstChildElement("limit");
+    const char* text = limit ? limit->Attribute("acceleration") : nullptr;
+    if (text == nullptr) return 0.0;
+    const std::vector<double> v = parseNumbers(text, source, "joint '" + name + "' <limit acceleration>");
+    if (v.size() != 1 || !std::isfinite(v[0]) || v[0] < 0.0)
+      fail(source, "joint '" + name + "' has <limit acceleration=\"" + text +
+                       "\">: expected one finite value >= 0, rad/s^2 or m/s^2 (0: none)");
+    return v[0];
+  }
+  return 0.0;
+}
+}  // namespace
+
 RobotModel parseRobot(const std::string& urdf_xml, const std::string& source, const UrdfOptions& options) {
   // XML first, for a message with the line, and for what urdfdom drops: the file order of the
   // joints (urdfdom keeps them in a map by name) and the vantage extension elements.
@@ -581,6 +601,7 @@ RobotModel parseRobot(const std::string& urdf_xml, const std::string& source, co
                                 formatShortest(options.default_velocity) +
                                 (j.type == JointType::kPrismatic ? " m/s" : " rad/s") + " for its motion time");
     }
+    j.max_acceleration = limitAcceleration(root_el, jname, source);
     joint_index[jname] = static_cast<int>(model.joints_.size());
     model.joints_.push_back(j);
   }

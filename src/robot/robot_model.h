@@ -46,6 +46,9 @@ struct Joint {
   double lower = 0.0;         ///< radians or metres (continuous: -pi)
   double upper = 0.0;         ///< radians or metres (continuous: +pi)
   double max_velocity = 1.0;  ///< rad/s or m/s (URDF `<limit velocity>`)
+  /// rad/s^2 or m/s^2 from the non-standard URDF attribute `<limit acceleration="...">`; 0: the
+  /// URDF gives none.
+  double max_acceleration = 0.0;
   [[nodiscard]] bool wraps() const { return type == JointType::kContinuous; }
 };
 

@@ -67,6 +67,32 @@ void Steering::interpolateWith(const BaseMotion& bm, const double* from, const d
   }
 }
 
+void Steering::derivatives(const double* from, const double* to, double t, double* d1, double* d2) const {
+  const int n = space_.dimension();
+  for (int i = 0; i < n; ++i) {
+    d1[i] = space_.difference(i, from[i], to[i]);
+    d2[i] = 0.0;
+  }
+  if (!drive_.enabled()) return;
+  const BaseMotion bm = baseMotion(from, to);
+  const double ts = bm.arc_fraction;
+  d1[drive_.x] = d1[drive_.y] = d1[drive_.theta] = 0.0;
+  if (t < ts) {
+    // x(t) = x0 + chord sin(phi tau) / sin(phi) cos(alpha0 + phi tau), tau = t / ts: the point
+    // moves at arc_length per unit tau along alpha0 + 2 phi tau.
+    const double tau = t / ts;
+    const double heading = bm.alpha0 + 2.0 * bm.phi * tau;
+    const double speed = bm.arc_length / ts, turn_rate = 2.0 * bm.phi / ts;
+    d1[drive_.x] = speed * std::cos(heading);
+    d1[drive_.y] = speed * std::sin(heading);
+    d1[drive_.theta] = bm.arc_turn / ts;
+    d2[drive_.x] = -speed * turn_rate * std::sin(heading);
+    d2[drive_.y] = speed * turn_rate * std::cos(heading);
+  } else if (ts < 1.0) {
+    d1[drive_.theta] = bm.turn / (1.0 - ts);
+  }
+}
+
 void Steering::interpolate(const double* from, const double* to, double t, double* out) const {
   interpolateWith(baseMotion(from, to), from, to, t, out);
 }

@@ -47,6 +47,10 @@ class Steering {
   bool steer(const double* from, const double* toward, double max_step, double* out) const;
   /// The state at progress t in [0, 1] along the edge from -> to (t = 0 and 1 give the ends exactly).
   void interpolate(const double* from, const double* to, double t, double* out) const;
+  /// d/dt and d^2/dt^2 of interpolate(from, to, t) per coordinate; at t = arc_fraction the turn
+  /// in place's (the part that starts there). On the arc x and y turn with the driving direction
+  /// (the second derivative is the arc's centripetal part), theta at 2 phi / arc_fraction.
+  void derivatives(const double* from, const double* to, double t, double* d1, double* d2) const;
   /// The base part of the edge (chord 0 and turns 0 without a differential drive).
   [[nodiscard]] BaseMotion baseMotion(const double* from, const double* to) const;
 

@@ -35,6 +35,31 @@ prov = p["provenance"]
 assert prov["vantage_version"] and prov["vantage_commit"] and prov["host"], prov
 assert len(prov["date"]) == 20 and prov["date"].endswith("Z") and prov["date"][10] == "T", prov
 PY
+# The path timed: the waypoints at rest (no robot.max_acceleration: only they), the last at motion_time_s.
+python3 - "$out/plan/plan.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+t = p["trajectory"]
+assert t["joint_names"] == p["joints"], t["joint_names"]
+assert t["positions"] == p["path"], "the waypoints are the path"
+assert t["waypoint"] == list(range(len(p["path"]))), t["waypoint"]
+assert t["time_from_start"][0] == 0.0 and t["time_from_start"][-1] == p["motion_time_s"], t["time_from_start"]
+assert all(v == 0.0 for row in t["velocities"] for v in row)
+PY
+"$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" --vertices 300 --seed 3 \
+  --set robot.max_acceleration=0.5 --out "$out/plan_acc" > /dev/null
+python3 - "$out/plan_acc/plan.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+t = p["trajectory"]
+assert len(t["time_from_start"]) > len(p["path"]), "the ramps' corners"
+assert t["time_from_start"][-1] == p["motion_time_s"]
+assert [t["positions"][i] for i, w in enumerate(t["waypoint"]) if w >= 0] == p["path"]
+assert all(abs(a) <= 0.5 * (1 + 1e-12) for row in t["accelerations"] for a in row[3:]), "arm within 0.5 rad/s^2"
+assert all(abs(v) <= 1.0 * (1 + 1e-12) for row in t["velocities"] for v in row[3:]), "arm within 1 rad/s"
+PY
+expect_error 2 "robot.max_acceleration" -- "$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" \
+  --set robot.max_acceleration=-1
 # Same seed, same plan.
 "$V" plan --map "$out/scan/map.ot" --state "-1.7 0 0 0 1.57 -1.57 0 0" --vertices 300 --seed 3 --out "$out/plan2" > /dev/null
 cmp -s <(python3 -c "import json;p=json.load(open('$out/plan/plan.json'));print(p['best_state'],p['best_score'])") \

@@ -429,3 +429,46 @@ def test_vendor_robot_with_the_robot_keys():
     assert robot.dof == 9
     pose = robot.sensor_pose(np.array([-1.7, 0, 0, 0, 0, 0, 0, 0, 0], dtype=float))
     assert np.allclose(pose[:3, 0], [1, 0, 0], atol=1e-9)  # the arm stretched ahead: the sensor looks along +x
+
+
+def test_a_plan_carries_its_timed_trajectory(free_flyer):
+    """PlanResult.trajectory: the path's waypoints at the motion times, within every limit."""
+    cfg = vantage.Config()
+    cfg.set("robot.urdf", "free_flyer").set("sensor.width", 40).set("sensor.height", 30)
+    cfg.set("utility.min_overlap", 0.0).set("planner.adaptive", False).set("planner.vertices", 300)
+    start = free_flyer.initial_state
+    plain = vantage.Planner(cfg, free_flyer).plan(start, seed=5)
+    t = plain.trajectory
+    assert t.joint_names == ["x", "y", "z", "yaw", "pitch", "roll"]
+    # Without robot.max_acceleration: only the waypoints, at rest, at the velocity-limited times.
+    np.testing.assert_array_equal(t.positions, plain.path)
+    assert t.positions.shape == (len(plain.path), 6) and t.time_from_start.shape == (len(plain.path),)
+    assert t.velocities.shape == t.accelerations.shape == t.positions.shape
+    assert not t.velocities.any() and not t.accelerations.any()
+    v = np.array([0.5, 0.5, 0.5, 1.0, 1.0, 1.0])
+    d = np.abs(np.diff(plain.path, axis=0))
+    d[:, 3:] = np.abs((d[:, 3:] + np.pi) % (2 * np.pi) - np.pi)  # continuous joints the short way
+    np.testing.assert_allclose(np.diff(t.time_from_start), (d / v).max(axis=1), rtol=1e-12)
+    assert t.time_from_start[-1] == plain.motion_time
+
+    cfg.set("robot.max_acceleration", 0.8)
+    timed = vantage.Planner(cfg, free_flyer).plan(start, seed=5)
+    t = timed.trajectory
+    # The same tree path (the ramps lengthen every edge alike only up to the triangle case, so the
+    # scores and maybe the choice change; the invariants hold whichever path it is).
+    assert t.time_from_start[-1] == timed.motion_time
+    assert len(t) > len(timed.path)  # the ramps' corners
+    np.testing.assert_array_equal(t.positions[np.array(t.waypoint) >= 0], timed.path)
+    assert np.all(np.diff(t.time_from_start) >= 0)
+    assert np.all(np.abs(t.velocities) <= v * (1 + 1e-12))
+    assert np.all(np.abs(t.accelerations) <= 0.8 * (1 + 1e-12))
+    assert timed.motion_time > 0.0
+
+    for bad, what in [(-1.0, "robot.max_acceleration"), (float("nan"), "robot.max_acceleration")]:
+        with pytest.raises(vantage.Error, match=what):
+            vantage.Config().set("robot.max_acceleration", bad)
+    cfg.set("robot.max_acceleration", [1.0, 2.0])
+    with pytest.raises(vantage.Error, match="robot.max_acceleration"):
+        vantage.Planner(cfg, free_flyer)
+    cfg.set("robot.max_acceleration", [1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
+    assert vantage.Planner(cfg, free_flyer).plan(start, seed=5).trajectory.time_from_start[-1] > 0
