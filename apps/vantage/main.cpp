@@ -185,7 +185,7 @@ int runIntegrate(const IntegrateArgs& a) {
   r.cloud = a.cloud;
   r.misses = a.misses;
   r.out = a.out;
-  r.world_frame = a.frame == "world";
+  r.frame = vantage::parseCloudFrame(a.frame, "--frame");
   r.depth = a.depth;
   r.depth_scale = a.depth_scale;
   if (!a.depth.empty()) {
@@ -561,8 +561,9 @@ int main(int argc, char** argv) {
                                          "Sensor pose \"x y z qx qy qz qw\" (m; sensor frame to world)");
   auto* state_opt = integ_cmd->add_option("--state", integ.state, "Robot state; the sensor pose by forward kinematics");
   pose_opt->excludes(state_opt);
-  integ_cmd->add_option("--frame", integ.frame, "Frame of the points: sensor or world")
-      ->check(CLI::IsMember({"sensor", "world"}));
+  integ_cmd->add_option("--frame", integ.frame,
+                        "Frame of the points and of --sensor-pose: sensor (x forward, y left, z up), optical "
+                        "(REP-103: z forward, x right, y down) or world");
   integ_cmd->add_option("--out", integ.out, "Updated map (.ot or .bt), written atomically; may be --map")->required();
 
   // vantage reconstruct

@@ -45,6 +45,48 @@ py::dict integratePoints(map::PartialModel& model, const py::handle& points, con
   return integrationDict(stats);
 }
 
+SensorCloud toSensorCloud(const py::handle& points, const py::handle& pose, const std::string& frame,
+                          const py::handle& intrinsics, const std::string& who) {
+  SensorCloud cloud;
+  try {
+    cloud.frame = parseCloudFrame(frame, who + ": frame");
+  } catch (const Error& e) {
+    raise(e.what());
+  }
+  const auto p = realArray(points, "points");
+  if (!((p.ndim() == 2 && p.shape(1) == 3) || (p.ndim() == 3 && p.shape(2) == 3)))
+    raise(who + ": points must have shape (N, 3), or (H, W, 3) for an organized cloud");
+  const std::size_t n = static_cast<std::size_t>(p.size() / 3);
+  if (p.ndim() == 3) {
+    cloud.height = static_cast<int>(p.shape(0));
+    cloud.width = static_cast<int>(p.shape(1));
+    if (cloud.height == 0 || cloud.width == 0) raise(who + ": an organized cloud (H, W, 3) needs H, W >= 1");
+  }
+  cloud.points.resize(n);
+  const double* d = p.data();
+  for (std::size_t i = 0; i < n; ++i) cloud.points[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+  const auto m = realArray(pose, "pose");
+  if (m.ndim() != 2 || m.shape(0) != 4 || m.shape(1) != 4) raise(who + ": pose must be a 4x4 matrix (frame to world)");
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) cloud.pose.matrix()(r, c) = m.data()[4 * r + c];
+  if (!cloud.pose.matrix().allFinite()) raise(who + ": pose must be finite");
+  const Eigen::Matrix3d rot = cloud.pose.linear();
+  if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || !(rot.determinant() > 0.0) ||
+      !cloud.pose.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+    raise(who + ": pose must be a rigid transform (a rotation and a translation, last row 0 0 0 1)");
+  if (!intrinsics.is_none()) {
+    const auto k = realArray(intrinsics, "intrinsics");
+    if (k.size() != 4) raise(who + ": intrinsics must be (fx, fy, cx, cy), pixels");
+    cloud.intrinsics = DepthIntrinsics{k.data()[0], k.data()[1], k.data()[2], k.data()[3]};
+    try {
+      checkIntrinsics(*cloud.intrinsics, who + ": intrinsics");
+    } catch (const Error& e) {
+      raise(e.what());
+    }
+  }
+  return cloud;
+}
+
 void bindMap(py::module_& m) {
   py::class_<map::PartialModel>(m, "PartialModel", R"doc(
 The partial model M: a probabilistic occupancy octree (OctoMap) over the object box W_box.
@@ -82,6 +124,36 @@ Voxel classes: 0 free, 1 unknown, 2 occupied (``CLASSES``).
 clears the W_box voxels it crosses and marks its end voxel occupied. With `hit` (N,) of 0/1, only
 the points with hit = 1 are surface points; the others (rays without a return, cut at the range
 limit) only clear. Returns the integration's counts as a dict.)doc")
+      .def(
+          "integrate_cloud",
+          [](map::PartialModel& model, const py::handle& points, const py::handle& pose, const std::string& frame,
+             const py::handle& intrinsics) {
+            const std::string who = "PartialModel.integrate_cloud";
+            const SensorCloud cloud = toSensorCloud(points, pose, frame, intrinsics, who);
+            if (cloud.width > 0 && !cloud.intrinsics)
+              raise(who + ": an organized cloud needs intrinsics (fx, fy, cx, cy): a PartialModel has no sensor "
+                          "preset (Planner.integrate_cloud falls back on the config's sensor.*)");
+            WorldScan scan;
+            try {
+              scan = cloudToWorld(cloud, SensorConfig{}, model.config().max_range, who + ": points");
+            } catch (const Error& e) {
+              raise(e.what());
+            }
+            map::IntegrationStats stats;
+            {
+              py::gil_scoped_release release;
+              stats = model.integrate(scan.origin, scan.endpoints, scan.hit);
+            }
+            return integrationDict(stats);
+          },
+          py::arg("points"), py::arg("pose"), py::arg("frame") = "sensor", py::arg("intrinsics") = py::none(),
+          R"doc(Integrates a camera's cloud as drivers publish it. `points` (N, 3), or organized (H, W, 3);
+`pose` the 4x4 matrix of `frame` to the world; `frame` "sensor" (x forward, y left, z up),
+"optical" (REP-103: z forward, x right, y down) or "world" (then `pose` is the sensor frame's and
+gives the rays' origin). NaN points of an unorganized cloud are skipped; an organized cloud's NaN
+pixels become misses along their pixel rays up to map.max_range (only clearing, as
+map.integrate_misses says), the rays from `intrinsics` (fx, fy, cx, cy), which an organized
+cloud needs here. Returns the integration's counts as a dict.)doc")
       .def("counts", &countsDict,
            "Voxel counts over W_box: {'free', 'unknown', 'occupied', 'visible_unknown'}.")
       .def_property_readonly("unknown_volume", &map::PartialModel::unknownVolume,

@@ -263,6 +263,23 @@ field between calls, so repeated calls are cheaper than vantage.plan().
           py::arg("points"), py::arg("origin"), py::arg("hit") = py::none(),
           "Integrates one scan into the planner's map (as PartialModel.integrate).")
       .def(
+          "integrate_cloud",
+          [](PyPlanner& p, const py::handle& points, const py::handle& pose, const std::string& frame,
+             const py::handle& intrinsics) {
+            const std::string who = "Planner.integrate_cloud";
+            const SensorCloud cloud = toSensorCloud(points, pose, frame, intrinsics, who);
+            map::IntegrationStats stats;
+            {
+              py::gil_scoped_release release;
+              stats = p.planner->integrateCloud(cloud, who + ": points");  // vantage::Error: vantage.Error
+            }
+            return integrationDict(stats);
+          },
+          py::arg("points"), py::arg("pose"), py::arg("frame") = "sensor", py::arg("intrinsics") = py::none(),
+          "Integrates a camera's cloud into the planner's map as PartialModel.integrate_cloud; an organized "
+          "cloud without `intrinsics` uses the configured sensor's pixel rays (sensor.width x sensor.height "
+          "must match its H x W).")
+      .def(
           "plan",
           [](PyPlanner& p, const py::handle& state, const py::object& seed, double time_budget,
              const py::kwargs& params) {

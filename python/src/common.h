@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "vantage/core/config.h"
+#include "vantage/core/sensor_cloud.h"
 #include "vantage/core/types.h"
 #include "vantage/map/partial_model.h"
 #include "vantage/planning/planner.h"
@@ -55,6 +56,11 @@ py::dict integrationDict(const map::IntegrationStats& stats);
 py::dict integratePoints(map::PartialModel& model, const py::handle& points, const py::handle& origin,
                          const py::handle& hit, const char* who);
 py::dict statsDict(const planning::PlanStats& stats);
+/// integrate_cloud's arguments: points (N, 3) or organized (H, W, 3), NaN for no return; pose the
+/// 4x4 `frame`-to-world matrix; frame "sensor", "optical" or "world"; intrinsics None or
+/// (fx, fy, cx, cy). Raises vantage.Error naming the argument (prefixed with `who`).
+SensorCloud toSensorCloud(const py::handle& points, const py::handle& pose, const std::string& frame,
+                          const py::handle& intrinsics, const std::string& who);
 
 void bindCore(py::module_& m);
 void bindMap(py::module_& m);

@@ -33,11 +33,19 @@ void onWarning(png_structp, png_const_charp) {}
 
 }  // namespace
 
-PointCloud readDepthPng(const std::filesystem::path& path, const DepthIntrinsics& k, double depth_scale) {
-  const std::string name = "'" + path.string() + "'";
+Vec3 pixelPoint(const DepthIntrinsics& k, double u, double v, double d) {
+  return Vec3(d, -(u - k.cx) * d / k.fx, -(v - k.cy) * d / k.fy);
+}
+
+void checkIntrinsics(const DepthIntrinsics& k, const std::string& what) {
   if (!(k.fx > 0.0) || !(k.fy > 0.0) || !std::isfinite(k.fx) || !std::isfinite(k.fy) || !std::isfinite(k.cx) ||
       !std::isfinite(k.cy))
-    throw Error("depth image " + name + ": the intrinsics fx, fy must be finite and > 0 and cx, cy finite (pixels)");
+    throw Error(what + ": the intrinsics fx, fy must be finite and > 0 and cx, cy finite (pixels)");
+}
+
+PointCloud readDepthPng(const std::filesystem::path& path, const DepthIntrinsics& k, double depth_scale) {
+  const std::string name = "'" + path.string() + "'";
+  checkIntrinsics(k, "depth image " + name);
   if (!(depth_scale > 0.0) || !std::isfinite(depth_scale))
     throw Error("depth image " + name + ": the depth scale must be finite and > 0 (metres per unit, e.g. 0.001)");
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
@@ -96,9 +104,7 @@ PointCloud readDepthPng(const std::filesystem::path& path, const DepthIntrinsics
     for (png_uint_32 u = 0; u < width; ++u) {
       const std::uint16_t raw = pixels[static_cast<std::size_t>(v) * width + u];
       if (raw == 0) continue;
-      const double d = raw * depth_scale;
-      points.emplace_back(static_cast<float>(d), static_cast<float>(-(u - k.cx) * d / k.fx),
-                          static_cast<float>(-(v - k.cy) * d / k.fy));
+      points.push_back(pixelPoint(k, u, v, raw * depth_scale).cast<float>());
     }
   return points;
 }

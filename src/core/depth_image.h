@@ -4,6 +4,7 @@
 /// OpenNI and RealSense recordings: one unsigned value per pixel, depth along the optical axis).
 
 #include <filesystem>
+#include <string>
 
 #include "vantage/core/types.h"
 
@@ -17,6 +18,13 @@ struct DepthIntrinsics {
   double cx = 0.0;
   double cy = 0.0;
 };
+
+/// Pixel (u, v) at depth d along the optical axis, in Vantage's sensor frame (+x the optical
+/// axis, y left, z up): (d, -(u - cx) d / fx, -(v - cy) d / fy). The one rule that turns pixels
+/// into points and rays (depth images, organized clouds' NaN pixels).
+Vec3 pixelPoint(const DepthIntrinsics& intrinsics, double u, double v, double depth);
+/// Throws vantage::Error prefixed with `what` unless fx, fy are finite and > 0 and cx, cy finite.
+void checkIntrinsics(const DepthIntrinsics& intrinsics, const std::string& what);
 
 /// The points of a 16-bit grayscale PNG depth image, in Vantage's sensor frame (+x the optical
 /// axis, y left, z up; robot::RobotModel::sensorPose): pixel (u, v) with raw value r > 0 lies at

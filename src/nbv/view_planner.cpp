@@ -53,6 +53,11 @@ map::IntegrationStats ViewPlanner::integrate(const Vec3& origin, const PointClou
   return integrate(origin, points, std::vector<std::uint8_t>(points.size(), 1));
 }
 
+map::IntegrationStats ViewPlanner::integrateCloud(const SensorCloud& cloud, const std::string& what) {
+  const WorldScan scan = cloudToWorld(cloud, config_.sensor, config_.map.max_range, what);
+  return integrate(scan.origin, scan.endpoints, scan.hit);
+}
+
 RefreshTimes ViewPlanner::refresh() {
   RefreshTimes t;
   if (!dirty_) return t;

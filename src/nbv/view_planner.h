@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "vantage/core/config.h"
+#include "vantage/core/sensor_cloud.h"
 #include "vantage/core/types.h"
 #include "vantage/map/dense_grid.h"
 #include "vantage/map/partial_model.h"
@@ -81,6 +82,11 @@ class ViewPlanner {
                                   const std::vector<std::uint8_t>& hit);
   /// Integrates measured points only (every endpoint a hit), e.g. a depth camera's cloud.
   map::IntegrationStats integrate(const Vec3& origin, const PointCloud& points);
+  /// Integrates a camera's cloud as drivers publish it: in the sensor, optical or world frame,
+  /// an organized cloud's NaN pixels as misses along their pixel rays up to map.max_range (only
+  /// clearing, as map.integrate_misses says); the pixel rays from cloud.intrinsics or the
+  /// configured sensor (core/sensor_cloud.h). Throws vantage::Error naming `what` on bad input.
+  map::IntegrationStats integrateCloud(const SensorCloud& cloud, const std::string& what = "points");
   [[nodiscard]] const map::PartialModel& map() const { return *map_; }
 
   // --- Planning ------------------------------------------------------------------------------

@@ -51,7 +51,7 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
     throw Error("--out: '" + request.out.string() + "' must end in .ot (full probabilities) or .bt (compact)");
   if (request.cloud.empty() == request.depth.empty())
     throw Error("give exactly one of --cloud SCAN.ply (a point cloud) and --depth D.png (a 16-bit depth image)");
-  if (!request.depth.empty() && request.world_frame)
+  if (!request.depth.empty() && request.frame == CloudFrame::kWorld)
     throw Error("--frame world: a depth image (--depth) is always in the sensor frame");
   if (request.sensor_pose.empty() == request.state.empty())
     throw Error("give exactly one of --sensor-pose \"x y z qx qy qz qw\" and --state \"q1 q2 ...\" (where the sensor was)");
@@ -61,6 +61,7 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
   IntegrateResult result;
   if (!request.sensor_pose.empty()) {
     result.sensor_pose = poseFromXyzQuaternion(request.sensor_pose, "--sensor-pose");
+    if (request.frame == CloudFrame::kOptical) result.sensor_pose = sensorPoseOfOptical(result.sensor_pose);
   } else {
     nbv::checkStateAgainstLimits(planner.robot(), request.state, "--state");
     result.sensor_pose = planner.sensorPose(request.state);
@@ -94,9 +95,15 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
     endpoints.insert(endpoints.end(), misses.begin(), misses.end());
     hit.resize(endpoints.size(), 0);
   }
-  if (!request.world_frame) {
-    // As Vantage's loop expresses a scan at the pose the robot believes (recon::observe).
-    for (auto& p : endpoints) p = (result.sensor_pose * p.cast<double>()).cast<float>();
+  if (request.frame != CloudFrame::kWorld) {
+    // As Vantage's loop expresses a scan at the pose the robot believes (recon::observe). A depth
+    // image's points are in the sensor frame whatever --frame says.
+    const Pose frame_pose = request.frame == CloudFrame::kOptical ? opticalPose(result.sensor_pose) : result.sensor_pose;
+    const std::size_t depth_points = request.depth.empty() ? 0 : result.points;
+    for (std::size_t i = 0; i < endpoints.size(); ++i) {
+      const Vec3 p = endpoints[i].cast<double>();
+      endpoints[i] = (i < depth_points ? result.sensor_pose * p : frame_pose * p).cast<float>();
+    }
   }
   result.stats = planner.integrate(result.sensor_pose.translation(), endpoints, hit);
   result.counts = planner.map().counts();

@@ -9,6 +9,7 @@
 
 #include "vantage/core/config.h"
 #include "vantage/core/depth_image.h"
+#include "vantage/core/sensor_cloud.h"
 #include "vantage/core/types.h"
 #include "vantage/map/partial_model.h"
 
@@ -33,14 +34,16 @@ struct IntegrateRequest {
   /// normalized), or, if empty, the robot's joint values `state` through its forward kinematics.
   std::vector<double> sensor_pose;
   std::vector<double> state;
-  /// The points are in the world frame (only the pose's position is used), not the sensor frame.
-  bool world_frame = false;
+  /// The frame of the points (and of `sensor_pose`): Vantage's sensor frame, a camera optical frame
+  /// (REP-103; a depth image's points and a `state`'s pose are turned into it), or the world (only
+  /// the pose's position is used; a depth image cannot be).
+  CloudFrame frame = CloudFrame::kSensor;
   /// Where the updated map goes (.ot or .bt), written atomically; may equal `map`.
   std::filesystem::path out;
 };
 
 struct IntegrateResult {
-  Pose sensor_pose = Pose::Identity();  ///< sensor frame -> world
+  Pose sensor_pose = Pose::Identity();  ///< sensor frame (x forward) -> world
   std::size_t points = 0;               ///< vertices read from the cloud
   std::size_t misses = 0;               ///< vertices read from the misses file
   bool new_map = false;                 ///< started all unknown

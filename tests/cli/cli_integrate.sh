@@ -66,6 +66,23 @@ grep -q "occupied 0," "$out/far.txt" || fail "the unturned sensor's points lande
 # --frame world: the same points taken as world coordinates (x = 1 m lies outside W_box).
 "$V" integrate --cloud "$out/two.ply" --sensor-pose "0 -1 0.6 0 0 0.7071068 0.7071068" --frame world --out "$out/w.ot" > "$out/w.txt"
 grep -q "occupied 0," "$out/w.txt" || fail "--frame world still moved the points by the pose: $(cat "$out/w.txt")"
+# --frame optical (REP-103: z forward, x right, y down; --sensor-pose is then the optical frame's
+# pose). The optical frame of a sensor frame at the identity rotation is the quaternion
+# (-0.5, 0.5, -0.5, 0.5): the optical point (0, 0, 1) lies 1 m along the sensor's forward axis,
+# the same map as the sensor-frame point (1, 0, 0), byte for byte.
+printf 'ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n' > "$out/ahead_optical.ply"
+printf 'ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 0 0\n' > "$out/ahead_sensor.ply"
+"$V" integrate --cloud "$out/ahead_optical.ply" --sensor-pose "-0.7 0.011 0.711 -0.5 0.5 -0.5 0.5" --frame optical \
+  --out "$out/ahead_optical.ot" > "$out/ahead_optical.txt"
+"$V" integrate --cloud "$out/ahead_sensor.ply" --sensor-pose "-0.7 0.011 0.711 0 0 0 1" --out "$out/ahead_sensor.ot" > /dev/null
+grep -q "occupied 1," "$out/ahead_optical.txt" || fail "the optical point 1 m ahead is not one occupied voxel: $(cat "$out/ahead_optical.txt")"
+cmp -s "$out/ahead_optical.ot" "$out/ahead_sensor.ot" || fail "the optical point (0, 0, 1) and the sensor point (1, 0, 0) gave different maps"
+# With --state the forward kinematics give the sensor frame, turned into the optical frame: the
+# two points above in optical coordinates (-y, -z, x) give the sensor-frame cloud's map.
+printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n-0.1 0 1.2\n' > "$out/two_optical.ply"
+"$V" integrate --cloud "$out/two_optical.ply" --state "-1.7 0 0 0 1.57 -1.57 0 0" --frame optical --out "$out/two_optical.ot" > /dev/null
+"$V" integrate --cloud "$out/two.ply" --state "-1.7 0 0 0 1.57 -1.57 0 0" --out "$out/two_state.ot" > /dev/null
+cmp -s "$out/two_optical.ot" "$out/two_state.ot" || fail "--frame optical with --state differs from the sensor-frame cloud"
 
 # A 16-bit depth image gives the points a cloud computed independently from it gives (the same map
 # byte for byte); a column of zeros (no value) gives no points.
@@ -87,6 +104,10 @@ expect_error 2 "--depth: .*corrupt or truncated" -- "$V" integrate --depth "$out
 expect_error 2 "--intrinsics: expected 4 numbers" -- "$V" integrate --depth "$out/depth.png" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
 expect_error 2 "--intrinsics: expected 4 numbers" -- "$V" integrate --depth "$out/depth.png" --intrinsics "0 50 19.5 14.5" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
 expect_error 2 "--frame world: a depth image" -- "$V" integrate --depth "$out/depth.png" "${k[@]}" --frame world
+# A depth image with --frame optical: the pose is the optical frame's, the pixels as always.
+"$V" integrate --depth "$out/depth.png" --intrinsics "50 50 19.5 14.5" --sensor-pose "-1 0 0.6 -0.5 0.5 -0.5 0.5" \
+  --frame optical --out "$out/depth_optical.ot" > /dev/null
+cmp -s "$out/depth_png.ot" "$out/depth_optical.ot" || fail "the depth image at the optical pose gave another map"
 expect_error 2 "excludes" -- "$V" integrate --depth "$out/depth.png" --cloud "$out/depth.ply" "${k[@]}"
 expect_error 2 "exactly one of --cloud" -- "$V" integrate --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.ot"
 
@@ -104,7 +125,7 @@ expect_error 2 "--state: 'nan' is not a finite number" -- "$V" integrate "${c[@]
 expect_error 2 "exactly one of --sensor-pose" -- "$V" integrate "${c[@]}"
 expect_error 2 "excludes" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 1" --state "-1.7 0 0 0 1.57 -1.57 0 0"
 expect_error 2 "--out: .* must end in .ot" -- "$V" integrate --cloud "$out/two.ply" --sensor-pose "0 0 0 0 0 0 1" --out "$out/x.txt"
-expect_error 2 "--frame" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 1" --frame camera
+expect_error 2 "--frame: unknown frame 'camera'; expected one of: sensor .*optical .*world" -- "$V" integrate "${c[@]}" --sensor-pose "0 0 0 0 0 0 1" --frame camera
 expect_error 2 "^vantage: error: --map: .*resolution" -- "$V" integrate --map "$out/by_state.ot" --set map.resolution=0.04 "${c[@]}" --sensor-pose "0 0 0 0 0 0 1"
 [ ! -e "$out/x.ot" ] || fail "a failed integrate wrote its --out"
 echo "cli_integrate: all checks passed"

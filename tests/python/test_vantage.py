@@ -472,3 +472,113 @@ def test_a_plan_carries_its_timed_trajectory(free_flyer):
         vantage.Planner(cfg, free_flyer)
     cfg.set("robot.max_acceleration", [1.0, 1.0, 1.0, 2.0, 2.0, 2.0])
     assert vantage.Planner(cfg, free_flyer).plan(start, seed=5).trajectory.time_from_start[-1] > 0
+
+
+def _box_centres(model):
+    """The centres of every W_box voxel (2 cm): a grid to see which voxels a scan changed."""
+    lo, hi = model.object_box
+    r = model.resolution
+    axes = [np.arange(lo[a] + r / 2, hi[a], r) for a in range(3)]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+
+
+# The optical frame of a sensor frame at (-0.7, 0.011, 0.711) (off the voxel boundaries) looking
+# along +x (identity rotation): its columns are the optical axes in the world, x right = -y,
+# y down = -z, z forward = +x.
+OPTICAL_OF_IDENTITY = np.array([[0.0, 0.0, 1.0, -0.7], [-1.0, 0.0, 0.0, 0.011], [0.0, -1.0, 0.0, 0.711], [0, 0, 0, 1]])
+
+
+def test_integrate_cloud_in_the_optical_frame():
+    """An optical point (0, 0, 1) lies 1 m along the sensor's forward axis: at (0.3, 0.011, 0.711)."""
+    cfg = vantage.Config()
+    optical = vantage.PartialModel(cfg)
+    stats = optical.integrate_cloud(np.array([[0.0, 0.0, 1.0]]), OPTICAL_OF_IDENTITY, frame="optical")
+    assert isinstance(stats, dict)
+    assert optical.classify(np.array([[0.3, 0.011, 0.711]]))[0] == 2  # occupied
+    assert optical.counts()["occupied"] == 1
+    sensor_pose = np.eye(4)
+    sensor_pose[:3, 3] = [-0.7, 0.011, 0.711]
+    sensor = vantage.PartialModel(cfg)
+    sensor.integrate_cloud(np.array([[1.0, 0.0, 0.0]]), sensor_pose, frame="sensor")
+    centres = _box_centres(optical)
+    np.testing.assert_array_equal(optical.probability(centres), sensor.probability(centres))
+    # The same point read in the sensor frame is 1 m up, above W_box: nothing occupied.
+    up = vantage.PartialModel(cfg)
+    up.integrate_cloud(np.array([[0.0, 0.0, 1.0]]), sensor_pose, frame="sensor")
+    assert up.counts()["occupied"] == 0
+    # frame="world": the points as they are, the pose only the rays' origin.
+    world = vantage.PartialModel(cfg)
+    world.integrate_cloud(np.array([[0.3, 0.011, 0.711]]), sensor_pose, frame="world")
+    np.testing.assert_array_equal(world.probability(centres), sensor.probability(centres))
+
+
+def test_an_organized_clouds_nan_pixel_clears_its_ray_and_nothing_else():
+    """Three pixels at -45, 0, +45 degrees (fx = fy = 1, cx = 1, cy = 0); the middle one NaN."""
+    cfg = vantage.Config()
+    pose = np.eye(4)
+    pose[:3, 3] = [-1.0, 0.011, 0.711]  # the middle ray runs along x inside one row of voxels
+    points = np.full((1, 3, 3), np.nan)
+    # The side pixels return 0.3 m along their rays (1, +-1, 0): outside W_box (x < -0.4).
+    points[0, 0] = [0.3, 0.3, 0.0]
+    points[0, 2] = [0.3, -0.3, 0.0]
+    model = vantage.PartialModel(cfg)
+    model.integrate_cloud(points, pose, frame="sensor", intrinsics=(1.0, 1.0, 1.0, 0.0))
+    centres = _box_centres(model)
+    changed = centres[model.probability(centres) != 0.5]
+    # Exactly the 40 voxels of the row y in [0, 0.02], z in [0.70, 0.72] across W_box (x from -0.4
+    # to 0.4; the ray is cut at map.max_range = 1.8 m, x = 0.8), each cleared once.
+    assert len(changed) == 40
+    np.testing.assert_allclose(changed[:, 1], 0.01)
+    np.testing.assert_allclose(changed[:, 2], 0.71)
+    assert model.counts()["occupied"] == 0
+    # The same as one miss given by hand along the pixel's ray.
+    by_hand = vantage.PartialModel(cfg)
+    by_hand.integrate(np.array([[-1.0 + 1.8, 0.011, 0.711]]), pose[:3, 3], hit=np.array([0]))
+    np.testing.assert_array_equal(model.probability(centres), by_hand.probability(centres))
+    # Misses only clear when map.integrate_misses is on.
+    off = vantage.PartialModel(vantage.Config().set("map.integrate_misses", False))
+    off.integrate_cloud(points, pose, intrinsics=(1.0, 1.0, 1.0, 0.0))
+    assert np.all(off.probability(centres) == 0.5)
+    # Unorganized, the NaN point is skipped: nothing in W_box changes.
+    flat = vantage.PartialModel(cfg)
+    flat.integrate_cloud(points.reshape(-1, 3), pose)
+    assert np.all(flat.probability(centres) == 0.5)
+
+
+def test_the_planners_integrate_cloud_takes_the_sensor_presets_rays():
+    """sensor.width 3, height 1, fov_h pi/2: the same rays as fx = 1, cx = 1 (tan 45 degrees = 1)."""
+    cfg = vantage.Config().set("sensor.width", 3).set("sensor.height", 1).set("sensor.fov_h", math.pi / 2)
+    pose = np.eye(4)
+    pose[:3, 3] = [-1.0, 0.011, 0.711]
+    points = np.full((1, 3, 3), np.nan)
+    planner = vantage.Planner(cfg)
+    stats = planner.integrate_cloud(points, pose)
+    assert isinstance(stats, dict)
+    model = vantage.PartialModel(cfg)
+    model.integrate_cloud(points, pose, intrinsics=(1.0, 1.0, 1.0, 0.0))
+    centres = _box_centres(model)
+    np.testing.assert_allclose(planner.map.probability(centres), model.probability(centres), atol=1e-6)
+    assert np.any(model.probability(centres) < 0.5)
+
+
+def test_integrate_cloud_rejects_bad_input():
+    cfg = vantage.Config()
+    model = vantage.PartialModel(cfg)
+    pose = np.eye(4)
+    with pytest.raises(vantage.Error, match="frame: unknown frame 'camera'"):
+        model.integrate_cloud(np.zeros((1, 3)), pose, frame="camera")
+    with pytest.raises(vantage.Error, match="points must have shape"):
+        model.integrate_cloud(np.zeros((4, 2)), pose)
+    with pytest.raises(vantage.Error, match="pose must be a 4x4"):
+        model.integrate_cloud(np.zeros((1, 3)), np.eye(3))
+    with pytest.raises(vantage.Error, match="rigid"):
+        model.integrate_cloud(np.zeros((1, 3)), 2 * np.eye(4))
+    with pytest.raises(vantage.Error, match="needs intrinsics"):
+        model.integrate_cloud(np.zeros((2, 2, 3)), pose)
+    with pytest.raises(vantage.Error, match="intrinsics"):
+        model.integrate_cloud(np.zeros((2, 2, 3)), pose, intrinsics=(0.0, 1.0, 0.0, 0.0))
+    planner = vantage.Planner(cfg)
+    with pytest.raises(vantage.Error, match="needs its intrinsics"):
+        planner.integrate_cloud(np.zeros((2, 2, 3)), pose)  # the preset is 144 x 176
+    with pytest.raises(vantage.Error, match="frame"):
+        planner.integrate_cloud(np.zeros((1, 3)), pose, frame="Optical")
