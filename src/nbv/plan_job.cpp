@@ -10,6 +10,53 @@
 
 namespace vantage::nbv {
 
+std::string trajectoryJson(const planning::Trajectory& t) {
+  const auto rows = [&](const std::vector<double>& flat) {
+    nlohmann::json out = nlohmann::json::array();
+    for (int p = 0; p < t.size(); ++p) {
+      const auto begin = flat.begin() + static_cast<std::ptrdiff_t>(p) * t.dof;
+      out.push_back(std::vector<double>(begin, begin + t.dof));
+    }
+    return out;
+  };
+  nlohmann::json j;
+  j["joint_names"] = t.joint_names;
+  j["time_from_start"] = t.time_from_start;
+  j["positions"] = rows(t.positions);
+  j["velocities"] = rows(t.velocities);
+  j["accelerations"] = rows(t.accelerations);
+  j["waypoint"] = t.waypoint;
+  return j.dump();
+}
+
+planning::Trajectory trajectoryFromJson(const std::string& text) {
+  planning::Trajectory t;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    t.joint_names = j.at("joint_names").get<std::vector<std::string>>();
+    t.dof = static_cast<int>(t.joint_names.size());
+    t.time_from_start = j.at("time_from_start").get<std::vector<double>>();
+    t.waypoint = j.at("waypoint").get<std::vector<int>>();
+    const auto flat = [&](const char* key, std::vector<double>& out) {
+      const auto& rows = j.at(key);
+      if (rows.size() != t.time_from_start.size()) throw Error(std::string(key) + ": one row per point expected");
+      for (const auto& row : rows) {
+        const auto values = row.get<std::vector<double>>();
+        if (static_cast<int>(values.size()) != t.dof) throw Error(std::string(key) + ": one value per joint expected");
+        out.insert(out.end(), values.begin(), values.end());
+      }
+    };
+    flat("positions", t.positions);
+    flat("velocities", t.velocities);
+    flat("accelerations", t.accelerations);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("trajectory: ") + e.what());
+  } catch (const Error& e) {
+    throw Error(std::string("trajectory: ") + e.what());
+  }
+  return t;
+}
+
 planning::PlanResult runPlanJob(const Config& config, const std::filesystem::path& map_path,
                                 const std::vector<double>& state, const std::filesystem::path& out_dir) {
   ViewPlanner planner(config);
@@ -39,6 +86,7 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
     j["path"] = result.path;
     j["path_length"] = result.path_length;
     j["motion_time_s"] = result.motion_time;
+    j["trajectory"] = nlohmann::json::parse(trajectoryJson(result.trajectory));
     nlohmann::json vertices = nlohmann::json::array();
     for (int v = 0; v < result.vertexCount(); ++v) {
       const auto& p = result.sensor_position[static_cast<std::size_t>(v)];

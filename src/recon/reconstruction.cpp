@@ -16,6 +16,7 @@
 #include "vantage/core/rng.h"
 #include "vantage/core/timer.h"
 #include "vantage/map/thin_parts.h"
+#include "vantage/nbv/plan_job.h"
 #include "vantage/nbv/start_state.h"
 #include "vantage/nbv/state_check.h"
 #include "vantage/nbv/view_planner.h"
@@ -210,6 +211,7 @@ struct Reconstruction::Impl {
   Stopwatch wall;
   double wall_before = 0.0;              ///< wall time of the run before it was resumed
   double t_plan = 0.0, t_move = 0.0, path_length = 0.0, utility = 0.0;
+  planning::Trajectory trajectory;       ///< the last plan's path, timed
   planning::PlanResult last_plan;
   bool have_plan = false;
   double best_gain = 0.0;  // the best score of any plan so far
@@ -251,6 +253,7 @@ struct Reconstruction::Impl {
     rec.t_plan_s = t_plan;
     rec.t_move_s = t_move;
     rec.path_length = path_length;
+    rec.trajectory = trajectory;
     rec.best_utility = utility;
     if (have_plan) fillPlannerStats(rec, last_plan);
     if (have_plan && !escalation.reason.empty()) {
@@ -338,6 +341,7 @@ struct Reconstruction::Impl {
       path_length = last_plan.path_length;
       utility = last_plan.best_score;
       t_move = last_plan.motion_time;
+      trajectory = last_plan.trajectory;
       phase = Reconstruction::Phase::kObserve;
       writeRun("running");
     } else {
@@ -459,6 +463,7 @@ struct Reconstruction::Impl {
     rec.t_update_s = r.at("t_update_s").get<double>();
     rec.path_length = r.at("path_length").get<double>();
     rec.best_utility = r.at("best_utility").get<double>();
+    rec.trajectory = r.contains("trajectory") ? nbv::trajectoryFromJson(r["trajectory"].dump()) : planning::Trajectory{};
     if (r.contains("planner")) {
       const auto& p = r["planner"];
       rec.planner_status = p.at("status").get<std::string>();

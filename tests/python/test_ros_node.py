@@ -4,11 +4,8 @@ simulated scan goes in as a PointCloud2 in the optical frame with its tf, a join
 received, the next_view service is called, and the published JointTrajectory is checked against
 the real planner's plan; save_map writes a map that loads back.
 
-Two parts of the planner come from other branches of issue 27 and may be missing here:
-Planner.integrate_cloud and PlanResult.trajectory. Where the real module lacks them, the test
-runs the node against a wrapper of the real Planner (FALLBACK below) that supplies them from the
-real integrate() and the real path, and prints "FALLBACK: ..." (pytest -rA shows it). Once both
-are merged, the wrapper is not used and the node drives the real Planner.
+The node drives the real Planner (Planner.integrate_cloud, PlanResult.trajectory), through a
+wrapper that records the clouds it hands over.
 """
 
 import importlib.util
@@ -25,8 +22,6 @@ import pytest
 import vantage
 
 NODE = pathlib.Path(__file__).resolve().parents[2] / "examples" / "ros2" / "vantage_node.py"
-HAVE_INTEGRATE_CLOUD = hasattr(vantage.Planner, "integrate_cloud")
-HAVE_TRAJECTORY = hasattr(vantage.PlanResult, "trajectory")
 
 
 # --- the stand-in ROS 2 -------------------------------------------------------------------------
@@ -179,13 +174,11 @@ def ros2(monkeypatch):
     return NS(mods=mods, node=node_module)
 
 
-# --- FALLBACK for the parts of issue 27 that other branches add ---------------------------------
+# --- the planner the node drives, with a record of its cloud calls ----------------------------------
 
 
-class FallbackPlanner:
-    """The real Planner, plus integrate_cloud (the optical-frame cloud turned into the world by
-    the pose, NaN points dropped, then the real integrate()) and a PlanResult.trajectory (the real
-    path, timed at each joint's velocity limit) where the real module lacks them."""
+class RecordingPlanner:
+    """The real Planner, recording what the node hands to integrate_cloud."""
 
     def __init__(self, planner):
         self.real, self.cloud_calls = planner, []
@@ -195,24 +188,7 @@ class FallbackPlanner:
 
     def integrate_cloud(self, points, pose, frame="sensor", intrinsics=None):
         self.cloud_calls.append((np.array(points), np.array(pose), frame, intrinsics))
-        if HAVE_INTEGRATE_CLOUD:
-            return self.real.integrate_cloud(points, pose, frame=frame, intrinsics=intrinsics)
-        assert frame == "optical"
-        p = np.asarray(points).reshape(-1, 3)
-        p = p[np.isfinite(p).all(axis=1)]
-        return self.real.integrate(p @ pose[:3, :3].T + pose[:3, 3], pose[:3, 3])
-
-    def plan(self, state, **kw):
-        result = self.real.plan(state, **kw)
-        if HAVE_TRAJECTORY:
-            return result
-        path, vmax = result.path, self.real.robot.velocity_limits
-        step = np.abs(np.diff(path, axis=0)) / vmax
-        times = np.concatenate([[0.0], np.cumsum(step.max(axis=1))])
-        traj = NS(joint_names=self.real.robot.joint_names, positions=path, velocities=np.zeros((0, path.shape[1])),
-                  accelerations=None, time_from_start=times)
-        return NS(trajectory=traj, success=result.success, status=result.status, state=result.state,
-                  utility=result.utility, path=path)
+        return self.real.integrate_cloud(points, pose, frame=frame, intrinsics=intrinsics)
 
 
 # --- the test -----------------------------------------------------------------------------------
@@ -246,11 +222,7 @@ def test_node_cloud_joint_state_next_view_and_save_map(ros2, tmp_path):
     P = m["rclpy.parameter"].Parameter
     overrides = [P("config", value=str(cfg_path)), P("world_frame", value="odom"), P("cloud_topic", value="/cam/points"),
                  P("map_path", value=str(tmp_path / "map.ot")), P("seed", value=7)]
-    planner = None
-    if not (HAVE_INTEGRATE_CLOUD and HAVE_TRAJECTORY):
-        print("FALLBACK: Planner.integrate_cloud / PlanResult.trajectory not in this build; a wrapper of the real "
-              "Planner supplies them (re-enable the plain path after merging issue 27's other branches)")
-        planner = FallbackPlanner(vantage.Planner(vantage.Config.load(str(cfg_path))))
+    planner = RecordingPlanner(vantage.Planner(vantage.Config.load(str(cfg_path))))
     node = ros2.node.VantageNode(planner=planner, parameter_overrides=overrides)
     assert set(node.subscriptions) == {"/cam/points", "joint_states"}
     assert set(node.services) == {"~/next_view", "~/save_map"}
@@ -298,15 +270,14 @@ def test_node_cloud_joint_state_next_view_and_save_map(ros2, tmp_path):
     assert node.tf_buffer.lookups[-1] == ("odom", "camera_optical", 12.5)
     after = node.planner.map.counts()
     assert after["occupied"] > before["occupied"] == 0 and after["free"] > 0
-    if planner is not None:
-        (points, pose, frame, intrinsics), = planner.cloud_calls
-        assert frame == "optical" and intrinsics is None
-        np.testing.assert_allclose(pose, optical_pose, atol=1e-12)
-        assert points.shape == (n, 3) and np.isnan(points[2:4]).all()
-        assert points[[0, 1, 4]].tolist() == optical_points[[0, 1, 4]].astype(np.float64).tolist()
-        # The cloud's points land on the scan's, within float32 rounding.
-        back = points[np.isfinite(points).all(axis=1)] @ pose[:3, :3].T + pose[:3, 3]
-        np.testing.assert_allclose(back, world_points, atol=1e-5)
+    (points, pose, frame, intrinsics), = planner.cloud_calls
+    assert frame == "optical" and intrinsics is None
+    np.testing.assert_allclose(pose, optical_pose, atol=1e-12)
+    assert points.shape == (n, 3) and np.isnan(points[2:4]).all()
+    assert points[[0, 1, 4]].tolist() == optical_points[[0, 1, 4]].astype(np.float64).tolist()
+    # The cloud's points land on the scan's, within float32 rounding.
+    back = points[np.isfinite(points).all(axis=1)] @ pose[:3, :3].T + pose[:3, 3]
+    np.testing.assert_allclose(back, world_points, atol=1e-5)
 
     # A joint state with an extra joint and the robot's joints shuffled.
     names = list(robot.joint_names)
@@ -325,7 +296,7 @@ def test_node_cloud_joint_state_next_view_and_save_map(ros2, tmp_path):
     expected = vantage.Planner(cfg)
     expected.map = node.planner.map
     plan = expected.plan(state, seed=7)
-    waypoints = np.asarray(plan.trajectory.positions if HAVE_TRAJECTORY else plan.path)
+    waypoints = np.asarray(plan.trajectory.positions)
     assert plan.success and len(traj.points) == len(waypoints) >= 2
     assert [p.positions for p in traj.points] == waypoints.tolist()
     assert traj.points[0].positions == state.tolist() and traj.points[-1].positions == plan.state.tolist()
