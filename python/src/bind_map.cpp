@@ -28,6 +28,7 @@ py::dict integrationDict(const map::IntegrationStats& s) {
   d["rays_skipped"] = s.rays_skipped;
   d["voxels_free"] = s.voxels_free;
   d["voxels_occupied"] = s.voxels_occupied;
+  d["environment_occupied"] = s.environment_occupied;
   d["seconds"] = s.seconds;
   return d;
 }

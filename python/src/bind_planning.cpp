@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "common.h"
+#include "vantage/core/error.h"
 #include "vantage/core/paths.h"
 #include "vantage/nbv/view_planner.h"
 #include "vantage/recon/reconstruction.h"
@@ -97,6 +98,39 @@ nbv::StateScore scoreWith(nbv::ViewPlanner& planner, const std::vector<double>& 
   if (!(motion_time >= 0.0) || !std::isfinite(motion_time)) raise("score: motion_time must be a finite number >= 0");
   py::gil_scoped_release release;
   return planner.score(x, path_length, motion_time);
+}
+
+// Planner.add_obstacle's pose: None, a 4x4 rigid transform, 6 values (x, y, z, roll, pitch, yaw) or
+// 7 (x, y, z, qx, qy, qz, qw), as ObstacleConfig::pose.
+std::vector<double> obstaclePoseOf(const py::handle& pose) {
+  if (pose.is_none()) return {};
+  const auto a = realArray(pose, "Planner.add_obstacle: pose");
+  const double* d = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    if (!std::isfinite(d[i])) raise("Planner.add_obstacle: pose: value " + std::to_string(i) + " is not finite");
+  if (a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4) {
+    Eigen::Matrix3d r;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r(i, j) = d[4 * i + j];
+    if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || !(r.determinant() > 0.0) || d[12] != 0.0 ||
+        d[13] != 0.0 || d[14] != 0.0 || d[15] != 1.0)
+      raise("Planner.add_obstacle: pose: a 4x4 pose must be a rigid transform (a rotation and a translation, last row 0 0 0 1)");
+    const Eigen::Quaterniond q(r);
+    return {d[3], d[7], d[11], q.x(), q.y(), q.z(), q.w()};
+  }
+  if (a.ndim() == 1 && (a.shape(0) == 6 || a.shape(0) == 7)) return {d, d + a.shape(0)};
+  raise("Planner.add_obstacle: pose: expected a 4x4 matrix, (x, y, z, roll, pitch, yaw) or (x, y, z, qx, qy, qz, qw)");
+}
+
+py::dict obstacleDict(const ObstacleConfig& o) {
+  py::dict d;
+  d["type"] = o.type;
+  d["size"] = toNumpy(std::vector<double>{o.size.x(), o.size.y(), o.size.z()});
+  d["radius"] = o.radius;
+  d["height"] = o.height;
+  d["mesh"] = o.mesh;
+  d["pose"] = toNumpy(obstaclePose(o));
+  return d;
 }
 
 PyPlanner makePlanner(const Config& c, const PyRobot* robot) {
@@ -277,7 +311,57 @@ field between calls, so repeated calls are cheaper than vantage.plan().
             py::gil_scoped_release release;
             return p.planner->isStateValid(x);
           },
-          py::arg("state"), "Within limits and collision free against the current map.");
+          py::arg("state"), "Within limits and collision free against the current map.")
+      .def(
+          "add_obstacle",
+          [](PyPlanner& p, const std::string& kind, const py::handle& size, const py::handle& pose,
+             const py::object& mesh, double radius, double height) {
+            ObstacleConfig o;
+            o.type = kind;
+            if (!size.is_none()) o.size = toVec3(size, "Planner.add_obstacle: size");
+            o.radius = radius;
+            o.height = height;
+            if (!mesh.is_none()) o.mesh = py::str(mesh).cast<std::string>();
+            o.pose = obstaclePoseOf(pose);
+            try {
+              return p.planner->addObstacle(o);
+            } catch (const Error& e) {
+              raise(std::string("Planner.add_obstacle: ") + e.what());
+            }
+          },
+          py::arg("kind"), py::arg("size") = py::none(), py::arg("pose") = py::none(), py::arg("mesh") = py::none(),
+          py::arg("radius") = 0.0, py::arg("height") = 0.0,
+          "Adds a collision object every later check avoids, as config scene.obstacles: kind 'box' (size: "
+          "edge lengths x, y, z in metres), 'cylinder' (radius, height; axis along its frame's z) or 'mesh' "
+          "(mesh: a PLY/STL/OBJ file, checked as the box of its vertices). pose: a 4x4 rigid transform, "
+          "(x, y, z, roll, pitch, yaw) or (x, y, z, qx, qy, qz, qw) of its centre (default: the identity). "
+          "Returns its index in Planner.obstacles. Raises vantage.Error naming the bad field, e.g. "
+          "'obstacle[0].size'.")
+      .def(
+          "clear_obstacles", [](PyPlanner& p) { p.planner->clearObstacles(); },
+          "Removes every collision object, those of scene.obstacles too.")
+      .def_property_readonly(
+          "obstacles",
+          [](const PyPlanner& p) {
+            py::list out;
+            for (const ObstacleConfig& o : p.planner->obstacles()) out.append(obstacleDict(o));
+            return out;
+          },
+          "The collision objects (scene.obstacles first): dicts with 'type', 'size', 'radius', 'height', "
+          "'mesh' and 'pose' (4x4).")
+      .def(
+          "environment_obstacles",
+          [](PyPlanner& p, const py::handle& points) {
+            const PointCloud pts = toPoints(points, "Planner.environment_obstacles: points");
+            py::array_t<bool> out(static_cast<py::ssize_t>(pts.size()));
+            for (std::size_t i = 0; i < pts.size(); ++i)
+              out.mutable_data()[i] = p.planner->isEnvironmentObstacle(pts[i].cast<double>());
+            return out;
+          },
+          py::arg("points"),
+          "Per point (N, 3): whether the robot's collision model takes it as an obstacle of the "
+          "environment map (outside W_box: an occupied cell, or an unknown one with "
+          "planner.unknown_outside 'occupied' outside the robot's own start region).");
 
   m.def(
       "plan",

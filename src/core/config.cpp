@@ -20,7 +20,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-using Ref = std::variant<double*, int*, bool*, std::string*, std::uint64_t*, Aabb*, std::vector<double>*>;
+using Ref = std::variant<double*, int*, bool*, std::string*, std::uint64_t*, Aabb*, std::vector<double>*,
+                         std::vector<ObstacleConfig>*>;
 
 /// One config key: where it lives, its allowed range, and what it means. The one table that
 /// reading, validation, writing and overrides share.
@@ -48,6 +49,7 @@ std::vector<Field> fields(Config& c) {
       {"scene", "table_size_y", &c.scene.table_size_y, 0.0, 100, true},
       {"scene", "table_height", &c.scene.table_height, 0.0, 100},
       {"scene", "floor", &c.scene.floor},
+      {"scene", "obstacles", &c.scene.obstacles},
       {"sensor", "width", &c.sensor.width, 1, 4096},
       {"sensor", "height", &c.sensor.height, 1, 4096},
       {"sensor", "fov_h", &c.sensor.fov_h, 0.0, 3.0, true},
@@ -69,6 +71,9 @@ std::vector<Field> fields(Config& c) {
       {"map", "prob_miss_surface", &c.map.prob_miss_surface, 0.0, 0.5, true},
       {"map", "workspace", &c.map.workspace},
       {"map", "object_box", &c.map.object_box, -kInf, kInf, false, {}, &c.map.object_box_auto},
+      {"map", "environment_resolution", &c.map.environment_resolution, 0.0, 10.0},
+      {"map", "environment_box", &c.map.environment_box, -kInf, kInf, false, {}, &c.map.environment_box_auto},
+      {"map", "environment_known_tolerance", &c.map.environment_known_tolerance, 0.0, 1.0},
       {"eval", "gt_density", &c.eval.gt_density, 0.0, 1e9, true},
       {"eval", "coverage_threshold", &c.eval.coverage_threshold, 0.0, 1.0, true},
       {"eval", "accuracy_threshold", &c.eval.accuracy_threshold, 0.0, 1.0, true},
@@ -117,6 +122,7 @@ std::vector<Field> fields(Config& c) {
       {"planner", "adaptive_growth", &c.planner.adaptive_growth, 0.0, 10.0},
       {"planner", "view_bias", &c.planner.view_bias, 0.0, 1.0},
       {"planner", "rewire_factor", &c.planner.rewire_factor, 0.0, 100.0, true},
+      {"planner", "unknown_outside", &c.planner.unknown_outside, -kInf, kInf, false, {"free", "occupied"}},
       {"utility", "metric", &c.utility.metric},
       {"utility", "min_overlap", &c.utility.min_overlap, 0.0, 1.0},
       {"utility", "distance", &c.utility.distance, -kInf, kInf, false, {"none", "inverse", "exp", "time"}},
@@ -229,6 +235,73 @@ bool validUtf8(const std::string& s) {
   return true;
 }
 
+// scene.obstacles: a list of maps {type, size | radius + height | mesh, pose}. Errors name the
+// entry and its field, e.g. "scene.obstacles[1].size".
+void readObstacles(const YAML::Node& n, const std::string& source, const Field& f, std::vector<ObstacleConfig>& out) {
+  const std::string key = std::string(f.section) + "." + f.key;
+  if (!n.IsSequence()) badValue(source, f, nodeText(n), "a list of obstacles [{type: box, size: [x, y, z], pose: [...]}, ...]");
+  out.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string name = key + "[" + std::to_string(i) + "]";
+    const YAML::Node item = n[i];
+    if (!item.IsMap()) throw Error(source + ": key '" + name + "': got '" + nodeText(item) + "', expected a map {type: ..., ...}");
+    ObstacleConfig o;
+    for (const auto& kv : item) {
+      if (!kv.first.IsScalar()) throw Error(source + ": '" + name + "' has a key '" + nodeText(kv.first) + "' that is not a plain name");
+      const std::string k = kv.first.Scalar();
+      const Field sub{"scene", "", Ref{}};
+      const std::string label = name + "." + k;
+      const auto bad = [&](const std::string& expected) {
+        throw Error(source + ": key '" + label + "': got '" + nodeText(kv.second) + "', expected " + expected);
+      };
+      const auto number = [&](const YAML::Node& v) {
+        try {
+          return scalarAsDouble(v, source, sub);
+        } catch (const Error&) {
+          bad("a finite decimal number");
+        }
+        return 0.0;
+      };
+      if (k == "type" || k == "mesh") {
+        if (!kv.second.IsScalar() || !validUtf8(kv.second.Scalar())) bad("a string");
+        (k == "type" ? o.type : o.mesh) = kv.second.Scalar();
+      } else if (k == "size") {
+        if (!kv.second.IsSequence() || kv.second.size() != 3) bad("a list of 3 numbers [x, y, z] (metres)");
+        o.size = Vec3(number(kv.second[0]), number(kv.second[1]), number(kv.second[2]));
+      } else if (k == "radius" || k == "height") {
+        (k == "radius" ? o.radius : o.height) = number(kv.second);
+      } else if (k == "pose") {
+        if (!kv.second.IsSequence()) bad("a list of 6 numbers [x, y, z, roll, pitch, yaw] or 7 [x, y, z, qx, qy, qz, qw]");
+        for (const auto& v : kv.second) o.pose.push_back(number(v));
+      } else {
+        throw Error(source + ": unknown key '" + label + "' (keys of an obstacle: type, size, radius, height, mesh, pose)");
+      }
+    }
+    out.push_back(std::move(o));
+  }
+}
+
+void writeObstacles(YAML::Emitter& e, const std::vector<ObstacleConfig>& obstacles) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (const ObstacleConfig& o : obstacles) {
+    e << YAML::BeginMap << YAML::Key << "type" << YAML::Value << o.type;
+    if (o.type == "box") {
+      e << YAML::Key << "size" << YAML::Value << YAML::BeginSeq;
+      for (int i = 0; i < 3; ++i) e << formatNumber(o.size[i]);
+      e << YAML::EndSeq;
+    } else if (o.type == "cylinder") {
+      e << YAML::Key << "radius" << YAML::Value << formatNumber(o.radius) << YAML::Key << "height" << YAML::Value
+        << formatNumber(o.height);
+    } else {
+      e << YAML::Key << "mesh" << YAML::Value << YAML::DoubleQuoted << o.mesh;
+    }
+    e << YAML::Key << "pose" << YAML::Value << YAML::BeginSeq;
+    for (double v : o.pose) e << formatNumber(v);
+    e << YAML::EndSeq << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::Block;
+}
+
 void readField(const YAML::Node& n, const Field& f, const std::string& source) {
   std::visit(
       [&](auto* p) {
@@ -264,6 +337,8 @@ void readField(const YAML::Node& n, const Field& f, const std::string& source) {
           if (!n.IsSequence()) badValue(source, f, nodeText(n), "a list of numbers");
           p->clear();
           for (const auto& item : n) p->push_back(scalarAsDouble(item, source, f));
+        } else if constexpr (std::is_same_v<T, std::vector<ObstacleConfig>>) {
+          readObstacles(n, source, f, *p);
         }
       },
       f.ref);
@@ -292,6 +367,8 @@ void writeField(YAML::Emitter& e, const Field& f) {
           e << YAML::EndSeq << YAML::Block;
         } else if constexpr (std::is_same_v<T, std::string>) {
           e << YAML::DoubleQuoted << *p;
+        } else if constexpr (std::is_same_v<T, std::vector<ObstacleConfig>>) {
+          writeObstacles(e, *p);
         } else {
           e << *p;
         }
@@ -436,6 +513,13 @@ void validateRanges(const Config& config, const std::string& source) {
             }
           } else if constexpr (std::is_same_v<T, Aabb>) {
             if (!p->valid()) badValue(source, f, "min " + formatNumber(p->min.x()) + "...", "min < max on every axis");
+          } else if constexpr (std::is_same_v<T, std::vector<ObstacleConfig>>) {
+            for (std::size_t i = 0; i < p->size(); ++i)
+              try {
+                validateObstacle((*p)[i], std::string(f.section) + "." + f.key + "[" + std::to_string(i) + "]");
+              } catch (const Error& e) {
+                throw Error(source + ": key " + e.what());
+              }
           }
         },
         f.ref);
@@ -461,6 +545,14 @@ void validateRelations(const Config& c, const std::string& source) {
     require(reach / c.map.resolution < 32000.0,
             "key 'map.object_box' reaches " + formatNumber(reach) + " m from the origin, beyond the octree's 32000 cells of " +
                 formatNumber(c.map.resolution) + " m (map.resolution); move the box closer or coarsen the map");
+  }
+  if (c.map.environment_resolution > 0.0) {
+    require(c.map.environment_resolution >= 0.005, "key 'map.environment_resolution' (" +
+            formatNumber(c.map.environment_resolution) + ") must be 0 (no environment map) or at least 0.005 metres");
+    const Vec3 extent = c.map.environment_box.size() / c.map.environment_resolution;
+    require(extent.x() * extent.y() * extent.z() <= 5e7,
+            "keys 'map.environment_box' and 'map.environment_resolution' give more than 5e7 cells; coarsen the "
+            "resolution or shrink the box");
   }
   require(c.sensor.min_range < c.sensor.max_range, "key 'sensor.min_range' must be below 'sensor.max_range'");
   require(c.planner.screen_min <= c.planner.screen_max, "key 'planner.screen_min' (" +
@@ -594,6 +686,11 @@ std::string configToJson(const Config& config) {
               return;
             }
             slot = {{"min", {p->min.x(), p->min.y(), p->min.z()}}, {"max", {p->max.x(), p->max.y(), p->max.z()}}};
+          } else if constexpr (std::is_same_v<T, std::vector<ObstacleConfig>>) {
+            slot = nlohmann::json::array();
+            for (const ObstacleConfig& o : *p)
+              slot.push_back({{"type", o.type}, {"size", {o.size.x(), o.size.y(), o.size.z()}}, {"radius", o.radius},
+                              {"height", o.height}, {"mesh", o.mesh}, {"pose", o.pose}});
           } else {
             slot = *p;
           }
@@ -639,6 +736,48 @@ void applyOverride(Config& config, const std::string& assignment) {
   }
   validateRanges(updated, where);
   config = std::move(updated);
+}
+
+void validateObstacle(const ObstacleConfig& o, const std::string& name) {
+  const auto positive = [&](double v, const std::string& field) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw Error("'" + name + "." + field + "': got " + formatNumber(v) + ", expected a finite size > 0 metres");
+  };
+  if (o.type == "box") {
+    for (int i = 0; i < 3; ++i)
+      if (!(o.size[i] > 0.0) || !std::isfinite(o.size[i]))
+        throw Error("'" + name + ".size': got [" + formatNumber(o.size.x()) + ", " + formatNumber(o.size.y()) + ", " +
+                    formatNumber(o.size.z()) + "], expected 3 finite edge lengths > 0 metres");
+  } else if (o.type == "cylinder") {
+    positive(o.radius, "radius");
+    positive(o.height, "height");
+  } else if (o.type == "mesh") {
+    if (o.mesh.empty()) throw Error("'" + name + ".mesh': missing; a mesh obstacle needs the path of a mesh file");
+  } else {
+    throw Error("'" + name + ".type': got '" + o.type + "', expected one of: box, cylinder, mesh");
+  }
+  bool finite = true;
+  for (double v : o.pose) finite = finite && std::isfinite(v);
+  const std::size_t n = o.pose.size();
+  if (!finite || (n != 0 && n != 6 && n != 7)) {
+    std::string shown;
+    for (double v : o.pose) shown += (shown.empty() ? "" : ", ") + formatNumber(v);
+    throw Error("'" + name + ".pose': got [" + shown +
+                "], expected 6 finite numbers [x, y, z, roll, pitch, yaw] or 7 [x, y, z, qx, qy, qz, qw]");
+  }
+  if (n == 7 && !(Eigen::Vector4d(o.pose[3], o.pose[4], o.pose[5], o.pose[6]).norm() > 1e-9))
+    throw Error("'" + name + ".pose': the quaternion (qx, qy, qz, qw) has zero length");
+}
+
+Pose obstaclePose(const ObstacleConfig& o) {
+  const auto& p = o.pose;
+  if (p.size() == 6) return poseFromXyzRpy(p[0], p[1], p[2], p[3], p[4], p[5]);
+  Pose pose = Pose::Identity();
+  if (p.size() == 7) {
+    pose.linear() = Eigen::Quaterniond(p[6], p[3], p[4], p[5]).normalized().toRotationMatrix();
+    pose.translation() = Vec3(p[0], p[1], p[2]);
+  }
+  return pose;
 }
 
 }  // namespace vantage

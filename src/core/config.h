@@ -13,6 +13,32 @@
 
 namespace vantage {
 
+/// A collision object of the scene (`scene.obstacles`, nbv::ViewPlanner::addObstacle): known to
+/// the robot's collision checker as the table is. Its frame is placed by `pose`; a box and a
+/// cylinder are centred on the frame's origin (the cylinder's axis is the frame's z), and a mesh
+/// is read in its file's own coordinates (metres) and checked as the box of its vertices in that
+/// frame (conservative: never "free" inside the mesh; the error bound is that box's gap to the
+/// mesh). Checked by validateObstacle().
+struct ObstacleConfig {
+  std::string type = "box";  ///< "box", "cylinder" or "mesh"
+  Vec3 size = Vec3::Zero();  ///< box: edge lengths along its frame's x, y, z, metres
+  double radius = 0.0;       ///< cylinder: radius, metres
+  double height = 0.0;       ///< cylinder: length along its frame's z, metres
+  std::string mesh;          ///< mesh: the file (PLY, OBJ, STL, ... as sim::loadMesh reads)
+  /// x y z roll pitch yaw (metres, radians; as robot.base_pose) or x y z qx qy qz qw; empty: the
+  /// identity.
+  std::vector<double> pose;
+  bool operator==(const ObstacleConfig&) const = default;
+};
+
+/// Throws vantage::Error naming `name` (e.g. "scene.obstacles[1]") and the bad field (type,
+/// size, radius, height, mesh, pose) unless the obstacle is well formed: a known type, positive
+/// finite sizes, a mesh path given for a mesh, a pose of 0, 6 or 7 finite values (a quaternion
+/// of non-zero length). Does not read the mesh file.
+void validateObstacle(const ObstacleConfig& obstacle, const std::string& name);
+/// The obstacle's pose (the identity for an empty one); call validateObstacle() first.
+Pose obstaclePose(const ObstacleConfig& obstacle);
+
 /// The simulated scene: an object standing on a table (a box) on a floor at z = 0.
 struct SceneConfig {
   /// "bunny", "sphere", "box", "torus", "cylinder", "spider", "stick_figure", or the path of a mesh file (PLY, OBJ, STL, ... via assimp).
@@ -32,6 +58,9 @@ struct SceneConfig {
   double table_size_y = 0.6;
   double table_height = 0.43;   ///< table top, metres (the bottom of the object box)
   bool floor = true;            ///< a floor plane at z = 0
+  /// Collision objects beside the table (ObstacleConfig), e.g. a wall or a shelf next to a real
+  /// robot. Only the robot's collision checker knows them; the simulator does not render them.
+  std::vector<ObstacleConfig> obstacles;
 };
 
 /// Perspective range sensor: all rays share one origin; the sensor looks along its +x axis.
@@ -80,6 +109,20 @@ struct MapConfig {
   /// `map.object_box: auto`: W_box follows the placed object (sim::resolveObjectBox fills
   /// object_box where the scene is built). Written back as "auto" by configToYaml.
   bool object_box_auto = false;
+  /// The environment map: what the scans see outside W_box, in a coarser dense occupancy grid of
+  /// this cell edge (metres) over environment_box, so that the robot avoids everything it has
+  /// seen (PartialModel::environmentClass, CollisionChecker::setEnvironment). 0: no environment map.
+  /// Saved beside the map as MAP.env.ot (PartialModel::save).
+  double environment_resolution = 0.05;
+  /// The box the environment map covers, metres; `auto` (default): map.workspace, joined by
+  /// nbv::ViewPlanner with the box the robot's collision spheres can reach.
+  Aabb environment_box{Vec3(-1.8, -1.8, 0.0), Vec3(1.8, 1.8, 2.0)};
+  bool environment_box_auto = true;
+  /// A hit within this distance (metres) of a known box (the table) or, with scene.floor, of the
+  /// floor is explained by it and does not mark the environment map occupied (its cell is cleared
+  /// like the cells the ray crossed): the known model already holds it, and the rolling base
+  /// would otherwise collide with the seen floor.
+  double environment_known_tolerance = 0.03;
 };
 
 /// Evaluation against the ground truth.
@@ -219,6 +262,12 @@ struct PlannerConfig {
   /// "ort_star": choose-parent and rewiring among the k = rewire_factor * e (1 + 1/d) ln(n)
   /// nearest vertices (cost: motion time).
   double rewire_factor = 1.0;
+  /// What the robot takes for environment-map cells (outside W_box) no scan has observed:
+  /// "free" (default: the simulated studies stay comparable with the paper, whose planner knew the
+  /// whole workspace but W_box) or "occupied" (the safe choice on a real robot: it moves only
+  /// through space its scans have seen free, except the cells its own body covers at its initial
+  /// state and at every plan's start, which it occupies itself). docs/real-robot.md.
+  std::string unknown_outside = "free";
 };
 
 /// The utility g(x) = p(x) r(x) d(x) I(x) (paper, equation 1).

@@ -18,8 +18,10 @@
 #include "vantage/core/atomic_file.h"
 #include "vantage/core/error.h"
 #include "vantage/core/timer.h"
+#include "vantage/map/detail/grid_walk.h"
 #include "vantage/map/detail/octomap_output.h"
 #include "vantage/map/detail/octree_access.h"
+#include "vantage/map/environment_map.h"
 
 namespace vantage::map {
 
@@ -127,9 +129,11 @@ struct PartialModel::Impl {
     std::ptrdiff_t cell = -1;
   };
   std::vector<RayEnd> ray_ends;
+  // What the scans saw outside W_box (MapConfig::environment_resolution; disabled at 0).
+  EnvironmentMap env;
 
   Impl(const MapConfig& c, std::vector<Aabb> k, std::unique_ptr<octomap::OcTree> t)
-      : cfg(c), known(std::move(k)), tree(std::move(t)) {
+      : cfg(c), known(std::move(k)), tree(std::move(t)), env(c) {
     res = cfg.resolution;
     inv_res = 1.0 / res;
     auto first = [&](double lo) { return static_cast<int>(std::ceil((lo - kBoxTolerance) / res - 0.5)); };
@@ -174,9 +178,16 @@ struct PartialModel::Impl {
       if (b.contains(c)) return true;
     return false;
   }
+  // Outside W_box: 1 in a known box, the environment map's probability where it says occupied
+  // (a wall the scans saw), else 0 (free a priori).
   [[nodiscard]] double probabilityAt(int gi, int gj, int gk) const {
     if (inBox(gi, gj, gk)) return probabilityOfLogOdds(logodds[index(gi - i0, gj - j0, gk - k0)]);
-    return priorOccupied(gi, gj, gk) ? 1.0 : 0.0;
+    if (priorOccupied(gi, gj, gk)) return 1.0;
+    if (env.enabled()) {
+      const Vec3 c = centre(gi, gj, gk);
+      if (env.classify(c) == VoxelClass::kOccupied) return env.probability(c);
+    }
+    return 0.0;
   }
   [[nodiscard]] VoxelClass classAt(int gi, int gj, int gk) const { return classOfProbability(probabilityAt(gi, gj, gk), cfg); }
   [[nodiscard]] bool visibleUnknownAt(int gi, int gj, int gk) const {
@@ -236,65 +247,18 @@ struct PartialModel::Impl {
   // and in `faces` the face through which the segment entered each cell after the first.
   bool walkFree(const Vec3& a, const Vec3& b, std::uint8_t* mk, std::uint8_t* faces, const std::uint8_t* near,
                 std::ptrdiff_t hit_cell) const {
-    const Vec3 d = b - a;
-    const double n[3] = {static_cast<double>(nx), static_cast<double>(ny), static_cast<double>(nz)};
-    double t_in = 0.0, t_out = 1.0;
-    for (int ax = 0; ax < 3; ++ax) {
-      if (std::abs(d[ax]) < 1e-15) {
-        if (a[ax] < 0.0 || a[ax] >= n[ax]) return false;
-        continue;
-      }
-      double t0 = (0.0 - a[ax]) / d[ax], t1 = (n[ax] - a[ax]) / d[ax];
-      if (t0 > t1) std::swap(t0, t1);
-      t_in = std::max(t_in, t0);
-      t_out = std::min(t_out, t1);
-      if (t_in > t_out) return false;
-    }
     const int lim[3] = {nx, ny, nz};
     const std::ptrdiff_t stride[3] = {1, nx, static_cast<std::ptrdiff_t>(nx) * ny};
-    const Vec3 p = a + t_in * d;
-    const Vec3 q = a + t_out * d;
-    int remaining[3];
-    std::ptrdiff_t step[3];
-    double t_max[3], t_delta[3];
-    std::ptrdiff_t idx = 0;
+    detail::GridWalk walk;
+    if (!walk.start(a, b, lim, stride)) return false;
+    const Vec3 d = b - a;
     std::uint8_t entry[3] = {0, 0, 0};  // the face bit a step along each axis enters by
-    for (int ax = 0; ax < 3; ++ax) {
-      entry[ax] = static_cast<std::uint8_t>(1u << (2 * ax + (d[ax] > 0.0 ? 0 : 1)));
-      const int c = std::clamp(static_cast<int>(std::floor(p[ax])), 0, lim[ax] - 1);
-      const int e = std::clamp(static_cast<int>(std::floor(q[ax])), 0, lim[ax] - 1);
-      idx += c * stride[ax];
-      // The walk from cell c to cell e takes exactly |e - c| steps along this axis; an axis
-      // whose steps are used up is never stepped again, so rounding cannot leave the box.
-      remaining[ax] = std::abs(e - c);
-      if (d[ax] > 0.0 && e > c) {
-        step[ax] = stride[ax];
-        t_delta[ax] = 1.0 / d[ax];
-        t_max[ax] = (c + 1 - a[ax]) / d[ax];
-      } else if (d[ax] < 0.0 && e < c) {
-        step[ax] = -stride[ax];
-        t_delta[ax] = -1.0 / d[ax];
-        t_max[ax] = (c - a[ax]) / d[ax];
-      } else {
-        remaining[ax] = 0;
-        step[ax] = 0;
-        t_delta[ax] = 0.0;
-        t_max[ax] = std::numeric_limits<double>::infinity();
-      }
-    }
-    mk[idx] |= passMark(idx, near, hit_cell);
-    for (int n = remaining[0] + remaining[1] + remaining[2]; n > 0; --n) {
-      // Branch-free choice of the axis whose boundary comes first (the pattern is irregular,
-      // so a branch here mispredicts often).
-      int ax = static_cast<int>(t_max[1] < t_max[0]);
-      ax = (t_max[2] < t_max[ax]) ? 2 : ax;
-      idx += step[ax];
-      mk[idx] |= passMark(idx, near, hit_cell);
-      faces[idx] |= entry[ax];
-      if (--remaining[ax] == 0)
-        t_max[ax] = std::numeric_limits<double>::infinity();
-      else
-        t_max[ax] += t_delta[ax];
+    for (int ax = 0; ax < 3; ++ax) entry[ax] = static_cast<std::uint8_t>(1u << (2 * ax + (d[ax] > 0.0 ? 0 : 1)));
+    mk[walk.idx] |= passMark(walk.idx, near, hit_cell);
+    for (int n = walk.steps(); n > 0; --n) {
+      const int ax = walk.next();
+      mk[walk.idx] |= passMark(walk.idx, near, hit_cell);
+      faces[walk.idx] |= entry[ax];
     }
     return true;
   }
@@ -323,6 +287,7 @@ PartialModel::PartialModel(const PartialModel& other) {
   impl_ = std::make_unique<Impl>(other.impl_->cfg, other.impl_->known, std::move(tree));
   impl_->logodds = other.impl_->logodds;
   impl_->seen_faces = other.impl_->seen_faces;
+  impl_->env = other.impl_->env;
 }
 
 PartialModel& PartialModel::operator=(const PartialModel& other) {
@@ -496,6 +461,7 @@ IntegrationStats PartialModel::integrate(const Vec3& origin, const PointCloud& e
       }
     }
   tree.updateInnerOccupancy();
+  stats.environment_occupied = m.env.integrate(origin, endpoints, hit, m.cfg.object_box, m.known);
   stats.seconds = watch.seconds();
   return stats;
 }
@@ -546,6 +512,7 @@ Aabb PartialModel::objectBoxVoxelBounds() const {
 }
 
 const MapConfig& PartialModel::config() const { return impl_->cfg; }
+const EnvironmentMap& PartialModel::environment() const { return impl_->env; }
 const std::vector<Aabb>& PartialModel::knownOccupied() const { return impl_->known; }
 
 DenseGrid PartialModel::snapshot() const {
@@ -575,7 +542,7 @@ DenseGrid PartialModel::snapshot() const {
           g.flags[c] = kFlagInBox;
           g.seen_faces[c] = m.seen_faces[local];
         } else {
-          p = m.priorOccupied(m.i0 + li, m.j0 + lj, m.k0 + lk) ? 1.0 : 0.0;
+          p = m.probabilityAt(m.i0 + li, m.j0 + lj, m.k0 + lk);
         }
         g.cls[c] = classOfProbability(p, m.cfg);
         g.probability[c] = static_cast<float>(p);
@@ -596,6 +563,10 @@ DenseGrid PartialModel::snapshot() const {
   return g;
 }
 
+namespace {
+void saveEnvironment(const EnvironmentMap& env, const MapConfig& config, const std::filesystem::path& path);
+}  // namespace
+
 void PartialModel::save(const std::filesystem::path& path) const {
   const std::string ext = path.extension().string();
   const octomap::OcTree& tree = *impl_->tree;
@@ -611,6 +582,7 @@ void PartialModel::save(const std::filesystem::path& path) const {
     throw Error("cannot save the partial model to '" + path.string() + "': extension '" + ext +
                 "' is not supported; allowed: .ot (full probabilities), .bt (compact, maximum likelihood)");
   }
+  if (impl_->env.enabled()) saveEnvironment(impl_->env, impl_->cfg, environmentMapPath(path));
 }
 
 namespace {
@@ -730,7 +702,7 @@ std::uint64_t walkOctree(const std::filesystem::path& path, const std::string& t
 }
 
 /// Checks an .ot or .bt file before OctoMap reads it. Throws vantage::Error naming the file.
-void checkOctreeFile(const std::filesystem::path& path, bool binary, const MapConfig& config) {
+void checkOctreeFile(const std::filesystem::path& path, bool binary, double resolution, const char* key) {
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path, ec);
   if (ec) corrupt(path, ec.message());
@@ -740,8 +712,8 @@ void checkOctreeFile(const std::filesystem::path& path, bool binary, const MapCo
   if (!in.read(text.data(), static_cast<std::streamsize>(bytes))) corrupt(path, "cannot read it");
   const OctreeHeader h = readOctreeHeader(path, text, binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file");
   if (h.id != "OcTree") corrupt(path, "it holds an OctoMap tree of type '" + h.id + "'; an OcTree is required");
-  if (std::abs(h.res - config.resolution) > 1e-9)
-    throw Error("'" + path.string() + "' has resolution " + fmt(h.res) + " m but map.resolution is " + fmt(config.resolution) +
+  if (std::abs(h.res - resolution) > 1e-9)
+    throw Error("'" + path.string() + "' has resolution " + fmt(h.res) + " m but " + key + " is " + fmt(resolution) +
                 " m; they must match");
   if (h.size > kMaxOctreeNodes)
     corrupt(path, "the header declares " + std::to_string(h.size) + " nodes; at most " + std::to_string(kMaxOctreeNodes) + " are read");
@@ -759,15 +731,12 @@ void checkOctreeFile(const std::filesystem::path& path, bool binary, const MapCo
 
 }  // namespace
 
-PartialModel PartialModel::load(const std::filesystem::path& path, const MapConfig& config, std::vector<Aabb> known_occupied) {
-  validate(config);
+namespace {
+
+/// Reads an .ot or .bt file (checked first) as an OcTree of `resolution` (`key` names it in errors).
+std::unique_ptr<octomap::OcTree> readOcTree(const std::filesystem::path& path, double resolution, const char* key) {
   const std::string ext = path.extension().string();
-  if (ext != ".ot" && ext != ".bt")
-    throw Error("cannot load a partial model from '" + path.string() + "': extension '" + ext + "' is not supported; allowed: .ot, .bt");
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw Error("cannot load a partial model from '" + path.string() + "': no such file");
-  checkOctreeFile(path, ext == ".bt", config);
+  checkOctreeFile(path, ext == ".bt", resolution, key);
   std::unique_ptr<octomap::OcTree> tree;
   std::string octomap_says;  // OctoMap's own warnings and errors, captured with its progress lines
   if (ext == ".ot") {
@@ -782,13 +751,72 @@ PartialModel PartialModel::load(const std::filesystem::path& path, const MapConf
     any.release();
     tree.reset(occ);
   } else {
-    tree = std::make_unique<octomap::OcTree>(config.resolution);
+    tree = std::make_unique<octomap::OcTree>(resolution);
     if (!detail::quietOctomap([&] { return tree->readBinary(path.string()); }, &octomap_says))
       throw Error("cannot read '" + path.string() + "' as an OctoMap .bt file (corrupt or not a binary octree)" +
                   detail::octomapSaid(octomap_says));
   }
   detail::writeThrough(octomap_says);
-  return adopt(std::move(tree), config, std::move(known_occupied), "'" + path.string() + "'");
+  return tree;
+}
+
+constexpr int kKeyOffset = 32768;  // OctoMap's tree_max_val at depth 16
+
+void saveEnvironment(const EnvironmentMap& env, const MapConfig& config, const std::filesystem::path& path) {
+  octomap::OcTree tree(env.resolution());
+  applySensorModel(tree, config);
+  const std::vector<float>& l = env.logOdds();
+  for (int k = 0; k < env.nz(); ++k)
+    for (int j = 0; j < env.ny(); ++j)
+      for (int i = 0; i < env.nx(); ++i) {
+        const float v = l[env.index(i, j, k)];
+        if (v == 0.0f) continue;  // never observed: unknown, as an absent node
+        const octomap::OcTreeKey key(static_cast<octomap::key_type>(env.i0() + i + kKeyOffset),
+                                     static_cast<octomap::key_type>(env.j0() + j + kKeyOffset),
+                                     static_cast<octomap::key_type>(env.k0() + k + kKeyOffset));
+        tree.setNodeValue(key, v, true);
+      }
+  tree.updateInnerOccupancy();
+  const bool binary = path.extension() == ".bt";
+  writeViaTempFile(path, [&](const std::filesystem::path& tmp) {
+    return detail::quietOctomap([&] { return binary ? tree.writeBinaryConst(tmp.string()) : tree.write(tmp.string()); });
+  });
+}
+
+void loadEnvironment(const std::filesystem::path& path, EnvironmentMap& env) {
+  const std::unique_ptr<octomap::OcTree> tree = readOcTree(path, env.resolution(), "map.environment_resolution");
+  const double res = env.resolution();
+  const auto cell = [&](double x) { return static_cast<int>(std::floor(x / res)); };
+  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+    const double half = 0.5 * it.getSize();
+    const float l = it->getLogOdds();
+    for (int k = cell(it.getZ() - half + 0.5 * res); k <= cell(it.getZ() + half - 0.5 * res); ++k)
+      for (int j = cell(it.getY() - half + 0.5 * res); j <= cell(it.getY() + half - 0.5 * res); ++j)
+        for (int i = cell(it.getX() - half + 0.5 * res); i <= cell(it.getX() + half - 0.5 * res); ++i)
+          env.setLogOdds(i, j, k, l);
+  }
+}
+
+}  // namespace
+
+std::filesystem::path environmentMapPath(const std::filesystem::path& map_path) {
+  return map_path.parent_path() / (map_path.stem().string() + ".env" + map_path.extension().string());
+}
+
+PartialModel PartialModel::load(const std::filesystem::path& path, const MapConfig& config, std::vector<Aabb> known_occupied) {
+  validate(config);
+  const std::string ext = path.extension().string();
+  if (ext != ".ot" && ext != ".bt")
+    throw Error("cannot load a partial model from '" + path.string() + "': extension '" + ext + "' is not supported; allowed: .ot, .bt");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error("cannot load a partial model from '" + path.string() + "': no such file");
+  PartialModel model = adopt(readOcTree(path, config.resolution, "map.resolution"), config, std::move(known_occupied),
+                             "'" + path.string() + "'");
+  const std::filesystem::path env_path = environmentMapPath(path);
+  if (model.impl_->env.enabled() && std::filesystem::is_regular_file(env_path, ec))
+    loadEnvironment(env_path, model.impl_->env);
+  return model;
 }
 
 PartialModel PartialModel::fromOcTree(const octomap::OcTree& tree, const MapConfig& config,

@@ -16,6 +16,7 @@
 #include "vantage/core/config.h"
 #include "vantage/core/types.h"
 #include "vantage/map/dense_grid.h"
+#include "vantage/map/environment_map.h"
 
 namespace octomap {
 class OcTree;
@@ -34,6 +35,7 @@ struct IntegrationStats {
   std::size_t rays_skipped = 0;      ///< misses skipped (integrate_misses off) or degenerate rays
   std::size_t voxels_free = 0;       ///< W_box voxels updated as free (once each)
   std::size_t voxels_occupied = 0;   ///< W_box voxels updated as occupied (once each)
+  std::size_t environment_occupied = 0;  ///< environment-map cells updated as occupied (PartialModel::environment)
   double seconds = 0.0;              ///< wall time of the call
 };
 
@@ -53,8 +55,10 @@ VoxelCounts countVoxels(const DenseGrid& grid, const Aabb& region);
 /// Voxels are the octree's cells (edge MapConfig.resolution, boundaries at multiples of it). A
 /// voxel belongs to W_box when its centre lies inside MapConfig.object_box (inclusive, 1e-9 m
 /// tolerance). Classes by occupancy probability p: free p < unknown_min, occupied
-/// p > unknown_max, unknown otherwise. Outside W_box, p is 1 inside a known occupied box and 0
-/// elsewhere (known with certainty, entropy 0).
+/// p > unknown_max, unknown otherwise. Outside W_box, p is 1 inside a known occupied box, the
+/// environment map's p where that map says occupied (what the scans saw outside W_box: a wall),
+/// and 0 elsewhere (free a priori; the robot reads the environment's unknown cells by
+/// planner.unknown_outside, see environment()).
 class PartialModel {
  public:
   /// An all-unknown model of W_box = config.object_box. `known_occupied`: boxes (metres) known to
@@ -94,6 +98,9 @@ class PartialModel {
   /// Union of the W_box voxels (voxel-aligned), metres.
   [[nodiscard]] Aabb objectBoxVoxelBounds() const;
   [[nodiscard]] const MapConfig& config() const;
+  /// What the scans saw outside W_box (MapConfig::environment_resolution over environment_box;
+  /// disabled at resolution 0), filled by integrate(), saved and loaded beside the map.
+  [[nodiscard]] const EnvironmentMap& environment() const;
   [[nodiscard]] const std::vector<Aabb>& knownOccupied() const;
 
   /// Dense snapshot of W_box plus a one-voxel border; consistent with classify() and
@@ -101,12 +108,15 @@ class PartialModel {
   [[nodiscard]] DenseGrid snapshot() const;
 
   /// Writes the octree: ".ot" (full probabilities) or ".bt" (maximum likelihood, compact),
-  /// atomically. Throws vantage::Error on another extension or a write failure.
+  /// atomically, and with an environment map also that map beside it as an OctoMap OcTree of its
+  /// resolution (environmentMapPath(path): MAP.env.ot / MAP.env.bt). Throws vantage::Error on
+  /// another extension or a write failure.
   void save(const std::filesystem::path& path) const;
   /// Reads a ".ot" or ".bt" file written by save() (or any OctoMap OcTree of the same
   /// resolution). Only the voxels inside W_box are taken as the model; the rest is known a
-  /// priori. Throws vantage::Error naming the file when it is missing, unreadable, not an
-  /// OcTree, or of another resolution.
+  /// priori. With an environment map in `config`, environmentMapPath(path) is read into it if the
+  /// file exists (else it starts all unknown: a map from another tool). Throws vantage::Error
+  /// naming the file when it is missing, unreadable, not an OcTree, or of another resolution.
   static PartialModel load(const std::filesystem::path& path, const MapConfig& config,
                            std::vector<Aabb> known_occupied = {});
   /// The model of an OctoMap octree in memory (copied; e.g. one a ROS node built), read as
@@ -124,6 +134,10 @@ class PartialModel {
   friend const Impl& implOf(const PartialModel&);
   std::unique_ptr<Impl> impl_;
 };
+
+/// Where save() writes the environment map of a map saved to `map_path`: MAP.env.ot beside
+/// MAP.ot (MAP.env.bt beside MAP.bt).
+std::filesystem::path environmentMapPath(const std::filesystem::path& map_path);
 
 /// Compact voxel-class dump for the viewer (".vgrd"), little-endian:
 ///   bytes 0-3   magic "VGRD"

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "vantage/core/error.h"
+#include "vantage/core/rng.h"
 #include "vantage/core/paths.h"
 #include "vantage/core/timer.h"
 #include "vantage/map/thin_parts.h"
@@ -10,6 +11,31 @@
 #include "vantage/nbv/state_check.h"
 
 namespace vantage::nbv {
+namespace {
+
+// The box the robot's spheres reach, joined with `workspace`: over 4096 seeded samples of the joint
+// limits and the initial state, padded by 0.25 m (a sampled bound, not a proof: the padding covers
+// what the samples miss between them).
+Aabb reachBox(const robot::RobotPlanningContext& context, const Aabb& workspace) {
+  const robot::CollisionChecker& checker = context.collisionChecker();
+  const auto& spheres = checker.spheres();
+  std::vector<Vec3> centers(spheres.size());
+  Aabb box = workspace;
+  std::vector<double> x = context.initialState();
+  Rng rng(0x656e7669726f6e);  // fixed: the box is part of the config, the same on every run
+  for (int s = 0; s <= 4096; ++s) {
+    if (s > 0) context.sampleUniform(rng, x.data());
+    checker.sphereCenters(x.data(), centers.data());
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      box.min = box.min.cwiseMin(centers[i] - Vec3::Constant(spheres[i].radius + 0.25));
+      box.max = box.max.cwiseMax(centers[i] + Vec3::Constant(spheres[i].radius + 0.25));
+    }
+  }
+  box.min.z() = std::max(box.min.z(), workspace.min.z());  // nothing the robot meets lies below the floor
+  return box;
+}
+
+}  // namespace
 
 ViewPlanner::ViewPlanner(const Config& config, robot::RobotModel robot) : config_(config) {
   validateConfig(config_);
@@ -20,7 +46,17 @@ ViewPlanner::ViewPlanner(const Config& config, robot::RobotModel robot) : config
   known_ = vantage::knownObstacles(config_.scene);
   context_ = std::make_unique<robot::RobotPlanningContext>(std::move(robot), config_.robot, known_,
                                                            config_.scene.floor);
+  if (config_.map.environment_box_auto && config_.map.environment_resolution > 0.0) {
+    config_.map.environment_box = reachBox(*context_, config_.map.workspace);
+    validateConfig(config_, "map.environment_box auto");
+  }
   map_ = std::make_unique<map::PartialModel>(config_.map, known_);
+  for (std::size_t i = 0; i < config_.scene.obstacles.size(); ++i) {
+    context_->addObject(
+        robot::makeCollisionObject(config_.scene.obstacles[i], "scene.obstacles[" + std::to_string(i) + "]"));
+    obstacles_.push_back(config_.scene.obstacles[i]);
+  }
+  region_states_.push_back(context_->initialState());
 }
 
 ViewPlanner::ViewPlanner(const Config& config)
@@ -32,6 +68,7 @@ ViewPlanner& ViewPlanner::operator=(ViewPlanner&&) noexcept = default;
 
 void ViewPlanner::setMap(map::PartialModel model) {
   map_ = std::make_unique<map::PartialModel>(std::move(model));
+  robot_region_.clear();  // rebuilt for the new map's environment cells
   dirty_ = true;
 }
 
@@ -55,7 +92,14 @@ map::IntegrationStats ViewPlanner::integrate(const Vec3& origin, const PointClou
 
 RefreshTimes ViewPlanner::refresh() {
   RefreshTimes t;
-  if (!dirty_) return t;
+  if (!dirty_) {
+    if (env_dirty_) {  // only the robot's region grew
+      Stopwatch w;
+      refreshEnvironment();
+      t.environment_s = w.seconds();
+    }
+    return t;
+  }
   Stopwatch w;
   {
     map::DenseGrid grid = map_->snapshot();
@@ -68,9 +112,101 @@ RefreshTimes ViewPlanner::refresh() {
   t.distance_field_s = w.seconds();
   evaluator_ =
       std::make_unique<UtilityEvaluator>(grid_, config_.sensor, config_.utility, config_.map.max_range);
+  w = Stopwatch();
+  refreshEnvironment();
+  t.environment_s = w.seconds();
   dirty_ = false;
   t.rebuilt = true;
   return t;
+}
+
+bool ViewPlanner::markRobotRegion(const std::vector<double>& state) {
+  const map::EnvironmentMap& env = map_->environment();
+  if (!env.enabled()) return false;
+  if (robot_region_.size() != env.size()) robot_region_.assign(env.size(), 0);
+  const double h = env.resolution();
+  const robot::CollisionChecker& checker = context_->collisionChecker();
+  const auto& spheres = checker.spheres();
+  thread_local std::vector<Vec3> centers;
+  centers.resize(spheres.size());
+  checker.sphereCenters(state.data(), centers.data());
+  const Vec3 o = env.origin();
+  // The cells a sphere overlaps, grown by the tolerance, the margin and 4 cells: the robot stands
+  // there, and the distance field's bound (DistanceField::safeDistance) may fall short of the true
+  // distance by up to about 3.5 cells, which would otherwise make the start itself invalid.
+  const double grow = config_.robot.collision_tolerance + config_.robot.collision_margin + 4.0 * h;
+  bool changed = false;
+  for (std::size_t s = 0; s < spheres.size(); ++s) {
+    const double r = spheres[s].radius + grow;
+    const Vec3 lo = (centers[s] - Vec3::Constant(r) - o) / h, hi = (centers[s] + Vec3::Constant(r) - o) / h;
+    for (int k = std::max(0, static_cast<int>(std::floor(lo.z()))); k <= std::min(env.nz() - 1, static_cast<int>(std::floor(hi.z()))); ++k)
+      for (int j = std::max(0, static_cast<int>(std::floor(lo.y()))); j <= std::min(env.ny() - 1, static_cast<int>(std::floor(hi.y()))); ++j)
+        for (int i = std::max(0, static_cast<int>(std::floor(lo.x()))); i <= std::min(env.nx() - 1, static_cast<int>(std::floor(hi.x()))); ++i) {
+          const Vec3 cmin = o + h * Vec3(i, j, k);
+          const Vec3 q = centers[s].cwiseMax(cmin).cwiseMin(cmin + Vec3::Constant(h));
+          if ((q - centers[s]).squaredNorm() > r * r) continue;
+          std::uint8_t& cell = robot_region_[env.index(i, j, k)];
+          changed = changed || cell == 0;
+          cell = 1;
+        }
+  }
+  return changed;
+}
+
+void ViewPlanner::environmentObstacles(std::vector<std::uint8_t>& out) {
+  const map::EnvironmentMap& env = map_->environment();
+  if (robot_region_.size() != env.size()) {
+    robot_region_.assign(env.size(), 0);
+    for (const auto& x : region_states_) markRobotRegion(x);
+  }
+  out.assign(env.size(), 0);
+  const bool unknown_occupied = config_.planner.unknown_outside == "occupied";
+  // Cells that overlap W_box are the partial model's (its unknown voxels are obstacles already).
+  const Aabb box = map_->objectBoxVoxelBounds();
+  const double h = env.resolution();
+  const Vec3 o = env.origin();
+  for (int k = 0; k < env.nz(); ++k)
+    for (int j = 0; j < env.ny(); ++j)
+      for (int i = 0; i < env.nx(); ++i) {
+        const std::size_t c = env.index(i, j, k);
+        const map::VoxelClass cls = env.classAt(c);
+        if (cls == map::VoxelClass::kOccupied) {
+          out[c] = 1;
+        } else if (unknown_occupied && cls == map::VoxelClass::kUnknown && robot_region_[c] == 0) {
+          const Vec3 lo = o + h * Vec3(i, j, k), hi = lo + Vec3::Constant(h);
+          const bool in_box = (lo.array() < box.max.array()).all() && (hi.array() > box.min.array()).all();
+          out[c] = in_box ? 0 : 1;
+        }
+      }
+}
+
+void ViewPlanner::refreshEnvironment() {
+  env_dirty_ = false;
+  const map::EnvironmentMap& env = map_->environment();
+  if (!env.enabled()) {
+    context_->clearEnvironment();
+    return;
+  }
+  environmentObstacles(env_obstacles_);
+  context_->setEnvironment(env.origin(), env.resolution(), env.nx(), env.ny(), env.nz(), env_obstacles_.data());
+}
+
+int ViewPlanner::addObstacle(const ObstacleConfig& obstacle) {
+  const std::string name = "obstacle[" + std::to_string(obstacles_.size()) + "]";
+  context_->addObject(robot::makeCollisionObject(obstacle, name));
+  obstacles_.push_back(obstacle);
+  return static_cast<int>(obstacles_.size()) - 1;
+}
+
+void ViewPlanner::clearObstacles() {
+  context_->clearObjects();
+  obstacles_.clear();
+}
+
+bool ViewPlanner::isEnvironmentObstacle(const Vec3& p) {
+  refresh();
+  const std::ptrdiff_t c = map_->environment().cellIndex(p);
+  return c >= 0 && env_obstacles_[static_cast<std::size_t>(c)] != 0;
 }
 
 std::shared_ptr<const map::DenseGrid> ViewPlanner::snapshot() {
@@ -119,6 +255,10 @@ planning::PlanResult ViewPlanner::plan(const std::vector<double>& state, std::ui
 
 planning::PlanResult ViewPlanner::plan(const planning::PlanRequest& request) {
   checkState(request.start, "plan: the start state");
+  if (markRobotRegion(request.start)) {  // the robot stands there: its cells are not unknown obstacles
+    region_states_.push_back(request.start);
+    env_dirty_ = env_dirty_ || config_.planner.unknown_outside == "occupied";
+  }
   refresh();
   planning::PlanResult result;
   context_->resetRejections();

@@ -42,6 +42,7 @@ struct RefreshTimes {
   bool rebuilt = false;           ///< false: the map had not changed, nothing was done
   double snapshot_s = 0.0;        ///< the dense snapshot of M (PartialModel::snapshot)
   double distance_field_s = 0.0;  ///< the robot's obstacles from the snapshot (RobotPlanningContext::setMap)
+  double environment_s = 0.0;     ///< the environment map's obstacle cells and their distance field
 };
 
 /// Owns a robot, a partial model and a planner, and answers planning queries on them.
@@ -54,8 +55,11 @@ class ViewPlanner {
  public:
   /// Uses the config's planner, utility, sensor, map and robot sections; the table of the scene
   /// section (vantage::tableBox) is the known obstacle of the robot and of the map, with a floor at
-  /// z = 0 if scene.floor. The map starts all unknown. Throws vantage::Error on an invalid config
-  /// or an unknown planner, metric or distance factor.
+  /// z = 0 if scene.floor, and scene.obstacles are collision objects (addObstacle). The map starts
+  /// all unknown. With map.environment_box auto, the environment map covers map.workspace joined
+  /// with the box the robot's spheres reach (over 4096 seeded samples of its joint limits and its
+  /// initial state, padded by 0.25 m); config().map holds the resolved box. Throws vantage::Error
+  /// on an invalid config or an unknown planner, metric or distance factor.
   ViewPlanner(const Config& config, robot::RobotModel robot);
   /// As above, with the robot config.robot.urdf ("mobile_manipulator", "free_flyer" or a URDF path).
   explicit ViewPlanner(const Config& config);
@@ -128,8 +132,31 @@ class ViewPlanner {
   /// The known obstacles (the table box) used for the robot and new maps.
   [[nodiscard]] const std::vector<Aabb>& knownObstacles() const { return known_; }
 
+  // --- Collision objects and the environment ------------------------------------------------
+  /// Adds a collision object (a box, a cylinder or a mesh; ObstacleConfig) that every later state
+  /// and edge check avoids, as the config's scene.obstacles. Returns its index in obstacles().
+  /// Throws vantage::Error naming "obstacle[i]" and the bad field (validateObstacle), or the mesh
+  /// file that cannot be read (a relative path is taken from the working directory).
+  int addObstacle(const ObstacleConfig& obstacle);
+  /// Removes every collision object, those of scene.obstacles too.
+  void clearObstacles();
+  /// The collision objects, scene.obstacles first, then those added.
+  [[nodiscard]] const std::vector<ObstacleConfig>& obstacles() const { return obstacles_; }
+  /// True when the robot's collision model takes the point p (world, metres) as an obstacle of
+  /// the environment map: outside W_box, in an environment cell that is occupied, or unknown
+  /// with planner.unknown_outside "occupied" and not covered by the robot's own start region.
+  /// (Known boxes, scene.obstacles and W_box's voxels are not this query's: see classify().)
+  [[nodiscard]] bool isEnvironmentObstacle(const Vec3& p);
+
  private:
   void checkState(const std::vector<double>& state, const char* what) const;
+  /// Marks the environment cells the robot's spheres cover at `state` as the robot's own region
+  /// (never taken as unknown obstacles); true if a cell was new.
+  bool markRobotRegion(const std::vector<double>& state);
+  /// The environment map's obstacle cells (one per cell of map().environment()), from the map's
+  /// classes, planner.unknown_outside and the robot's region.
+  void environmentObstacles(std::vector<std::uint8_t>& out);
+  void refreshEnvironment();
 
   Config config_;
   std::vector<Aabb> known_;
@@ -139,7 +166,14 @@ class ViewPlanner {
   std::shared_ptr<const map::DenseGrid> grid_;
   std::unique_ptr<UtilityEvaluator> evaluator_;
   bool dirty_ = true;
+  bool env_dirty_ = true;
   double gain_reference_ = 0.0;
+  std::vector<ObstacleConfig> obstacles_;
+  /// The states whose spheres form the robot's own region (the initial state, every plan's
+  /// start) and that region per environment cell.
+  std::vector<std::vector<double>> region_states_;
+  std::vector<std::uint8_t> robot_region_;
+  std::vector<std::uint8_t> env_obstacles_;
 };
 
 }  // namespace vantage::nbv

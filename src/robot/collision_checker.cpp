@@ -7,6 +7,7 @@
 
 #include "vantage/core/error.h"
 #include "vantage/robot/link_geometry.h"
+#include "vantage/sim/mesh.h"
 
 namespace vantage::robot {
 namespace {
@@ -17,6 +18,56 @@ double squaredDistanceToBox(const Vec3& p, const Aabb& box) {
 }
 
 }  // namespace
+
+double CollisionObject::distance(const Vec3& p) const {
+  const Vec3 q = inverse * p;
+  if (shape == Shape::kBox) {
+    const Vec3 d = q.cwiseAbs() - half;
+    const double outside = d.cwiseMax(0.0).norm();
+    return outside > 0.0 ? outside : d.maxCoeff();
+  }
+  const double radial = std::hypot(q.x(), q.y()) - radius;
+  const double axial = std::abs(q.z()) - half_height;
+  if (radial <= 0.0 && axial <= 0.0) return std::max(radial, axial);
+  return std::hypot(std::max(radial, 0.0), std::max(axial, 0.0));
+}
+
+Aabb CollisionObject::bounds() const {
+  const Vec3 h = shape == Shape::kBox ? half : Vec3(radius, radius, half_height);
+  // The world extent of a box of half sizes h: |R| h per axis.
+  const Vec3 e = pose.linear().cwiseAbs() * h;
+  return {pose.translation() - e, pose.translation() + e};
+}
+
+CollisionObject makeCollisionObject(const ObstacleConfig& obstacle, const std::string& name,
+                                    const std::filesystem::path& base_dir) {
+  validateObstacle(obstacle, name);
+  CollisionObject o;
+  o.pose = obstaclePose(obstacle);
+  o.name = name + " (" + obstacle.type + ")";
+  if (obstacle.type == "box") {
+    o.half = 0.5 * obstacle.size;
+  } else if (obstacle.type == "cylinder") {
+    o.shape = CollisionObject::Shape::kCylinder;
+    o.radius = obstacle.radius;
+    o.half_height = 0.5 * obstacle.height;
+  } else {
+    std::filesystem::path path = obstacle.mesh;
+    if (path.is_relative() && !base_dir.empty()) path = base_dir / path;
+    sim::TriangleMesh mesh;
+    try {
+      mesh = sim::loadMesh(path);
+    } catch (const Error& e) {
+      throw Error("'" + name + ".mesh': " + e.what());
+    }
+    // The box of the vertices in the mesh's frame, posed: it holds the mesh.
+    const Aabb b = mesh.bounds();
+    o.half = 0.5 * b.size();
+    o.pose = o.pose * Eigen::Translation3d(b.center());
+  }
+  o.inverse = o.pose.inverse();
+  return o;
+}
 
 CollisionChecker::CollisionChecker(RobotModel model, CollisionWorld world, double margin, AllowedCollisions allowed)
     : model_(std::move(model)), world_(std::move(world)), margin_(margin), allowed_(std::move(allowed)) {
@@ -204,8 +255,11 @@ Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers, const doub
     return k;
   };
   const bool use_map = field_.hasObstacles();
+  const bool use_env = env_field_.hasObstacles();
   // Map obstacles lie inside the grid box: spheres farther than their radius from it skip the field.
   const Aabb grid = use_map ? field_.bounds() : Aabb{};
+  const Aabb env_grid = use_env ? env_field_.bounds() : Aabb{};
+  const int first_object = kCauseBoxes + static_cast<int>(world_.boxes.size());
   for (const Body& body : bodies_) {
     if (body.sphere_begin == body.sphere_end) continue;
     const Pose& pose = poses[body.link];
@@ -218,9 +272,16 @@ Contact CollisionChecker::contactAt(const Pose* poses, Vec3* centers, const doub
       for (std::size_t k = 0; k < world_.boxes.size(); ++k)
         if (hit(squaredDistanceToBox(c, world_.boxes[k]), r + t))
           return report(kCauseBoxes + static_cast<int>(k), Contact::kBox);
+      for (std::size_t k = 0; k < objects_.size(); ++k) {
+        const double d = objects_[k].distance(c);
+        if (inclusive ? d <= r + t : d < r) return report(first_object + static_cast<int>(k), Contact::kObject);
+      }
       if (use_map && squaredDistanceToBox(c, grid) < (r + t) * (r + t) &&
           (inclusive ? field_.safeDistance(c, r) <= t : field_.clearance(c) < r))
         return report(kCauseMap, Contact::kMap);
+      if (use_env && squaredDistanceToBox(c, env_grid) < (r + t) * (r + t) &&
+          (inclusive ? env_field_.safeDistance(c, r) <= t : env_field_.clearance(c) < r))
+        return report(kCauseEnvironment, Contact::kEnvironment);
     }
   }
   const double gap = 2.0 * t;
@@ -296,6 +357,9 @@ double CollisionChecker::worldClearance(const Pose* poses, Vec3* centers, double
   double best = std::numeric_limits<double>::infinity();
   const bool use_map = field_.hasObstacles();
   const Aabb grid = use_map ? field_.bounds() : Aabb{};
+  const bool use_env = env_field_.hasObstacles();
+  const Aabb env_grid = use_env ? env_field_.bounds() : Aabb{};
+  const int first_object = kCauseBoxes + static_cast<int>(world_.boxes.size());
   // World part. A distance d only matters when d - r < best, i.e. d^2 < (best + r)^2: the square
   // root is taken only then.
   for (const Body& body : bodies_) {
@@ -318,19 +382,29 @@ double CollisionChecker::worldClearance(const Pose* poses, Vec3* centers, double
           if (cause != nullptr) *cause = kCauseBoxes + static_cast<int>(k);
         }
       }
-      if (use_map) {
-        // How far the sphere can move before the field's test (clearance() < r) fires; never
-        // below the distance to the grid box minus r: skip it when that cannot lower the minimum.
-        const double d2 = squaredDistanceToBox(c, grid);
-        const double reach = best + r;
-        if (reach > 0.0 && d2 < reach * reach) {
-          const double safe = field_.safeDistance(c, r);
-          if (safe < best) {
-            best = safe;
-            if (cause != nullptr) *cause = kCauseMap;
-          }
+      for (std::size_t k = 0; k < objects_.size(); ++k) {
+        const double d = objects_[k].distance(c) - r;  // exact, so 1-Lipschitz under motion
+        if (d < best) {
+          best = d;
+          if (cause != nullptr) *cause = first_object + static_cast<int>(k);
         }
       }
+      // The map and the environment: how far the sphere can move before the field's test
+      // (clearance() < r) fires; never below the distance to the grid box minus r: skip it when
+      // that cannot lower the minimum.
+      const auto field = [&](const DistanceField& f, const Aabb& box, int id) {
+        const double d2 = squaredDistanceToBox(c, box);
+        const double reach = best + r;
+        if (reach > 0.0 && d2 < reach * reach) {
+          const double safe = f.safeDistance(c, r);
+          if (safe < best) {
+            best = safe;
+            if (cause != nullptr) *cause = id;
+          }
+        }
+      };
+      if (use_map) field(field_, grid, kCauseMap);
+      if (use_env) field(env_field_, env_grid, kCauseEnvironment);
       if (best <= stop_below) return best;
     }
   }
@@ -403,7 +477,7 @@ CollisionChecker::StepBound CollisionChecker::stepBound(const double* q, const d
 }
 
 int CollisionChecker::numCauses() const {
-  return kCauseBoxes + static_cast<int>(world_.boxes.size() + self_causes_.size());
+  return kCauseBoxes + static_cast<int>(world_.boxes.size() + objects_.size() + self_causes_.size());
 }
 
 std::string CollisionChecker::causeName(int cause) const {
@@ -411,9 +485,13 @@ std::string CollisionChecker::causeName(int cause) const {
   if (cause == kCauseFloor) return "the floor";
   if (cause == kCauseMap) return "the map (occupied or unknown voxels)";
   if (cause == kCauseLimits) return "the joint limits";
+  if (cause == kCauseEnvironment) return "the environment (seen or unknown cells outside W_box)";
   if (cause >= kCauseBoxes && cause < kCauseBoxes + boxes)
     return boxes == 1 ? "the table" : "known box " + std::to_string(cause - kCauseBoxes + 1);
-  const int s = cause - kCauseBoxes - boxes;
+  const int objects = static_cast<int>(objects_.size());
+  const int o = cause - kCauseBoxes - boxes;
+  if (o >= 0 && o < objects) return objects_[o].name;
+  const int s = o - objects;
   if (s >= 0 && s < static_cast<int>(self_causes_.size()))
     return "links '" + model_.links()[self_causes_[s].first].name + "' and '" + model_.links()[self_causes_[s].second].name + "'";
   return "nothing";

@@ -13,9 +13,11 @@
 /// joint at all are exempt from the floor check.
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "vantage/core/config.h"
 #include "vantage/core/types.h"
 #include "vantage/map/dense_grid.h"
 #include "vantage/robot/allowed_collisions.h"
@@ -23,6 +25,30 @@
 #include "vantage/robot/robot_model.h"
 
 namespace vantage::robot {
+
+/// A collision object beside the known boxes (scene.obstacles, ViewPlanner::addObstacle): a box or
+/// a cylinder in a pose of its own. A mesh obstacle is the box of its vertices in its frame
+/// (makeCollisionObject). distance() is exact for both shapes.
+struct CollisionObject {
+  enum class Shape : std::uint8_t { kBox, kCylinder };
+  Shape shape = Shape::kBox;
+  Pose pose = Pose::Identity();     ///< world from the object's frame (centred on it)
+  Pose inverse = Pose::Identity();  ///< the object's frame from the world
+  Vec3 half = Vec3::Zero();         ///< box: half edge lengths, metres
+  double radius = 0.0;              ///< cylinder: radius, metres (axis: the frame's z)
+  double half_height = 0.0;         ///< cylinder: half its length, metres
+  std::string name;                 ///< e.g. "scene.obstacles[1] (box)", in rejection counts
+  /// Euclidean distance, metres, from p (world) to the solid; negative inside (minus the depth).
+  [[nodiscard]] double distance(const Vec3& p) const;
+  /// The world box that holds it (metres).
+  [[nodiscard]] Aabb bounds() const;
+};
+
+/// The collision object of `obstacle` (validated first; errors name `name`, e.g.
+/// "scene.obstacles[1]", and a missing or unreadable mesh file). A relative mesh path is taken
+/// from `base_dir` (empty: the working directory).
+CollisionObject makeCollisionObject(const ObstacleConfig& obstacle, const std::string& name,
+                                    const std::filesystem::path& base_dir = {});
 
 /// Known obstacles of the scene.
 struct CollisionWorld {
@@ -38,8 +64,9 @@ struct CollisionSphere {
   int link = 0;                ///< the link whose geometry it covers
 };
 
-/// What a state hits first: per sphere the floor, the boxes and the map, then self-collision.
-enum class Contact : std::uint8_t { kNone, kFloor, kBox, kMap, kSelf };
+/// What a state hits first: per sphere the floor, the boxes, the objects, the map and the
+/// environment, then self-collision.
+enum class Contact : std::uint8_t { kNone, kFloor, kBox, kMap, kSelf, kEnvironment, kObject };
 
 class CollisionChecker {
  public:
@@ -53,6 +80,20 @@ class CollisionChecker {
   void setMap(const map::DenseGrid& grid);
   /// No map obstacles.
   void clearMap() { field_.clear(); }
+  /// The environment map's obstacles (cells outside W_box; nbv::ViewPlanner builds them from
+  /// PartialModel::environment() and planner.unknown_outside): a second distance field, checked by
+  /// the same rule as the map's (cause kCauseEnvironment). Layout as DistanceField::build.
+  void setEnvironment(const Vec3& origin, double resolution, int nx, int ny, int nz, const std::uint8_t* obstacle) {
+    env_field_.build(origin, resolution, nx, ny, nz, obstacle);
+  }
+  void clearEnvironment() { env_field_.clear(); }
+  [[nodiscard]] const DistanceField& environmentField() const { return env_field_; }
+  /// Adds a collision object (checked exactly, cause kCauseBoxes + boxes + its index). The cause
+  /// ids of the link pairs move up by one.
+  void addObject(CollisionObject object) { objects_.push_back(std::move(object)); }
+  void clearObjects() { objects_.clear(); }
+  /// The collision objects (scene.obstacles and those added), in cause order.
+  [[nodiscard]] const std::vector<CollisionObject>& objects() const { return objects_; }
 
   /// No contact at joint vector q (joint limits are not checked here). Thread safe.
   [[nodiscard]] bool isCollisionFree(const double* q) const { return firstContact(q) == Contact::kNone; }
@@ -124,7 +165,9 @@ class CollisionChecker {
   static constexpr int kCauseFloor = 0;
   static constexpr int kCauseMap = 1;
   static constexpr int kCauseLimits = 2;
-  static constexpr int kCauseBoxes = 3;  ///< boxes: kCauseBoxes + box index; then the link pairs
+  static constexpr int kCauseEnvironment = 3;  ///< the environment map (seen or unknown cells outside W_box)
+  /// boxes: kCauseBoxes + box index; then the collision objects, then the link pairs
+  static constexpr int kCauseBoxes = 4;
   [[nodiscard]] int numCauses() const;
   /// A cause in words: "the floor", "the table", "links 'a' and 'b'", ...
   [[nodiscard]] std::string causeName(int cause) const;
@@ -160,7 +203,7 @@ class CollisionChecker {
   Contact contactAt(const Pose* poses, Vec3* centers, const double* within, int* cause) const;
   double clearanceAt(const Pose* poses, Vec3* centers, double stop_below, int* cause = nullptr) const;
   [[nodiscard]] int selfCause(int pair) const {
-    return kCauseBoxes + static_cast<int>(world_.boxes.size()) + pair_cause_[pair];
+    return kCauseBoxes + static_cast<int>(world_.boxes.size() + objects_.size()) + pair_cause_[pair];
   }
 
   RobotModel model_;
@@ -176,6 +219,8 @@ class CollisionChecker {
   AllowedCollisions allowed_;
   std::vector<double> reach_;
   DistanceField field_;
+  DistanceField env_field_;
+  std::vector<CollisionObject> objects_;
 };
 
 }  // namespace vantage::robot

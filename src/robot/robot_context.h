@@ -49,6 +49,21 @@ class RobotPlanningContext final : public PlanningContext {
   /// Rebuilds the obstacles from the partial model: occupied cells and unknown cells inside W_box.
   void setMap(const map::DenseGrid& grid) { checker_.setMap(grid); }
   void clearMap() { checker_.clearMap(); }
+  /// The environment map's obstacle cells (CollisionChecker::setEnvironment).
+  void setEnvironment(const Vec3& origin, double resolution, int nx, int ny, int nz, const std::uint8_t* obstacle) {
+    checker_.setEnvironment(origin, resolution, nx, ny, nz, obstacle);
+  }
+  void clearEnvironment() { checker_.clearEnvironment(); }
+  /// Adds a collision object (CollisionChecker::addObject); resets the rejection counts.
+  void addObject(CollisionObject object) {
+    checker_.addObject(std::move(object));
+    rejected_ = RejectionCounts(checker_.numCauses());
+  }
+  /// Removes every collision object; resets the rejection counts.
+  void clearObjects() {
+    checker_.clearObjects();
+    rejected_ = RejectionCounts(checker_.numCauses());
+  }
 
   [[nodiscard]] const RobotModel& model() const { return checker_.model(); }
   [[nodiscard]] const StateSpace& stateSpace() const { return steering_.space(); }

@@ -231,3 +231,59 @@ TEST(Config, ObjectBoxAutoRoundTrips) {
 
 }  // namespace
 }  // namespace vantage
+
+// --- scene.obstacles, map.environment_*, planner.unknown_outside (issue 27) ---
+
+TEST(Config, ObstaclesAreReadAndRoundTrip) {
+  const Config c = parseConfig(
+      "scene:\n  obstacles:\n"
+      "    - {type: box, size: [0.1, 2, 1.5], pose: [0, -0.8, 0.75, 0, 0, 0.5]}\n"
+      "    - {type: cylinder, radius: 0.1, height: 2, pose: [1, 1, 1, 0, 0, 0, 1]}\n"
+      "    - {type: mesh, mesh: shelf.stl}\n"
+      "planner:\n  unknown_outside: occupied\n"
+      "map:\n  environment_resolution: 0.1\n  environment_box: {min: [-3, -3, 0], max: [3, 3, 2]}\n",
+      "test.yaml");
+  ASSERT_EQ(c.scene.obstacles.size(), 3u);
+  EXPECT_EQ(c.scene.obstacles[0].type, "box");
+  EXPECT_DOUBLE_EQ(c.scene.obstacles[0].size.y(), 2.0);
+  EXPECT_EQ(c.scene.obstacles[0].pose, (std::vector<double>{0, -0.8, 0.75, 0, 0, 0.5}));
+  EXPECT_DOUBLE_EQ(c.scene.obstacles[1].radius, 0.1);
+  EXPECT_DOUBLE_EQ(c.scene.obstacles[1].height, 2.0);
+  EXPECT_EQ(c.scene.obstacles[2].mesh, "shelf.stl");
+  EXPECT_EQ(c.planner.unknown_outside, "occupied");
+  EXPECT_DOUBLE_EQ(c.map.environment_resolution, 0.1);
+  EXPECT_FALSE(c.map.environment_box_auto);
+  const Config back = parseConfig(vantage::configToYaml(c), "roundtrip");
+  EXPECT_EQ(back.scene.obstacles, c.scene.obstacles);
+  EXPECT_EQ(vantage::configToYaml(back), vantage::configToYaml(c));
+  EXPECT_NE(vantage::configToJson(c).find("\"obstacles\":[{"), std::string::npos);
+  // The defaults: free, 5 cm, auto.
+  const Config d;
+  EXPECT_EQ(d.planner.unknown_outside, "free");
+  EXPECT_DOUBLE_EQ(d.map.environment_resolution, 0.05);
+  EXPECT_TRUE(d.map.environment_box_auto);
+  EXPECT_NE(vantage::configToYaml(d).find("environment_box: auto"), std::string::npos);
+}
+
+TEST(Config, ObstacleErrorsNameTheEntryAndItsField) {
+  const auto has = [](const std::string& msg, const std::string& part) {
+    EXPECT_NE(msg.find(part), std::string::npos) << msg;
+  };
+  const std::string pre = "scene:\n  obstacles:\n    - {type: box, size: [1, 1, 1]}\n";
+  has(errorOf(pre + "    - {type: box, size: [1, 0, 1]}\n"), "test.yaml: key 'scene.obstacles[1].size'");
+  has(errorOf(pre + "    - {type: box, size: [1, -2, 1]}\n"), "expected 3 finite edge lengths > 0");
+  has(errorOf(pre + "    - {type: cylinder, radius: 0, height: 1}\n"), "scene.obstacles[1].radius");
+  has(errorOf(pre + "    - {type: cylinder, radius: 1}\n"), "scene.obstacles[1].height");
+  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, nan, 0, 0, 0]}\n"), "scene.obstacles[1].pose");
+  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1]}\n"), "scene.obstacles[1].pose");
+  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1, 0, 0, 0, 0]}\n"), "quaternion");
+  has(errorOf(pre + "    - {type: sphere, radius: 1}\n"), "scene.obstacles[1].type': got 'sphere', expected one of: box, cylinder, mesh");
+  has(errorOf(pre + "    - {type: mesh}\n"), "scene.obstacles[1].mesh");
+  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], colour: red}\n"), "unknown key 'scene.obstacles[1].colour'");
+  has(errorOf(pre + "    - {type: box, size: [1, 1]}\n"), "scene.obstacles[1].size");
+  has(errorOf(pre + "    - box\n"), "scene.obstacles[1]");
+  has(errorOf("scene:\n  obstacles: {type: box}\n"), "scene.obstacles");
+  has(errorOf("planner:\n  unknown_outside: maybe\n"), "one of: free, occupied");
+  has(errorOf("map:\n  environment_resolution: -1\n"), "map.environment_resolution");
+  has(errorOf("map:\n  environment_resolution: 0.001\n"), "at least 0.005");
+}

@@ -1,2 +1,2 @@
-vantage_test(test_nbv SOURCES test_utility.cpp test_view_planner.cpp test_start_state.cpp
+vantage_test(test_nbv SOURCES test_utility.cpp test_view_planner.cpp test_start_state.cpp test_environment.cpp
   DEPS vantage::nbv vantage::map vantage::robot TBB::tbb)
