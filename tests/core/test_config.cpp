@@ -266,24 +266,28 @@ TEST(Config, ObstaclesAreReadAndRoundTrip) {
 }
 
 TEST(Config, ObstacleErrorsNameTheEntryAndItsField) {
-  const auto has = [](const std::string& msg, const std::string& part) {
-    EXPECT_NE(msg.find(part), std::string::npos) << msg;
-  };
   const std::string pre = "scene:\n  obstacles:\n    - {type: box, size: [1, 1, 1]}\n";
-  has(errorOf(pre + "    - {type: box, size: [1, 0, 1]}\n"), "test.yaml: key 'scene.obstacles[1].size'");
-  has(errorOf(pre + "    - {type: box, size: [1, -2, 1]}\n"), "expected 3 finite edge lengths > 0");
-  has(errorOf(pre + "    - {type: cylinder, radius: 0, height: 1}\n"), "scene.obstacles[1].radius");
-  has(errorOf(pre + "    - {type: cylinder, radius: 1}\n"), "scene.obstacles[1].height");
-  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, nan, 0, 0, 0]}\n"), "scene.obstacles[1].pose");
-  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1]}\n"), "scene.obstacles[1].pose");
-  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1, 0, 0, 0, 0]}\n"), "quaternion");
-  has(errorOf(pre + "    - {type: sphere, radius: 1}\n"), "scene.obstacles[1].type': got 'sphere', expected one of: box, cylinder, mesh");
-  has(errorOf(pre + "    - {type: mesh}\n"), "scene.obstacles[1].mesh");
-  has(errorOf(pre + "    - {type: box, size: [1, 1, 1], colour: red}\n"), "unknown key 'scene.obstacles[1].colour'");
-  has(errorOf(pre + "    - {type: box, size: [1, 1]}\n"), "scene.obstacles[1].size");
-  has(errorOf(pre + "    - box\n"), "scene.obstacles[1]");
-  has(errorOf("scene:\n  obstacles: {type: box}\n"), "scene.obstacles");
-  has(errorOf("planner:\n  unknown_outside: maybe\n"), "one of: free, occupied");
-  has(errorOf("map:\n  environment_resolution: -1\n"), "map.environment_resolution");
-  has(errorOf("map:\n  environment_resolution: 0.001\n"), "at least 0.005");
+  // (the YAML, a part of the message it must give)
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {pre + "    - {type: box, size: [1, 0, 1]}\n", "test.yaml: key 'scene.obstacles[1].size'"},
+      {pre + "    - {type: box, size: [1, -2, 1]}\n", "expected 3 finite edge lengths > 0"},
+      {pre + "    - {type: cylinder, radius: 0, height: 1}\n", "scene.obstacles[1].radius"},
+      {pre + "    - {type: cylinder, radius: 1}\n", "scene.obstacles[1].height"},
+      {pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, nan, 0, 0, 0]}\n", "scene.obstacles[1].pose"},
+      {pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1]}\n", "scene.obstacles[1].pose"},
+      {pre + "    - {type: box, size: [1, 1, 1], pose: [0, 0, 1, 0, 0, 0, 0]}\n", "quaternion"},
+      {pre + "    - {type: sphere, radius: 1}\n", "scene.obstacles[1].type': got 'sphere', expected one of: box, cylinder, mesh"},
+      {pre + "    - {type: mesh}\n", "scene.obstacles[1].mesh"},
+      {pre + "    - {type: box, size: [1, 1, 1], colour: red}\n", "unknown key 'scene.obstacles[1].colour'"},
+      {pre + "    - {type: box, size: [1, 1]}\n", "scene.obstacles[1].size"},
+      {pre + "    - box\n", "scene.obstacles[1]"},
+      {"scene:\n  obstacles: {type: box}\n", "scene.obstacles"},
+      {"planner:\n  unknown_outside: maybe\n", "one of: free, occupied"},
+      {"map:\n  environment_resolution: -1\n", "map.environment_resolution"},
+      {"map:\n  environment_resolution: 0.001\n", "at least 0.005"},
+  };
+  for (const auto& [yaml, part] : cases) {
+    const std::string msg = errorOf(yaml);
+    EXPECT_NE(msg.find(part), std::string::npos) << yaml << " gave: " << msg;
+  }
 }
