@@ -171,6 +171,31 @@ class Planner:
     def params(self) -> List[Dict[str, Any]]: ...
     def score(self, state: ArrayLike, path_length: float = 0.0, motion_time: float = 0.0) -> Dict[str, Any]: ...
     def is_valid(self, state: ArrayLike) -> bool: ...
+    # Collision objects and the environment map (issue 27). Every later state and edge check
+    # avoids them, as the config's scene.obstacles (listed first in `obstacles`).
+    # kind: "box" (size: edge lengths x, y, z, metres), "cylinder" (radius, height; axis along its
+    # frame's z) or "mesh" (mesh: a PLY/STL/OBJ file, checked as the box of its vertices).
+    # pose: a 4x4 rigid transform, (x, y, z, roll, pitch, yaw) or (x, y, z, qx, qy, qz, qw) of
+    # its centre; None: the identity. Returns its index. Raises vantage.Error naming the field,
+    # e.g. "obstacle[0].size" for a size <= 0, a NaN pose, an unknown kind or a missing mesh file.
+    def add_obstacle(
+        self,
+        kind: str,
+        size: Optional[ArrayLike] = None,
+        pose: Optional[ArrayLike] = None,
+        mesh: Optional[str] = None,
+        radius: float = 0.0,
+        height: float = 0.0,
+    ) -> int: ...
+    def clear_obstacles(self) -> None: ...
+    # dicts: 'type', 'size' (3,), 'radius', 'height', 'mesh', 'pose' (4, 4)
+    @property
+    def obstacles(self) -> List[Dict[str, Any]]: ...
+    # Per point (N, 3): True where the robot's collision model takes it as an obstacle of the
+    # environment map (outside W_box: a cell the scans saw occupied, or one never seen with
+    # planner.unknown_outside "occupied", outside the robot's own start region). The map's own
+    # classify() also says 2 (occupied) for a point outside W_box that the scans saw occupied.
+    def environment_obstacles(self, points: ArrayLike) -> npt.NDArray[np.bool_]: ...
 
 def data_dir() -> str: ...
 def metric_names() -> List[str]: ...

@@ -15,9 +15,15 @@ planning::PlanResult runPlanJob(const Config& config, const std::filesystem::pat
   ViewPlanner planner(config);
   checkStateAgainstLimits(planner.robot(), state, "--state");
   planner.loadMap(map_path);
-  if (!planner.isStateValid(state))
-    throw Error(
-        "--state is in collision with the floor, the table, the map's occupied or unknown voxels, or itself");
+  planner.addRobotRegion(state);  // the robot stands there (planner.unknown_outside: occupied)
+  if (!planner.isStateValid(state)) {
+    int cause = -1;
+    const auto& checker = planner.context().collisionChecker();
+    (void)checker.keepsClearance(state.data(), config.robot.collision_tolerance, &cause);
+    throw Error("--state is in collision (within robot.collision_tolerance) with " +
+                (cause >= 0 ? checker.causeName(cause)
+                            : std::string("the floor, the table, an obstacle, the map, the environment or itself")));
+  }
   const auto result = planner.plan(state, config.recon.seed);
   if (!out_dir.empty()) {
     nlohmann::json j;

@@ -203,6 +203,14 @@ void ViewPlanner::clearObstacles() {
   obstacles_.clear();
 }
 
+void ViewPlanner::addRobotRegion(const std::vector<double>& state) {
+  checkState(state, "addRobotRegion: the state");
+  if (markRobotRegion(state)) {
+    region_states_.push_back(state);
+    env_dirty_ = env_dirty_ || config_.planner.unknown_outside == "occupied";
+  }
+}
+
 bool ViewPlanner::isEnvironmentObstacle(const Vec3& p) {
   refresh();
   const std::ptrdiff_t c = map_->environment().cellIndex(p);
@@ -255,10 +263,7 @@ planning::PlanResult ViewPlanner::plan(const std::vector<double>& state, std::ui
 
 planning::PlanResult ViewPlanner::plan(const planning::PlanRequest& request) {
   checkState(request.start, "plan: the start state");
-  if (markRobotRegion(request.start)) {  // the robot stands there: its cells are not unknown obstacles
-    region_states_.push_back(request.start);
-    env_dirty_ = env_dirty_ || config_.planner.unknown_outside == "occupied";
-  }
+  addRobotRegion(request.start);  // the robot stands there: its cells are not unknown obstacles
   refresh();
   planning::PlanResult result;
   context_->resetRejections();

@@ -147,6 +147,10 @@ class ViewPlanner {
   /// with planner.unknown_outside "occupied" and not covered by the robot's own start region.
   /// (Known boxes, scene.obstacles and W_box's voxels are not this query's: see classify().)
   [[nodiscard]] bool isEnvironmentObstacle(const Vec3& p);
+  /// The robot stands at `state`: with planner.unknown_outside "occupied", the environment cells
+  /// its spheres cover (grown by 4 cells) are never unknown obstacles from now on. plan() does this
+  /// for its start; `vantage plan` for --state before checking it. Throws as isStateValid().
+  void addRobotRegion(const std::vector<double>& state);
 
  private:
   void checkState(const std::vector<double>& state, const char* what) const;

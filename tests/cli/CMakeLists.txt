@@ -65,3 +65,8 @@ endif()
 add_test(NAME cli_paper_config COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_paper_config.sh $<TARGET_FILE:vantage>
          ${CMAKE_CURRENT_BINARY_DIR}/paper_config WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_paper_config PROPERTIES TIMEOUT 300)
+
+# Everything seen is an obstacle: vantage integrate writes MAP.env.ot, vantage plan --map reads it (issue 27).
+add_test(NAME cli_environment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_environment.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/environment WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_environment PROPERTIES TIMEOUT 300)

@@ -429,3 +429,86 @@ def test_vendor_robot_with_the_robot_keys():
     assert robot.dof == 9
     pose = robot.sensor_pose(np.array([-1.7, 0, 0, 0, 0, 0, 0, 0, 0], dtype=float))
     assert np.allclose(pose[:3, 0], [1, 0, 0], atol=1e-9)  # the arm stretched ahead: the sensor looks along +x
+
+
+# --- Everything seen is an obstacle (issue 27, item 1) ---
+
+def _wall(y=-0.8):
+    # 400 x 200 = 80,000 points of a wall in the plane y, x in [-2.5, -0.9], z in [0.05, 1.5].
+    x, z = np.meshgrid(np.linspace(-2.5, -0.9, 400), np.linspace(0.05, 1.5, 200))
+    return np.stack([x.ravel(), np.full(x.size, y), z.ravel()], axis=1)
+
+
+def _base_at(x, y):
+    return np.array([x, y, 0.0, 0.0, 1.57, -1.57, 0.0, 0.0])
+
+
+def test_a_scanned_wall_is_an_obstacle():
+    p = vantage.Planner(vantage.Config())
+    wall = _wall()
+    assert p.is_valid(_base_at(-1.7, -0.8))  # unseen: free by default
+    stats = p.integrate(wall, origin=[-1.7, 0.2, 1.0])
+    assert stats["rays"] == 80000 and stats["environment_occupied"] > 0
+    assert not p.is_valid(_base_at(-1.7, -0.8))
+    assert p.is_valid(_base_at(-1.7, -0.2))
+    # classify() calls the wall's points occupied (2) outside W_box, the space before it free (0).
+    assert (p.map.classify(wall[::101]) == 2).all()
+    assert p.map.classify(np.array([[-1.7, -0.5, 0.5]]))[0] == 0
+    assert p.environment_obstacles(wall[::101]).all()
+    assert not p.environment_obstacles(np.array([[-1.7, -0.5, 0.5]]))[0]
+
+
+def test_unknown_outside_occupied_against_free():
+    safe = vantage.Planner(vantage.Config().set("planner.unknown_outside", "occupied"))
+    loose = vantage.Planner(vantage.Config())
+    start = safe.robot.initial_state
+    assert safe.is_valid(start)  # the robot's own region is not unknown space
+    assert not safe.is_valid(_base_at(-1.7, -0.9))
+    assert loose.is_valid(_base_at(-1.7, -0.9))
+    far = np.array([[1.5, 1.5, 0.5]])
+    assert safe.environment_obstacles(far)[0] and not loose.environment_obstacles(far)[0]
+
+
+def test_obstacles_from_the_api():
+    p = vantage.Planner(vantage.Config())
+    assert p.obstacles == []
+    # A box wall given by a 4x4 pose, a cylinder by (x, y, z, qx, qy, qz, qw).
+    pose = np.eye(4)
+    pose[:3, 3] = [-1.7, -0.8, 0.75]
+    assert p.add_obstacle("box", size=(1.6, 0.1, 1.5), pose=pose) == 0
+    assert not p.is_valid(_base_at(-1.7, -0.8))
+    assert p.is_valid(_base_at(-1.7, -0.2))
+    assert p.add_obstacle("cylinder", radius=0.1, height=2.0, pose=(-1.7, 0.6, 1.0, 0, 0, 0, 1)) == 1
+    assert not p.is_valid(_base_at(-1.7, 0.6))
+    obs = p.obstacles
+    assert [o["type"] for o in obs] == ["box", "cylinder"]
+    np.testing.assert_allclose(obs[0]["pose"], pose)
+    np.testing.assert_allclose(obs[0]["size"], [1.6, 0.1, 1.5])
+    p.clear_obstacles()
+    assert p.obstacles == [] and p.is_valid(_base_at(-1.7, -0.8))
+    # Bad input names the field.
+    with pytest.raises(vantage.Error, match=r"obstacle\[0\]\.size"):
+        p.add_obstacle("box", size=(1.0, 0.0, 1.0))
+    with pytest.raises(vantage.Error, match=r"obstacle\[0\]\.radius"):
+        p.add_obstacle("cylinder", radius=-1.0, height=1.0)
+    with pytest.raises(vantage.Error, match=r"pose"):
+        p.add_obstacle("box", size=(1, 1, 1), pose=(0, 0, float("nan"), 0, 0, 0))
+    with pytest.raises(vantage.Error, match=r"obstacle\[0\]\.type"):
+        p.add_obstacle("sphere", radius=1.0)
+    with pytest.raises(vantage.Error, match=r"obstacle\[0\]\.mesh"):
+        p.add_obstacle("mesh", mesh="/nonexistent/shelf.stl")
+    with pytest.raises(vantage.Error, match=r"rigid"):
+        p.add_obstacle("box", size=(1, 1, 1), pose=2 * np.eye(4))
+    assert p.obstacles == []
+
+
+def test_the_environment_survives_the_map_files(tmp_path):
+    p = vantage.Planner(vantage.Config())
+    p.integrate(_wall(), origin=[-1.7, 0.2, 1.0])
+    m = p.map
+    m.save(str(tmp_path / "map.ot"))
+    assert (tmp_path / "map.env.ot").is_file()
+    q = vantage.Planner(vantage.Config())
+    q.load_map(str(tmp_path / "map.ot"))
+    assert not q.is_valid(_base_at(-1.7, -0.8))
+    assert (q.map.classify(_wall()[::101]) == 2).all()
