@@ -147,9 +147,8 @@ void BM_IsMotionValid(benchmark::State& state) {
 BENCHMARK(BM_IsMotionValid);
 
 // The same edges by conservative advancement (tolerance 1 mm).
-void BM_IsMotionValidContinuous(benchmark::State& state) {
+void timeContinuousEdges(benchmark::State& state, const RobotPlanningContext& ctx) {
   const auto& es = edges();
-  const RobotPlanningContext& ctx = context();
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& e = es[i++ % es.size()];
@@ -163,7 +162,76 @@ void BM_IsMotionValidContinuous(benchmark::State& state) {
   state.counters["clearances_per_edge"] = static_cast<double>(evaluations) / es.size();
   state.counters["accepted"] = acceptedFraction(ctx);
 }
+void BM_IsMotionValidContinuous(benchmark::State& state) { timeContinuousEdges(state, context()); }
 BENCHMARK(BM_IsMotionValidContinuous);
+
+// The environment (issue 27): the default context plus an environment map over the robot's reach
+// (x, y in [-3, 3], z in [0, 2.2] at 5 cm: 120 x 120 x 44 cells) holding two scanned walls (y =
+// -1.0 and y = 1.0, x in [-2.5, -0.9], z in [0, 1.5]) and two collision objects (a rotated box and
+// a cylinder beside the table).
+constexpr double kEnvRes = 0.05;
+std::vector<std::uint8_t> wallCells() {
+  std::vector<std::uint8_t> cells(120 * 120 * 44, 0);
+  for (int k = 0; k < 30; ++k)
+    for (int i = 10; i < 42; ++i)
+      for (int j : {40, 80}) cells[i + 120 * (j + 120 * k)] = 1;
+  return cells;
+}
+
+RobotPlanningContext& environmentContext() {
+  static RobotPlanningContext ctx = [] {
+    RobotPlanningContext c = makeContext("continuous");
+    const auto cells = wallCells();
+    c.setEnvironment(Vec3(-3.0, -3.0, 0.0), kEnvRes, 120, 120, 44, cells.data());
+    ObstacleConfig box;
+    box.size = Vec3(0.4, 0.2, 1.0);
+    box.pose = {0.9, -0.9, 0.5, 0.0, 0.0, 0.6};
+    c.addObject(makeCollisionObject(box, "box"));
+    ObstacleConfig pillar;
+    pillar.type = "cylinder";
+    pillar.radius = 0.1;
+    pillar.height = 2.0;
+    pillar.pose = {0.9, 0.9, 1.0, 0.0, 0.0, 0.0};
+    c.addObject(makeCollisionObject(pillar, "pillar"));
+    return c;
+  }();
+  return ctx;
+}
+
+// BM_IsStateValid's states with the environment and the objects.
+void BM_IsStateValidEnvironment(benchmark::State& state) {
+  const auto qs = states(1024, 3);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(environmentContext().isStateValid(qs[i++ & 1023].data()));
+  std::size_t valid = 0;
+  for (const auto& q : qs) valid += environmentContext().isStateValid(q.data());
+  state.counters["valid"] = static_cast<double>(valid) / qs.size();
+}
+BENCHMARK(BM_IsStateValidEnvironment);
+
+// BM_IsStateValidFreeStates's states (free without the environment) that stay free with it.
+void BM_IsStateValidFreeStatesEnvironment(benchmark::State& state) {
+  auto qs = states(4096, 4);
+  std::erase_if(qs, [](const auto& q) { return !environmentContext().isStateValid(q.data()); });
+  const std::size_t n = qs.size();
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(environmentContext().isStateValid(qs[i++ % n].data()));
+}
+BENCHMARK(BM_IsStateValidFreeStatesEnvironment);
+
+// BM_IsMotionValidContinuous's edges with the environment and the objects.
+void BM_IsMotionValidContinuousEnvironment(benchmark::State& state) {
+  timeContinuousEdges(state, environmentContext());
+}
+BENCHMARK(BM_IsMotionValidContinuousEnvironment);
+
+// The environment's distance field (once per scan): 633,600 cells.
+void BM_SetEnvironment(benchmark::State& state) {
+  RobotPlanningContext c = makeContext("continuous");
+  const auto cells = wallCells();
+  for (auto _ : state) c.setEnvironment(Vec3(-3.0, -3.0, 0.0), kEnvRes, 120, 120, 44, cells.data());
+}
+BENCHMARK(BM_SetEnvironment)->Unit(benchmark::kMillisecond);
 
 // One clearance evaluation of a collision-free state (every sphere and self pair that may set
 // the minimum is visited).

@@ -41,6 +41,8 @@ EnvironmentMap::EnvironmentMap(const MapConfig& config) : cfg_(config), res_(con
   miss_ = logit(config.prob_miss);
   lo_ = logit(config.clamp_min);
   hi_ = logit(config.clamp_max);
+  free_below_ = logit(config.unknown_min);
+  occupied_above_ = logit(config.unknown_max);
   logodds_.assign(static_cast<std::size_t>(nx_) * ny_ * nz_, 0.0f);
   marks_.assign(logodds_.size(), 0);
 }
@@ -111,11 +113,12 @@ std::size_t EnvironmentMap::integrate(const Vec3& sensor, const PointCloud& endp
 }
 
 VoxelClass EnvironmentMap::classAt(std::size_t index) const {
+  // The classes by log-odds: p < unknown_min is l < logit(unknown_min), p > unknown_max is
+  // l > logit(unknown_max) (no exp per cell); 0 is never observed.
   const float l = logodds_[index];
   if (l == 0.0f) return VoxelClass::kUnknown;
-  const double p = 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));
-  if (p < cfg_.unknown_min) return VoxelClass::kFree;
-  if (p > cfg_.unknown_max) return VoxelClass::kOccupied;
+  if (l < free_below_) return VoxelClass::kFree;
+  if (l > occupied_above_) return VoxelClass::kOccupied;
   return VoxelClass::kUnknown;
 }
 

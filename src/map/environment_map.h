@@ -75,6 +75,7 @@ class EnvironmentMap {
   int i0_ = 0, j0_ = 0, k0_ = 0;
   int nx_ = 0, ny_ = 0, nz_ = 0;
   float hit_ = 0.0f, miss_ = 0.0f, lo_ = 0.0f, hi_ = 0.0f;  ///< log-odds of the sensor model
+  float free_below_ = 0.0f, occupied_above_ = 0.0f;          ///< log-odds of unknown_min, unknown_max
   std::vector<float> logodds_;
   std::vector<std::uint8_t> marks_;  ///< per-scan scratch: 1 crossed, 2 hit
 };
