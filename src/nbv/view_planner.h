@@ -76,7 +76,7 @@ class ViewPlanner {
   /// Throws vantage::Error naming the file (see PartialModel::load).
   void loadMap(const std::filesystem::path& path);
   /// Replaces the map by the W_box voxels of an octree in memory (same resolution as map.resolution,
-  /// else vantage::Error); the octree is copied, not kept.
+  /// else vantage::Error); the octree is copied, not kept. The environment map starts all unknown.
   void setMap(const octomap::OcTree& tree);
   /// Integrates one scan (world frame, metres): a ray from `origin` to every endpoint clears the
   /// W_box voxels it crosses; endpoints with hit[i] != 0 are measured surface points. Rays with
