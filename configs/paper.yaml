@@ -27,6 +27,7 @@ planner:
   adaptive_growth: 0
   view_bias: 0
   rewire_factor: 1
+  unknown_outside: free   # the paper: everything outside W_box but the table is known free
 utility:
   metric: fig
   min_overlap: 0.5
