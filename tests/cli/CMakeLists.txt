@@ -70,3 +70,8 @@ set_tests_properties(cli_paper_config PROPERTIES TIMEOUT 300)
 add_test(NAME cli_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.sh $<TARGET_FILE:vantage>
          ${CMAKE_CURRENT_BINARY_DIR}/resume WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_resume PROPERTIES TIMEOUT 300)
+
+# Everything seen is an obstacle: vantage integrate writes MAP.env.ot, vantage plan --map reads it (issue 27).
+add_test(NAME cli_environment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_environment.sh $<TARGET_FILE:vantage>
+         ${CMAKE_CURRENT_BINARY_DIR}/environment WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_environment PROPERTIES TIMEOUT 300)
