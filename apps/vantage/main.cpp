@@ -245,7 +245,14 @@ int runReconstruct(Config config, const std::string& out, bool overwrite, const 
     std::strftime(name, sizeof(name), "runs/%Y%m%d-%H%M%S", std::localtime(&now));
     out_dir = name;
   }
-  if (resume_dir.empty()) vantage::recon::prepareRunFolder(out_dir, config, overwrite);
+  if (resume_dir.empty()) {
+    if (vantage::recon::resumableRun(out_dir, config))
+      std::fprintf(stderr,
+                   "note: %s holds an unfinished run of this config (%s); starting it over "
+                   "(vantage reconstruct --resume %s continues it instead)\n",
+                   out_dir.c_str(), vantage::recon::runFolderStatus(out_dir).c_str(), out_dir.c_str());
+    vantage::recon::prepareRunFolder(out_dir, config, overwrite);
+  }
   vantage::recon::RunOptions options;
   options.out_dir = out_dir;
   options.resume = !resume_dir.empty();

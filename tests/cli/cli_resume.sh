@@ -84,6 +84,18 @@ else
 fi
 "$PY" "$COMPARE" "$W/exp_ref/runs/$id" "$run" || fail "the resumed experiment run differs from the uninterrupted one"
 
+# An unfinished run's folder run again without --resume: started over, with a note saying so.
+"$V" reconstruct "${ARGS[@]}" --out "$W/run_again" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do [ -f "$W/run_again/run.json" ] && break; sleep 0.05; done
+kill -INT "$pid"; wait "$pid" || true
+if [ "$($PY -c "import json,sys; print(json.load(open(sys.argv[1]))['state'])" "$W/run_again/run.json")" = interrupted ]; then
+  "$V" reconstruct "${ARGS[@]}" --out "$W/run_again" > /dev/null 2> "$W/run_again.err"
+  grep -q "holds an unfinished run of this config (interrupted); starting it over" "$W/run_again.err" ||
+    fail "no note on starting an unfinished run over: $(cat "$W/run_again.err")"
+  "$PY" "$COMPARE" "$W/reference" "$W/run_again" || fail "the run started over differs from the reference"
+fi
+
 # A finished run: nothing to do; bad uses: a clear error, exit 2.
 "$V" reconstruct --resume "$W/reference" | grep -q "finished already" || fail "--resume of a finished run"
 expect_error 2 "is not a run folder" -- "$V" reconstruct --resume "$W/nothing"
