@@ -189,11 +189,13 @@ int runIntegrate(const IntegrateArgs& a) {
   r.frame = vantage::parseCloudFrame(a.frame, "--frame");
   r.depth = a.depth;
   r.depth_scale = a.depth_scale;
-  if (!a.depth.empty()) {
+  if (!a.depth.empty() || !a.intrinsics.empty()) {
     const auto k = parseNumbers(a.intrinsics, "--intrinsics", "fx fy cx cy, pixels");
     if (k.size() != 4 || !(k[0] > 0) || !(k[1] > 0))
-      throw vantage::Error("--intrinsics: expected 4 numbers \"fx fy cx cy\" (pixels, fx and fy > 0) with --depth");
+      throw vantage::Error("--intrinsics: expected 4 numbers \"fx fy cx cy\" (pixels, fx and fy > 0) with --depth "
+                           "or an organized --cloud");
     r.intrinsics = {k[0], k[1], k[2], k[3]};
+    if (a.depth.empty()) r.cloud_intrinsics = r.intrinsics;
   }
   if (!a.sensor_pose.empty())
     r.sensor_pose = parseNumbers(a.sensor_pose, "--sensor-pose", "x y z qx qy qz qw");
@@ -209,6 +211,9 @@ int runIntegrate(const IntegrateArgs& a) {
   std::printf("sensor at   %.4f %.4f %.4f\n", t.x(), t.y(), t.z());
   std::printf("rays        %zu points, %zu misses; %zu reached W_box, %zu skipped\n", res.points, res.misses,
               res.stats.rays_in_box, res.stats.rays_skipped);
+  if (res.pose_from_viewpoint) std::printf("pose        the cloud's VIEWPOINT\n");
+  if (res.pixel_misses > 0 || res.skipped > 0)
+    std::printf("nan points  %zu pixels as misses along their rays, %zu skipped\n", res.pixel_misses, res.skipped);
   std::printf("voxels      occupied %zu, free %zu, unknown %zu (visible unknown %zu)\n", res.counts.occupied,
               res.counts.free, res.counts.unknown, res.counts.visible_unknown);
   std::printf("wrote %s\n", a.out.c_str());
@@ -598,11 +603,14 @@ int main(int argc, char** argv) {
   integ.config.add(integ_cmd);
   integ_cmd->add_option("--map", integ.map, "Partial model to update (.ot or .bt)")
       ->default_str("none, or a file that does not exist: start all unknown");
-  auto* cloud_opt = integ_cmd->add_option("--cloud", integ.cloud, "The scan's returns: PLY with x y z per vertex (metres)");
+  auto* cloud_opt = integ_cmd->add_option("--cloud", integ.cloud,
+                                          "The scan's returns: PLY with x y z per vertex, or PCD (metres; an organized "
+                                          "PCD's NaN pixels are misses; its VIEWPOINT the pose if none is given)");
   auto* depth_opt = integ_cmd->add_option("--depth", integ.depth,
                                           "Instead of --cloud: a 16-bit grayscale PNG depth image (sensor frame; 0: no value)");
   cloud_opt->excludes(depth_opt);
-  integ_cmd->add_option("--intrinsics", integ.intrinsics, "With --depth: \"fx fy cx cy\" in pixels")->needs(depth_opt);
+  integ_cmd->add_option("--intrinsics", integ.intrinsics,
+                        "With --depth or an organized PCD --cloud: \"fx fy cx cy\" in pixels");
   integ_cmd->add_option("--depth-scale", integ.depth_scale, "With --depth: metres per unit of the image's values")
       ->check(kPositiveReal)
       ->needs(depth_opt);
@@ -610,7 +618,8 @@ int main(int argc, char** argv) {
                         "Rays without a return: PLY, one point along each ray (e.g. at the range limit); they only clear")
       ->default_str("none");
   auto* pose_opt = integ_cmd->add_option("--sensor-pose", integ.sensor_pose,
-                                         "Sensor pose \"x y z qx qy qz qw\" (m; sensor frame to world)");
+                                         "Sensor pose \"x y z qx qy qz qw\" (m; sensor frame to world)")
+      ->default_str("a PCD --cloud's VIEWPOINT, if not the identity");
   auto* state_opt = integ_cmd->add_option("--state", integ.state, "Robot state; the sensor pose by forward kinematics");
   pose_opt->excludes(state_opt);
   integ_cmd->add_option("--frame", integ.frame,

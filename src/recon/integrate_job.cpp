@@ -4,7 +4,7 @@
 
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
-#include "vantage/core/ply.h"
+#include "vantage/core/pcd.h"
 #include "vantage/nbv/state_check.h"
 #include "vantage/nbv/view_planner.h"
 #include "vantage/sim/scene.h"
@@ -33,9 +33,9 @@ Config settledConfig(const Config& config, const fs::path& data_dir) {
 
 namespace {
 
-PointCloud readCloud(const fs::path& path, const std::string& option) {
+CloudFile readCloud(const fs::path& path, const std::string& option) {
   try {
-    return readPointCloudPly(path);
+    return readPointCloud(path);
   } catch (const Error& e) {
     throw Error(option + ": " + e.what());
   }
@@ -53,13 +53,27 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
     throw Error("give exactly one of --cloud SCAN.ply (a point cloud) and --depth D.png (a 16-bit depth image)");
   if (!request.depth.empty() && request.frame == CloudFrame::kWorld)
     throw Error("--frame world: a depth image (--depth) is always in the sensor frame");
-  if (request.sensor_pose.empty() == request.state.empty())
+  if (!request.sensor_pose.empty() && !request.state.empty())
     throw Error("give exactly one of --sensor-pose \"x y z qx qy qz qw\" and --state \"q1 q2 ...\" (where the sensor was)");
+  if (request.cloud_intrinsics && !(request.cloud_intrinsics->fx > 0 && request.cloud_intrinsics->fy > 0))
+    throw Error("--intrinsics: fx and fy must be > 0");
+  // The cloud first: a PCD's VIEWPOINT may be where the sensor was.
+  CloudFile cloud;
+  if (!request.cloud.empty()) cloud = readCloud(request.cloud, "--cloud");
+  const bool use_viewpoint = request.sensor_pose.empty() && request.state.empty();
+  if (use_viewpoint && !cloud.viewpointGiven())
+    throw Error("give exactly one of --sensor-pose \"x y z qx qy qz qw\" and --state \"q1 q2 ...\" (where the sensor was), "
+                "or a --cloud .pcd whose VIEWPOINT is not the identity");
 
   const Config config = settledConfig(given, dataDir());
   nbv::ViewPlanner planner(config);
   IntegrateResult result;
-  if (!request.sensor_pose.empty()) {
+  if (use_viewpoint) {
+    // The VIEWPOINT is read as --sensor-pose would be: the pose of --frame's frame.
+    result.sensor_pose = cloud.viewpoint;
+    result.pose_from_viewpoint = true;
+    if (request.frame == CloudFrame::kOptical) result.sensor_pose = sensorPoseOfOptical(result.sensor_pose);
+  } else if (!request.sensor_pose.empty()) {
     result.sensor_pose = poseFromXyzQuaternion(request.sensor_pose, "--sensor-pose");
     if (request.frame == CloudFrame::kOptical) result.sensor_pose = sensorPoseOfOptical(result.sensor_pose);
   } else {
@@ -77,33 +91,54 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
     result.new_map = true;
   }
 
+  const Pose frame_pose = request.frame == CloudFrame::kOptical ? opticalPose(result.sensor_pose) : result.sensor_pose;
   PointCloud endpoints;
+  std::vector<std::uint8_t> hit;
   if (!request.depth.empty()) {
     try {
       endpoints = readDepthPng(request.depth, request.intrinsics, request.depth_scale);
     } catch (const Error& e) {
       throw Error(std::string("--depth: ") + e.what());
     }
+    // A depth image's points are in the sensor frame whatever --frame says.
+    if (request.frame != CloudFrame::kWorld)
+      for (auto& p : endpoints) p = (result.sensor_pose * p.cast<double>()).cast<float>();
+    result.points = endpoints.size();
+    hit.assign(endpoints.size(), 1);
   } else {
-    endpoints = readCloud(request.cloud, "--cloud");
+    // As Vantage's loop expresses a scan at the pose the robot believes (recon::observe); an
+    // organized PCD's NaN pixels become misses along their pixel rays (core/sensor_cloud.h).
+    SensorCloud sc;
+    sc.points.reserve(cloud.points.size());
+    for (const auto& p : cloud.points) sc.points.push_back(p.cast<double>());
+    if (cloud.organized()) {
+      sc.width = static_cast<int>(cloud.width);
+      sc.height = static_cast<int>(cloud.height);
+    }
+    sc.pose = frame_pose;
+    sc.frame = request.frame;
+    sc.intrinsics = request.cloud_intrinsics;
+    WorldScan scan;
+    try {
+      scan = cloudToWorld(sc, config.sensor, config.map.max_range, "--cloud");
+    } catch (const Error& e) {
+      throw Error(std::string(e.what()) + (cloud.organized() && !sc.intrinsics ? "; give --intrinsics \"fx fy cx cy\"" : ""));
+    }
+    result.points = cloud.points.size();
+    result.skipped = scan.skipped;
+    result.pixel_misses = scan.misses;
+    endpoints = std::move(scan.endpoints);
+    hit = std::move(scan.hit);
   }
-  result.points = endpoints.size();
-  std::vector<std::uint8_t> hit(endpoints.size(), 1);
   if (!request.misses.empty()) {
-    const PointCloud misses = readCloud(request.misses, "--misses");
+    PointCloud misses;
+    for (const auto& p : readCloud(request.misses, "--misses").points)
+      if (p.allFinite()) misses.push_back(p);  // a PCD's NaN: no ray to clear
     result.misses = misses.size();
+    if (request.frame != CloudFrame::kWorld)
+      for (auto& p : misses) p = (frame_pose * p.cast<double>()).cast<float>();
     endpoints.insert(endpoints.end(), misses.begin(), misses.end());
     hit.resize(endpoints.size(), 0);
-  }
-  if (request.frame != CloudFrame::kWorld) {
-    // As Vantage's loop expresses a scan at the pose the robot believes (recon::observe). A depth
-    // image's points are in the sensor frame whatever --frame says.
-    const Pose frame_pose = request.frame == CloudFrame::kOptical ? opticalPose(result.sensor_pose) : result.sensor_pose;
-    const std::size_t depth_points = request.depth.empty() ? 0 : result.points;
-    for (std::size_t i = 0; i < endpoints.size(); ++i) {
-      const Vec3 p = endpoints[i].cast<double>();
-      endpoints[i] = (i < depth_points ? result.sensor_pose * p : frame_pose * p).cast<float>();
-    }
   }
   result.stats = planner.integrate(result.sensor_pose.translation(), endpoints, hit);
   result.counts = planner.map().counts();

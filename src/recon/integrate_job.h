@@ -18,9 +18,14 @@ namespace vantage::recon {
 struct IntegrateRequest {
   /// The partial model to update (.ot or .bt); empty or not existing: start all unknown.
   std::filesystem::path map;
-  /// The returns of the scan, a PLY with x, y, z per vertex (ascii or binary little endian, float
-  /// or double), metres; non-finite points are skipped.
+  /// The returns of the scan, metres: a PLY with x, y, z per vertex (ascii or binary little endian,
+  /// float or double) or a PCD (core/pcd.h; readPointCloud chooses by the extension). NaN points
+  /// of an unorganized cloud are skipped; an organized PCD's (HEIGHT > 1) become misses along
+  /// their pixel rays (core/sensor_cloud.h), which needs `cloud_intrinsics` or WIDTH x HEIGHT
+  /// equal to sensor.width x sensor.height.
   std::filesystem::path cloud;
+  /// The pixel rays of an organized `cloud`; empty: those of the configured sensor.
+  std::optional<DepthIntrinsics> cloud_intrinsics;
   /// Instead of `cloud`: a 16-bit grayscale PNG depth image (sensor frame; readDepthPng) with its
   /// intrinsics and the metres per unit of its values.
   std::filesystem::path depth;
@@ -31,7 +36,9 @@ struct IntegrateRequest {
   /// is nearer; skipped if map.integrate_misses is off.
   std::filesystem::path misses;
   /// Where the sensor was: x y z qx qy qz qw (metres; the sensor frame to the world, the quaternion
-  /// normalized), or, if empty, the robot's joint values `state` through its forward kinematics.
+  /// normalized), or, if empty, the robot's joint values `state` through its forward kinematics;
+  /// both empty: the PCD's VIEWPOINT, read as `sensor_pose` (the pose of `frame`'s frame), which
+  /// must then not be the identity.
   std::vector<double> sensor_pose;
   std::vector<double> state;
   /// The frame of the points (and of `sensor_pose`): Vantage's sensor frame, a camera optical frame
@@ -46,6 +53,9 @@ struct IntegrateResult {
   Pose sensor_pose = Pose::Identity();  ///< sensor frame (x forward) -> world
   std::size_t points = 0;               ///< vertices read from the cloud
   std::size_t misses = 0;               ///< vertices read from the misses file
+  std::size_t skipped = 0;              ///< NaN points of an unorganized cloud
+  std::size_t pixel_misses = 0;         ///< NaN pixels of an organized cloud turned into misses
+  bool pose_from_viewpoint = false;     ///< the pose is the PCD's VIEWPOINT
   bool new_map = false;                 ///< started all unknown
   map::IntegrationStats stats;
   map::VoxelCounts counts;              ///< voxel classes inside W_box after the scan
