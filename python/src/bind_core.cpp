@@ -1,10 +1,12 @@
 // vantage.Config and vantage.Robot.
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "common.h"
 #include "vantage/core/error.h"
 #include "vantage/core/paths.h"
+#include "vantage/core/pcd.h"
 #include "vantage/metrics/metric.h"
 #include "vantage/robot/robot_model.h"
 
@@ -223,6 +225,46 @@ sensor frame. Immutable.
         return "<vantage.Robot '" + r.model->name() + "' dof=" + std::to_string(r.model->dof()) + ">";
       });
 
+  m.def(
+      "load_cloud",
+      [](const std::string& path) {
+        CloudFile c;
+        {
+          py::gil_scoped_release release;
+          c = readPointCloud(path);  // vantage::Error: vantage.Error naming the file and the field
+        }
+        py::array_t<double> points = toNumpy(c.points);
+        if (c.organized())
+          points = points.reshape({static_cast<py::ssize_t>(c.height), static_cast<py::ssize_t>(c.width), py::ssize_t{3}});
+        return py::make_tuple(points, toNumpy(c.viewpoint));
+      },
+      py::arg("path"),
+      "Reads a point cloud, .ply or .pcd (PCL's format: DATA ascii, binary or binary_compressed). Returns "
+      "(points, viewpoint): points (N, 3), or (H, W, 3) for an organized PCD (HEIGHT > 1), metres, NaN kept "
+      "where the file has it; viewpoint the PCD's VIEWPOINT as a 4x4 pose (the identity when the file has "
+      "none). Raises vantage.Error naming the file and the field.");
+  m.def(
+      "save_cloud",
+      [](const std::string& path, const py::handle& points, const py::handle& viewpoint, bool ascii) {
+        const std::string who = "save_cloud";
+        const auto p = realArray(points, "points");
+        if (!((p.ndim() == 2 && p.shape(1) == 3) || (p.ndim() == 3 && p.shape(2) == 3)))
+          raise(who + ": points must have shape (N, 3), or (H, W, 3) for an organized cloud");
+        PointCloud cloud(static_cast<std::size_t>(p.size() / 3));
+        for (std::size_t i = 0; i < cloud.size(); ++i)
+          for (int k = 0; k < 3; ++k) cloud[i][k] = static_cast<float>(p.data()[3 * i + k]);
+        const std::size_t width = p.ndim() == 3 ? static_cast<std::size_t>(p.shape(1)) : cloud.size();
+        const std::size_t height = p.ndim() == 3 ? static_cast<std::size_t>(p.shape(0)) : 1;
+        const Pose vp = viewpoint.is_none() ? Pose::Identity() : toRigidPose(viewpoint, who + ": viewpoint");
+        if (std::filesystem::path(path).extension() != ".pcd")
+          raise(who + ": '" + path + "' must end in .pcd");
+        py::gil_scoped_release release;
+        writePointCloudPcd(path, cloud, width, height, vp, ascii ? PcdData::kAscii : PcdData::kBinary);
+      },
+      py::arg("path"), py::arg("points"), py::arg("viewpoint") = py::none(), py::arg("ascii") = false,
+      "Writes a PCD file (0.7, fields x y z as float, DATA binary, or ascii): points (N, 3) or organized "
+      "(H, W, 3), NaN allowed (no return); viewpoint a 4x4 rigid pose written as VIEWPOINT, or None (the "
+      "identity). Written atomically.");
   m.def("metric_names", &metrics::metricNames, "The information metrics utility.metric accepts.");
   m.def("planner_names", &planning::plannerNames, "The planners planner.planner accepts.");
 }

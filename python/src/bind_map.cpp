@@ -46,6 +46,20 @@ py::dict integratePoints(map::PartialModel& model, const py::handle& points, con
   return integrationDict(stats);
 }
 
+Pose toRigidPose(const py::handle& obj, const std::string& who) {
+  const auto m = realArray(obj, "pose");
+  if (m.ndim() != 2 || m.shape(0) != 4 || m.shape(1) != 4) raise(who + ": pose must be a 4x4 matrix (frame to world)");
+  Pose pose;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) pose.matrix()(r, c) = m.data()[4 * r + c];
+  if (!pose.matrix().allFinite()) raise(who + ": pose must be finite");
+  const Eigen::Matrix3d rot = pose.linear();
+  if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || !(rot.determinant() > 0.0) ||
+      !pose.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
+    raise(who + ": pose must be a rigid transform (a rotation and a translation, last row 0 0 0 1)");
+  return pose;
+}
+
 SensorCloud toSensorCloud(const py::handle& points, const py::handle& pose, const std::string& frame,
                           const py::handle& intrinsics, const std::string& who) {
   SensorCloud cloud;
@@ -66,15 +80,7 @@ SensorCloud toSensorCloud(const py::handle& points, const py::handle& pose, cons
   cloud.points.resize(n);
   const double* d = p.data();
   for (std::size_t i = 0; i < n; ++i) cloud.points[i] = Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
-  const auto m = realArray(pose, "pose");
-  if (m.ndim() != 2 || m.shape(0) != 4 || m.shape(1) != 4) raise(who + ": pose must be a 4x4 matrix (frame to world)");
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) cloud.pose.matrix()(r, c) = m.data()[4 * r + c];
-  if (!cloud.pose.matrix().allFinite()) raise(who + ": pose must be finite");
-  const Eigen::Matrix3d rot = cloud.pose.linear();
-  if (!(rot.transpose() * rot).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || !(rot.determinant() > 0.0) ||
-      !cloud.pose.matrix().row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)))
-    raise(who + ": pose must be a rigid transform (a rotation and a translation, last row 0 0 0 1)");
+  cloud.pose = toRigidPose(pose, who);
   if (!intrinsics.is_none()) {
     const auto k = realArray(intrinsics, "intrinsics");
     if (k.size() != 4) raise(who + ": intrinsics must be (fx, fy, cx, cy), pixels");

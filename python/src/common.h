@@ -40,6 +40,10 @@ PointCloud toPoints(const py::handle& obj, const char* what);
 /// A point of shape (3,), finite.
 Vec3 toVec3(const py::handle& obj, const char* what);
 
+/// A rigid 4x4 transform (finite, a rotation and a translation, last row 0 0 0 1); raises
+/// vantage.Error "`who`: pose must be ...".
+Pose toRigidPose(const py::handle& obj, const std::string& who);
+
 py::array_t<double> toNumpy(const std::vector<double>& v);
 py::array_t<double> toNumpy(const Pose& pose);
 py::array_t<double> toNumpy(const PointCloud& points);
