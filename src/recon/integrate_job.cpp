@@ -50,7 +50,7 @@ IntegrateResult runIntegrateJob(const Config& given, const IntegrateRequest& req
   if (out_ext != ".ot" && out_ext != ".bt")
     throw Error("--out: '" + request.out.string() + "' must end in .ot (full probabilities) or .bt (compact)");
   if (request.cloud.empty() == request.depth.empty())
-    throw Error("give exactly one of --cloud SCAN.ply (a point cloud) and --depth D.png (a 16-bit depth image)");
+    throw Error("give exactly one of --cloud SCAN.ply|SCAN.pcd (a point cloud) and --depth D.png (a 16-bit depth image)");
   if (!request.depth.empty() && request.frame == CloudFrame::kWorld)
     throw Error("--frame world: a depth image (--depth) is always in the sensor frame");
   if (!request.sensor_pose.empty() && !request.state.empty())
