@@ -1,5 +1,6 @@
 // vantage.Planner, vantage.plan, vantage.score, vantage.reconstruct.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -453,27 +454,33 @@ field between calls, so repeated calls are cheaper than vantage.plan().
         std::optional<recon::Reconstruction> run;
         std::vector<std::string> records;
         recon::RunSummary summary;
+        // Ctrl-C, or an exception on_scan raises (a KeyboardInterrupt delivered there too), ends
+        // the step under way: run.json says "interrupted" with every complete scan
+        // (Reconstruction(..., resume=True) continues it), then the exception propagates.
+        std::optional<py::error_already_set> callback_error;  // made and destroyed with the GIL held
+        std::atomic<bool> callback_failed{false};
+        SignalPoll poll;
         {
           py::gil_scoped_release release;
-          // Ctrl-C ends the step under way: run.json says "interrupted" (Reconstruction(...,
-          // resume=True) continues it), then KeyboardInterrupt.
-          SignalPoll poll;
           recon::RunOptions options{dir, write_scan_files, {}, false};
-          options.should_stop = std::ref(poll);
+          options.should_stop = [&] { return callback_failed.load() || poll(); };
           run.emplace(c, options);
           recon::ProgressSink sink;
           sink.scan_done = [&](const recon::IterationRecord& rec) {
             records.push_back(recon::toJson(rec));
             if (on_scan.is_none()) return;
             py::gil_scoped_acquire acquire;
-            on_scan(fromJson(records.back()));
+            try {
+              on_scan(fromJson(records.back()));
+            } catch (py::error_already_set& e) {
+              callback_error.emplace(std::move(e));
+              callback_failed = true;
+            }
           };
           summary = run->run(sink);
-          if (poll.interrupted) {
-            py::gil_scoped_acquire acquire;
-            throw py::error_already_set();
-          }
         }
+        if (callback_error) throw *callback_error;
+        if (poll.interrupted) throw py::error_already_set();
         py::dict out = fromJson(recon::toJson(summary));
         py::list recs;
         for (const auto& r : records) recs.append(fromJson(r));
@@ -487,8 +494,9 @@ field between calls, so repeated calls are cheaper than vantage.plan().
 Writes the run folder `out_dir` (run.json, cloud.ply, map.ot, ...; None: nothing) as `vantage
 reconstruct --out` does: a folder holding another run is an error unless `overwrite` (which clears
 it first), and a config beyond this machine's limits is refused unless `force`. `on_scan(record)` is called after every scan with that scan's record (a
-dict as in run.json: 'scan', 'coverage', 't_plan_s', 'state', ...); an exception it raises stops
-the run. Returns the summary ('status', 'scans', 'final_coverage', ...) with 'records'.
+dict as in run.json: 'scan', 'coverage', 't_plan_s', 'state', ...); an exception it raises (or
+Ctrl-C) ends the run as interrupted (run.json says so; resume it with Reconstruction(config,
+out_dir, resume=True)) and then propagates. Returns the summary ('status', 'scans', 'final_coverage', ...) with 'records'.
 The GIL is released while the loop runs.)doc");
 }
 

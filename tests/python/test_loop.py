@@ -169,15 +169,31 @@ def test_ctrl_c_in_reconstruct_leaves_a_resumable_run(cli_run, tmp_path):
 
     def on_scan(record):
         seen.append(record["scan"])
-        if record["scan"] == 2:  # Ctrl-C while scan 3 is being planned
+        if record["scan"] == 2:  # Ctrl-C soon: while scan 3 is planned, or in a later on_scan
             threading.Timer(0.01, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
 
     with pytest.raises(KeyboardInterrupt):
         vantage.reconstruct(small_config(), str(out), on_scan=on_scan)
     run = json.loads((out / "run.json").read_text())
     assert run["state"] == "interrupted" and run["summary"]["status"] == "interrupted"
-    assert len(run["iterations"]) == max(seen) >= 2 and run["resume"]["scans"] == len(run["iterations"])
+    # The records are written before on_scan sees them: a Ctrl-C delivered inside it leaves them all.
+    assert len(run["iterations"]) >= max(seen) >= 2 and run["resume"]["scans"] == len(run["iterations"])
     assert not (out / "map.ot").exists()
     resumed = vantage.Reconstruction(small_config(), str(out), resume=True)
     resumed.run()
+    assert (out / "map.ot").read_bytes() == (cli_run / "map.ot").read_bytes()
+
+
+def test_an_exception_in_on_scan_leaves_a_resumable_run(cli_run, tmp_path):
+    out = tmp_path / "raised"
+
+    def on_scan(record):
+        if record["scan"] == 3:
+            raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        vantage.reconstruct(small_config(), str(out), on_scan=on_scan)
+    run = json.loads((out / "run.json").read_text())
+    assert run["state"] == "interrupted" and len(run["iterations"]) == 3
+    vantage.Reconstruction(small_config(), str(out), resume=True).run()
     assert (out / "map.ot").read_bytes() == (cli_run / "map.ot").read_bytes()
