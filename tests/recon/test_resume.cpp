@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 
 // A small run that plans at every scan: a sphere, an 80 x 60 sensor, K = 300, 5 scans. Variant 1
 // adds the positioning error (registration runs, scans wait to be registered and are rescued);
-// variant 2 the adaptive tree size (its gain reference) and trying harder after every tiny plan.
+// variant 2 the adaptive tree size and trying harder after every tiny plan (its trees reach
+// max_vertices, so the adaptive size's gain reference does not change them: that part is not tested).
 Config smallConfig(int variant) {
   const bool pose_error = variant == 1;
   Config c;
@@ -233,8 +234,8 @@ TEST(Resume, WithPositioningErrorAndRegistration) {
 TEST(Resume, WithTheAdaptiveSizeAndTryingHarder) {
   const auto run = nlohmann::json::parse(readBytes(reference(2) / "run.json"));
   ASSERT_GT(run["summary"]["escalations"].get<int>(), 0);  // the case is exercised
-  // After scan 3 the run has had a tiny plan (the next one tries harder); after scan 2 the gain
-  // reference of the adaptive size is set.
+  // After scan 3 the run has had a tiny plan (the next one tries harder: not restoring tiny_plans
+  // fails this test); the second case interrupts a plan.
   interruptAndResume(2, 3, false);
   interruptAndResume(2, 2, true);
 }
